@@ -1,0 +1,8 @@
+//! gearbox-twin: a real-time digital twin of a planetary gearbox.
+//!
+//! The pipeline is one-way (see `README.md` and DESIGN.md §2):
+//! `config → geometry → fe → compliance tables → model → outputs → twin → ros / record`.
+
+pub mod config;
+pub mod geometry;
+pub mod units;
