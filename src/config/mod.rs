@@ -238,8 +238,13 @@ impl GearboxConfig {
         let config: GearboxConfig =
             serde_path_to_error::deserialize(deserializer).map_err(|e| {
                 let field = e.path().to_string();
-                let message = e.inner().to_string();
-                // serde_yaml_ng appends " at line L column C"; keep it, it helps find the spot.
+                let inner = e.inner().to_string();
+                // serde_yaml_ng prefixes the path itself and appends " at line L column C"; keep
+                // the position (it helps find the spot), drop the repeated path.
+                let message = match inner.split_once(": ") {
+                    Some((head, rest)) if field.starts_with(head) => rest.to_string(),
+                    _ => inner.clone(),
+                };
                 vec![ConfigError::Parse { field, message }]
             })?;
         config.validate()?;

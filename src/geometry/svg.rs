@@ -2,7 +2,6 @@
 //! base and operating pitch circles, plus an enlarged view of planet 1's two meshes.
 
 use super::{Gear, GearSet};
-use std::f64::consts::PI;
 use std::fmt::Write;
 
 fn polyline(points: impl Iterator<Item = [f64; 2]>, style: &str) -> String {
@@ -42,7 +41,10 @@ fn placed(gear: &Gear, centre: [f64; 2], rotation: f64) -> impl Iterator<Item = 
 
 fn scene(set: &GearSet) -> String {
     let mut body = String::new();
-    let steel = "fill=\"#c9d3de\" stroke=\"#223\" stroke-width=\"0.08\"";
+    let stroke = "stroke=\"#223\" stroke-width=\"0.03\"";
+    let sun_style = format!("fill=\"#e3b66f\" {stroke}");
+    let planet_style = format!("fill=\"#9cc3e6\" {stroke}");
+    let steel = format!("fill=\"#c9d3de\" {stroke}");
     let thin = "fill=\"none\" stroke=\"#a33\" stroke-width=\"0.05\" stroke-dasharray=\"0.6,0.4\"";
     // Ring: annulus between the rim and the tooth outline (even-odd fill).
     let ring_teeth: String = polyline(
@@ -65,7 +67,7 @@ fn scene(set: &GearSet) -> String {
         "<path fill-rule=\"evenodd\" d=\"M{rim:.4},0 A{rim:.4},{rim:.4} 0 1 0 {:.4},0 A{rim:.4},{rim:.4} 0 1 0 {rim:.4},0 Z {ring_d}\" {steel}/>",
         -rim
     );
-    body += &polyline(placed(&set.sun, [0.0, 0.0], 0.0), steel);
+    body += &polyline(placed(&set.sun, [0.0, 0.0], 0.0), &sun_style);
     body += &circle(
         [0.0, 0.0],
         set.sun.body_radius,
@@ -77,7 +79,7 @@ fn scene(set: &GearSet) -> String {
             set.centre_distance * p.angle.cos(),
             set.centre_distance * p.angle.sin(),
         ];
-        body += &polyline(placed(&set.planet, c, p.tooth_axis_angle), steel);
+        body += &polyline(placed(&set.planet, c, p.tooth_axis_angle), &planet_style);
         body += &circle(
             c,
             set.planet.body_radius,
@@ -101,27 +103,45 @@ fn scene(set: &GearSet) -> String {
     body
 }
 
-/// A standalone SVG document: the whole set (left) and planet 1's meshes enlarged (right).
+/// A standalone SVG document: the whole set (left) and planet 1's two meshes enlarged around
+/// their pitch points (right: sun–planet above, ring–planet below).
 pub fn draw(set: &GearSet) -> String {
     let body = scene(set);
     let rim = set.ring.body_radius * 1e3 * 1.02;
-    let a = set.centre_distance * 1e3;
-    let zoom = 28.0; // half-width of the detail view [mm]
-    let _ = PI;
+    let sun_pitch = set.sun.base_radius / set.sun_planet.pressure_angle.cos() * 1e3;
+    let ring_pitch = set.ring.base_radius / set.ring_planet.pressure_angle.cos() * 1e3;
+    let half = 14.0; // half-width of a detail view [mm]
+    let detail = |y: f64, centre: f64, label: &str| {
+        format!(
+            "<text x=\"700\" y=\"{:.0}\" font-size=\"16\" font-family=\"sans-serif\">{label}</text>\n\
+<svg x=\"700\" y=\"{:.0}\" width=\"640\" height=\"300\" viewBox=\"{:.3} {:.3} {:.3} {:.3}\">\n{body}</svg>\n",
+            y + 16.0,
+            y + 24.0,
+            centre - half,
+            -half * 300.0 / 640.0,
+            2.0 * half,
+            2.0 * half * 300.0 / 640.0
+        )
+    };
     format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1400\" height=\"700\" viewBox=\"0 0 1400 700\">\n\
-<rect width=\"1400\" height=\"700\" fill=\"white\"/>\n\
-<text x=\"20\" y=\"30\" font-size=\"18\" font-family=\"sans-serif\">{name}: {n} planets, a = {a:.3} mm. Right: planet 1, its sun mesh (left) and ring mesh (right)</text>\n\
-<svg x=\"0\" y=\"40\" width=\"660\" height=\"660\" viewBox=\"{x0:.3} {x0:.3} {w:.3} {w:.3}\">\n{body}</svg>\n\
-<svg x=\"680\" y=\"40\" width=\"720\" height=\"360\" viewBox=\"{zx:.3} {zy:.3} {zw:.3} {zh:.3}\">\n{body}</svg>\n\
-</svg>\n",
-        name = "gear set",
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1360\" height=\"720\" viewBox=\"0 0 1360 720\">\n\
+<rect width=\"1360\" height=\"720\" fill=\"white\"/>\n\
+<text x=\"20\" y=\"30\" font-size=\"18\" font-family=\"sans-serif\">{n} planets, operating centre distance {a:.3} mm, assembled position (dashed: base circles; blue: planet pitch circle)</text>\n\
+<svg x=\"0\" y=\"50\" width=\"660\" height=\"660\" viewBox=\"{x0:.3} {x0:.3} {w:.3} {w:.3}\">\n{body}</svg>\n\
+{d1}{d2}</svg>\n",
         n = set.planets.len(),
+        a = set.centre_distance * 1e3,
         x0 = -rim,
         w = 2.0 * rim,
-        zx = a - 60.0,
-        zy = -zoom,
-        zw = 120.0,
-        zh = 2.0 * zoom,
+        d1 = detail(
+            50.0,
+            sun_pitch,
+            "planet 1 – sun mesh at the pitch point (28 mm wide)"
+        ),
+        d2 = detail(
+            390.0,
+            ring_pitch,
+            "planet 1 – ring mesh at the pitch point (28 mm wide)"
+        ),
     )
 }

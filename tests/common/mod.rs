@@ -1,0 +1,80 @@
+//! Shared helpers of the integration tests.
+#![allow(dead_code)]
+
+use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML};
+use gearbox_twin::geometry::{Gear, GearSet};
+
+pub fn four_planet() -> GearboxConfig {
+    GearboxConfig::from_yaml_str(OH58_4PLANET_YAML).expect("4-planet preset")
+}
+
+pub fn three_planet() -> GearboxConfig {
+    GearboxConfig::from_yaml_str(OH58_3PLANET_YAML).expect("3-planet preset")
+}
+
+/// The preset YAML with one textual replacement (which must occur exactly once).
+pub fn preset_with(from: &str, to: &str) -> String {
+    assert_eq!(
+        OH58_4PLANET_YAML.matches(from).count(),
+        1,
+        "`{from}` must occur once in the preset"
+    );
+    OH58_4PLANET_YAML.replacen(from, to, 1)
+}
+
+pub fn gear_set(cfg: &GearboxConfig) -> GearSet {
+    GearSet::new(cfg).expect("gear set")
+}
+
+/// A gear outline placed in the global frame: tooth 0 axis at `rotation`, centre at `centre`.
+pub fn placed_outline(
+    gear: &Gear,
+    centre: [f64; 2],
+    rotation: f64,
+    points_per_segment: usize,
+) -> Vec<[f64; 2]> {
+    let (s, c) = rotation.sin_cos();
+    gear.outline(points_per_segment)
+        .into_iter()
+        .map(|p| {
+            [
+                centre[0] + c * p[0] - s * p[1],
+                centre[1] + s * p[0] + c * p[1],
+            ]
+        })
+        .collect()
+}
+
+/// The edges of a closed polygon whose both ends satisfy `keep`.
+pub fn edges_where(
+    polygon: &[[f64; 2]],
+    keep: impl Fn(&[f64; 2]) -> bool,
+) -> Vec<([f64; 2], [f64; 2])> {
+    (0..polygon.len())
+        .map(|i| (polygon[i], polygon[(i + 1) % polygon.len()]))
+        .filter(|(a, b)| keep(a) && keep(b))
+        .collect()
+}
+
+/// Signed distance from `p` to the boundary formed by `edges` (oriented: the material lies to
+/// the left of each edge when `material_left`). Positive outside the material.
+pub fn signed_distance(p: [f64; 2], edges: &[([f64; 2], [f64; 2])], material_left: bool) -> f64 {
+    let mut best = f64::INFINITY;
+    let mut sign = 1.0;
+    for &(a, b) in edges {
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let len2 = d[0] * d[0] + d[1] * d[1];
+        if len2 == 0.0 {
+            continue;
+        }
+        let t = (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / len2).clamp(0.0, 1.0);
+        let q = [a[0] + t * d[0], a[1] + t * d[1]];
+        let dist = (p[0] - q[0]).hypot(p[1] - q[1]);
+        if dist < best {
+            best = dist;
+            let left = d[0] * (p[1] - a[1]) - d[1] * (p[0] - a[0]) > 0.0;
+            sign = if left == material_left { -1.0 } else { 1.0 };
+        }
+    }
+    sign * best
+}
