@@ -10,7 +10,7 @@ fn polyline(points: impl Iterator<Item = [f64; 2]>, style: &str) -> String {
         // SVG's y axis points down; mirror so the drawing reads like the paper's Fig. 1 frame.
         let _ = write!(
             d,
-            "{}{:.4},{:.4} ",
+            "{}{:.3},{:.3} ",
             if i == 0 { "M" } else { "L" },
             p[0] * 1e3,
             -p[1] * 1e3
@@ -114,7 +114,7 @@ pub fn draw(set: &GearSet) -> String {
     let detail = |y: f64, centre: f64, label: &str| {
         format!(
             "<text x=\"700\" y=\"{:.0}\" font-size=\"16\" font-family=\"sans-serif\">{label}</text>\n\
-<svg x=\"700\" y=\"{:.0}\" width=\"640\" height=\"300\" viewBox=\"{:.3} {:.3} {:.3} {:.3}\">\n{body}</svg>\n",
+<svg x=\"700\" y=\"{:.0}\" width=\"640\" height=\"300\" viewBox=\"{:.3} {:.3} {:.3} {:.3}\"><use href=\"#scene\"/></svg>\n",
             y + 16.0,
             y + 24.0,
             centre - half,
@@ -125,9 +125,10 @@ pub fn draw(set: &GearSet) -> String {
     };
     format!(
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1360\" height=\"720\" viewBox=\"0 0 1360 720\">\n\
+<defs><g id=\"scene\">\n{body}</g></defs>\n\
 <rect width=\"1360\" height=\"720\" fill=\"white\"/>\n\
 <text x=\"20\" y=\"30\" font-size=\"18\" font-family=\"sans-serif\">{n} planets, operating centre distance {a:.3} mm, assembled position (dashed: base circles; blue: planet pitch circle)</text>\n\
-<svg x=\"0\" y=\"50\" width=\"660\" height=\"660\" viewBox=\"{x0:.3} {x0:.3} {w:.3} {w:.3}\">\n{body}</svg>\n\
+<svg x=\"0\" y=\"50\" width=\"660\" height=\"660\" viewBox=\"{x0:.3} {x0:.3} {w:.3} {w:.3}\"><use href=\"#scene\"/></svg>\n\
 {d1}{d2}</svg>\n",
         n = set.planets.len(),
         a = set.centre_distance * 1e3,
