@@ -5,5 +5,6 @@
 
 pub mod config;
 pub mod contact;
+pub mod errors;
 pub mod geometry;
 pub mod units;

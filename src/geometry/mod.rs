@@ -142,6 +142,11 @@ pub struct Gear {
 }
 
 impl Gear {
+    /// Half angle of the tooth (external) or of the space (internal) at the base circle [rad].
+    pub fn base_half_angle(&self) -> f64 {
+        self.base_half_angle
+    }
+
     /// Angular pitch 2π/z [rad].
     pub fn angular_pitch(&self) -> f64 {
         2.0 * PI / self.teeth as f64
