@@ -147,7 +147,7 @@ pub fn mesh_pairs(
     } else {
         (a.base_radius + b.base_radius) / distance
     };
-    if !(cos_alpha.abs() < 1.0) {
+    if cos_alpha.is_nan() || cos_alpha.abs() >= 1.0 {
         return false;
     }
     let alpha = cos_alpha.acos();
