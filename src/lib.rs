@@ -4,5 +4,6 @@
 //! `config → geometry → fe → compliance tables → model → outputs → twin → ros / record`.
 
 pub mod config;
+pub mod fe;
 pub mod geometry;
 pub mod units;

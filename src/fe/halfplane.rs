@@ -1,0 +1,80 @@
+//! Closed-form half-plane solutions for the near-contact part of the flank compliance
+//! (reference/formulas.md): Flamant's line load, the Weber–Banaschek approach under a Hertz
+//! line contact, and Hertz's half-width. All per unit thickness; `w` is a line load [N/m].
+
+use super::element::PlaneMaterial;
+use std::f64::consts::PI;
+
+/// Normal displacement (into the material, positive) of the half-plane at surface offset `x`
+/// and depth `z` under a normal line load `w` at the origin, up to the additive constant of 2D
+/// elasticity (the reference is r = 1 m) [m]. Flamant: u_z = w/(4πG)[−(κ+1) ln r − 2x²/r²].
+pub fn flamant_normal(material: &PlaneMaterial, w: f64, x: f64, z: f64) -> f64 {
+    let g = material.shear_modulus();
+    let k = material.kolosov();
+    let r2 = x * x + z * z;
+    w / (4.0 * PI * g) * (-(k + 1.0) * 0.5 * r2.ln() - 2.0 * x * x / r2)
+}
+
+/// Relative approach of the surface point at offset `x` and the point at depth `h` below it
+/// (Flamant, point load at the origin), [m]: u(x, 0) − u(x, h). Valid for |x| ≫ the contact
+/// half-width; the load point itself needs [`weber_approach`].
+pub fn flamant_approach(material: &PlaneMaterial, w: f64, x: f64, h: f64) -> f64 {
+    flamant_normal(material, w, x, 0.0) - flamant_normal(material, w, x, h)
+}
+
+/// Weber–Banaschek: approach of the surface under a Hertz line contact of half-width `a` to
+/// the point at depth `h` on the load line [m]:
+/// δ = 2w/(π E') · [ln(2h/a) − ν'/(2(1 − ν'))], E' = E/(1−ν²), ν' = ν (plane strain);
+/// in plane stress E' = E and ν' = ν/(1+ν) (the plane-stress equivalent Poisson ratio).
+pub fn weber_approach(material: &PlaneMaterial, w: f64, a: f64, h: f64) -> f64 {
+    let nu = match material.plane {
+        super::Plane::Strain => material.poissons_ratio,
+        super::Plane::Stress => material.poissons_ratio / (1.0 + material.poissons_ratio),
+    };
+    2.0 * w / (PI * material.effective_modulus()) * ((2.0 * h / a).ln() - nu / (2.0 * (1.0 - nu)))
+}
+
+/// Hertz half-width of a line contact [m]: a² = 4 w R / (π E*), with 1/E* = Σ 1/E'_i and the
+/// relative radius of curvature R [m] (1/R = 1/R1 ± 1/R2).
+pub fn hertz_half_width(w: f64, relative_radius: f64, contact_modulus: f64) -> f64 {
+    (4.0 * w * relative_radius / (PI * contact_modulus)).sqrt()
+}
+
+/// Contact modulus E* [Pa] of two bodies: 1/E* = 1/E'_1 + 1/E'_2.
+pub fn contact_modulus(a: &PlaneMaterial, b: &PlaneMaterial) -> f64 {
+    1.0 / (1.0 / a.effective_modulus() + 1.0 / b.effective_modulus())
+}
+
+/// Normal displacement at surface offset `x` (from the strip centre) of a half-plane under a
+/// uniform pressure `p` [Pa] on the strip |s| ≤ `half` [m], up to the same constant as
+/// [`flamant_normal`]: the integral of Flamant's surface term
+/// −(κ+1)/(4πG)·p·∫ ln|x − s| ds (the −2x²/r² term is a constant −2 at the surface).
+pub fn strip_surface_displacement(material: &PlaneMaterial, p: f64, half: f64, x: f64) -> f64 {
+    let g = material.shear_modulus();
+    let k = material.kolosov();
+    // ∫_{x−half}^{x+half} ln|t| dt = F(x+half) − F(x−half), F(t) = t ln|t| − t.
+    let f = |t: f64| if t == 0.0 { 0.0 } else { t * t.abs().ln() - t };
+    let integral = f(x + half) - f(x - half);
+    p / (4.0 * PI * g) * (-(k + 1.0) * integral - 2.0 * 2.0 * half)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fe::Plane;
+
+    #[test]
+    fn flamant_and_weber_share_the_plane_strain_scale() {
+        let m = PlaneMaterial {
+            youngs_modulus: 207e9,
+            poissons_ratio: 0.3,
+            plane: Plane::Strain,
+        };
+        // Far from the load, u(x,0) − u(x,h) → 2w(1−ν²)/(πE)·ln(√(x²+h²)/x) (the x² term → 0).
+        let (w, x, h): (f64, f64, f64) = (1e5, 0.05, 1e-3);
+        let exact = 2.0 * w * (1.0 - 0.09) / (PI * 207e9) * ((x * x + h * h).sqrt() / x).ln();
+        let approach = flamant_approach(&m, w, x, h);
+        let x2 = -2.0 * w / (4.0 * PI * m.shear_modulus()) * (1.0 - x * x / (x * x + h * h));
+        assert!((approach - (exact + x2)).abs() < 1e-9 * exact.abs().max(1e-15));
+    }
+}
