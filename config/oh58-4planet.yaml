@@ -84,3 +84,17 @@ operating_point:
 
 solver:
   time_step: 1e-4 s
+
+# Finite-element model of the gear bodies (not in the paper; see src/fe). Element counts per
+# tooth sector of the teeth near the loaded one; the other teeth get about half.
+fe:
+  plane: strain
+  elements_across_tooth: 12
+  elements_along_flank: 16
+  elements_along_fillet: 8
+  elements_on_root_land: 2
+  elements_in_rim: 8
+  refined_teeth: 3
+  roll_samples: 21
+  fillet_samples: 21
+  contact_depth: 0.8 mm

@@ -56,6 +56,9 @@ pub struct GearboxConfig {
     pub damping: Damping,
     pub operating_point: OperatingPoint,
     pub solver: Solver,
+    /// Finite-element settings of the gear bodies (optional; defaults below).
+    #[serde(default)]
+    pub fe: FeSettings,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -222,6 +225,60 @@ pub struct OperatingPoint {
 pub struct Solver {
     /// Internal time step of the dynamic model [s], in (0, 1e-3].
     pub time_step: Time,
+}
+
+/// 2D idealisation of the gear bodies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlaneModel {
+    /// Plane strain (face width ≫ tooth height), the default.
+    Strain,
+    /// Plane stress.
+    Stress,
+}
+
+/// Mesh density and sampling of the FE influence tables (see `fe`). Element counts are per
+/// tooth sector of the teeth near the loaded one; the other teeth get about half.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FeSettings {
+    pub plane: PlaneModel,
+    /// Elements across the tooth (tip land to body arc), in [2, 64].
+    pub elements_across_tooth: i64,
+    /// Elements along each involute flank, in [2, 128].
+    pub elements_along_flank: i64,
+    /// Elements along each fillet, in [1, 64].
+    pub elements_along_fillet: i64,
+    /// Elements along each half root land, in [1, 32].
+    pub elements_on_root_land: i64,
+    /// Elements through the rim on the sector boundary, in [1, 64].
+    pub elements_in_rim: i64,
+    /// Teeth on each side of the loaded tooth meshed at full density, in [2, 10].
+    pub refined_teeth: i64,
+    /// Sampled roll positions per flank (load and response points), in [3, 200].
+    pub roll_samples: i64,
+    /// Sampled points per fillet (stress response points), in [3, 200].
+    pub fillet_samples: i64,
+    /// Depth under the flank where the FE displacement is read and the half-plane solution
+    /// takes over [m], > 0 and ≤ 3 mm.
+    pub contact_depth: Length,
+}
+
+impl Default for FeSettings {
+    fn default() -> Self {
+        FeSettings {
+            plane: PlaneModel::Strain,
+            elements_across_tooth: 12,
+            elements_along_flank: 16,
+            elements_along_fillet: 8,
+            elements_on_root_land: 2,
+            elements_in_rim: 8,
+            refined_teeth: 3,
+            roll_samples: 21,
+            fillet_samples: 21,
+            contact_depth: Length(0.8e-3),
+        }
+    }
 }
 
 impl GearboxConfig {
@@ -461,6 +518,33 @@ impl GearboxConfig {
                 field: "solver.time_step".into(),
                 value: format!("{dt} s"),
                 range: "0 s < time_step ≤ 1e-3 s".into(),
+            });
+        }
+        let fe = &self.fe;
+        for (field, value, lo, hi) in [
+            ("fe.elements_across_tooth", fe.elements_across_tooth, 2, 64),
+            ("fe.elements_along_flank", fe.elements_along_flank, 2, 128),
+            ("fe.elements_along_fillet", fe.elements_along_fillet, 1, 64),
+            ("fe.elements_on_root_land", fe.elements_on_root_land, 1, 32),
+            ("fe.elements_in_rim", fe.elements_in_rim, 1, 64),
+            ("fe.refined_teeth", fe.refined_teeth, 2, 10),
+            ("fe.roll_samples", fe.roll_samples, 3, 200),
+            ("fe.fillet_samples", fe.fillet_samples, 3, 200),
+        ] {
+            if !(lo..=hi).contains(&value) {
+                c.push(ConfigError::OutOfRange {
+                    field: field.into(),
+                    value: value.to_string(),
+                    range: format!("an integer in [{lo}, {hi}]"),
+                });
+            }
+        }
+        let h = fe.contact_depth.si();
+        if !(h > 0.0 && h <= 3e-3) {
+            c.push(ConfigError::OutOfRange {
+                field: "fe.contact_depth".into(),
+                value: format!("{h} m"),
+                range: "0 m < contact_depth ≤ 0.003 m".into(),
             });
         }
         c.finish()

@@ -379,6 +379,12 @@ impl System {
         }
     }
 
+    /// (equation, coefficient) terms of node dof `dof` (empty for a prescribed dof).
+    pub fn dof_terms(&self, dof: usize) -> &[(u32, f64)] {
+        let (t, len) = &self.terms[dof];
+        &t[..*len]
+    }
+
     /// The load caused by the prescribed displacements, to be added to the right-hand side.
     pub fn prescribed_load(&self) -> &[f64] {
         &self.prescribed_load
