@@ -95,7 +95,7 @@ impl Mesh {
             if p[0] < x0 - pad || p[0] > x1 + pad || p[1] < y0 - pad || p[1] > y1 + pad {
                 continue;
             }
-            if let Some((xi, eta)) = element::inverse_map(&c, p, 1e-6) {
+            if let Some((xi, eta)) = element::inverse_map(&c, p, 2e-2) {
                 let excess = (xi.abs() - 1.0).max(eta.abs() - 1.0);
                 if best.is_none_or(|b| excess < b.3) {
                     best = Some((e, xi.clamp(-1.0, 1.0), eta.clamp(-1.0, 1.0), excess));
