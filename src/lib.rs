@@ -6,5 +6,6 @@
 pub mod config;
 pub mod contact;
 pub mod errors;
+pub mod fe;
 pub mod geometry;
 pub mod units;
