@@ -32,11 +32,13 @@ meshes:
   sun_planet:
     operating_module: 2.868 mm      # Table 1: 2a/(Zs+Zp)
     operating_pressure_angle: 24.6 deg
-    backlash: 0 mm
+    # Not in the paper: a zero-backlash mesh touches its back flanks as soon as the soft planet
+    # bearings deflect, which no real gearbox does; 0.1 mm is a usual allowance for 9 DP.
+    backlash: 0.1 mm
   ring_planet:
     operating_module: 2.778 mm      # Table 1: 2a/(Zr-Zp)
     operating_pressure_angle: 20.19 deg
-    backlash: 0 mm
+    backlash: 0.1 mm
 
 # Generating tools (not in the paper). The tool module follows from the common base pitch of the
 # meshes and the tool pressure angle: 22.5 deg gives 9 diametral pitch (2.8222 mm), which makes the
@@ -45,12 +47,12 @@ meshes:
 cutters:
   rack:
     pressure_angle: 22.5 deg
-    addendum_coefficient: 1.40
+    addendum_coefficient: 1.382
     tip_radius_coefficient: 0.30
   ring_shaper:
     teeth: 27
     profile_shift: 0.0
-    addendum_coefficient: 1.20
+    addendum_coefficient: 1.175
     tip_radius_coefficient: 0.25
 
 layout:
@@ -82,6 +84,9 @@ operating_point:
 
 solver:
   time_step: 1e-4 s
+  # HHT-alpha integration (not in the paper, which names Newmark): -0.05 damps the numerical
+  # high-frequency content that contact loss excites, at second-order accuracy (DESIGN.md §3).
+  hht_alpha: -0.05
 
 # Finite-element model of the gear bodies (not in the paper; see src/fe). Element counts per
 # tooth sector of the teeth near the loaded one; the other teeth get about half.

@@ -4,7 +4,9 @@
 //! angles positive in the direction of input rotation.
 //! - sun / ring position error: the gear's axis displaced along global +x (fixed in space);
 //! - planet pin radial error: pin moved away from the carrier axis; tangential error: pin moved
-//!   ahead in the direction of carrier rotation (the paper's "pushed ahead of the other planets");
+//!   against the direction of carrier rotation, so that the planet meets the sun's driving
+//!   flanks before the others: the paper's "pushed ahead of the other planets", which then
+//!   carries the highest load (a pin moved with the rotation unloads its planet);
 //! - runout: the centre of the teeth offset from the gear's axis of rotation along the gear's
 //!   own x axis (its tooth 0 axis), so the offset rotates with the gear;
 //! - tooth thickness error: circular thickness at the reference circle larger than nominal,

@@ -8,4 +8,5 @@ pub mod contact;
 pub mod errors;
 pub mod fe;
 pub mod geometry;
+pub mod model;
 pub mod units;

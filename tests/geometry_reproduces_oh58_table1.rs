@@ -57,9 +57,15 @@ fn generating_rack_is_9_diametral_pitch_and_reference_diameters_are_round_inches
     );
     assert!((2.0 * set.sun.reference_radius / 0.0254 - 3.0).abs() < 3e-4);
     assert!((2.0 * set.ring.reference_radius / 0.0254 - 11.0).abs() < 11e-4);
-    // Profile shifts near DESIGN.md's x_s = 0.40, x_p = 0.12, x_r = −0.35 (its stated sums).
-    assert!((set.sun.profile_shift + set.planet.profile_shift - 0.5225).abs() < 0.005);
-    assert!((set.ring.profile_shift - set.planet.profile_shift + 0.476).abs() < 0.005);
+    // Tight meshes: profile shifts near DESIGN.md's x_s = 0.40, x_p = 0.12, x_r = −0.35 (its
+    // stated sums, to their 3 digits).
+    let tight = gear_set(&zero_backlash());
+    assert!((tight.sun.profile_shift + tight.planet.profile_shift - 0.5225).abs() < 0.005);
+    assert!((tight.ring.profile_shift - tight.planet.profile_shift + 0.476).abs() < 0.005);
+    assert!(
+        (tight.sun.profile_shift - 0.40).abs() < 0.01
+            && (tight.planet.profile_shift - 0.12).abs() < 0.01
+    );
 }
 
 #[test]
@@ -257,7 +263,7 @@ fn flank_gaps(set: &gearbox_twin::geometry::GearSet, ring: bool) -> (f64, f64) {
 fn meshes_are_backlash_free_at_the_operating_centre_distance() {
     // Zero configured backlash: the planet touches the sun and the ring on both flanks at once
     // (no gap, no overlap) to within 0.2 µm, the polygon sampling error being far smaller.
-    let set = gear_set(&four_planet());
+    let set = gear_set(&zero_backlash());
     for ring in [false, true] {
         let (a, b) = flank_gaps(&set, ring);
         assert!(
@@ -271,14 +277,10 @@ fn meshes_are_backlash_free_at_the_operating_centre_distance() {
 fn configured_backlash_appears_between_the_drawn_flanks() {
     // 0.1 mm circumferential backlash at the operating pitch circle = 0.1 mm · cos α_w normal
     // clearance, split between the two flanks; measured within 0.5 µm.
+    // The preset has 0.1 mm in both meshes; give the ring mesh 0.06 mm to tell them apart.
     let text = preset_with(
-        "    backlash: 0 mm\n  ring_planet:",
-        "    backlash: 0.1 mm\n  ring_planet:",
-    );
-    let text = text.replacen(
-        "operating_pressure_angle: 20.19 deg\n    backlash: 0 mm",
+        "operating_pressure_angle: 20.19 deg\n    backlash: 0.1 mm",
         "operating_pressure_angle: 20.19 deg\n    backlash: 0.06 mm",
-        1,
     );
     let cfg = GearboxConfig::from_yaml_str(&text).expect("config with backlash");
     let set = gear_set(&cfg);

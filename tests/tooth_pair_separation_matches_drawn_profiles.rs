@@ -7,7 +7,6 @@
 mod common;
 
 use common::*;
-use gearbox_twin::config::GearboxConfig;
 use gearbox_twin::contact::{Flanks, MeshPose, PairSeparation, Side, mesh_pairs};
 use gearbox_twin::geometry::GearSet;
 
@@ -51,7 +50,7 @@ fn pairs(set: &GearSet, ring: bool, pose: &MeshPose) -> Vec<PairSeparation> {
 
 #[test]
 fn assembled_tight_meshes_have_zero_gap_on_both_sides() {
-    let set = gear_set(&four_planet());
+    let set = gear_set(&zero_backlash());
     for ring in [false, true] {
         let found = pairs(&set, ring, &pose(&set, ring, 0.0));
         assert!(
@@ -66,12 +65,8 @@ fn assembled_tight_meshes_have_zero_gap_on_both_sides() {
 
 #[test]
 fn gaps_agree_with_the_drawn_outlines_under_backlash_and_rotation() {
-    let text = preset_with(
-        "    backlash: 0 mm\n  ring_planet:",
-        "    backlash: 0.1 mm\n  ring_planet:",
-    );
-    let cfg = GearboxConfig::from_yaml_str(&text).unwrap();
-    let set = gear_set(&cfg);
+    // The preset: 0.1 mm backlash in both meshes.
+    let set = gear_set(&four_planet());
     // The sun turned by a fraction of a pitch, with the planet rotated so the drive side
     // closes by 20 µm less than the kinematic motion: an asymmetric case.
     let sun_turn = 0.3 * set.sun.angular_pitch();

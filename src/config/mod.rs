@@ -225,6 +225,9 @@ pub struct OperatingPoint {
 pub struct Solver {
     /// Internal time step of the dynamic model [s], in (0, 1e-3].
     pub time_step: Time,
+    /// HHT-α parameter of the time integration, in [−1/3, 0]; 0 is Newmark's average
+    /// acceleration (the paper's Newmark method), negative values damp high frequencies.
+    pub hht_alpha: f64,
 }
 
 /// 2D idealisation of the gear bodies.
@@ -516,6 +519,14 @@ impl GearboxConfig {
             "operating_point.input_torque",
             self.operating_point.input_torque.si(),
             "N*m",
+        );
+        c.within(
+            "solver.hht_alpha",
+            self.solver.hht_alpha,
+            -1.0 / 3.0,
+            0.0,
+            "[-1/3, 0]",
+            false,
         );
         let dt = self.solver.time_step.si();
         if !(dt > 0.0 && dt <= 1e-3) {

@@ -22,6 +22,12 @@ pub fn preset_with(from: &str, to: &str) -> String {
     OH58_4PLANET_YAML.replacen(from, to, 1)
 }
 
+/// The 4-planet preset with tight (backlash-free) meshes, DESIGN.md §3's derivation case.
+pub fn zero_backlash() -> GearboxConfig {
+    let text = OH58_4PLANET_YAML.replace("backlash: 0.1 mm", "backlash: 0 mm");
+    GearboxConfig::from_yaml_str(&text).expect("zero-backlash preset")
+}
+
 pub fn gear_set(cfg: &GearboxConfig) -> GearSet {
     GearSet::new(cfg).expect("gear set")
 }
