@@ -265,6 +265,34 @@ impl GearTables {
             / self.face_width
     }
 
+    /// The fillet stresses of one loaded position as two table rows and a weight: the stress
+    /// [Pa/N] at fillet point m of side `side` of tooth `tooth_offset` is
+    /// ((1 − w)·lo[m] + w·hi[m]) / b — what [`GearTables::fillet_stress`] gives point by point,
+    /// for callers that need every point (the model, each step). `None` beyond ±2 teeth.
+    pub fn fillet_stress_rows(
+        &self,
+        load: FlankPoint,
+        tooth_offset: i64,
+        side: Flank,
+    ) -> Option<(&[f64], &[f64], f64)> {
+        if tooth_offset.abs() > NEIGHBOURS {
+            return None;
+        }
+        let k = (tooth_offset + NEIGHBOURS) as usize;
+        let (li, lw) = self.roll_weight(load.roll);
+        let (lf, s, n, nf) = (
+            load.flank.index(),
+            side.index(),
+            self.n_roll(),
+            self.fillet_t.len(),
+        );
+        let row = |i: usize| {
+            let start = (((lf * n + i) * TEETH + k) * 2 + s) * nf;
+            &self.fillet_stress[start..start + nf]
+        };
+        Some((row(li), row(li + 1), lw))
+    }
+
     /// Position of a flank point on tooth 0 [m] (gear frame).
     pub fn flank_position(&self, p: FlankPoint) -> [f64; 2] {
         let r = self.radius_at_roll(p.roll);

@@ -690,6 +690,9 @@ impl Model {
     /// Elastic compliance [m/N] of pair `at` under a unit load on pair `load`: the sum over
     /// the gears the two pairs share.
     fn pair_compliance(&self, at: &ContactPair, load: &ContactPair, b: f64) -> f64 {
+        if at.ring != load.ring && at.planet != load.planet {
+            return 0.0;
+        }
         let (at_a, at_b) = at.flanks();
         let (load_a, load_b) = load.flanks();
         let half_width = self.half_width(load, b);
@@ -876,13 +879,18 @@ fn accumulate_stress(
     load: FlankPoint,
     force: f64,
 ) {
-    let nf = tables.gear(id).fillet_t.len();
+    let gear = tables.gear(id);
+    let nf = gear.fillet_t.len();
+    let scale = force / gear.face_width;
     for offset in -crate::fe::tables::NEIGHBOURS..=crate::fe::tables::NEIGHBOURS {
         let t = (tooth as i64 + offset).rem_euclid(teeth as i64) as usize;
         for (s, side) in Flank::BOTH.into_iter().enumerate() {
-            for point in 0..nf {
-                acc[(t * 2 + s) * nf + point] +=
-                    force * tables.fillet_stress(id, load, offset, side, point);
+            let Some((lo, hi, w)) = gear.fillet_stress_rows(load, offset, side) else {
+                continue;
+            };
+            let out = &mut acc[(t * 2 + s) * nf..(t * 2 + s + 1) * nf];
+            for ((o, l), h) in out.iter_mut().zip(lo).zip(hi) {
+                *o += scale * ((1.0 - w) * l + w * h);
             }
         }
     }
@@ -891,23 +899,28 @@ fn accumulate_stress(
 fn extremes(acc: &[f64], teeth: usize) -> GearStress {
     let nf = acc.len() / (teeth * 2).max(1);
     let mut out = GearStress::default();
-    for (k, &v) in acc.iter().enumerate() {
-        let tooth = k / (2 * nf.max(1));
-        let flank = if (k / nf.max(1)) % 2 == 0 {
-            Flank::Positive
-        } else {
-            Flank::Negative
-        };
-        if v > out.max_tensile.value {
+    for (k, row) in acc.chunks_exact(nf.max(1)).enumerate() {
+        let (max, min) = row
+            .iter()
+            .fold((f64::MIN, f64::MAX), |(a, b), &v| (a.max(v), b.min(v)));
+        let (tooth, flank) = (
+            k / 2,
+            if k % 2 == 0 {
+                Flank::Positive
+            } else {
+                Flank::Negative
+            },
+        );
+        if max > out.max_tensile.value {
             out.max_tensile = StressExtreme {
-                value: v,
+                value: max,
                 tooth,
                 flank,
             };
         }
-        if v < out.max_compressive.value {
+        if min < out.max_compressive.value {
             out.max_compressive = StressExtreme {
-                value: v,
+                value: min,
                 tooth,
                 flank,
             };
