@@ -176,6 +176,17 @@ pub struct RunFile {
 }
 
 impl ErrorsFile {
+    /// Reads an errors file; a bad field is named with its path.
+    pub fn from_file(path: &std::path::Path) -> Result<ErrorsFile, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read errors file {}: {e}", path.display()))?;
+        let de = serde_yaml_ng::Deserializer::from_str(&text);
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let (field, message) = crate::config::describe_path_error(&e);
+            format!("errors file {}: field `{field}`: {message}", path.display())
+        })
+    }
+
     /// Converts to SI, filling the quarter-of-the-teeth default of the paper.
     pub fn to_errors(&self, sun_teeth: usize, ring_teeth: usize) -> ManufacturingErrors {
         let si = |v: &Option<Length>| v.map(|l| l.si()).unwrap_or(0.0);

@@ -9,4 +9,5 @@ pub mod errors;
 pub mod fe;
 pub mod geometry;
 pub mod model;
+pub mod simulate;
 pub mod units;

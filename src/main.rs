@@ -24,6 +24,26 @@ enum Command {
     Config(ConfigCommand),
     /// Print the derived gear geometry, meshes, planet phasing and kinematics; draw the profiles.
     Geometry(GeometryArgs),
+    /// Run the dynamic model at the configuration's operating point; write steps.csv and summary.json.
+    Simulate(SimulateArgs),
+}
+
+#[derive(Args)]
+struct SimulateArgs {
+    #[command(flatten)]
+    config: ConfigArg,
+    /// Manufacturing errors (YAML with units, e.g. `planet_tangential: [25 um]`).
+    #[arg(long, value_name = "FILE")]
+    errors: Option<PathBuf>,
+    /// Recorded duration [s]; default one carrier revolution.
+    #[arg(long, value_name = "S")]
+    duration: Option<f64>,
+    /// Settling time before recording [s].
+    #[arg(long, value_name = "S", default_value_t = 0.03)]
+    settle: f64,
+    /// Output directory.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
 }
 
 #[derive(Subcommand)]
@@ -79,17 +99,89 @@ fn load(arg: &ConfigArg) -> Result<GearboxConfig, Failure> {
     parsed.map_err(|errors| Failure(format_errors(&errors)))
 }
 
+/// Writes to stdout; a closed pipe (`| head`) ends the output quietly instead of panicking.
+fn emit(text: &str) {
+    use std::io::Write;
+    let _ = std::io::stdout().write_all(text.as_bytes());
+}
+
 fn print_geometry(set: &GearSet, json: bool) -> Result<(), Failure> {
     if json {
-        println!("{}", serde_json::to_string_pretty(set)?);
+        emit(&format!("{}\n", serde_json::to_string_pretty(set)?));
     } else {
-        print!("{}", report::table(set));
+        emit(&report::table(set));
     }
+    Ok(())
+}
+
+/// Checks a duration flag: finite, in (0, 60] s (settling may be 0).
+fn duration_flag(name: &str, value: f64, allow_zero: bool) -> Result<f64, Failure> {
+    let ok = value.is_finite() && value <= 60.0 && (value > 0.0 || (allow_zero && value == 0.0));
+    if ok {
+        Ok(value)
+    } else {
+        let range = if allow_zero {
+            "0 s ≤ value ≤ 60 s"
+        } else {
+            "0 s < value ≤ 60 s"
+        };
+        Err(Failure(format!(
+            "error: --{name} = {value}: valid range is {range}"
+        )))
+    }
+}
+
+fn simulate(args: SimulateArgs) -> Result<(), Failure> {
+    use gearbox_twin::errors::ErrorsFile;
+    use gearbox_twin::fe::cache;
+    let cfg = load(&args.config)?;
+    let set = GearSet::new(&cfg).map_err(|e| Failure(format!("error: {e}")))?;
+    let errors = match &args.errors {
+        Some(path) => ErrorsFile::from_file(path)
+            .map_err(|e| Failure(format!("error: {e}")))?
+            .to_errors(set.sun.teeth, set.ring.teeth),
+        None => Default::default(),
+    };
+    let duration = duration_flag(
+        "duration",
+        args.duration.unwrap_or(set.kinematics.carrier_period),
+        false,
+    )?;
+    let settle = duration_flag("settle", args.settle, true)?;
+    let (tables, source) = cache::load_or_compute(&cfg, &set, &cache::default_dir())
+        .map_err(|e| Failure(format!("error: {e}")))?;
+    eprintln!("FE tables: {source:?}");
+    let interactive = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let progress = |f: f64| {
+        if interactive {
+            let width = 40;
+            let done = (f * width as f64).round() as usize;
+            eprint!(
+                "\r[{}{}] {:>3.0}%",
+                "#".repeat(done),
+                " ".repeat(width - done.min(width)),
+                f * 100.0
+            );
+            if f >= 1.0 {
+                eprintln!();
+            }
+        }
+    };
+    let options = gearbox_twin::simulate::SimulateOptions { settle, duration };
+    let summary = gearbox_twin::simulate::run(&cfg, &tables, &errors, options, &args.out, progress)
+        .map_err(|e| Failure(format!("error: {e}")))?;
+    emit(&gearbox_twin::simulate::table(&summary));
+    emit(&format!(
+        "wrote {}/steps.csv and {}/summary.json\n",
+        args.out.display(),
+        args.out.display()
+    ));
     Ok(())
 }
 
 fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
+        Command::Simulate(args) => simulate(args),
         Command::Config(ConfigCommand::Check { file, json }) => {
             let cfg = load(&ConfigArg {
                 config: Some(file.clone()),

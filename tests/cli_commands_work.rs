@@ -71,3 +71,63 @@ fn geometry_json_and_svg() {
     let drawing = std::fs::read_to_string(&svg).unwrap();
     assert!(drawing.starts_with("<svg") && drawing.matches("<path").count() > 5);
 }
+
+#[test]
+fn simulate_writes_steps_and_summary_and_rejects_bad_flags() {
+    // A short run: 5 ms settling, 5 ms recorded; the FE tables go to a private cache.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let errors = dir.path().join("errors.yaml");
+    std::fs::write(&errors, "planet_tangential: [25 um]\n").unwrap();
+    let run = |args: &[&str]| {
+        let out = bin()
+            .env("GEARBOX_TWIN_CACHE", env!("CARGO_TARGET_TMPDIR"))
+            .args(args)
+            .output()
+            .unwrap();
+        (
+            out.status.success(),
+            String::from_utf8_lossy(&out.stdout).to_string(),
+            String::from_utf8_lossy(&out.stderr).to_string(),
+        )
+    };
+    let (ok, stdout, stderr) = run(&[
+        "simulate",
+        "--settle",
+        "0.005",
+        "--duration",
+        "0.005",
+        "--errors",
+        errors.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("planet 1 LS [%]"), "{stdout}");
+    let csv = std::fs::read_to_string(out.join("steps.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 50, "header and 50 steps");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["steps"], 50);
+    assert_eq!(summary["planet_bearing"].as_array().unwrap().len(), 4);
+
+    let (ok, _, stderr) = run(&["simulate", "--duration=0", "--out", out.to_str().unwrap()]);
+    assert!(!ok);
+    assert_eq!(
+        stderr.trim(),
+        "error: --duration = 0: valid range is 0 s < value ≤ 60 s"
+    );
+    std::fs::write(&errors, "planet_tangential: [25]\n").unwrap();
+    let (ok, _, stderr) = run(&[
+        "simulate",
+        "--errors",
+        errors.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("field `planet_tangential[0]`: `25` has no unit"),
+        "{stderr}"
+    );
+}

@@ -297,14 +297,7 @@ impl GearboxConfig {
         let deserializer = serde_yaml_ng::Deserializer::from_str(text);
         let config: GearboxConfig =
             serde_path_to_error::deserialize(deserializer).map_err(|e| {
-                let field = e.path().to_string();
-                let inner = e.inner().to_string();
-                // serde_yaml_ng prefixes the path itself and appends " at line L column C"; keep
-                // the position (it helps find the spot), drop the repeated path.
-                let message = match inner.split_once(": ") {
-                    Some((head, rest)) if field.starts_with(head) => rest.to_string(),
-                    _ => inner.clone(),
-                };
+                let (field, message) = describe_path_error(&e);
                 vec![ConfigError::Parse { field, message }]
             })?;
         config.validate()?;
@@ -646,6 +639,21 @@ impl Checker {
             });
         }
     }
+}
+
+/// The field path and message of a YAML deserialisation error. serde_yaml_ng prefixes the path
+/// itself and appends " at line L column C": keep the position (it helps find the spot), drop
+/// the repeated path.
+pub fn describe_path_error(
+    e: &serde_path_to_error::Error<serde_yaml_ng::Error>,
+) -> (String, String) {
+    let field = e.path().to_string();
+    let inner = e.inner().to_string();
+    let message = match inner.split_once(": ") {
+        Some((head, rest)) if field.starts_with(head) => rest.to_string(),
+        _ => inner.clone(),
+    };
+    (field, message)
 }
 
 /// Formats a list of errors one per line, for the CLI.

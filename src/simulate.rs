@@ -1,0 +1,257 @@
+//! Offline driver: runs the model at the configuration's operating point and writes every step
+//! as CSV plus a summary (`gearbox-twin simulate`). The same `Model` as the node's.
+
+use crate::config::GearboxConfig;
+use crate::errors::ManufacturingErrors;
+use crate::fe::tables::Tables;
+use crate::model::{Model, ModelError, StepInput, StepOutput};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::Path;
+
+/// What to run.
+#[derive(Debug, Clone, Copy)]
+pub struct SimulateOptions {
+    /// Time run before recording, so that the start-up transient has decayed [s].
+    pub settle: f64,
+    /// Recorded duration [s].
+    pub duration: f64,
+}
+
+/// Mean, extremes and peak-to-peak of one recorded quantity.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+pub struct Stats {
+    pub mean: f64,
+    pub min: f64,
+    pub max: f64,
+    pub peak_to_peak: f64,
+}
+
+impl Stats {
+    fn of(values: impl Iterator<Item = f64>) -> Stats {
+        let (mut sum, mut n, mut min, mut max) = (0.0, 0usize, f64::INFINITY, f64::NEG_INFINITY);
+        for v in values {
+            sum += v;
+            n += 1;
+            min = min.min(v);
+            max = max.max(v);
+        }
+        Stats {
+            mean: sum / n.max(1) as f64,
+            min,
+            max,
+            peak_to_peak: max - min,
+        }
+    }
+}
+
+/// The summary of a run (`summary.json`). Forces [N], stresses [Pa], LS dimensionless.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    pub planets: usize,
+    pub time_step: f64,
+    pub settle: f64,
+    pub duration: f64,
+    pub steps: usize,
+    pub sun_bearing: Stats,
+    pub carrier_bearing: Stats,
+    pub planet_bearing: Vec<Stats>,
+    pub load_sharing: Vec<Stats>,
+    /// Peak LS over 1/N (paper §2).
+    pub overload_sharing: f64,
+    /// Sun fillet: largest tensile and largest compressive principal stress (the paper's
+    /// maximum and minimum critical stress).
+    pub sun_max_tensile_stress: Stats,
+    pub sun_max_compressive_stress: Stats,
+    /// Steps whose LCP did not report `Solved`.
+    pub unsolved_steps: usize,
+    /// Simulated seconds per wall-clock second.
+    pub real_time_factor: f64,
+}
+
+/// Runs the model and writes `steps.csv` and `summary.json` into `out`.
+pub fn run(
+    cfg: &GearboxConfig,
+    tables: &Tables,
+    errors: &ManufacturingErrors,
+    options: SimulateOptions,
+    out: &Path,
+    mut progress: impl FnMut(f64),
+) -> Result<Summary, SimulateError> {
+    let mut model = Model::new(cfg, tables)?;
+    model.set_errors(errors)?;
+    let dt = model.time_step();
+    let input = StepInput {
+        sun_speed: cfg.operating_point.input_speed.si(),
+        sun_torque: cfg.operating_point.input_torque.si(),
+    };
+    let settle_steps = (options.settle / dt).round() as usize;
+    let steps = ((options.duration / dt).round() as usize).max(1);
+    let started = std::time::Instant::now();
+    for k in 0..settle_steps {
+        model.step(&input)?;
+        if k % 200 == 0 {
+            progress(k as f64 / (settle_steps + steps) as f64);
+        }
+    }
+    std::fs::create_dir_all(out)
+        .map_err(|e| SimulateError::Io(format!("{}: {e}", out.display())))?;
+    let csv_path = out.join("steps.csv");
+    let file = std::fs::File::create(&csv_path)
+        .map_err(|e| SimulateError::Io(format!("{}: {e}", csv_path.display())))?;
+    let mut csv = std::io::BufWriter::new(file);
+    let planets = model.gear_set().planets.len();
+    let io = |e: std::io::Error| SimulateError::Io(format!("{}: {e}", csv_path.display()));
+    writeln!(csv, "{}", header(planets)).map_err(io)?;
+    let mut recorded: Vec<StepOutput> = Vec::with_capacity(steps);
+    let mut line = String::new();
+    for k in 0..steps {
+        let o = model.step(&input)?;
+        line.clear();
+        row(o, &mut line);
+        writeln!(csv, "{line}").map_err(io)?;
+        recorded.push(o.clone());
+        if k % 200 == 0 {
+            progress((settle_steps + k) as f64 / (settle_steps + steps) as f64);
+        }
+    }
+    csv.flush().map_err(io)?;
+    progress(1.0);
+    let wall = started.elapsed().as_secs_f64();
+    let peak_ls = recorded
+        .iter()
+        .flat_map(|o| o.load_sharing.iter().copied())
+        .fold(0.0, f64::max);
+    let summary = Summary {
+        planets,
+        time_step: dt,
+        settle: settle_steps as f64 * dt,
+        duration: steps as f64 * dt,
+        steps,
+        sun_bearing: Stats::of(recorded.iter().map(|o| o.sun.magnitude)),
+        carrier_bearing: Stats::of(recorded.iter().map(|o| o.carrier.magnitude)),
+        planet_bearing: (0..planets)
+            .map(|i| Stats::of(recorded.iter().map(|o| o.planets[i].magnitude)))
+            .collect(),
+        load_sharing: (0..planets)
+            .map(|i| Stats::of(recorded.iter().map(|o| o.load_sharing[i])))
+            .collect(),
+        overload_sharing: peak_ls * planets as f64,
+        sun_max_tensile_stress: Stats::of(recorded.iter().map(|o| o.sun_stress.max_tensile.value)),
+        sun_max_compressive_stress: Stats::of(
+            recorded.iter().map(|o| o.sun_stress.max_compressive.value),
+        ),
+        unsolved_steps: recorded
+            .iter()
+            .filter(|o| o.lcp.status != crate::contact::LcpStatus::Solved)
+            .count(),
+        real_time_factor: (settle_steps + steps) as f64 * dt / wall,
+    };
+    let json =
+        serde_json::to_string_pretty(&summary).map_err(|e| SimulateError::Io(e.to_string()))?;
+    let summary_path = out.join("summary.json");
+    std::fs::write(&summary_path, json)
+        .map_err(|e| SimulateError::Io(format!("{}: {e}", summary_path.display())))?;
+    Ok(summary)
+}
+
+/// Why a run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum SimulateError {
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    #[error("cannot write output: {0}")]
+    Io(String),
+}
+
+fn header(planets: usize) -> String {
+    let mut h =
+        String::from("time_s,sun_fx_N,sun_fy_N,sun_f_N,carrier_fx_N,carrier_fy_N,carrier_f_N");
+    for i in 1..=planets {
+        let _ = write!(
+            h,
+            ",planet{i}_fx_N,planet{i}_fy_N,planet{i}_f_N,planet{i}_ls,sun_mesh{i}_N,ring_mesh{i}_N"
+        );
+    }
+    h.push_str(",pairs_in_contact,coast_pairs,sun_max_tensile_Pa,sun_max_compressive_Pa,sun_twist_rad,lcp_solved");
+    h
+}
+
+fn row(o: &StepOutput, s: &mut String) {
+    let _ = write!(
+        s,
+        "{:.7},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
+        o.time,
+        o.sun.vector[0],
+        o.sun.vector[1],
+        o.sun.magnitude,
+        o.carrier.vector[0],
+        o.carrier.vector[1],
+        o.carrier.magnitude
+    );
+    for i in 0..o.planets.len() {
+        let p = o.planets[i];
+        let _ = write!(
+            s,
+            ",{:.3},{:.3},{:.3},{:.6},{:.3},{:.3}",
+            p.vector[0],
+            p.vector[1],
+            p.magnitude,
+            o.load_sharing[i],
+            o.sun_mesh_load[i],
+            o.ring_mesh_load[i]
+        );
+    }
+    let _ = write!(
+        s,
+        ",{},{},{:.1},{:.1},{:.9e},{}",
+        o.pairs_in_contact,
+        o.coast_pairs_in_contact,
+        o.sun_stress.max_tensile.value,
+        o.sun_stress.max_compressive.value,
+        o.sun_twist,
+        u8::from(o.lcp.status == crate::contact::LcpStatus::Solved)
+    );
+}
+
+/// The summary as the table `simulate` prints.
+pub fn table(s: &Summary) -> String {
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "{} planets, dt = {} s, {} steps recorded over {:.4} s after {:.4} s settling",
+        s.planets, s.time_step, s.steps, s.duration, s.settle
+    );
+    let _ = writeln!(
+        t,
+        "{:<24} {:>11} {:>11} {:>11} {:>11}",
+        "", "mean", "min", "max", "peak-peak"
+    );
+    let mut line = |name: &str, st: &Stats, scale: f64| {
+        let _ = writeln!(
+            t,
+            "{name:<24} {:>11.2} {:>11.2} {:>11.2} {:>11.2}",
+            st.mean * scale,
+            st.min * scale,
+            st.max * scale,
+            st.peak_to_peak * scale
+        );
+    };
+    line("sun bearing [N]", &s.sun_bearing, 1.0);
+    line("carrier bearing [N]", &s.carrier_bearing, 1.0);
+    for (i, p) in s.planet_bearing.iter().enumerate() {
+        line(&format!("planet {} bearing [N]", i + 1), p, 1.0);
+    }
+    for (i, p) in s.load_sharing.iter().enumerate() {
+        line(&format!("planet {} LS [%]", i + 1), p, 100.0);
+    }
+    line("sun max tensile [MPa]", &s.sun_max_tensile_stress, 1e-6);
+    line("sun max compr. [MPa]", &s.sun_max_compressive_stress, 1e-6);
+    let _ = writeln!(
+        t,
+        "overload sharing {:.4}; unsolved LCP steps {}; real-time factor {:.3}",
+        s.overload_sharing, s.unsolved_steps, s.real_time_factor
+    );
+    t
+}
