@@ -1,0 +1,109 @@
+//! Real-time factor of the dynamic model (simulated seconds per wall second, one thread) for 3
+//! and 4 planets, nominal and with every error type active, at dt = 1e-4 s and 2.5e-5 s, with
+//! µs per step and per stage. Run with `scripts/bench` (or `cargo bench --bench model_step`);
+//! under `cargo test` it only smoke-runs a few steps. Reports medians of 5 repeats.
+
+use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML};
+use gearbox_twin::errors::{ManufacturingErrors, ToothRunError};
+use gearbox_twin::fe::cache;
+use gearbox_twin::geometry::GearSet;
+use gearbox_twin::model::{Model, StepInput};
+use std::time::Instant;
+
+fn all_errors(planets: usize) -> ManufacturingErrors {
+    let e = 25e-6;
+    ManufacturingErrors {
+        sun_position_x: e,
+        ring_position_x: e,
+        planet_radial: vec![e; 1],
+        planet_tangential: vec![e; 1],
+        sun_runout: e,
+        ring_runout: e,
+        planet_runout: vec![e; 1],
+        planet_thickness: vec![e; 1.min(planets)],
+        sun_thickness: ToothRunError {
+            thickness: e,
+            first_tooth: 0,
+            tooth_count: 7,
+        },
+        ring_thickness: ToothRunError {
+            thickness: e,
+            first_tooth: 0,
+            tooth_count: 25,
+        },
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    let full = std::env::args().any(|a| a == "--bench");
+    let (steps_per_run, repeats) = if full { (2000, 5) } else { (5, 1) };
+    println!(
+        "| planets | errors | dt [s] | real-time factor | µs/step | contact | LCP+W | integrate | outputs |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for (name, yaml) in [("3", OH58_3PLANET_YAML), ("4", OH58_4PLANET_YAML)] {
+        for dt in ["1e-4 s", "2.5e-5 s"] {
+            let text = yaml.replace("time_step: 1e-4 s", &format!("time_step: {dt}"));
+            let cfg = GearboxConfig::from_yaml_str(&text).expect("preset");
+            let set = GearSet::new(&cfg).expect("geometry");
+            let (tables, _) =
+                cache::load_or_compute(&cfg, &set, &cache::default_dir()).expect("FE tables");
+            for with_errors in [false, true] {
+                let errors = if with_errors {
+                    all_errors(set.planets.len())
+                } else {
+                    ManufacturingErrors::default()
+                };
+                let input = StepInput {
+                    sun_speed: cfg.operating_point.input_speed.si(),
+                    sun_torque: cfg.operating_point.input_torque.si(),
+                };
+                let (mut rtf, mut per_step, mut stages) = (
+                    Vec::new(),
+                    Vec::new(),
+                    [Vec::new(), Vec::new(), Vec::new(), Vec::new()],
+                );
+                for _ in 0..repeats {
+                    let mut model = Model::new(&cfg, &tables).expect("model");
+                    model.set_errors(&errors).expect("errors");
+                    let mut acc = [0.0; 4];
+                    let start = Instant::now();
+                    for _ in 0..steps_per_run {
+                        let t = model.step(&input).expect("step").times;
+                        for (a, d) in
+                            acc.iter_mut()
+                                .zip([t.contact_search, t.lcp, t.integration, t.outputs])
+                        {
+                            *a += d.as_secs_f64();
+                        }
+                    }
+                    let wall = start.elapsed().as_secs_f64();
+                    rtf.push(steps_per_run as f64 * model.time_step() / wall);
+                    per_step.push(wall / steps_per_run as f64 * 1e6);
+                    for (s, a) in stages.iter_mut().zip(acc) {
+                        s.push(a / steps_per_run as f64 * 1e6);
+                    }
+                }
+                let [c, l, i, o] = stages.map(median);
+                println!(
+                    "| {name} | {} | {dt} | {:.3} | {:.1} | {c:.1} | {l:.1} | {i:.1} | {o:.1} |",
+                    if with_errors {
+                        "all types, 25 µm"
+                    } else {
+                        "none"
+                    },
+                    median(rtf),
+                    median(per_step)
+                );
+            }
+        }
+    }
+    if !full {
+        println!("(smoke run: pass --bench for the measurement)");
+    }
+}
