@@ -101,11 +101,7 @@ impl LcpSolver {
             let mut infeasible = 0;
             let mut largest = None;
             for i in 0..n {
-                let bad = if self.free[i] {
-                    self.lambda[i] < -tolerance_lambda(tolerance, w_matrix, n, i)
-                } else {
-                    self.w[i] < -tolerance
-                };
+                let bad = self.infeasible(w_matrix, n, i, tolerance);
                 if bad {
                     infeasible += 1;
                     largest = Some(i);
@@ -137,14 +133,33 @@ impl LcpSolver {
 
     fn exchange_all(&mut self, w_matrix: &[f64], n: usize, tolerance: f64) {
         for i in 0..n {
-            let bad = if self.free[i] {
-                self.lambda[i] < -tolerance_lambda(tolerance, w_matrix, n, i)
-            } else {
-                self.w[i] < -tolerance
-            };
+            let bad = self.infeasible(w_matrix, n, i, tolerance);
             if bad {
                 self.free[i] = !self.free[i];
             }
+        }
+    }
+
+    /// Whether unknown i violates its bound: free with λ < 0, or at zero with w < 0.
+    /// The tolerance on λ corresponds to `tolerance` on w through the diagonal of W.
+    fn infeasible(&self, w_matrix: &[f64], n: usize, i: usize, tolerance: f64) -> bool {
+        if self.free[i] {
+            self.lambda[i] < -tolerance / w_matrix[i * n + i]
+        } else {
+            self.w[i] < -tolerance
+        }
+    }
+
+    /// w = W λ + q.
+    fn update_gaps(&mut self, w_matrix: &[f64], q: &[f64], n: usize) {
+        for i in 0..n {
+            let row = &w_matrix[i * n..(i + 1) * n];
+            self.w[i] = q[i]
+                + row
+                    .iter()
+                    .zip(&self.lambda[..n])
+                    .map(|(a, b)| a * b)
+                    .sum::<f64>();
         }
     }
 
@@ -194,15 +209,7 @@ impl LcpSolver {
         for a in 0..m {
             self.lambda[self.index[a]] = self.rhs[a];
         }
-        for i in 0..n {
-            let row = &w_matrix[i * n..(i + 1) * n];
-            self.w[i] = q[i]
-                + row
-                    .iter()
-                    .zip(&self.lambda[..n])
-                    .map(|(a, b)| a * b)
-                    .sum::<f64>();
-        }
+        self.update_gaps(w_matrix, q, n);
         true
     }
 
@@ -222,15 +229,7 @@ impl LcpSolver {
                     self.free[i] = false;
                 }
             }
-            for i in 0..n {
-                let row = &w_matrix[i * n..(i + 1) * n];
-                self.w[i] = q[i]
-                    + row
-                        .iter()
-                        .zip(&self.lambda[..n])
-                        .map(|(a, b)| a * b)
-                        .sum::<f64>();
-            }
+            self.update_gaps(w_matrix, q, n);
         }
         let mut residual: f64 = 0.0;
         let mut active = 0;
@@ -258,11 +257,6 @@ impl LcpSolver {
             active,
         }
     }
-}
-
-/// Tolerance on λ that corresponds to `tolerance` on w for unknown i (via the diagonal of W).
-fn tolerance_lambda(tolerance: f64, w_matrix: &[f64], n: usize, i: usize) -> f64 {
-    tolerance / w_matrix[i * n + i]
 }
 
 #[cfg(test)]
