@@ -216,9 +216,9 @@ pub struct Model {
     rhs: Vec<f64>,
     force: Vec<f64>,
     tmp: Vec<f64>,
-    stress_sun: Vec<f64>,
-    stress_ring: Vec<f64>,
-    stress_planet: Vec<f64>,
+    stress_sun: FilletField,
+    stress_ring: FilletField,
+    stress_planet: Vec<FilletField>,
     lcp: LcpSolver,
     output: StepOutput,
 }
@@ -329,9 +329,16 @@ impl Model {
             sun_thickness: vec![0.0; set.sun.teeth],
             ring_thickness: vec![0.0; set.ring.teeth],
             planet_thickness: vec![vec![0.0; set.planet.teeth]; planets],
-            stress_sun: vec![0.0; set.sun.teeth * 2 * nf],
-            stress_ring: vec![0.0; set.ring.teeth * 2 * tables.ring.fillet_t.len()],
-            stress_planet: vec![0.0; planets * set.planet.teeth * 2 * tables.planet.fillet_t.len()],
+            stress_sun: FilletField::new(GearId::Sun, set.sun.teeth, nf),
+            stress_ring: FilletField::new(GearId::Ring, set.ring.teeth, tables.ring.fillet_t.len()),
+            stress_planet: vec![
+                FilletField::new(
+                    GearId::Planet,
+                    set.planet.teeth,
+                    tables.planet.fillet_t.len()
+                );
+                planets
+            ],
             tables: tables.clone(),
             set,
             n,
@@ -788,9 +795,9 @@ impl Model {
         let lambda = self.lcp.lambda(m);
         out.pairs_in_contact = 0;
         out.coast_pairs_in_contact = 0;
-        self.stress_sun.iter_mut().for_each(|s| *s = 0.0);
-        self.stress_ring.iter_mut().for_each(|s| *s = 0.0);
-        self.stress_planet.iter_mut().for_each(|s| *s = 0.0);
+        self.stress_sun.clear();
+        self.stress_ring.clear();
+        self.stress_planet.iter_mut().for_each(FilletField::clear);
         for (k, pair) in self.pairs.iter().enumerate() {
             let load = lambda[k] * scale;
             if load <= 0.0 {
@@ -806,16 +813,13 @@ impl Model {
                 out.sun_mesh_load[pair.planet] += load;
             }
             let (fa, fb) = pair.flanks();
-            let (a_id, a_acc, a_teeth) = if pair.ring {
-                (GearId::Ring, &mut self.stress_ring, self.set.ring.teeth)
+            let a_field = if pair.ring {
+                &mut self.stress_ring
             } else {
-                (GearId::Sun, &mut self.stress_sun, self.set.sun.teeth)
+                &mut self.stress_sun
             };
-            accumulate_stress(
+            a_field.add(
                 &self.tables,
-                a_id,
-                a_acc,
-                a_teeth,
                 pair.sep.a_tooth,
                 FlankPoint {
                     flank: fa,
@@ -823,15 +827,8 @@ impl Model {
                 },
                 load,
             );
-            let zp = self.set.planet.teeth;
-            let nf = self.tables.planet.fillet_t.len();
-            let slice =
-                &mut self.stress_planet[pair.planet * zp * 2 * nf..(pair.planet + 1) * zp * 2 * nf];
-            accumulate_stress(
+            self.stress_planet[pair.planet].add(
                 &self.tables,
-                GearId::Planet,
-                slice,
-                zp,
                 pair.sep.b_tooth,
                 FlankPoint {
                     flank: fb,
@@ -840,15 +837,10 @@ impl Model {
                 load,
             );
         }
-        out.sun_stress = extremes(&self.stress_sun, self.set.sun.teeth);
-        out.ring_stress = extremes(&self.stress_ring, self.set.ring.teeth);
-        let zp = self.set.planet.teeth;
-        let nf = self.tables.planet.fillet_t.len();
-        for i in 0..self.planets {
-            out.planet_stress[i] = extremes(
-                &self.stress_planet[i * zp * 2 * nf..(i + 1) * zp * 2 * nf],
-                zp,
-            );
+        out.sun_stress = self.stress_sun.extremes();
+        out.ring_stress = self.stress_ring.extremes();
+        for (o, field) in out.planet_stress.iter_mut().zip(&self.stress_planet) {
+            *o = field.extremes();
         }
         out.lcp = report;
         out.sun_angle = self.sun_angle;
@@ -868,63 +860,88 @@ fn pin_offset(errors: &ManufacturingErrors, i: usize, phi: f64) -> [f64; 2] {
     [er * c + et * s, er * s - et * c]
 }
 
-/// Adds a load's fillet stresses on the loaded tooth and its neighbours into `acc`
-/// (layout [tooth][side][point]).
-fn accumulate_stress(
-    tables: &Tables,
-    id: GearId,
-    acc: &mut [f64],
+/// Fillet principal stress of one gear at every sampled fillet point of the teeth loaded in a
+/// step (layout [tooth][side][point]). Only the rows of touched teeth are cleared and scanned.
+#[derive(Debug, Clone)]
+struct FilletField {
+    gear: GearId,
     teeth: usize,
-    tooth: usize,
-    load: FlankPoint,
-    force: f64,
-) {
-    let gear = tables.gear(id);
-    let nf = gear.fillet_t.len();
-    let scale = force / gear.face_width;
-    for offset in -crate::fe::tables::NEIGHBOURS..=crate::fe::tables::NEIGHBOURS {
-        let t = (tooth as i64 + offset).rem_euclid(teeth as i64) as usize;
-        for (s, side) in Flank::BOTH.into_iter().enumerate() {
-            let Some((lo, hi, w)) = gear.fillet_stress_rows(load, offset, side) else {
-                continue;
-            };
-            let out = &mut acc[(t * 2 + s) * nf..(t * 2 + s + 1) * nf];
-            for ((o, l), h) in out.iter_mut().zip(lo).zip(hi) {
-                *o += scale * ((1.0 - w) * l + w * h);
+    points: usize,
+    values: Vec<f64>,
+    dirty: Vec<bool>,
+    touched: Vec<usize>,
+}
+
+impl FilletField {
+    fn new(gear: GearId, teeth: usize, points: usize) -> FilletField {
+        FilletField {
+            gear,
+            teeth,
+            points,
+            values: vec![0.0; teeth * 2 * points],
+            dirty: vec![false; teeth],
+            touched: Vec::with_capacity(teeth),
+        }
+    }
+
+    fn clear(&mut self) {
+        for &t in &self.touched {
+            self.values[t * 2 * self.points..(t + 1) * 2 * self.points]
+                .iter_mut()
+                .for_each(|v| *v = 0.0);
+            self.dirty[t] = false;
+        }
+        self.touched.clear();
+    }
+
+    /// Adds the stresses of `force` [N] at `load` on `tooth` to that tooth and its neighbours.
+    fn add(&mut self, tables: &Tables, tooth: usize, load: FlankPoint, force: f64) {
+        let gear = tables.gear(self.gear);
+        let scale = force / gear.face_width;
+        let nf = self.points;
+        for offset in -crate::fe::tables::NEIGHBOURS..=crate::fe::tables::NEIGHBOURS {
+            let t = (tooth as i64 + offset).rem_euclid(self.teeth as i64) as usize;
+            if !self.dirty[t] {
+                self.dirty[t] = true;
+                self.touched.push(t);
+            }
+            for (s, side) in Flank::BOTH.into_iter().enumerate() {
+                let Some((lo, hi, w)) = gear.fillet_stress_rows(load, offset, side) else {
+                    continue;
+                };
+                let out = &mut self.values[(t * 2 + s) * nf..(t * 2 + s + 1) * nf];
+                for ((o, l), h) in out.iter_mut().zip(lo).zip(hi) {
+                    *o += scale * ((1.0 - w) * l + w * h);
+                }
             }
         }
     }
-}
 
-fn extremes(acc: &[f64], teeth: usize) -> GearStress {
-    let nf = acc.len() / (teeth * 2).max(1);
-    let mut out = GearStress::default();
-    for (k, row) in acc.chunks_exact(nf.max(1)).enumerate() {
-        let (max, min) = row
-            .iter()
-            .fold((f64::MIN, f64::MAX), |(a, b), &v| (a.max(v), b.min(v)));
-        let (tooth, flank) = (
-            k / 2,
-            if k % 2 == 0 {
-                Flank::Positive
-            } else {
-                Flank::Negative
-            },
-        );
-        if max > out.max_tensile.value {
-            out.max_tensile = StressExtreme {
-                value: max,
-                tooth,
-                flank,
-            };
+    fn extremes(&self) -> GearStress {
+        let mut out = GearStress::default();
+        for &tooth in &self.touched {
+            for (s, flank) in Flank::BOTH.into_iter().enumerate() {
+                let row =
+                    &self.values[(tooth * 2 + s) * self.points..(tooth * 2 + s + 1) * self.points];
+                let (max, min) = row
+                    .iter()
+                    .fold((f64::MIN, f64::MAX), |(a, b), &v| (a.max(v), b.min(v)));
+                if max > out.max_tensile.value {
+                    out.max_tensile = StressExtreme {
+                        value: max,
+                        tooth,
+                        flank,
+                    };
+                }
+                if min < out.max_compressive.value {
+                    out.max_compressive = StressExtreme {
+                        value: min,
+                        tooth,
+                        flank,
+                    };
+                }
+            }
         }
-        if min < out.max_compressive.value {
-            out.max_compressive = StressExtreme {
-                value: min,
-                tooth,
-                flank,
-            };
-        }
+        out
     }
-    out
 }
