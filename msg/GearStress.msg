@@ -1,0 +1,34 @@
+# The extreme fillet (tooth root) principal stresses of one gear over one publish window.
+# The fillet surface is traction-free, so its principal stress is the tangential stress there.
+
+# Possible values of the *_flank fields: which side of the tooth the fillet is on.
+# The flank that carries the load when the input drives in the positive direction.
+uint8 FLANK_DRIVE=0
+# The opposite flank (loaded only in back-side contact).
+uint8 FLANK_COAST=1
+# No tooth was loaded in the window, so there is no extreme (the stress is 0).
+uint8 FLANK_NONE=255
+
+# Largest tensile principal stress in any fillet of the gear [Pa], >= 0.
+float64 max_tensile_stress
+
+# Tooth that carries max_tensile_stress, in [0, Z) (numbering as in ManufacturingErrors).
+uint32 max_tensile_tooth
+
+# Flank of the fillet that carries max_tensile_stress: one of FLANK_*.
+uint8 max_tensile_flank
+
+# Offset of the step at which max_tensile_stress occurs from the window start [s].
+float64 max_tensile_time_offset
+
+# Largest compressive principal stress in any fillet of the gear [Pa], <= 0 (the most negative).
+float64 max_compressive_stress
+
+# Tooth that carries max_compressive_stress, in [0, Z).
+uint32 max_compressive_tooth
+
+# Flank of the fillet that carries max_compressive_stress: one of FLANK_*.
+uint8 max_compressive_flank
+
+# Offset of the step at which max_compressive_stress occurs from the window start [s].
+float64 max_compressive_time_offset

@@ -1,0 +1,7 @@
+# One named value of a diagnostic status.
+
+# What the value is.
+string key
+
+# The value, as text.
+string value

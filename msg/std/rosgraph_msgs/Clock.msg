@@ -1,0 +1,3 @@
+# The current time of a simulated clock, published on /clock when use_sim_time is true.
+
+builtin_interfaces/Time clock
