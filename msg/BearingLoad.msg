@@ -2,6 +2,7 @@
 # carrier) body exerts on its bearing, in the plane of the gears [N].
 
 # Possible values of frame.
+
 # Components along the global x and y axes (fixed in space; see ManufacturingErrors).
 uint8 FRAME_GLOBAL=0
 # Components in the frame of the planet's pin, which rotates with the carrier: x radially

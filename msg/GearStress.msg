@@ -2,6 +2,7 @@
 # The fillet surface is traction-free, so its principal stress is the tangential stress there.
 
 # Possible values of the *_flank fields: which side of the tooth the fillet is on.
+
 # The flank that carries the load when the input drives in the positive direction.
 uint8 FLANK_DRIVE=0
 # The opposite flank (loaded only in back-side contact).

@@ -3,6 +3,7 @@
 # a window covers [header.stamp, header.stamp + duration) of the message that carries it.
 
 # Bits of flags.
+
 # No valid operating point for longer than the input timeout: the model ran on the last one.
 uint32 FLAG_STALE_INPUT=1
 # The model fell behind real time and skipped steps before this window (model time jumped).

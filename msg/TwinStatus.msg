@@ -2,6 +2,7 @@
 # go to /diagnostics as diagnostic_msgs/DiagnosticArray.
 
 # Possible values of state.
+
 # Loading the configuration or computing the influence tables; no outputs yet.
 uint8 STATE_STARTING=0
 # Stepping in time, keeping up with its clock.
@@ -45,8 +46,10 @@ uint64 skipped_steps
 # Steps quarantined since start (non-finite state or failed contact solve).
 uint64 quarantined_steps
 
-# Mean and largest wall time of one internal step over the last window [s].
+# Mean wall time of one internal step over the last window [s].
 float64 step_time_mean
+
+# Largest wall time of one internal step over the last window [s].
 float64 step_time_max
 
 # The manufacturing error set in force.

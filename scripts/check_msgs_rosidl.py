@@ -6,6 +6,9 @@ first one), every NAME.msg is converted to NAME.idl by rosidl_adapter (what
 rosidl_generate_interfaces does first) and the .idl is parsed by rosidl_parser (what every rosidl
 generator reads). Both validate names, types, bounds and constant values.
 
+With --package-xml FILE, the package manifest is parsed and validated by catkin_pkg (what colcon
+reads), and must declare what an interface package needs.
+
 With --expect FILE (JSON written by the Rust test from the build script's parse), the structure
 rosidl_parser found (member names, types and order; constant names, types and values) must equal
 ours, so a type our generator maps differently from ROS fails here.
@@ -21,6 +24,7 @@ import sys
 import tempfile
 
 try:
+    import rosidl_adapter.msg
     from rosidl_adapter import convert_to_idl
     from rosidl_parser import definition
     from rosidl_parser.parser import parse_idl_file
@@ -31,6 +35,10 @@ except ImportError as e:  # the test must fail, loudly, rather than skip
         file=sys.stderr,
     )
     sys.exit(2)
+
+# rosidl_adapter prints a line per file it reads and writes; silence it in its own module (not
+# by redirecting sys.stdout, which EmPy, its template engine, replaces with its own proxy).
+rosidl_adapter.msg.print = lambda *args, **kwargs: None
 
 
 def type_string(t):
@@ -80,14 +88,44 @@ def check_package(pkg_dir, pkg_name, out_dir):
     return found
 
 
+def check_package_xml(path):
+    """Failures of an interface package's package.xml, as catkin_pkg (colcon's parser) sees it."""
+    try:
+        from catkin_pkg.package import parse_package
+    except ImportError as e:
+        print(f"catkin_pkg missing ({e}): run scripts/setup (python3-catkin-pkg)", file=sys.stderr)
+        sys.exit(2)
+    pkg = parse_package(str(path))  # raises InvalidPackage, with the reason, when malformed
+    pkg.validate()
+    failures = []
+    names = lambda deps: {d.name for d in deps}
+    if "rosidl_default_generators" not in names(pkg.buildtool_depends):
+        failures.append(f"{path}: no buildtool_depend rosidl_default_generators")
+    if "rosidl_default_runtime" not in names(pkg.exec_depends):
+        failures.append(f"{path}: no exec_depend rosidl_default_runtime")
+    if "rosidl_interface_packages" not in {g.name for g in pkg.member_of_groups}:
+        failures.append(f"{path}: not a member_of_group rosidl_interface_packages")
+    if pkg.get_build_type() != "ament_cmake":
+        failures.append(f"{path}: build_type {pkg.get_build_type()}, expected ament_cmake")
+    return pkg.name, failures
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("dirs", nargs="+", type=pathlib.Path, help="package directories of .msg files")
     ap.add_argument("--package", help="package name of the first directory (default: its name)")
     ap.add_argument("--expect", type=pathlib.Path, help="JSON of the structures we generate")
+    ap.add_argument("--package-xml", type=pathlib.Path, help="package.xml to validate")
     args = ap.parse_args()
 
     failures = []
+    if args.package_xml:
+        try:
+            name, bad = check_package_xml(args.package_xml)
+            failures += bad
+            print(f"catkin_pkg: {args.package_xml}: package {name}")
+        except Exception as e:
+            failures.append(f"{args.package_xml}: catkin_pkg rejected it: {type(e).__name__}: {e}")
     found = {}
     with tempfile.TemporaryDirectory() as tmp:
         for i, d in enumerate(args.dirs):

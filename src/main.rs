@@ -24,6 +24,18 @@ enum Command {
     Config(ConfigCommand),
     /// Print the derived gear geometry, meshes, planet phasing and kinematics; draw the profiles.
     Geometry(GeometryArgs),
+    /// The ROS 2 message definitions (package gearbox_twin_msgs).
+    #[command(subcommand)]
+    Msgs(MsgsCommand),
+}
+
+#[derive(Subcommand)]
+enum MsgsCommand {
+    /// Write DIR as a ROS 2 interface package (package.xml, CMakeLists.txt, msg/) for colcon.
+    Export {
+        /// The package directory to write, e.g. ~/ws/src/gearbox_twin_msgs.
+        dir: PathBuf,
+    },
 }
 
 #[derive(Subcommand)]
@@ -124,6 +136,16 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     println!("wrote {}", out.display());
                 }
             }
+            Ok(())
+        }
+        Command::Msgs(MsgsCommand::Export { dir }) => {
+            let files = gearbox_twin::msgs::export::export_package(&dir)?;
+            println!(
+                "wrote ROS 2 interface package {} ({} files) to {}",
+                gearbox_twin::msgs::PACKAGE,
+                files.len(),
+                dir.display()
+            );
             Ok(())
         }
     }

@@ -1,6 +1,7 @@
 # The status of one component of a system.
 
 # Possible values of level.
+
 byte OK=0
 byte WARN=1
 byte ERROR=2
