@@ -136,12 +136,12 @@ fn sample_base(base: &BaseType, seed: &str, k: usize, field: &str) -> String {
         BaseType::Primitive(p @ (Primitive::Float32 | Primitive::Float64)) => {
             format!("{seed} as {} * 0.5 + {k}.25", p.rust_name())
         }
-        BaseType::Primitive(p @ (Primitive::Int64 | Primitive::Uint64)) => {
-            // Large values, so that all eight bytes are exercised.
-            format!(
-                "(({seed} * 7 + {k}) % 100 + 1) as {} * 1_000_000_007",
-                p.rust_name()
-            )
+        // Large values, so that all eight bytes are exercised (seed is already a u64).
+        BaseType::Primitive(Primitive::Uint64) => {
+            format!("(({seed} * 7 + {k}) % 100 + 1) * 1_000_000_007")
+        }
+        BaseType::Primitive(Primitive::Int64) => {
+            format!("(({seed} * 7 + {k}) % 100 + 1) as i64 * 1_000_000_007")
         }
         BaseType::Primitive(Primitive::String) => format!("format!(\"{field}{{}}\", {seed})"),
         BaseType::BoundedString(n) => {
