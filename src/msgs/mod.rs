@@ -202,3 +202,27 @@ pub fn from_cdr<T: RosMessage>(bytes: &[u8]) -> Result<T, CdrError> {
     }
     Ok(msg)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_follow_ros_conventions() {
+        // ROS name (MCAP schema name, `ros2 topic info`) and the DDS type name that ros2-client
+        // announces, which a ROS 2 node must see to match our topics.
+        let info = <BearingLoads as RosMessage>::INFO;
+        assert_eq!(info.ros_name, "gearbox_twin_msgs/msg/BearingLoads");
+        assert_eq!(
+            info.type_name().dds_msg_type(),
+            "gearbox_twin_msgs::msg::dds_::BearingLoads_"
+        );
+        assert_eq!(
+            find("diagnostic_msgs/DiagnosticArray").map(|m| m.ros_name),
+            Some("diagnostic_msgs/msg/DiagnosticArray")
+        );
+        assert_eq!(find("gearbox_twin_msgs/msg/Nope"), None);
+        assert_eq!(diagnostic_msgs::DiagnosticStatus::STALE, 3);
+        assert_eq!(BearingLoad::FRAME_PLANET_PIN, 1);
+    }
+}
