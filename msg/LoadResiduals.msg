@@ -20,6 +20,9 @@ float64 reference_load
 # Alarm threshold on the normalised residuals [-], > 0.
 float64 threshold
 
+# Alarm threshold on the absolute load sharing residuals [-], > 0.
+float64 load_sharing_threshold
+
 # Residual of the sun bearing.
 BearingResidual sun
 
@@ -37,6 +40,3 @@ float64 overload_sharing
 
 # True when any alarm above is set, or |load_sharing[i]| exceeds load_sharing_threshold.
 bool alarm
-
-# Alarm threshold on the absolute load sharing residuals [-], > 0.
-float64 load_sharing_threshold

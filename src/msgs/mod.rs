@@ -5,7 +5,19 @@
 //! order and types follow the ROS IDL mapping, so their CDR encoding (rustdds, used by
 //! ros2-client, or [`to_cdr`]) is the ROS 2 wire format. Each type implements [`RosMessage`],
 //! whose [`MessageInfo`] carries the ROS name, the `.msg` text and the complete MCAP `ros2msg`
-//! schema text; [`MESSAGES`] lists them all.
+//! schema text; [`MESSAGES`] lists them all and [`visit_all`] runs generic code over every type.
+//!
+//! How the other stages use them:
+//! - `ros`: `node.create_topic(&name, T::INFO.type_name(), &qos)` then
+//!   `node.create_publisher::<T>(..)` / `create_subscription::<T>(..)`; ros2-client encodes with
+//!   the same rustdds CDR serializer as [`to_cdr`]. Standard types are here too
+//!   ([`diagnostic_msgs::DiagnosticArray`], [`rosgraph_msgs::Clock`], [`std_msgs::Header`]);
+//!   [`builtin_interfaces::Time`] converts from nanoseconds, seconds and ros2-client's times.
+//! - `record`: an MCAP schema `{name: T::INFO.ros_name, encoding: SCHEMA_ENCODING, data:
+//!   T::INFO.schema}`, channels with `message_encoding` [`MESSAGE_ENCODING`], and message data
+//!   `to_cdr(&msg)` (with its encapsulation header, as rosbag2 stores it); reading is
+//!   [`from_cdr`], or [`find`] by the schema name of a foreign bag.
+//! - tests: `T::sample(seed)` gives a deterministic value with every field set.
 //!
 //! ```
 //! use gearbox_twin::msgs::{OperatingPoint, RosMessage, from_cdr, to_cdr};
@@ -121,6 +133,12 @@ pub fn find(ros_name: &str) -> Option<&'static MessageInfo> {
                 .is_some_and(|(p, n)| p == m.package && n == m.name)
     })
 }
+
+/// MCAP schema encoding of [`MessageInfo::schema`] (ros2 profile).
+pub const SCHEMA_ENCODING: &str = "ros2msg";
+
+/// MCAP message encoding of [`to_cdr`]'s output (ros2 profile).
+pub const MESSAGE_ENCODING: &str = "cdr";
 
 /// The encapsulation header that precedes a little-endian CDR message in DDS and in MCAP
 /// (`cdr` message encoding): representation CDR_LE, options 0.
