@@ -4,7 +4,8 @@
 //! package.xml format 3 with rosidl_default_generators / rosidl_default_runtime /
 //! member_of_group rosidl_interface_packages; CMakeLists.txt with rosidl_generate_interfaces and
 //! DEPENDENCIES). The .msg files must be byte-identical to msg/. Exact tolerance.
-//! (`msgs_accepted_by_rosidl` runs rosidl and catkin_pkg, which colcon uses, on the output.)
+//! (`msgs_accepted_by_rosidl` runs rosidl and catkin_pkg on the output, and
+//! `msgs_package_builds_with_colcon` builds it with colcon.)
 
 use gearbox_twin::msgs::export::{dependencies, own_messages};
 use std::path::Path;
