@@ -1,5 +1,6 @@
 # Statistics over one publish window of the load on one bearing: the force that the gear (or
-# carrier) body exerts on its bearing, in the plane of the gears [N].
+# carrier) body exerts on its bearing, in the plane of the gears [N]. That is minus the model's
+# bearing force on its member (model::BearingForce); magnitudes are the same.
 
 # Possible values of frame.
 
@@ -9,7 +10,8 @@ uint8 FRAME_GLOBAL=0
 # outward from the carrier axis through the pin, y in the direction of positive rotation.
 uint8 FRAME_PLANET_PIN=1
 
-# The frame of mean_force: FRAME_GLOBAL for the sun and carrier, FRAME_PLANET_PIN for planets.
+# The frame of mean_force: the node publishes FRAME_GLOBAL for the sun and carrier and
+# FRAME_PLANET_PIN for planets (in which a steady planet load has a steady vector).
 uint8 frame
 
 # Mean of the force vector over the window [N]; z is always 0 (plane model).

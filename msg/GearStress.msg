@@ -1,12 +1,14 @@
 # The extreme fillet (tooth root) principal stresses of one gear over one publish window.
 # The fillet surface is traction-free, so its principal stress is the tangential stress there.
 
-# Possible values of the *_flank fields: which side of the tooth the fillet is on.
+# Possible values of the *_flank fields: which side of the tooth the fillet is on, by geometry
+# (as the model's fe::tables::Flank). A planet tooth is loaded on one flank by the sun mesh and
+# on the other by the ring mesh, so "drive" and "coast" would not name a side.
 
-# The flank that carries the load when the input drives in the positive direction.
-uint8 FLANK_DRIVE=0
-# The opposite flank (loaded only in back-side contact).
-uint8 FLANK_COAST=1
+# The flank at positive angles from the tooth's axis (in the direction of positive rotation).
+uint8 FLANK_POSITIVE=0
+# The flank at negative angles from the tooth's axis (the mirror image).
+uint8 FLANK_NEGATIVE=1
 # No tooth was loaded in the window, so there is no extreme (the stress is 0).
 uint8 FLANK_NONE=255
 

@@ -26,8 +26,10 @@ float64 ring_position_x
 # Radial position error of each planet pin [m], positive away from the carrier axis.
 float64[] planet_radial
 
-# Tangential position error of each planet pin [m], positive ahead in the direction of carrier
-# rotation: a positive value pushes that planet ahead of the others, so it carries more load.
+# Tangential position error of each planet pin [m], positive for a pin moved against the
+# direction of carrier rotation, so that its planet meets the sun's driving flanks before the
+# others: the paper's "pushed ahead of the other planets", which then carries the highest load
+# (a pin moved with the rotation unloads its planet). The model's convention (src/errors.rs).
 float64[] planet_tangential
 
 # Runout of the sun [m]: the offset of the centre of its teeth from its axis of rotation, along
