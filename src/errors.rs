@@ -17,7 +17,8 @@ use serde::{Deserialize, Serialize};
 
 /// Largest magnitude of any single error accepted: the tight-mesh geometry stays assemblable
 /// (flanks stay on their involutes, no tip-to-root interference) well beyond the 50 µm the paper
-/// studies; 0.2 mm is about a fifth of the smallest tip clearance (0.79 mm).
+/// studies; 0.2 mm is under a third of the smallest tip clearance (0.65 mm, planet tip to ring
+/// root).
 pub const MAX_ERROR: f64 = 0.2e-3;
 
 /// A thickness error on a contiguous run of teeth.

@@ -9,5 +9,6 @@ pub mod errors;
 pub mod fe;
 pub mod geometry;
 pub mod model;
+pub mod msgs;
 pub mod simulate;
 pub mod units;

@@ -26,6 +26,9 @@ enum Command {
     Geometry(GeometryArgs),
     /// Run the dynamic model at the configuration's operating point; write steps.csv and summary.json.
     Simulate(SimulateArgs),
+    /// The ROS 2 message definitions (package gearbox_twin_msgs).
+    #[command(subcommand)]
+    Msgs(MsgsCommand),
 }
 
 #[derive(Args)]
@@ -44,6 +47,15 @@ struct SimulateArgs {
     /// Output directory.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
+}
+
+#[derive(Subcommand)]
+enum MsgsCommand {
+    /// Write DIR as a ROS 2 interface package (package.xml, CMakeLists.txt, msg/) for colcon.
+    Export {
+        /// The package directory to write, e.g. ~/ws/src/gearbox_twin_msgs.
+        dir: PathBuf,
+    },
 }
 
 #[derive(Subcommand)]
@@ -216,6 +228,16 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     println!("wrote {}", out.display());
                 }
             }
+            Ok(())
+        }
+        Command::Msgs(MsgsCommand::Export { dir }) => {
+            let files = gearbox_twin::msgs::export::export_package(&dir)?;
+            println!(
+                "wrote ROS 2 interface package {} ({} files) to {}",
+                gearbox_twin::msgs::PACKAGE,
+                files.len(),
+                dir.display()
+            );
             Ok(())
         }
     }
