@@ -557,6 +557,8 @@ struct Checker {
     errors: Vec<ConfigError>,
 }
 
+// `!(value > bound)` on purpose: a NaN must fail every check.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 impl Checker {
     fn push(&mut self, e: ConfigError) {
         self.errors.push(e);

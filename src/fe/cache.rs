@@ -81,12 +81,11 @@ pub fn load_or_compute(
 ) -> Result<(Tables, Source), FeError> {
     let k = key(cfg, set);
     let file = path(dir, &k);
-    if let Ok(text) = std::fs::read_to_string(&file) {
-        if let Ok(t) = serde_json::from_str::<Tables>(&text) {
-            if t.key == k {
-                return Ok((t, Source::Cache));
-            }
-        }
+    if let Ok(text) = std::fs::read_to_string(&file)
+        && let Ok(t) = serde_json::from_str::<Tables>(&text)
+        && t.key == k
+    {
+        return Ok((t, Source::Cache));
     }
     let tables = Tables::compute(cfg, set)?;
     store(&tables, dir)?;

@@ -119,7 +119,8 @@ pub fn global_derivatives(
         }
     }
     let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
-    if !(det > 0.0) {
+    // Written as a negated comparison so that a NaN Jacobian is rejected too.
+    if det.is_nan() || det <= 0.0 {
         return None;
     }
     let inv = [
@@ -266,6 +267,34 @@ pub fn inverse_map(coords: &[[f64; 2]; 9], p: [f64; 2], tolerance: f64) -> Optio
     (xi.abs() <= lim && eta.abs() <= lim).then_some((xi, eta))
 }
 
+/// Consistent nodal forces [N per unit thickness] of a traction t(x) [Pa] on a quadratic edge
+/// with nodes (start, middle, end), by 3-point Gauss (exact for a linear traction on a straight
+/// edge with a central middle node).
+pub fn edge_nodal_forces(
+    edge: &[[f64; 2]; 3],
+    traction: impl Fn([f64; 2]) -> [f64; 2],
+) -> [[f64; 2]; 3] {
+    let mut f = [[0.0; 2]; 3];
+    for &(s, w) in &GAUSS3 {
+        let (n, dn) = lagrange(s);
+        let mut p = [0.0; 2];
+        let mut t = [0.0; 2];
+        for i in 0..3 {
+            p[0] += n[i] * edge[i][0];
+            p[1] += n[i] * edge[i][1];
+            t[0] += dn[i] * edge[i][0];
+            t[1] += dn[i] * edge[i][1];
+        }
+        let len = t[0].hypot(t[1]);
+        let tr = traction(p);
+        for i in 0..3 {
+            f[i][0] += w * len * n[i] * tr[0];
+            f[i][1] += w * len * n[i] * tr[1];
+        }
+    }
+    f
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -317,32 +346,4 @@ mod tests {
             }
         }
     }
-}
-
-/// Consistent nodal forces [N per unit thickness] of a traction t(x) [Pa] on a quadratic edge
-/// with nodes (start, middle, end), by 3-point Gauss (exact for a linear traction on a straight
-/// edge with a central middle node).
-pub fn edge_nodal_forces(
-    edge: &[[f64; 2]; 3],
-    traction: impl Fn([f64; 2]) -> [f64; 2],
-) -> [[f64; 2]; 3] {
-    let mut f = [[0.0; 2]; 3];
-    for &(s, w) in &GAUSS3 {
-        let (n, dn) = lagrange(s);
-        let mut p = [0.0; 2];
-        let mut t = [0.0; 2];
-        for i in 0..3 {
-            p[0] += n[i] * edge[i][0];
-            p[1] += n[i] * edge[i][1];
-            t[0] += dn[i] * edge[i][0];
-            t[1] += dn[i] * edge[i][1];
-        }
-        let len = t[0].hypot(t[1]);
-        let tr = traction(p);
-        for i in 0..3 {
-            f[i][0] += w * len * n[i] * tr[0];
-            f[i][1] += w * len * n[i] * tr[1];
-        }
-    }
-    f
 }

@@ -64,7 +64,7 @@ impl Mesh {
     /// Fails with [`FeError::DegenerateElement`] if any element is folded or too distorted.
     pub fn check(&self, gear: &str) -> Result<Quality, FeError> {
         let q = self.quality();
-        if !(q.worst_jacobian_ratio >= MIN_JACOBIAN_RATIO) {
+        if q.worst_jacobian_ratio.is_nan() || q.worst_jacobian_ratio < MIN_JACOBIAN_RATIO {
             let c = self.element_coords(q.worst_element);
             return Err(FeError::DegenerateElement {
                 gear: gear.to_string(),
@@ -96,9 +96,13 @@ impl Mesh {
                 continue;
             }
             if let Some((xi, eta)) = element::inverse_map(&c, p, 2e-2) {
-                let excess = (xi.abs() - 1.0).max(eta.abs() - 1.0);
-                if best.is_none_or(|b| excess < b.3) {
-                    best = Some((e, xi.clamp(-1.0, 1.0), eta.clamp(-1.0, 1.0), excess));
+                // A point on a curved boundary may lie just outside the quadratic edge; the
+                // element whose clamped local point is nearest to it is the one it belongs to.
+                let (xc, ec) = (xi.clamp(-1.0, 1.0), eta.clamp(-1.0, 1.0));
+                let q = element::map(&c, xc, ec);
+                let dist = (q[0] - p[0]).hypot(q[1] - p[1]);
+                if best.is_none_or(|b| dist < b.3) {
+                    best = Some((e, xc, ec, dist));
                 }
             }
         }

@@ -321,7 +321,7 @@ impl System {
             .map(|(a, c)| (a - c).abs())
             .fold(0.0, f64::max);
         // Well-posed gear meshes reproduce x to ~1e-9; a free rigid-body mode gives O(1) or worse.
-        if !(err < 1e-3 * 7.0) {
+        if err.is_nan() || err >= 1e-3 * 7.0 {
             return Err(FeError::Singular {
                 gear: self.name.clone(),
                 cause: format!(
@@ -393,10 +393,10 @@ impl System {
     /// Node dof displacements [m] from an equation-space solution.
     pub fn expand_into(&self, solution: &[f64], nodal: &mut [[f64; 2]]) {
         for (node, u) in nodal.iter_mut().enumerate() {
-            for dir in 0..2 {
+            for (dir, ud) in u.iter_mut().enumerate() {
                 let i = 2 * node + dir;
                 let p = self.prescribed[i];
-                u[dir] = if p.is_nan() {
+                *ud = if p.is_nan() {
                     let (t, len) = self.terms[i];
                     t[..len]
                         .iter()

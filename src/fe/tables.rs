@@ -374,9 +374,9 @@ impl GearModel {
         let (n, _) = element::shape(xi, eta);
         let mut probe = Probe::default();
         for (i, &node) in self.mesh.mesh.elements[e].iter().enumerate() {
-            for d in 0..2 {
+            for (d, &dd) in dir.iter().enumerate() {
                 for &(eq, c) in self.system.dof_terms(2 * node + d) {
-                    probe.terms.push((eq as usize, c * n[i] * dir[d]));
+                    probe.terms.push((eq as usize, c * n[i] * dd));
                 }
             }
         }
@@ -435,9 +435,8 @@ impl GearModel {
         let (e, xi, eta) = self.locate(p, tooth, "a load point")?;
         let (n, _) = element::shape(xi, eta);
         for (i, &node) in self.mesh.mesh.elements[e].iter().enumerate() {
-            for d in 0..2 {
-                self.system
-                    .add_nodal_force(2 * node + d, n[i] * dir[d], load);
+            for (d, &dd) in dir.iter().enumerate() {
+                self.system.add_nodal_force(2 * node + d, n[i] * dd, load);
             }
         }
         Ok(())

@@ -345,7 +345,7 @@ impl ToothProfile {
                 let phi = u_p / r0;
                 let p = rot([q[0] - r0 * phi, q[1]], -phi);
                 let nn = rot([-n[0], -n[1]], -phi);
-                Some(self.from_generation_frame(p, nn, false))
+                Some(self.to_output_frame(p, nn, false))
             }
             Fillet::Shaper {
                 centre,
@@ -372,19 +372,14 @@ impl ToothProfile {
                 let phi_ring = phi * rwc / rwr;
                 let p = rot(qf, -phi_ring);
                 let nn = rot(rot([-n[0], -n[1]], phi), -phi_ring);
-                Some(self.from_generation_frame(p, nn, true))
+                Some(self.to_output_frame(p, nn, true))
             }
         }
     }
 
     /// Maps a generation-frame point (axis +y, right side) to the output frame. For the ring the
     /// generation axis is a space axis, so the angle is measured back from the next tooth axis.
-    fn from_generation_frame(
-        &self,
-        p: [f64; 2],
-        n: [f64; 2],
-        from_space_axis: bool,
-    ) -> ProfilePoint {
+    fn to_output_frame(&self, p: [f64; 2], n: [f64; 2], from_space_axis: bool) -> ProfilePoint {
         // Reflection across y = x: clockwise-from-+y becomes counter-clockwise-from-+x.
         let (mut p, mut n) = ([p[1], p[0]], [n[1], n[0]]);
         if from_space_axis {

@@ -1,0 +1,43 @@
+//! TEST GOAL (issue 3, cache): the tables' disk cache is keyed by the inputs — a second call
+//! with the same configuration loads the stored tables (identical values) in under 0.2 s, and
+//! a changed input (material, geometry or mesh setting) gets a different key and recomputes.
+
+use gearbox_twin::config::GearboxConfig;
+use gearbox_twin::fe::cache::{self, Source};
+use gearbox_twin::geometry::GearSet;
+use gearbox_twin::units::Pressure;
+
+#[test]
+fn cache_hits_for_equal_input_and_misses_for_changed_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = GearboxConfig::default_preset();
+    // A coarse mesh keeps the test quick; the cache logic does not depend on density.
+    cfg.fe.elements_across_tooth = 4;
+    cfg.fe.elements_along_flank = 6;
+    cfg.fe.elements_along_fillet = 3;
+    cfg.fe.elements_in_rim = 3;
+    let set = GearSet::new(&cfg).unwrap();
+    let (first, source) = cache::load_or_compute(&cfg, &set, dir.path()).unwrap();
+    assert_eq!(source, Source::Computed);
+    let start = std::time::Instant::now();
+    let (second, source) = cache::load_or_compute(&cfg, &set, dir.path()).unwrap();
+    let load = start.elapsed().as_secs_f64();
+    assert_eq!(source, Source::Cache);
+    assert_eq!(first, second);
+    println!("cache load {load:.4} s");
+    assert!(load < 0.2, "loading from cache took {load} s");
+
+    let mut changed = cfg.clone();
+    changed.material.youngs_modulus = Pressure(200e9);
+    assert_ne!(cache::key(&changed, &set), cache::key(&cfg, &set));
+    let (third, source) = cache::load_or_compute(&changed, &set, dir.path()).unwrap();
+    assert_eq!(source, Source::Computed);
+    assert_ne!(third.sun, first.sun);
+
+    let mut remeshed = cfg.clone();
+    remeshed.fe.elements_along_flank = 7;
+    assert_ne!(cache::key(&remeshed, &set), cache::key(&cfg, &set));
+    let mut regeared = cfg.clone();
+    regeared.cutters.rack.tip_radius_coefficient = 0.28;
+    assert_ne!(cache::key(&regeared, &set), cache::key(&cfg, &set));
+}
