@@ -65,3 +65,23 @@ fn thick_cylinder_radial_displacement_matches_lame() {
         );
     }
 }
+
+/// TEST GOAL: the body's mass properties (used by the dynamic model) are exact for an annulus:
+/// area π(b² − a²) and polar moment π(b⁴ − a⁴)/2 within 1e-6 (curved Q9 edges approximate the
+/// circles quadratically; 64 elements around keep that error near 2e-7).
+#[test]
+fn annulus_area_and_polar_moment_are_exact() {
+    let (a, b) = (0.03f64, 0.06f64);
+    let mesh = Mesh::mapped(4, 64, |u, v| {
+        let r = a + (b - a) * u;
+        let t = 4.0 * FRAC_PI_2 * v;
+        [r * t.cos(), r * t.sin()]
+    });
+    let (area, polar) = mesh.area_moments();
+    let pi = std::f64::consts::PI;
+    assert!((area / (pi * (b * b - a * a)) - 1.0).abs() < 1e-6, "{area}");
+    assert!(
+        (polar / (pi * (b.powi(4) - a.powi(4)) / 2.0) - 1.0).abs() < 1e-6,
+        "{polar}"
+    );
+}

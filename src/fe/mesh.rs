@@ -33,6 +33,24 @@ impl Mesh {
         c
     }
 
+    /// Area [m²] and polar second moment of area about the origin ∫ r² dA [m⁴] of the mesh
+    /// (3×3 Gauss, exact for the Q9 geometry up to the quadrature of r²·det J).
+    pub fn area_moments(&self) -> (f64, f64) {
+        let (mut area, mut polar) = (0.0, 0.0);
+        for e in 0..self.elements.len() {
+            let c = self.element_coords(e);
+            for &(xi, wx) in &element::GAUSS3 {
+                for &(eta, wy) in &element::GAUSS3 {
+                    let d = element::jacobian_det(&c, xi, eta) * wx * wy;
+                    let p = element::map(&c, xi, eta);
+                    area += d;
+                    polar += d * (p[0] * p[0] + p[1] * p[1]);
+                }
+            }
+        }
+        (area, polar)
+    }
+
     /// Worst element by Jacobian ratio (1 for a parallelogram).
     pub fn quality(&self) -> Quality {
         let mut worst = Quality {

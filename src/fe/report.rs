@@ -444,6 +444,9 @@ pub struct GearStats {
     pub worst_jacobian_ratio: f64,
     pub roll_samples: usize,
     pub fillet_samples: usize,
+    /// Mass [kg] and polar moment of inertia [kg·m²] of the meshed body.
+    pub mass: f64,
+    pub polar_moment_of_inertia: f64,
     /// Structural compliance of a tooth at its pitch-point roll, loaded tooth and its
     /// neighbours −2…+2 [m/N].
     pub pitch_structural_compliance: Vec<f64>,
@@ -460,7 +463,7 @@ pub struct Summary {
     pub half_width: Vec<HalfWidth>,
 }
 
-fn gear_stats(t: &GearTables, pitch_roll: f64) -> GearStats {
+fn gear_stats(t: &GearTables, pitch_roll: f64, density: f64) -> GearStats {
     GearStats {
         gear: t.gear.clone(),
         teeth: t.teeth,
@@ -471,6 +474,8 @@ fn gear_stats(t: &GearTables, pitch_roll: f64) -> GearStats {
         worst_jacobian_ratio: t.worst_jacobian_ratio,
         roll_samples: t.roll.len(),
         fillet_samples: t.fillet_t.len(),
+        mass: t.mass(density),
+        polar_moment_of_inertia: t.polar_moment_of_inertia(density),
         pitch_structural_compliance: (-2..=2)
             .map(|k| t.structural_compliance(pt(pitch_roll), pt(pitch_roll), k))
             .collect(),
@@ -486,18 +491,25 @@ pub fn summary(
     seconds: f64,
 ) -> Summary {
     let roll = |g: &crate::geometry::Gear, alpha: f64| g.base_radius * alpha.tan();
+    let rho = cfg.material.density.si();
     Summary {
         tables_from_cache: from_cache,
         seconds,
         gears: vec![
-            gear_stats(&tables.sun, roll(&set.sun, set.sun_planet.pressure_angle)),
+            gear_stats(
+                &tables.sun,
+                roll(&set.sun, set.sun_planet.pressure_angle),
+                rho,
+            ),
             gear_stats(
                 &tables.planet,
                 roll(&set.planet, set.sun_planet.pressure_angle),
+                rho,
             ),
             gear_stats(
                 &tables.ring,
                 roll(&set.ring, set.ring_planet.pressure_angle),
+                rho,
             ),
         ],
         stiffness: vec![
@@ -546,6 +558,13 @@ pub fn table(s: &Summary) -> String {
             g.factor_nonzeros,
             g.worst_jacobian_ratio,
             c.join(" ")
+        );
+    }
+    for g in &s.gears {
+        let _ = writeln!(
+            o,
+            "  {:<10} mass {:.4} kg, polar moment of inertia {:.4e} kg·m² (meshed body over the face width)",
+            g.gear, g.mass, g.polar_moment_of_inertia
         );
     }
     let _ = writeln!(

@@ -132,6 +132,11 @@ pub struct GearTables {
     /// Fillet tangential stress per unit line load [1/m]:
     /// [[load flank][load roll][tooth offset + 2][fillet side][fillet point]].
     fillet_stress: Vec<f64>,
+    /// Area of the meshed gear body [m²] and its polar second moment about the gear axis
+    /// ∫ r² dA [m⁴]: mass = ρ·b·area and polar moment of inertia = ρ·b·polar_area_moment
+    /// for the dynamic model (DESIGN.md §3: masses and inertias come from the FE geometry).
+    pub area: f64,
+    pub polar_area_moment: f64,
     /// Mesh statistics (for reports).
     pub nodes: usize,
     pub elements: usize,
@@ -148,6 +153,16 @@ pub struct FlankPoint {
 }
 
 impl GearTables {
+    /// Mass of the gear body [kg] for density `rho` [kg/m³] over the face width.
+    pub fn mass(&self, rho: f64) -> f64 {
+        rho * self.face_width * self.area
+    }
+
+    /// Polar moment of inertia about the gear axis [kg·m²] for density `rho` [kg/m³].
+    pub fn polar_moment_of_inertia(&self, rho: f64) -> f64 {
+        rho * self.face_width * self.polar_area_moment
+    }
+
     fn material(&self) -> PlaneMaterial {
         PlaneMaterial {
             youngs_modulus: self.youngs_modulus,
@@ -557,6 +572,7 @@ impl GearModel {
             fillet_stress.extend(stress.iter().map(|p| p.eval(sol)));
         }
         let q0 = g.profile.involute_point(radius[0]);
+        let (area, polar_area_moment) = self.mesh.mesh.area_moments();
         Ok(GearTables {
             gear: g.name.to_string(),
             teeth: g.teeth,
@@ -574,6 +590,8 @@ impl GearModel {
             fillet_position: fillet_pts.iter().map(|q| q.position).collect(),
             depth_compliance,
             fillet_stress,
+            area,
+            polar_area_moment,
             nodes: self.mesh.mesh.nodes.len(),
             elements: self.mesh.mesh.elements.len(),
             equations: neq,
