@@ -13,7 +13,7 @@ use crate::geometry::GearSet;
 use std::path::{Path, PathBuf};
 
 /// Bump when the mesher, element or table definition changes.
-pub const SCHEMA_VERSION: u32 = 2;
+pub const SCHEMA_VERSION: u32 = 3;
 
 /// 64-bit FNV-1a, applied twice with different offsets for a 128-bit key. Not cryptographic:
 /// the key only has to change when the input changes.

@@ -96,6 +96,43 @@ impl Mesh {
         Ok(q)
     }
 
+    /// Every element that contains `p` (to within `slack` [m] of the nearest one), with local
+    /// coordinates: a point on an element edge or node belongs to several, and quantities that
+    /// are discontinuous between elements (stresses) are averaged over them.
+    pub fn locate_all(
+        &self,
+        p: [f64; 2],
+        candidates: &[usize],
+        slack: f64,
+    ) -> Vec<(usize, f64, f64)> {
+        let mut found: Vec<(usize, f64, f64, f64)> = Vec::new();
+        for &e in candidates {
+            let c = self.element_coords(e);
+            let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+            for q in &c {
+                x0 = x0.min(q[0]);
+                x1 = x1.max(q[0]);
+                y0 = y0.min(q[1]);
+                y1 = y1.max(q[1]);
+            }
+            let pad = 1e-9 + 0.05 * (x1 - x0).max(y1 - y0);
+            if p[0] < x0 - pad || p[0] > x1 + pad || p[1] < y0 - pad || p[1] > y1 + pad {
+                continue;
+            }
+            if let Some((xi, eta)) = element::inverse_map(&c, p, 2e-2) {
+                let (xc, ec) = (xi.clamp(-1.0, 1.0), eta.clamp(-1.0, 1.0));
+                let q = element::map(&c, xc, ec);
+                found.push((e, xc, ec, (q[0] - p[0]).hypot(q[1] - p[1])));
+            }
+        }
+        let best = found.iter().map(|f| f.3).fold(f64::INFINITY, f64::min);
+        found
+            .into_iter()
+            .filter(|f| f.3 <= best + slack)
+            .map(|f| (f.0, f.1, f.2))
+            .collect()
+    }
+
     /// Element containing `p` and its local coordinates. `candidates` restricts the search
     /// (e.g. to the elements of a few tooth sectors); the bounding box filters cheaply.
     pub fn locate(&self, p: [f64; 2], candidates: &[usize]) -> Option<(usize, f64, f64)> {

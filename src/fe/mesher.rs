@@ -103,8 +103,14 @@ impl GearMesh {
     }
 }
 
-/// Side curve of the positive-angle half, bottom to tip, with 2·rows + 1 points.
-fn side_curve(gear: &Gear, d: &Density) -> Result<Vec<([f64; 2], SidePart)>, FeError> {
+/// Side curve of the positive-angle half, bottom to tip, with 2·rows + 1 points. The radial
+/// cut is spaced from `cut` (the fine density) so that fine and coarse sectors share it node
+/// for node.
+fn side_curve(
+    gear: &Gear,
+    d: &Density,
+    cut: &Density,
+) -> Result<Vec<([f64; 2], SidePart)>, FeError> {
     let z = gear.teeth as f64;
     let half = PI / z;
     let p = &gear.profile;
@@ -143,11 +149,11 @@ fn side_curve(gear: &Gear, d: &Density) -> Result<Vec<([f64; 2], SidePart)>, FeE
     let fillet_len = cum[dense];
     let total = land_len + fillet_len;
     let n_lf = 2 * (d.land + d.fillet);
-    let first_step = total / n_lf as f64;
+    let first_step = total / (2 * (cut.land + cut.fillet)) as f64;
     // Radial cut: geometric spacing from the body circle, ending with about the land/fillet
     // spacing so that the cells grow smoothly into the rim.
     let cut_len = (r_root - r_body).abs();
-    let n_cut = 2 * d.rim;
+    let n_cut = 2 * cut.rim;
     let ratio = geometric_ratio(cut_len, first_step, n_cut);
     let mut acc = 0.0;
     let mut step = first_step * ratio.powi(n_cut as i32 - 1);
@@ -203,8 +209,12 @@ fn geometric_ratio(length: f64, last: f64, n: usize) -> f64 {
 }
 
 /// Winslow-smoothed point grid of the sector template (2·across+1) × (2·rows+1), `i` fastest.
-fn sector_grid(gear: &Gear, d: &Density) -> Result<(Vec<[f64; 2]>, Vec<SidePart>), FeError> {
-    let side = side_curve(gear, d)?;
+fn sector_grid(
+    gear: &Gear,
+    d: &Density,
+    cut: &Density,
+) -> Result<(Vec<[f64; 2]>, Vec<SidePart>), FeError> {
+    let side = side_curve(gear, d, cut)?;
     let (ni, nj) = (2 * d.across + 1, 2 * d.rows() + 1);
     debug_assert_eq!(side.len(), nj);
     let z = gear.teeth as f64;
@@ -285,6 +295,20 @@ fn sector_grid(gear: &Gear, d: &Density) -> Result<(Vec<[f64; 2]>, Vec<SidePart>
             break;
         }
     }
+    // The sector is symmetric about the tooth axis; Gauss–Seidel sweeps in one direction and
+    // stops at a finite tolerance, so enforce the symmetry exactly: both flanks (and the
+    // mirror-image load cases of the tables) then see the same mesh.
+    for j in 1..nj - 1 {
+        for i in 1..ni / 2 {
+            let (a, b) = (g[idx(i, j)], g[idx(ni - 1 - i, j)]);
+            let m = [0.5 * (a[0] + b[0]), 0.5 * (a[1] - b[1])];
+            g[idx(i, j)] = m;
+            g[idx(ni - 1 - i, j)] = [m[0], -m[1]];
+        }
+        if ni % 2 == 1 {
+            g[idx(ni / 2, j)][1] = 0.0;
+        }
+    }
     Ok((g, side.iter().map(|s| s.1).collect()))
 }
 
@@ -359,22 +383,20 @@ pub fn mesh_gear(gear: &Gear, settings: &FeSettings) -> Result<GearMesh, FeError
     let z = gear.teeth;
     let refined = settings.refined_teeth.max(0) as usize;
     // The profile check uses a dense sampling independent of the mesh density.
-    let check = side_curve(
-        gear,
-        &Density {
-            across: 1,
-            flank: 40,
-            fillet: 30,
-            land: 4,
-            rim: 1,
-        },
-    )?;
+    let dense = Density {
+        across: 1,
+        flank: 40,
+        fillet: 30,
+        land: 4,
+        rim: 1,
+    };
+    let check = side_curve(gear, &dense, &dense)?;
     let pts: Vec<[f64; 2]> = check.iter().map(|c| c.0).collect();
     check_profile(gear, &pts)?;
 
-    let (gf, _) = sector_grid(gear, &fine)?;
+    let (gf, _) = sector_grid(gear, &fine, &fine)?;
     let (gc, _) = if refined * 2 + 1 < z {
-        sector_grid(gear, &coarse)?
+        sector_grid(gear, &coarse, &fine)?
     } else {
         (Vec::new(), Vec::new())
     };

@@ -398,40 +398,54 @@ impl GearModel {
         Ok(probe)
     }
 
-    /// Probe of the tangential stress at boundary point `p` with outward normal `normal`.
+    /// Probe of the tangential stress at boundary point `p` with outward normal `normal`,
+    /// averaged over the elements that share the point (a node or an edge).
     fn tangential_stress_probe(
         &self,
         p: [f64; 2],
         normal: [f64; 2],
         tooth: i64,
     ) -> Result<Probe, FeError> {
-        let (e, xi, eta) = self.locate(p, tooth, "a fillet point")?;
-        let c = self.mesh.mesh.element_coords(e);
-        let d = self.material.d_matrix();
-        let Some((_, dg, _)) = element::global_derivatives(&c, xi, eta) else {
-            return Err(FeError::DegenerateElement {
+        let found = self.mesh.mesh.locate_all(p, &self.candidates(tooth), 1e-9);
+        if found.is_empty() {
+            return Err(FeError::Input {
                 gear: self.gear.name.to_string(),
-                element: e,
-                ratio: -1.0,
-                limit: super::mesh::MIN_JACOBIAN_RATIO,
-                x_mm: p[0] * 1e3,
-                y_mm: p[1] * 1e3,
+                message: format!(
+                    "a fillet point at ({:.4}, {:.4}) mm lies outside the mesh",
+                    p[0] * 1e3,
+                    p[1] * 1e3
+                ),
             });
-        };
+        }
+        let d = self.material.d_matrix();
         let t = [-normal[1], normal[0]];
         // σ_tt = t·σ·t = w·(D ε), w = (t_x², t_y², 2 t_x t_y).
         let w = [t[0] * t[0], t[1] * t[1], 2.0 * t[0] * t[1]];
         let wd: Vec<f64> = (0..3)
             .map(|c| (0..3).map(|r| w[r] * d[r][c]).sum())
             .collect();
+        let share = 1.0 / found.len() as f64;
         let mut probe = Probe::default();
-        for (i, &node) in self.mesh.mesh.elements[e].iter().enumerate() {
-            // ε = (∂u_x/∂x, ∂u_y/∂y, ∂u_x/∂y + ∂u_y/∂x)
-            let gx = wd[0] * dg[i][0] + wd[2] * dg[i][1];
-            let gy = wd[1] * dg[i][1] + wd[2] * dg[i][0];
-            for (dir, g) in [(0, gx), (1, gy)] {
-                for &(eq, cf) in self.system.dof_terms(2 * node + dir) {
-                    probe.terms.push((eq as usize, cf * g));
+        for &(e, xi, eta) in &found {
+            let c = self.mesh.mesh.element_coords(e);
+            let Some((_, dg, _)) = element::global_derivatives(&c, xi, eta) else {
+                return Err(FeError::DegenerateElement {
+                    gear: self.gear.name.to_string(),
+                    element: e,
+                    ratio: -1.0,
+                    limit: super::mesh::MIN_JACOBIAN_RATIO,
+                    x_mm: p[0] * 1e3,
+                    y_mm: p[1] * 1e3,
+                });
+            };
+            for (i, &node) in self.mesh.mesh.elements[e].iter().enumerate() {
+                // ε = (∂u_x/∂x, ∂u_y/∂y, ∂u_x/∂y + ∂u_y/∂x)
+                let gx = wd[0] * dg[i][0] + wd[2] * dg[i][1];
+                let gy = wd[1] * dg[i][1] + wd[2] * dg[i][0];
+                for (dir, g) in [(0, gx), (1, gy)] {
+                    for &(eq, cf) in self.system.dof_terms(2 * node + dir) {
+                        probe.terms.push((eq as usize, share * cf * g));
+                    }
                 }
             }
         }
