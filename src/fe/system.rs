@@ -16,6 +16,7 @@ use super::element::{self, PlaneMaterial};
 use super::mesh::Mesh;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
     factorize_symbolic_cholesky,
@@ -275,7 +276,13 @@ impl System {
             sym,
             Side::Upper,
             SymmetricOrdering::Amd,
-            CholeskySymbolicParams::default(),
+            // Supernodal: dense kernels on the fill of a 2D FE matrix (faster than simplicial
+            // for these sizes, and far faster when this crate is built without optimisation,
+            // because faer's generic simplicial loop is then compiled at our opt-level).
+            CholeskySymbolicParams {
+                supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+                ..Default::default()
+            },
         )
         .map_err(|e| FeError::Singular {
             gear: self.name.clone(),
