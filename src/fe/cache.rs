@@ -13,7 +13,7 @@ use crate::geometry::GearSet;
 use std::path::{Path, PathBuf};
 
 /// Bump when the mesher, element or table definition changes.
-pub const SCHEMA_VERSION: u32 = 1;
+pub const SCHEMA_VERSION: u32 = 3;
 
 /// 64-bit FNV-1a, applied twice with different offsets for a 128-bit key. Not cryptographic:
 /// the key only has to change when the input changes.
@@ -81,12 +81,11 @@ pub fn load_or_compute(
 ) -> Result<(Tables, Source), FeError> {
     let k = key(cfg, set);
     let file = path(dir, &k);
-    if let Ok(text) = std::fs::read_to_string(&file) {
-        if let Ok(t) = serde_json::from_str::<Tables>(&text) {
-            if t.key == k {
-                return Ok((t, Source::Cache));
-            }
-        }
+    if let Ok(text) = std::fs::read_to_string(&file)
+        && let Ok(t) = serde_json::from_str::<Tables>(&text)
+        && t.key == k
+    {
+        return Ok((t, Source::Cache));
     }
     let tables = Tables::compute(cfg, set)?;
     store(&tables, dir)?;

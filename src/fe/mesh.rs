@@ -33,6 +33,24 @@ impl Mesh {
         c
     }
 
+    /// Area [m²] and polar second moment of area about the origin ∫ r² dA [m⁴] of the mesh
+    /// (3×3 Gauss, exact for the Q9 geometry up to the quadrature of r²·det J).
+    pub fn area_moments(&self) -> (f64, f64) {
+        let (mut area, mut polar) = (0.0, 0.0);
+        for e in 0..self.elements.len() {
+            let c = self.element_coords(e);
+            for &(xi, wx) in &element::GAUSS3 {
+                for &(eta, wy) in &element::GAUSS3 {
+                    let d = element::jacobian_det(&c, xi, eta) * wx * wy;
+                    let p = element::map(&c, xi, eta);
+                    area += d;
+                    polar += d * (p[0] * p[0] + p[1] * p[1]);
+                }
+            }
+        }
+        (area, polar)
+    }
+
     /// Worst element by Jacobian ratio (1 for a parallelogram).
     pub fn quality(&self) -> Quality {
         let mut worst = Quality {
@@ -64,7 +82,7 @@ impl Mesh {
     /// Fails with [`FeError::DegenerateElement`] if any element is folded or too distorted.
     pub fn check(&self, gear: &str) -> Result<Quality, FeError> {
         let q = self.quality();
-        if !(q.worst_jacobian_ratio >= MIN_JACOBIAN_RATIO) {
+        if q.worst_jacobian_ratio.is_nan() || q.worst_jacobian_ratio < MIN_JACOBIAN_RATIO {
             let c = self.element_coords(q.worst_element);
             return Err(FeError::DegenerateElement {
                 gear: gear.to_string(),
@@ -76,6 +94,43 @@ impl Mesh {
             });
         }
         Ok(q)
+    }
+
+    /// Every element that contains `p` (to within `slack` [m] of the nearest one), with local
+    /// coordinates: a point on an element edge or node belongs to several, and quantities that
+    /// are discontinuous between elements (stresses) are averaged over them.
+    pub fn locate_all(
+        &self,
+        p: [f64; 2],
+        candidates: &[usize],
+        slack: f64,
+    ) -> Vec<(usize, f64, f64)> {
+        let mut found: Vec<(usize, f64, f64, f64)> = Vec::new();
+        for &e in candidates {
+            let c = self.element_coords(e);
+            let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+            for q in &c {
+                x0 = x0.min(q[0]);
+                x1 = x1.max(q[0]);
+                y0 = y0.min(q[1]);
+                y1 = y1.max(q[1]);
+            }
+            let pad = 1e-9 + 0.05 * (x1 - x0).max(y1 - y0);
+            if p[0] < x0 - pad || p[0] > x1 + pad || p[1] < y0 - pad || p[1] > y1 + pad {
+                continue;
+            }
+            if let Some((xi, eta)) = element::inverse_map(&c, p, 2e-2) {
+                let (xc, ec) = (xi.clamp(-1.0, 1.0), eta.clamp(-1.0, 1.0));
+                let q = element::map(&c, xc, ec);
+                found.push((e, xc, ec, (q[0] - p[0]).hypot(q[1] - p[1])));
+            }
+        }
+        let best = found.iter().map(|f| f.3).fold(f64::INFINITY, f64::min);
+        found
+            .into_iter()
+            .filter(|f| f.3 <= best + slack)
+            .map(|f| (f.0, f.1, f.2))
+            .collect()
     }
 
     /// Element containing `p` and its local coordinates. `candidates` restricts the search
@@ -96,9 +151,13 @@ impl Mesh {
                 continue;
             }
             if let Some((xi, eta)) = element::inverse_map(&c, p, 2e-2) {
-                let excess = (xi.abs() - 1.0).max(eta.abs() - 1.0);
-                if best.is_none_or(|b| excess < b.3) {
-                    best = Some((e, xi.clamp(-1.0, 1.0), eta.clamp(-1.0, 1.0), excess));
+                // A point on a curved boundary may lie just outside the quadratic edge; the
+                // element whose clamped local point is nearest to it is the one it belongs to.
+                let (xc, ec) = (xi.clamp(-1.0, 1.0), eta.clamp(-1.0, 1.0));
+                let q = element::map(&c, xc, ec);
+                let dist = (q[0] - p[0]).hypot(q[1] - p[1]);
+                if best.is_none_or(|b| dist < b.3) {
+                    best = Some((e, xc, ec, dist));
                 }
             }
         }

@@ -132,6 +132,11 @@ pub struct GearTables {
     /// Fillet tangential stress per unit line load [1/m]:
     /// [[load flank][load roll][tooth offset + 2][fillet side][fillet point]].
     fillet_stress: Vec<f64>,
+    /// Area of the meshed gear body [m²] and its polar second moment about the gear axis
+    /// ∫ r² dA [m⁴]: mass = ρ·b·area and polar moment of inertia = ρ·b·polar_area_moment
+    /// for the dynamic model (DESIGN.md §3: masses and inertias come from the FE geometry).
+    pub area: f64,
+    pub polar_area_moment: f64,
     /// Mesh statistics (for reports).
     pub nodes: usize,
     pub elements: usize,
@@ -148,6 +153,16 @@ pub struct FlankPoint {
 }
 
 impl GearTables {
+    /// Mass of the gear body [kg] for density `rho` [kg/m³] over the face width.
+    pub fn mass(&self, rho: f64) -> f64 {
+        rho * self.face_width * self.area
+    }
+
+    /// Polar moment of inertia about the gear axis [kg·m²] for density `rho` [kg/m³].
+    pub fn polar_moment_of_inertia(&self, rho: f64) -> f64 {
+        rho * self.face_width * self.polar_area_moment
+    }
+
     fn material(&self) -> PlaneMaterial {
         PlaneMaterial {
             youngs_modulus: self.youngs_modulus,
@@ -402,49 +417,63 @@ impl GearModel {
         let (n, _) = element::shape(xi, eta);
         let mut probe = Probe::default();
         for (i, &node) in self.mesh.mesh.elements[e].iter().enumerate() {
-            for d in 0..2 {
+            for (d, &dd) in dir.iter().enumerate() {
                 for &(eq, c) in self.system.dof_terms(2 * node + d) {
-                    probe.terms.push((eq as usize, c * n[i] * dir[d]));
+                    probe.terms.push((eq as usize, c * n[i] * dd));
                 }
             }
         }
         Ok(probe)
     }
 
-    /// Probe of the tangential stress at boundary point `p` with outward normal `normal`.
+    /// Probe of the tangential stress at boundary point `p` with outward normal `normal`,
+    /// averaged over the elements that share the point (a node or an edge).
     fn tangential_stress_probe(
         &self,
         p: [f64; 2],
         normal: [f64; 2],
         tooth: i64,
     ) -> Result<Probe, FeError> {
-        let (e, xi, eta) = self.locate(p, tooth, "a fillet point")?;
-        let c = self.mesh.mesh.element_coords(e);
-        let d = self.material.d_matrix();
-        let Some((_, dg, _)) = element::global_derivatives(&c, xi, eta) else {
-            return Err(FeError::DegenerateElement {
+        let found = self.mesh.mesh.locate_all(p, &self.candidates(tooth), 1e-9);
+        if found.is_empty() {
+            return Err(FeError::Input {
                 gear: self.gear.name.to_string(),
-                element: e,
-                ratio: -1.0,
-                limit: super::mesh::MIN_JACOBIAN_RATIO,
-                x_mm: p[0] * 1e3,
-                y_mm: p[1] * 1e3,
+                message: format!(
+                    "a fillet point at ({:.4}, {:.4}) mm lies outside the mesh",
+                    p[0] * 1e3,
+                    p[1] * 1e3
+                ),
             });
-        };
+        }
+        let d = self.material.d_matrix();
         let t = [-normal[1], normal[0]];
         // σ_tt = t·σ·t = w·(D ε), w = (t_x², t_y², 2 t_x t_y).
         let w = [t[0] * t[0], t[1] * t[1], 2.0 * t[0] * t[1]];
         let wd: Vec<f64> = (0..3)
             .map(|c| (0..3).map(|r| w[r] * d[r][c]).sum())
             .collect();
+        let share = 1.0 / found.len() as f64;
         let mut probe = Probe::default();
-        for (i, &node) in self.mesh.mesh.elements[e].iter().enumerate() {
-            // ε = (∂u_x/∂x, ∂u_y/∂y, ∂u_x/∂y + ∂u_y/∂x)
-            let gx = wd[0] * dg[i][0] + wd[2] * dg[i][1];
-            let gy = wd[1] * dg[i][1] + wd[2] * dg[i][0];
-            for (dir, g) in [(0, gx), (1, gy)] {
-                for &(eq, cf) in self.system.dof_terms(2 * node + dir) {
-                    probe.terms.push((eq as usize, cf * g));
+        for &(e, xi, eta) in &found {
+            let c = self.mesh.mesh.element_coords(e);
+            let Some((_, dg, _)) = element::global_derivatives(&c, xi, eta) else {
+                return Err(FeError::DegenerateElement {
+                    gear: self.gear.name.to_string(),
+                    element: e,
+                    ratio: -1.0,
+                    limit: super::mesh::MIN_JACOBIAN_RATIO,
+                    x_mm: p[0] * 1e3,
+                    y_mm: p[1] * 1e3,
+                });
+            };
+            for (i, &node) in self.mesh.mesh.elements[e].iter().enumerate() {
+                // ε = (∂u_x/∂x, ∂u_y/∂y, ∂u_x/∂y + ∂u_y/∂x)
+                let gx = wd[0] * dg[i][0] + wd[2] * dg[i][1];
+                let gy = wd[1] * dg[i][1] + wd[2] * dg[i][0];
+                for (dir, g) in [(0, gx), (1, gy)] {
+                    for &(eq, cf) in self.system.dof_terms(2 * node + dir) {
+                        probe.terms.push((eq as usize, share * cf * g));
+                    }
                 }
             }
         }
@@ -463,9 +492,8 @@ impl GearModel {
         let (e, xi, eta) = self.locate(p, tooth, "a load point")?;
         let (n, _) = element::shape(xi, eta);
         for (i, &node) in self.mesh.mesh.elements[e].iter().enumerate() {
-            for d in 0..2 {
-                self.system
-                    .add_nodal_force(2 * node + d, n[i] * dir[d], load);
+            for (d, &dd) in dir.iter().enumerate() {
+                self.system.add_nodal_force(2 * node + d, n[i] * dd, load);
             }
         }
         Ok(())
@@ -586,6 +614,7 @@ impl GearModel {
             fillet_stress.extend(stress.iter().map(|p| p.eval(sol)));
         }
         let q0 = g.profile.involute_point(radius[0]);
+        let (area, polar_area_moment) = self.mesh.mesh.area_moments();
         Ok(GearTables {
             gear: g.name.to_string(),
             teeth: g.teeth,
@@ -603,6 +632,8 @@ impl GearModel {
             fillet_position: fillet_pts.iter().map(|q| q.position).collect(),
             depth_compliance,
             fillet_stress,
+            area,
+            polar_area_moment,
             nodes: self.mesh.mesh.nodes.len(),
             elements: self.mesh.mesh.elements.len(),
             equations: neq,

@@ -415,6 +415,9 @@ impl Model {
     }
 
     /// Advances the model by one time step to the measured input at the end of the step.
+    // The dense algebra indexes several arrays with the same dof / pair index; index loops
+    // say that more plainly than zipped iterators.
+    #[allow(clippy::needless_range_loop)]
     pub fn step(&mut self, input: &StepInput) -> Result<&StepOutput, ModelError> {
         if !input.sun_speed.is_finite() || input.sun_speed < 0.0 {
             return Err(ModelError::Input {
