@@ -41,3 +41,28 @@ fn cache_hits_for_equal_input_and_misses_for_changed_input() {
     regeared.cutters.rack.tip_radius_coefficient = 0.28;
     assert_ne!(cache::key(&regeared, &set), cache::key(&cfg, &set));
 }
+
+/// TEST GOAL: several threads storing the same tables at once (parallel tests sharing a cache
+/// directory) all succeed: each writes its own temporary file and renames it into place.
+#[test]
+fn concurrent_stores_of_the_same_tables_all_succeed() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = GearboxConfig::default_preset();
+    cfg.fe.elements_across_tooth = 4;
+    cfg.fe.elements_along_flank = 6;
+    cfg.fe.elements_along_fillet = 3;
+    cfg.fe.elements_in_rim = 3;
+    let set = GearSet::new(&cfg).unwrap();
+    let tables = gearbox_twin::fe::tables::Tables::compute(&cfg, &set).unwrap();
+    std::thread::scope(|s| {
+        let handles: Vec<_> = (0..8)
+            .map(|_| s.spawn(|| cache::store(&tables, dir.path())))
+            .collect();
+        for h in handles {
+            h.join().unwrap().unwrap();
+        }
+    });
+    let (loaded, source) = cache::load_or_compute(&cfg, &set, dir.path()).unwrap();
+    assert_eq!(source, Source::Cache);
+    assert_eq!(loaded, tables);
+}

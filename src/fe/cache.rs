@@ -100,7 +100,11 @@ pub fn store(tables: &Tables, dir: &Path) -> Result<(), FeError> {
     };
     std::fs::create_dir_all(dir).map_err(|e| err(dir, &e))?;
     let file = path(dir, &tables.key);
-    let tmp = file.with_extension(format!("json.tmp{}", std::process::id()));
+    // Unique per process and call: tests compute the same tables on several threads at once,
+    // and each writer must rename its own complete file.
+    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let tmp = file.with_extension(format!("json.tmp{}-{n}", std::process::id()));
     let text = serde_json::to_string(tables).map_err(|e| err(&file, &e))?;
     std::fs::write(&tmp, text).map_err(|e| err(&tmp, &e))?;
     std::fs::rename(&tmp, &file).map_err(|e| err(&file, &e))?;
