@@ -42,7 +42,14 @@ fn parse_quantity(text: &str, dimension: &str, units: &[(&str, f64)]) -> Result<
     if !value.is_finite() {
         return Err(format!("`{text}` is not finite"));
     }
-    Ok(value * factor)
+    // Submultiples (mm, µm, ms) divide by the integral reciprocal, so that "25 um" is the
+    // closest double to 25e-6 rather than 25 × (the double nearest 1e-6).
+    let reciprocal = (1.0 / factor).round();
+    if factor < 1.0 && (reciprocal * factor - 1.0).abs() < 1e-12 {
+        Ok(value / reciprocal)
+    } else {
+        Ok(value * factor)
+    }
 }
 
 macro_rules! quantity {
@@ -189,6 +196,8 @@ mod tests {
         );
         assert!((Angle::parse("180 deg").unwrap().si() - std::f64::consts::PI).abs() < 1e-15);
         assert_eq!(Time::parse("1e-4 s").unwrap().si(), 1e-4);
+        assert_eq!(Length::parse("25 um").unwrap().si(), 25e-6);
+        assert_eq!(Time::parse("2.5 ms").unwrap().si(), 2.5e-3);
     }
 
     #[test]
