@@ -186,30 +186,6 @@ impl Gear {
         2.0 * r * self.half_angle_unchecked(alpha)
     }
 
-    /// Mass [kg] and polar moment of inertia about the axis [kg·m²] of an external gear's body
-    /// (tooth outline minus the bore), from the sampled outline polygon.
-    pub fn mass_properties(&self, density: f64, face_width: f64) -> (f64, f64) {
-        let outline = self.outline(40);
-        let (mut area, mut polar) = (0.0, 0.0);
-        for i in 0..outline.len() {
-            let (p, q) = (outline[i], outline[(i + 1) % outline.len()]);
-            let cross = p[0] * q[1] - q[0] * p[1];
-            area += cross / 2.0;
-            polar += cross
-                * (p[0] * p[0]
-                    + p[0] * q[0]
-                    + q[0] * q[0]
-                    + p[1] * p[1]
-                    + p[1] * q[1]
-                    + q[1] * q[1])
-                / 12.0;
-        }
-        let rb = self.body_radius;
-        area -= PI * rb * rb;
-        polar -= PI * rb.powi(4) / 2.0;
-        (density * face_width * area, density * face_width * polar)
-    }
-
     /// The whole gear outline as a closed polygon in the gear's frame (tooth 0 on +x),
     /// counter-clockwise, with `points_per_segment` points on each profile segment.
     pub fn outline(&self, points_per_segment: usize) -> Vec<[f64; 2]> {

@@ -238,8 +238,15 @@ impl Model {
         let n = 5 + 3 * planets;
         let rho = cfg.material.density.si();
         let b = set.face_width;
-        let (ms, js) = set.sun.mass_properties(rho, b);
-        let (mp, jp) = set.planet.mass_properties(rho, b);
+        // Masses and inertias of the meshed bodies (the FE geometry, DESIGN.md §3).
+        let (ms, js) = (
+            tables.sun.mass(rho),
+            tables.sun.polar_moment_of_inertia(rho),
+        );
+        let (mp, jp) = (
+            tables.planet.mass(rho),
+            tables.planet.polar_moment_of_inertia(rho),
+        );
         let mc = cfg.carrier.mass.si();
         let mut mass = vec![0.0; n];
         mass[..3].copy_from_slice(&[ms, ms, js]);
