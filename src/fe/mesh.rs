@@ -107,22 +107,8 @@ impl Mesh {
     ) -> Vec<(usize, f64, f64)> {
         let mut found: Vec<(usize, f64, f64, f64)> = Vec::new();
         for &e in candidates {
-            let c = self.element_coords(e);
-            let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-            for q in &c {
-                x0 = x0.min(q[0]);
-                x1 = x1.max(q[0]);
-                y0 = y0.min(q[1]);
-                y1 = y1.max(q[1]);
-            }
-            let pad = 1e-9 + 0.05 * (x1 - x0).max(y1 - y0);
-            if p[0] < x0 - pad || p[0] > x1 + pad || p[1] < y0 - pad || p[1] > y1 + pad {
-                continue;
-            }
-            if let Some((xi, eta)) = element::inverse_map(&c, p, 2e-2) {
-                let (xc, ec) = (xi.clamp(-1.0, 1.0), eta.clamp(-1.0, 1.0));
-                let q = element::map(&c, xc, ec);
-                found.push((e, xc, ec, (q[0] - p[0]).hypot(q[1] - p[1])));
+            if let Some((xc, ec, dist)) = self.clamped_local(e, p) {
+                found.push((e, xc, ec, dist));
             }
         }
         let best = found.iter().map(|f| f.3).fold(f64::INFINITY, f64::min);
@@ -133,29 +119,36 @@ impl Mesh {
             .collect()
     }
 
+    /// Local coordinates of `p` in element `e`, clamped to the element, and the distance from
+    /// `p` to the clamped point; `None` when `p` is outside the element's padded bounding box
+    /// or the inverse map fails.
+    fn clamped_local(&self, e: usize, p: [f64; 2]) -> Option<(f64, f64, f64)> {
+        let c = self.element_coords(e);
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for q in &c {
+            x0 = x0.min(q[0]);
+            x1 = x1.max(q[0]);
+            y0 = y0.min(q[1]);
+            y1 = y1.max(q[1]);
+        }
+        let pad = 1e-9 + 0.05 * (x1 - x0).max(y1 - y0);
+        if p[0] < x0 - pad || p[0] > x1 + pad || p[1] < y0 - pad || p[1] > y1 + pad {
+            return None;
+        }
+        let (xi, eta) = element::inverse_map(&c, p, 2e-2)?;
+        let (xc, ec) = (xi.clamp(-1.0, 1.0), eta.clamp(-1.0, 1.0));
+        let q = element::map(&c, xc, ec);
+        Some((xc, ec, (q[0] - p[0]).hypot(q[1] - p[1])))
+    }
+
     /// Element containing `p` and its local coordinates. `candidates` restricts the search
     /// (e.g. to the elements of a few tooth sectors); the bounding box filters cheaply.
     pub fn locate(&self, p: [f64; 2], candidates: &[usize]) -> Option<(usize, f64, f64)> {
         let mut best: Option<(usize, f64, f64, f64)> = None;
         for &e in candidates {
-            let c = self.element_coords(e);
-            let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-            for q in &c {
-                x0 = x0.min(q[0]);
-                x1 = x1.max(q[0]);
-                y0 = y0.min(q[1]);
-                y1 = y1.max(q[1]);
-            }
-            let pad = 1e-9 + 0.05 * (x1 - x0).max(y1 - y0);
-            if p[0] < x0 - pad || p[0] > x1 + pad || p[1] < y0 - pad || p[1] > y1 + pad {
-                continue;
-            }
-            if let Some((xi, eta)) = element::inverse_map(&c, p, 2e-2) {
+            if let Some((xc, ec, dist)) = self.clamped_local(e, p) {
                 // A point on a curved boundary may lie just outside the quadratic edge; the
                 // element whose clamped local point is nearest to it is the one it belongs to.
-                let (xc, ec) = (xi.clamp(-1.0, 1.0), eta.clamp(-1.0, 1.0));
-                let q = element::map(&c, xc, ec);
-                let dist = (q[0] - p[0]).hypot(q[1] - p[1]);
                 if best.is_none_or(|b| dist < b.3) {
                     best = Some((e, xc, ec, dist));
                 }
