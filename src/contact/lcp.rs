@@ -71,6 +71,12 @@ impl LcpSolver {
         self.free.iter_mut().for_each(|f| *f = false);
     }
 
+    /// Sets the warm start of unknown `i`: free (expected λ > 0) or at its bound. The caller
+    /// uses it when the unknowns of consecutive solves are not in the same order.
+    pub fn set_warm_start(&mut self, i: usize, free: bool) {
+        self.free[i] = free;
+    }
+
     /// Solution of the last solve.
     pub fn lambda(&self, n: usize) -> &[f64] {
         &self.lambda[..n]

@@ -194,7 +194,8 @@ impl GearTables {
         let n = self.n_roll();
         let (r0, r1) = (self.roll[0], self.roll[n - 1]);
         let s = ((rho - r0) / (r1 - r0)).clamp(0.0, 1.0) * (n - 1) as f64;
-        let i = (s.floor() as usize).min(n - 2);
+        // s ≥ 0, so truncation is the floor (and needs no libm call on baseline x86-64).
+        let i = (s as usize).min(n - 2);
         (i, s - i as f64)
     }
 
@@ -252,8 +253,13 @@ impl GearTables {
     ) -> f64 {
         let mut c = self.structural_compliance(load, at, tooth_offset);
         if tooth_offset == 0 && load.flank == at.flank {
-            let (a, b) = (self.flank_position(load), self.flank_position(at));
-            let d = (a[0] - b[0]).hypot(a[1] - b[1]);
+            // The load point itself (the model's diagonal) needs no flank geometry.
+            let d = if load.roll == at.roll {
+                0.0
+            } else {
+                let (a, b) = (self.flank_position(load), self.flank_position(at));
+                (a[0] - b[0]).hypot(a[1] - b[1])
+            };
             c += self.near_field(d, half_width);
         }
         c
@@ -280,32 +286,23 @@ impl GearTables {
             / self.face_width
     }
 
-    /// The fillet stresses of one loaded position as two table rows and a weight: the stress
-    /// [Pa/N] at fillet point m of side `side` of tooth `tooth_offset` is
-    /// ((1 − w)·lo[m] + w·hi[m]) / b — what [`GearTables::fillet_stress`] gives point by point,
-    /// for callers that need every point (the model, each step). `None` beyond ±2 teeth.
-    pub fn fillet_stress_rows(
-        &self,
-        load: FlankPoint,
-        tooth_offset: i64,
-        side: Flank,
-    ) -> Option<(&[f64], &[f64], f64)> {
-        if tooth_offset.abs() > NEIGHBOURS {
-            return None;
-        }
-        let k = (tooth_offset + NEIGHBOURS) as usize;
+    /// The fillet stresses of one loaded position as two table blocks and a weight, for
+    /// callers that need every point (the model, each step): block[(k·2 + s)·nf + m] with
+    /// k = tooth offset + 2 (teeth −2..=2), s the side ([`Flank::BOTH`] order) and m the
+    /// fillet point; the stress [Pa/N] is ((1 − w)·lo + w·hi) / b, what
+    /// [`GearTables::fillet_stress`] gives point by point.
+    pub fn fillet_stress_block(&self, load: FlankPoint) -> (&[f64], &[f64], f64) {
         let (li, lw) = self.roll_weight(load.roll);
-        let (lf, s, n, nf) = (
+        let (lf, n, len) = (
             load.flank.index(),
-            side.index(),
             self.n_roll(),
-            self.fillet_t.len(),
+            TEETH * 2 * self.fillet_t.len(),
         );
-        let row = |i: usize| {
-            let start = (((lf * n + i) * TEETH + k) * 2 + s) * nf;
-            &self.fillet_stress[start..start + nf]
+        let block = |i: usize| {
+            let start = (lf * n + i) * len;
+            &self.fillet_stress[start..start + len]
         };
-        Some((row(li), row(li + 1), lw))
+        (block(li), block(li + 1), lw)
     }
 
     /// Position of a flank point on tooth 0 [m] (gear frame).

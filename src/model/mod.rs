@@ -121,6 +121,11 @@ pub struct StepOutput {
     pub pairs_in_contact: usize,
     /// Coast-side pairs carrying load (back-side contact).
     pub coast_pairs_in_contact: usize,
+    /// Candidate tooth pairs (both sides, every mesh), the LCP's unknowns among them, and
+    /// the solves it took (more than one when a pair left out turned out to touch).
+    pub contact_candidates: usize,
+    pub lcp_unknowns: usize,
+    pub lcp_rounds: usize,
     pub sun_stress: GearStress,
     pub ring_stress: GearStress,
     pub planet_stress: Vec<GearStress>,
@@ -154,7 +159,35 @@ impl ContactPair {
     fn a_gear(&self) -> GearId {
         if self.ring { GearId::Ring } else { GearId::Sun }
     }
+
+    /// The degrees of freedom the pair's gap depends on and its gradient with respect to them
+    /// (G is sparse: six entries for a sun pair, three for a ring pair).
+    fn dofs(&self) -> ([usize; 6], [f64; 6], usize) {
+        let p = planet_dof(self.planet);
+        let gr = &self.sep.gradient;
+        if self.ring {
+            (
+                [p, p + 1, p + 2, 0, 0, 0],
+                [gr[3], gr[4], gr[5], 0.0, 0.0, 0.0],
+                3,
+            )
+        } else {
+            ([SUN, SUN + 1, SUN + 2, p, p + 1, p + 2], *gr, 6)
+        }
+    }
+
+    /// What identifies a pair from one step to the next.
+    fn key(&self) -> PairKey {
+        (self.planet, self.ring, self.sep.side, self.sep.a_tooth)
+    }
 }
+
+type PairKey = (usize, bool, Side, usize);
+
+/// Candidates whose estimated gap is below this enter the LCP at once [m]; the rest are
+/// checked exactly after the solve. A margin over zero saves re-solves when the estimate
+/// (the last step's contact displacement) misses a pair that comes into contact.
+const SCREEN_GAP: f64 = 5e-6;
 
 /// Offset of tooth `a` from tooth `b` on a gear of `z` teeth, in (−z/2, z/2].
 fn tooth_offset(a: usize, b: usize, z: usize) -> i64 {
@@ -205,15 +238,27 @@ pub struct Model {
     planet_spin: f64,
     speed_prev: Option<f64>,
     // Scratch, sized once.
+    /// Every candidate pair of the step.
     pairs: Vec<ContactPair>,
+    /// Free gap of each candidate and whether it is in the LCP.
+    free_gap: Vec<f64>,
+    selected: Vec<bool>,
+    /// The pairs of the LCP and their free gaps.
+    active: Vec<ContactPair>,
+    active_gap: Vec<f64>,
+    /// Pairs that carried load last step (warm start) and the displacement K_eff⁻¹ G μ.
+    loaded_prev: Vec<PairKey>,
+    contact_disp: Vec<f64>,
+    /// [`SCREEN_GAP`]; a test sets it to infinity (every candidate in the LCP).
+    screen_gap: f64,
     separations: Vec<PairSeparation>,
-    g: Vec<f64>,
     kg: Vec<f64>,
     w: Vec<f64>,
     rhs_lcp: Vec<f64>,
     q_pred: Vec<f64>,
     q_free: Vec<f64>,
     rhs: Vec<f64>,
+    damping_velocity: Vec<f64>,
     force: Vec<f64>,
     tmp: Vec<f64>,
     stress_sun: FilletField,
@@ -315,6 +360,9 @@ impl Model {
             ring_mesh_load: vec![0.0; planets],
             pairs_in_contact: 0,
             coast_pairs_in_contact: 0,
+            contact_candidates: 0,
+            lcp_unknowns: 0,
+            lcp_rounds: 0,
             sun_stress: GearStress::default(),
             ring_stress: GearStress::default(),
             planet_stress: vec![GearStress::default(); planets],
@@ -373,14 +421,21 @@ impl Model {
             planet_spin: 0.0,
             speed_prev: None,
             pairs: Vec::with_capacity(capacity),
+            free_gap: vec![0.0; capacity],
+            selected: vec![false; capacity],
+            active: Vec::with_capacity(capacity),
+            active_gap: vec![0.0; capacity],
+            loaded_prev: Vec::with_capacity(capacity),
+            contact_disp: vec![0.0; n],
+            screen_gap: SCREEN_GAP,
             separations: Vec::with_capacity(16),
-            g: vec![0.0; n * capacity],
             kg: vec![0.0; n * capacity],
             w: vec![0.0; capacity * capacity],
             rhs_lcp: vec![0.0; capacity],
             q_pred: vec![0.0; n],
             q_free: vec![0.0; n],
             rhs: vec![0.0; n],
+            damping_velocity: vec![0.0; n],
             force: vec![0.0; n],
             tmp: vec![0.0; n],
             lcp: LcpSolver::new(capacity),
@@ -499,20 +554,20 @@ impl Model {
                 - alpha * self.force_prev[i]
                 - alpha * self.contact_force_prev[i];
         }
+        // The damping term's velocity, u = (1+α)(γ/(β dt) q̂ − v̂) + α v_n, v̂ = v_n + dt(1−γ) a_n.
+        for j in 0..n {
+            let v_hat = self.v[j] + dt * (1.0 - gamma) * self.a[j];
+            self.damping_velocity[j] =
+                (1.0 + alpha) * (gamma / (beta * dt) * self.tmp[j] - v_hat) + alpha * self.v[j];
+        }
+        let dot = |row: &[f64], x: &[f64]| row.iter().zip(x).map(|(a, b)| a * b).sum::<f64>();
         for i in 0..n {
-            let mut cv = 0.0;
-            for j in 0..n {
-                let v_hat = self.v[j] + dt * (1.0 - gamma) * self.a[j];
-                let c = self.damping[i * n + j];
-                cv += (1.0 + alpha) * c * (gamma / (beta * dt) * self.tmp[j] - v_hat)
-                    + alpha * (c * self.v[j] + self.stiffness[i * n + j] * self.q[j]);
-            }
-            self.rhs[i] += cv;
+            let row = i * n..(i + 1) * n;
+            self.rhs[i] += dot(&self.damping[row.clone()], &self.damping_velocity)
+                + alpha * dot(&self.stiffness[row], &self.q);
         }
         for i in 0..n {
-            self.q_free[i] = (0..n)
-                .map(|j| self.k_eff_inv[i * n + j] * self.rhs[j])
-                .sum();
+            self.q_free[i] = dot(&self.k_eff_inv[i * n..(i + 1) * n], &self.rhs);
         }
 
         // Contact search at the predicted state.
@@ -586,78 +641,83 @@ impl Model {
             }
         }
         let _ = complete;
-        let m = self.pairs.len();
+        let m_all = self.pairs.len();
         let t1 = Instant::now();
 
-        // G (n × m): gap gradients mapped to the model's degrees of freedom.
-        self.g[..n * m].iter_mut().for_each(|x| *x = 0.0);
-        for (k, pair) in self.pairs.iter().enumerate() {
-            let gr = &pair.sep.gradient;
-            if !pair.ring {
-                for d in 0..3 {
-                    self.g[(SUN + d) * m + k] = gr[d];
-                }
+        // Which candidates enter the LCP. Each candidate's free gap r_k = g(q̃) + g_kᵀ(q_free − q̃)
+        // is cheap; the estimate r_k + g_kᵀ δq_prev (δq_prev: the displacement the contact
+        // loads caused last step) says which pairs can touch. Pairs loaded last step always
+        // enter; the rest are checked exactly after the solve and added if they would
+        // penetrate, so pruning never changes the solution (it only keeps W small).
+        self.active.clear();
+        for k in 0..m_all {
+            let pair = self.pairs[k];
+            let (dofs, gr, nd) = pair.dofs();
+            let (mut free_gap, mut estimate) = (pair.sep.gap, 0.0);
+            for d in 0..nd {
+                free_gap += gr[d] * (self.q_free[dofs[d]] - self.q_pred[dofs[d]]);
+                estimate += gr[d] * self.contact_disp[dofs[d]];
             }
-            let p = planet_dof(pair.planet);
-            for d in 0..3 {
-                self.g[(p + d) * m + k] = gr[3 + d];
-            }
-        }
-        // K_eff⁻¹ G.
-        for i in 0..n {
-            for k in 0..m {
-                self.kg[i * m + k] = (0..n)
-                    .map(|j| self.k_eff_inv[i * n + j] * self.g[j * m + k])
-                    .sum();
-            }
-        }
-        // W = Gᵀ K_eff⁻¹ G + C_el/(1+α); rhs = g(q̃) + Gᵀ(q_free − q̃).
-        for r in 0..m {
-            for c in 0..m {
-                let mut v = 0.0;
-                for i in 0..n {
-                    v += self.g[i * m + r] * self.kg[i * m + c];
-                }
-                self.w[r * m + c] = v;
-            }
-            let pr = self.pairs[r];
-            let mut rhs = pr.sep.gap;
-            for i in 0..n {
-                rhs += self.g[i * m + r] * (self.q_free[i] - self.q_pred[i]);
-            }
-            self.rhs_lcp[r] = rhs;
-        }
-        let b = set.face_width;
-        for r in 0..m {
-            let pr = self.pairs[r];
-            for c in 0..m {
-                let pc = self.pairs[c];
-                let elastic = self.pair_compliance(&pr, &pc, b);
-                self.w[r * m + c] += elastic / (1.0 + alpha);
+            self.free_gap[k] = free_gap;
+            let key = pair.key();
+            let loaded_before = self.loaded_prev.contains(&key);
+            self.selected[k] = loaded_before || free_gap + estimate < self.screen_gap;
+            if self.selected[k] {
+                self.lcp.set_warm_start(self.active.len(), loaded_before);
+                self.active.push(pair);
+                self.active_gap[self.active.len() - 1] = free_gap;
             }
         }
-        for r in 0..m {
-            for c in 0..r {
-                let s = 0.5 * (self.w[r * m + c] + self.w[c * m + r]);
-                self.w[r * m + c] = s;
-                self.w[c * m + r] = s;
-            }
-        }
-        let t2 = Instant::now();
         let tolerance = 1e-13;
-        let report = self
-            .lcp
-            .solve(&self.w[..m * m], &self.rhs_lcp[..m], tolerance);
+        let mut rounds = 0;
+        let (report, s) = loop {
+            rounds += 1;
+            let s = self.active.len();
+            self.assemble_lcp(s);
+            let report = self
+                .lcp
+                .solve(&self.w[..s * s], &self.rhs_lcp[..s], tolerance);
+            // δq = K_eff⁻¹ G μ, then the exact gaps of the pairs left out.
+            let mu = self.lcp.lambda(s);
+            for i in 0..n {
+                self.contact_disp[i] = (0..s).map(|c| self.kg[i * s + c] * mu[c]).sum();
+            }
+            let before = s;
+            for k in 0..m_all {
+                if self.selected[k] {
+                    continue;
+                }
+                let pair = self.pairs[k];
+                let (dofs, gr, nd) = pair.dofs();
+                let mut w = self.free_gap[k];
+                for d in 0..nd {
+                    w += gr[d] * self.contact_disp[dofs[d]];
+                }
+                for c in 0..before {
+                    let other = &self.active[c];
+                    if mu[c] > 0.0 && (other.ring == pair.ring || other.planet == pair.planet) {
+                        w += self.pair_compliance(&pair, other) * mu[c] / (1.0 + alpha);
+                    }
+                }
+                if w < -tolerance && self.active.len() < self.active.capacity() {
+                    self.selected[k] = true;
+                    self.active.push(pair);
+                    self.active_gap[self.active.len() - 1] = self.free_gap[k];
+                }
+            }
+            if self.active.len() == before {
+                break (report, s);
+            }
+            for a in before..self.active.len() {
+                self.lcp.set_warm_start(a, false);
+            }
+        };
         let t3 = Instant::now();
 
         // Integrate: q = q_free + K_eff⁻¹ G μ; λ = μ/(1+α).
-        let mu = self.lcp.lambda(m);
+        let mu = self.lcp.lambda(s);
         for i in 0..n {
-            let mut q = self.q_free[i];
-            for k in 0..m {
-                q += self.kg[i * m + k] * mu[k];
-            }
-            self.tmp[i] = q;
+            self.tmp[i] = self.q_free[i] + self.contact_disp[i];
         }
         // Quarantine: reject a non-finite state and say which body.
         if let Some(i) = self.tmp.iter().position(|x| !x.is_finite()) {
@@ -666,6 +726,7 @@ impl Model {
                 3 | 4 => "the carrier".to_string(),
                 _ => format!("planet {}", (i - 5) / 3 + 1),
             };
+            self.contact_disp.iter_mut().for_each(|x| *x = 0.0);
             return Err(ModelError::NonFinite {
                 body,
                 time: self.time + dt,
@@ -678,11 +739,17 @@ impl Model {
             self.a[i] = a_new;
             self.q[i] = self.tmp[i];
         }
-        // Contact forces G λ of this step, for the next step's HHT weighting.
+        // Contact forces G λ of this step, for the next step's HHT weighting; the pairs that
+        // carry load, for the next step's warm start.
         self.contact_force_prev.iter_mut().for_each(|f| *f = 0.0);
-        for i in 0..n {
-            for k in 0..m {
-                self.contact_force_prev[i] += self.g[i * m + k] * mu[k] / (1.0 + alpha);
+        self.loaded_prev.clear();
+        for (c, pair) in self.active.iter().enumerate() {
+            let (dofs, gr, nd) = pair.dofs();
+            for d in 0..nd {
+                self.contact_force_prev[dofs[d]] += gr[d] * mu[c] / (1.0 + alpha);
+            }
+            if mu[c] > 0.0 {
+                self.loaded_prev.push(pair.key());
             }
         }
         self.force_prev.copy_from_slice(&self.force);
@@ -694,36 +761,83 @@ impl Model {
         let t4 = Instant::now();
 
         self.fill_outputs(report, carrier_angle);
+        self.output.contact_candidates = m_all;
+        self.output.lcp_unknowns = s;
+        self.output.lcp_rounds = rounds;
         let t5 = Instant::now();
         self.output.times = StageTimes {
             contact_search: t1 - t0,
-            lcp: t3 - t2 + (t2 - t1),
+            lcp: t3 - t1,
             integration: t4 - t3,
             outputs: t5 - t4,
         };
         Ok(&self.output)
     }
 
+    /// The LCP of the `s` active pairs: K_eff⁻¹ G (n × s, in `kg`),
+    /// W = Gᵀ K_eff⁻¹ G + C_el/(1+α) (symmetrised) and rhs = the free gaps.
+    #[allow(clippy::needless_range_loop)]
+    fn assemble_lcp(&mut self, s: usize) {
+        let n = self.n;
+        for c in 0..s {
+            let (dofs, gr, nd) = self.active[c].dofs();
+            for i in 0..n {
+                let row = &self.k_eff_inv[i * n..(i + 1) * n];
+                self.kg[i * s + c] = (0..nd).map(|d| row[dofs[d]] * gr[d]).sum();
+            }
+        }
+        let scale = 1.0 / (1.0 + self.alpha);
+        for r in 0..s {
+            let (dofs, gr, nd) = self.active[r].dofs();
+            for c in 0..=r {
+                let rigid: f64 = (0..nd).map(|d| gr[d] * self.kg[dofs[d] * s + c]).sum();
+                let (pr, pc) = (&self.active[r], &self.active[c]);
+                let elastic = if r == c {
+                    self.pair_compliance(pr, pc)
+                } else {
+                    0.5 * (self.pair_compliance(pr, pc) + self.pair_compliance(pc, pr))
+                };
+                let v = rigid + elastic * scale;
+                self.w[r * s + c] = v;
+                self.w[c * s + r] = v;
+            }
+            self.rhs_lcp[r] = self.active_gap[r];
+        }
+    }
+
     /// Elastic compliance [m/N] of pair `at` under a unit load on pair `load`: the sum over
     /// the gears the two pairs share.
-    fn pair_compliance(&self, at: &ContactPair, load: &ContactPair, b: f64) -> f64 {
-        if at.ring != load.ring && at.planet != load.planet {
+    fn pair_compliance(&self, at: &ContactPair, load: &ContactPair) -> f64 {
+        let near = |offset: i64| offset.abs() <= crate::fe::tables::NEIGHBOURS;
+        // Tooth offsets on the gears the pairs share (None: not shared or beyond the tables).
+        let a_offset = (at.ring == load.ring)
+            .then(|| {
+                let z = if at.ring {
+                    self.set.ring.teeth
+                } else {
+                    self.set.sun.teeth
+                };
+                tooth_offset(at.sep.a_tooth, load.sep.a_tooth, z)
+            })
+            .filter(|&o| near(o));
+        let b_offset = (at.planet == load.planet)
+            .then(|| tooth_offset(at.sep.b_tooth, load.sep.b_tooth, self.set.planet.teeth))
+            .filter(|&o| near(o));
+        if a_offset.is_none() && b_offset.is_none() {
             return 0.0;
         }
         let (at_a, at_b) = at.flanks();
         let (load_a, load_b) = load.flanks();
-        let half_width = self.half_width(load, b);
+        // The near field (and so the half-width) only enters on the loaded tooth.
+        let half_width = if a_offset == Some(0) || b_offset == Some(0) {
+            self.half_width(load)
+        } else {
+            0.0
+        };
         let mut c = 0.0;
-        if at.ring == load.ring {
-            let id = at.a_gear();
-            let z = if at.ring {
-                self.set.ring.teeth
-            } else {
-                self.set.sun.teeth
-            };
-            let offset = tooth_offset(at.sep.a_tooth, load.sep.a_tooth, z);
+        if let Some(offset) = a_offset {
             c += self.tables.flank_compliance(
-                id,
+                at.a_gear(),
                 FlankPoint {
                     flank: load_a,
                     roll: load.sep.a_roll,
@@ -736,8 +850,7 @@ impl Model {
                 half_width,
             );
         }
-        if at.planet == load.planet {
-            let offset = tooth_offset(at.sep.b_tooth, load.sep.b_tooth, self.set.planet.teeth);
+        if let Some(offset) = b_offset {
             c += self.tables.flank_compliance(
                 GearId::Planet,
                 FlankPoint {
@@ -757,7 +870,7 @@ impl Model {
 
     /// Hertz half-width [m] of a pair's contact at the load it is likely to carry: the mesh's
     /// nominal line load (the near-field term depends on it only logarithmically).
-    fn half_width(&self, pair: &ContactPair, _b: f64) -> f64 {
+    fn half_width(&self, pair: &ContactPair) -> f64 {
         let (la, lb) = (pair.sep.a_roll.max(1e-4), pair.sep.b_roll.max(1e-4));
         let inv_r = if pair.ring {
             1.0 / lb - 1.0 / la
@@ -800,7 +913,7 @@ impl Model {
             out.sun_mesh_load[i] = 0.0;
             out.ring_mesh_load[i] = 0.0;
         }
-        let m = self.pairs.len();
+        let m = self.active.len();
         let scale = 1.0 / (1.0 + self.alpha);
         let lambda = self.lcp.lambda(m);
         out.pairs_in_contact = 0;
@@ -808,7 +921,7 @@ impl Model {
         self.stress_sun.clear();
         self.stress_ring.clear();
         self.stress_planet.iter_mut().for_each(FilletField::clear);
-        for (k, pair) in self.pairs.iter().enumerate() {
+        for (k, pair) in self.active.iter().enumerate() {
             let load = lambda[k] * scale;
             if load <= 0.0 {
                 continue;
@@ -907,22 +1020,21 @@ impl FilletField {
     /// Adds the stresses of `force` [N] at `load` on `tooth` to that tooth and its neighbours.
     fn add(&mut self, tables: &Tables, tooth: usize, load: FlankPoint, force: f64) {
         let gear = tables.gear(self.gear);
+        let (lo, hi, w) = gear.fillet_stress_block(load);
         let scale = force / gear.face_width;
-        let nf = self.points;
-        for offset in -crate::fe::tables::NEIGHBOURS..=crate::fe::tables::NEIGHBOURS {
+        let (a, b) = (scale * (1.0 - w), scale * w);
+        let row = 2 * self.points;
+        let neighbours = crate::fe::tables::NEIGHBOURS;
+        for (k, (lo, hi)) in lo.chunks_exact(row).zip(hi.chunks_exact(row)).enumerate() {
+            let offset = k as i64 - neighbours;
             let t = (tooth as i64 + offset).rem_euclid(self.teeth as i64) as usize;
             if !self.dirty[t] {
                 self.dirty[t] = true;
                 self.touched.push(t);
             }
-            for (s, side) in Flank::BOTH.into_iter().enumerate() {
-                let Some((lo, hi, w)) = gear.fillet_stress_rows(load, offset, side) else {
-                    continue;
-                };
-                let out = &mut self.values[(t * 2 + s) * nf..(t * 2 + s + 1) * nf];
-                for ((o, l), h) in out.iter_mut().zip(lo).zip(hi) {
-                    *o += scale * ((1.0 - w) * l + w * h);
-                }
+            let out = &mut self.values[t * row..(t + 1) * row];
+            for ((o, l), h) in out.iter_mut().zip(lo).zip(hi) {
+                *o += a * l + b * h;
             }
         }
     }
@@ -933,9 +1045,11 @@ impl FilletField {
             for (s, flank) in Flank::BOTH.into_iter().enumerate() {
                 let row =
                     &self.values[(tooth * 2 + s) * self.points..(tooth * 2 + s + 1) * self.points];
-                let (max, min) = row
-                    .iter()
-                    .fold((f64::MIN, f64::MAX), |(a, b), &v| (a.max(v), b.min(v)));
+                // Plain comparisons (not f64::max, which must order NaN) vectorise; the
+                // values are finite (the step quarantines non-finite states).
+                let (max, min) = row.iter().fold((f64::MIN, f64::MAX), |(a, b), &v| {
+                    (if v > a { v } else { a }, if v < b { v } else { b })
+                });
                 if max > out.max_tensile.value {
                     out.max_tensile = StressExtreme {
                         value: max,
@@ -953,5 +1067,82 @@ impl FilletField {
             }
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::errors::ToothRunError;
+
+    fn every_error() -> ManufacturingErrors {
+        let e = 25e-6;
+        ManufacturingErrors {
+            sun_position_x: e,
+            ring_position_x: -e,
+            planet_radial: vec![e],
+            planet_tangential: vec![e, 0.0, -e],
+            sun_runout: e,
+            ring_runout: e,
+            planet_runout: vec![0.0, e],
+            planet_thickness: vec![-e],
+            sun_thickness: ToothRunError {
+                thickness: e,
+                first_tooth: 3,
+                tooth_count: 7,
+            },
+            ring_thickness: ToothRunError {
+                thickness: -e,
+                first_tooth: 10,
+                tooth_count: 25,
+            },
+        }
+    }
+
+    /// TEST GOAL: leaving far pairs out of the LCP (and checking them after the solve) gives
+    /// the solution of the LCP over every candidate. Reference: the same model with every
+    /// candidate in the LCP; tolerance 1e-9 of the largest bearing force (round-off of a
+    /// differently ordered solve), over 0.02 s with every error type active.
+    #[test]
+    fn pruning_the_lcp_does_not_change_the_solution() {
+        let cfg = GearboxConfig::from_yaml_str(crate::config::OH58_4PLANET_YAML).unwrap();
+        let set = GearSet::new(&cfg).unwrap();
+        let (tables, _) =
+            crate::fe::cache::load_or_compute(&cfg, &set, &crate::fe::cache::default_dir())
+                .unwrap();
+        let mut pruned = Model::new(&cfg, &tables).unwrap();
+        let mut full = Model::new(&cfg, &tables).unwrap();
+        full.screen_gap = f64::INFINITY;
+        pruned.set_errors(&every_error()).unwrap();
+        full.set_errors(&every_error()).unwrap();
+        let input = StepInput {
+            sun_speed: cfg.operating_point.input_speed.si(),
+            sun_torque: cfg.operating_point.input_torque.si(),
+        };
+        let (mut unknowns, mut candidates, mut worst) = (0, 0, 0.0_f64);
+        for _ in 0..200 {
+            let a = pruned.step(&input).unwrap().clone();
+            let b = full.step(&input).unwrap();
+            unknowns += a.lcp_unknowns;
+            candidates += b.lcp_unknowns;
+            let scale = b.planets.iter().map(|p| p.magnitude).fold(1.0, f64::max);
+            for (x, y) in a
+                .planets
+                .iter()
+                .chain([&a.sun, &a.carrier])
+                .zip(b.planets.iter().chain([&b.sun, &b.carrier]))
+            {
+                for d in 0..2 {
+                    worst = worst.max((x.vector[d] - y.vector[d]).abs() / scale);
+                }
+            }
+            assert_eq!(a.pairs_in_contact, b.pairs_in_contact);
+        }
+        assert!(
+            worst < 1e-9,
+            "largest difference {worst:e} of the peak planet force"
+        );
+        // And the pruning does prune: fewer than two thirds of the candidates are solved for.
+        assert!(3 * unknowns < 2 * candidates, "{unknowns} of {candidates}");
     }
 }
