@@ -1,7 +1,9 @@
 //! Real-time factor of the dynamic model (simulated seconds per wall second, one thread) for 3
 //! and 4 planets, nominal and with every error type active, at dt = 1e-4 s and 2.5e-5 s, with
 //! µs per step and per stage. Run with `scripts/bench` (or `cargo bench --bench model_step`);
-//! under `cargo test` it only smoke-runs a few steps. Reports medians of 5 repeats.
+//! under `cargo test` it only smoke-runs a few steps. Each repeat first settles the model for
+//! 0.03 s of model time (the start-up transient is not what a running twin sees), then times
+//! 0.2 s of model time. Reports medians of 5 repeats, and the mean LCP size and solves.
 
 use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML};
 use gearbox_twin::errors::{ManufacturingErrors, ToothRunError};
@@ -41,11 +43,11 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 fn main() {
     let full = std::env::args().any(|a| a == "--bench");
-    let (steps_per_run, repeats) = if full { (2000, 5) } else { (5, 1) };
+    let (timed, settle, repeats) = if full { (0.2, 0.03, 5) } else { (5e-4, 0.0, 1) };
     println!(
-        "| planets | errors | dt [s] | real-time factor | µs/step | contact | LCP+W | integrate | outputs |"
+        "| planets | errors | dt [s] | real-time factor | µs/step | contact | LCP+W | integrate | outputs | candidates | LCP unknowns | solves/step |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (name, yaml) in [("3", OH58_3PLANET_YAML), ("4", OH58_4PLANET_YAML)] {
         for dt in ["1e-4 s", "2.5e-5 s"] {
             let text = yaml.replace("time_step: 1e-4 s", &format!("time_step: {dt}"));
@@ -68,13 +70,24 @@ fn main() {
                     Vec::new(),
                     [Vec::new(), Vec::new(), Vec::new(), Vec::new()],
                 );
+                let mut sizes = [0usize; 3];
                 for _ in 0..repeats {
                     let mut model = Model::new(&cfg, &tables).expect("model");
                     model.set_errors(&errors).expect("errors");
+                    let dt = model.time_step();
+                    let steps = |seconds: f64| (seconds / dt).round() as usize;
+                    for _ in 0..steps(settle) {
+                        model.step(&input).expect("step");
+                    }
+                    let steps_per_run = steps(timed);
                     let mut acc = [0.0; 4];
                     let start = Instant::now();
                     for _ in 0..steps_per_run {
-                        let t = model.step(&input).expect("step").times;
+                        let out = model.step(&input).expect("step");
+                        sizes[0] += out.contact_candidates;
+                        sizes[1] += out.lcp_unknowns;
+                        sizes[2] += out.lcp_rounds;
+                        let t = out.times;
                         for (a, d) in
                             acc.iter_mut()
                                 .zip([t.contact_search, t.lcp, t.integration, t.outputs])
@@ -90,8 +103,11 @@ fn main() {
                     }
                 }
                 let [c, l, i, o] = stages.map(median);
+                let total_steps = (repeats * (timed / cfg.solver.time_step.si()).round() as usize)
+                    .max(1) as f64;
+                let [nc, nu, nr] = sizes.map(|x| x as f64 / total_steps);
                 println!(
-                    "| {name} | {} | {dt} | {:.3} | {:.1} | {c:.1} | {l:.1} | {i:.1} | {o:.1} |",
+                    "| {name} | {} | {dt} | {:.3} | {:.1} | {c:.1} | {l:.1} | {i:.1} | {o:.1} | {nc:.1} | {nu:.1} | {nr:.2} |",
                     if with_errors {
                         "all types, 25 µm"
                     } else {

@@ -7,7 +7,8 @@
 //!   and leave the sun and carrier bearings unloaded (< 1% of a planet's force);
 //! - four planets at 0°, 91.4°, 180°, 271.4°: each mean LS within 25% ± 2% (paper §3.1);
 //! - planet 1 tangential position error (paper §3.2): planet 1 carries the highest mean load,
-//!   and 50 µm shifts its mean LS twice as far as 25 µm (2 ± 0.3).
+//!   and 50 µm shifts its mean LS twice as far as 25 µm (2 ± 0.3); a 25 µm radial error
+//!   shifts it by less than a fifth of the 25 µm tangential shift (issue 4).
 
 mod common;
 
@@ -144,5 +145,18 @@ fn planet_tangential_error_loads_planet_one_in_proportion() {
     assert!(
         s25 > 0.0 && (s50 / s25 - 2.0).abs() < 0.3,
         "LS shifts {s25} (25 µm) and {s50} (50 µm)"
+    );
+    // A radial pin error moves the planet along the line of centres, nearly normal to both
+    // lines of action, so it barely changes the load share (paper §3.2: "close to normal").
+    let radial = ManufacturingErrors {
+        planet_radial: vec![25e-6],
+        ..Default::default()
+    };
+    let (_, out) = run(&cfg, &radial, 600);
+    let s_radial = ls(&out, 0) - ls(&nominal, 0);
+    eprintln!("planet 1 mean LS shift: {s_radial:.5} (radial 25 µm)");
+    assert!(
+        s_radial.abs() < s25 / 5.0,
+        "radial 25 µm shifts LS by {s_radial}, tangential 25 µm by {s25}"
     );
 }

@@ -95,6 +95,27 @@ impl Default for GearStress {
     }
 }
 
+/// One tooth pair of the last step's LCP: where it is, what it carries, how far it is pressed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactState {
+    /// Planet index (0-based) of the mesh.
+    pub planet: usize,
+    /// True for the planet–ring mesh, false for the sun–planet mesh.
+    pub ring: bool,
+    pub side: Side,
+    /// Tooth of the sun or ring (A) and of the planet (B).
+    pub a_tooth: usize,
+    pub b_tooth: usize,
+    /// Normal load [N] (≥ 0).
+    pub load: f64,
+    /// Rigid separation at the end-of-step state [m], linearised about the predicted state:
+    /// negative where the rigid flanks overlap, i.e. minus the elastic approach of a loaded pair.
+    pub rigid_gap: f64,
+    /// Roll lengths of the contact point on A's and B's flank [m].
+    pub a_roll: f64,
+    pub b_roll: f64,
+}
+
 /// Wall time of each stage of the last step.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StageTimes {
@@ -117,6 +138,9 @@ pub struct StepOutput {
     /// Total normal load of each planet's sun mesh and ring mesh (drive + coast) [N].
     pub sun_mesh_load: Vec<f64>,
     pub ring_mesh_load: Vec<f64>,
+    /// Loaded tooth pairs of each planet's sun mesh and ring mesh.
+    pub sun_mesh_pairs: Vec<usize>,
+    pub ring_mesh_pairs: Vec<usize>,
     /// Tooth pairs carrying load.
     pub pairs_in_contact: usize,
     /// Coast-side pairs carrying load (back-side contact).
@@ -358,6 +382,8 @@ impl Model {
             load_sharing: vec![0.0; planets],
             sun_mesh_load: vec![0.0; planets],
             ring_mesh_load: vec![0.0; planets],
+            sun_mesh_pairs: vec![0; planets],
+            ring_mesh_pairs: vec![0; planets],
             pairs_in_contact: 0,
             coast_pairs_in_contact: 0,
             contact_candidates: 0,
@@ -456,6 +482,31 @@ impl Model {
     /// The current error set.
     pub fn errors(&self) -> &ManufacturingErrors {
         &self.errors
+    }
+
+    /// The tooth pairs of the last step's LCP (every pair that could touch; the loaded ones
+    /// have `load > 0`).
+    pub fn contacts(&self) -> impl Iterator<Item = ContactState> + '_ {
+        let scale = 1.0 / (1.0 + self.alpha);
+        let lambda = self.lcp.lambda(self.active.len());
+        self.active.iter().zip(lambda).map(move |(pair, &mu)| {
+            let (dofs, gr, nd) = pair.dofs();
+            let rigid_gap = pair.sep.gap
+                + (0..nd)
+                    .map(|d| gr[d] * (self.q[dofs[d]] - self.q_pred[dofs[d]]))
+                    .sum::<f64>();
+            ContactState {
+                planet: pair.planet,
+                ring: pair.ring,
+                side: pair.sep.side,
+                a_tooth: pair.sep.a_tooth,
+                b_tooth: pair.sep.b_tooth,
+                load: (mu * scale).max(0.0),
+                rigid_gap,
+                a_roll: pair.sep.a_roll,
+                b_roll: pair.sep.b_roll,
+            }
+        })
     }
 
     /// Applies an error set from the next step on.
@@ -912,6 +963,8 @@ impl Model {
             };
             out.sun_mesh_load[i] = 0.0;
             out.ring_mesh_load[i] = 0.0;
+            out.sun_mesh_pairs[i] = 0;
+            out.ring_mesh_pairs[i] = 0;
         }
         let m = self.active.len();
         let scale = 1.0 / (1.0 + self.alpha);
@@ -932,8 +985,10 @@ impl Model {
             }
             if pair.ring {
                 out.ring_mesh_load[pair.planet] += load;
+                out.ring_mesh_pairs[pair.planet] += 1;
             } else {
                 out.sun_mesh_load[pair.planet] += load;
+                out.sun_mesh_pairs[pair.planet] += 1;
             }
             let (fa, fb) = pair.flanks();
             let a_field = if pair.ring {
