@@ -103,8 +103,8 @@ fn main() {
                     }
                 }
                 let [c, l, i, o] = stages.map(median);
-                let total_steps = (repeats * (timed / cfg.solver.time_step.si()).round() as usize)
-                    .max(1) as f64;
+                let total_steps =
+                    (repeats * (timed / cfg.solver.time_step.si()).round() as usize).max(1) as f64;
                 let [nc, nu, nr] = sizes.map(|x| x as f64 / total_steps);
                 println!(
                     "| {name} | {} | {dt} | {:.3} | {:.1} | {c:.1} | {l:.1} | {i:.1} | {o:.1} | {nc:.1} | {nu:.1} | {nr:.2} |",

@@ -107,4 +107,3 @@ fn bearing_forces_at_dt_1e4_match_dt_2_5e5() {
         }
     }
 }
-

@@ -70,7 +70,10 @@ fn mesh_stiffness_varies_with_the_contact_ratio() {
                 .collect();
             let load: f64 = pairs.iter().map(|c| c.load).sum();
             // Perfect involutes: every loaded pair of a mesh has the same rigid overlap.
-            let approach = -pairs.iter().map(|c| c.rigid_gap).fold(f64::INFINITY, f64::min);
+            let approach = -pairs
+                .iter()
+                .map(|c| c.rigid_gap)
+                .fold(f64::INFINITY, f64::min);
             if pairs.len() >= 2 {
                 double.push(load / approach);
                 approach_double.push(approach);
@@ -85,7 +88,11 @@ fn mesh_stiffness_varies_with_the_contact_ratio() {
         let per_width = |k: f64| k / set.face_width / iso6336::STIFFNESS_UNIT;
         let reference = report::mesh_stiffness(&cfg, &set, &tables, id);
         let excess = fraction - (mesh.contact_ratio - 1.0);
-        let name = if ring { "ring–planet" } else { "sun–planet" };
+        let name = if ring {
+            "ring–planet"
+        } else {
+            "sun–planet"
+        };
         eprintln!(
             "{name}: ε − 1 = {:.3}, two-pair fraction {fraction:.3}; single {:.2}, double {:.2} \
              (×{:.3}), mean {:.2} N/(mm·µm); FE report {:.2}, ISO c_γα {:.2}",
