@@ -41,7 +41,12 @@ struct SimulateArgs {
     /// Manufacturing errors (YAML with units, e.g. `planet_tangential: [25 um]`).
     #[arg(long, value_name = "FILE")]
     errors: Option<PathBuf>,
-    /// Recorded duration [s]; default one carrier revolution.
+    /// Scripted operating point: CSV with the header `time_s,sun_speed_rad_s,sun_torque_N_m`,
+    /// linearly interpolated from model time 0 (a step is two rows at one time); default the
+    /// configuration's constant operating point.
+    #[arg(long, value_name = "FILE")]
+    profile: Option<PathBuf>,
+    /// Recorded duration [s]; default one carrier revolution, or to the profile's last point.
     #[arg(long, value_name = "S")]
     duration: Option<f64>,
     /// Settling time before recording [s].
@@ -252,12 +257,19 @@ fn simulate(args: SimulateArgs) -> Result<(), Failure> {
             .to_errors(set.sun.teeth, set.ring.teeth),
         None => Default::default(),
     };
-    let duration = duration_flag(
-        "duration",
-        args.duration.unwrap_or(set.kinematics.carrier_period),
-        false,
-    )?;
+    let profile = match &args.profile {
+        Some(path) => Some(
+            gearbox_twin::simulate::OperatingProfile::from_csv(path)
+                .map_err(|e| Failure(format!("error: --profile {e}")))?,
+        ),
+        None => None,
+    };
     let settle = duration_flag("settle", args.settle, true)?;
+    let default_duration = match &profile {
+        Some(p) if p.end() > settle => p.end() - settle,
+        _ => set.kinematics.carrier_period,
+    };
+    let duration = duration_flag("duration", args.duration.unwrap_or(default_duration), false)?;
     let (tables, source) = cache::load_or_compute(&cfg, &set, &cache::default_dir())
         .map_err(|e| Failure(format!("error: {e}")))?;
     eprintln!("FE tables: {source:?}");
@@ -277,7 +289,11 @@ fn simulate(args: SimulateArgs) -> Result<(), Failure> {
             }
         }
     };
-    let options = gearbox_twin::simulate::SimulateOptions { settle, duration };
+    let options = gearbox_twin::simulate::SimulateOptions {
+        settle,
+        duration,
+        profile,
+    };
     let summary = gearbox_twin::simulate::run(&cfg, &tables, &errors, options, &args.out, progress)
         .map_err(|e| Failure(format!("error: {e}")))?;
     emit(&gearbox_twin::simulate::table(&summary));

@@ -11,12 +11,120 @@ use std::io::Write as _;
 use std::path::Path;
 
 /// What to run.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct SimulateOptions {
     /// Time run before recording, so that the start-up transient has decayed [s].
     pub settle: f64,
     /// Recorded duration [s].
     pub duration: f64,
+    /// Scripted operating point (ramps, steps); `None`: the configuration's, constant.
+    pub profile: Option<OperatingProfile>,
+}
+
+/// A scripted operating point: (time [s], sun speed [rad/s], sun torque [N·m]) points from
+/// model time 0, linearly interpolated, the first held before and the last after. A step is
+/// two points at the same time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OperatingProfile {
+    points: Vec<[f64; 3]>,
+}
+
+/// Columns of a profile CSV file.
+pub const PROFILE_HEADER: &str = "time_s,sun_speed_rad_s,sun_torque_N_m";
+
+impl OperatingProfile {
+    /// Checks the points: at least one; finite; times ≥ 0 and non-decreasing; speed ≥ 0.
+    pub fn new(points: Vec<[f64; 3]>) -> Result<OperatingProfile, String> {
+        if points.is_empty() {
+            return Err("the profile has no points; valid is at least one row".into());
+        }
+        let names = ["time_s", "sun_speed_rad_s", "sun_torque_N_m"];
+        for (k, p) in points.iter().enumerate() {
+            for (v, name) in p.iter().zip(names) {
+                if !v.is_finite() {
+                    return Err(format!(
+                        "point {}: `{name}` = {v}: valid is a finite value",
+                        k + 1
+                    ));
+                }
+            }
+            if p[0] < 0.0 || (k > 0 && p[0] < points[k - 1][0]) {
+                return Err(format!(
+                    "point {}: `time_s` = {}: valid is ≥ 0 and ≥ the previous point's time",
+                    k + 1,
+                    p[0]
+                ));
+            }
+            if p[1] < 0.0 {
+                return Err(format!(
+                    "point {}: `sun_speed_rad_s` = {}: valid range is ≥ 0 rad/s",
+                    k + 1,
+                    p[1]
+                ));
+            }
+        }
+        Ok(OperatingProfile { points })
+    }
+
+    /// Reads a CSV file with the header [`PROFILE_HEADER`] (`#` starts a comment line).
+    pub fn from_csv(path: &Path) -> Result<OperatingProfile, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let at = |line: usize, what: String| format!("{}:{line}: {what}", path.display());
+        let mut rows = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l.trim()))
+            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+        match rows.next() {
+            Some((_, h)) if h.replace(' ', "") == PROFILE_HEADER => {}
+            Some((line, h)) => {
+                return Err(at(
+                    line,
+                    format!("header `{h}`: expected `{PROFILE_HEADER}`"),
+                ));
+            }
+            None => return Err(at(1, "empty file: expected a header and rows".into())),
+        }
+        let mut points = Vec::new();
+        for (line, l) in rows {
+            let values: Vec<&str> = l.split(',').map(str::trim).collect();
+            if values.len() != 3 {
+                return Err(at(line, format!("{} columns: expected 3", values.len())));
+            }
+            let mut p = [0.0; 3];
+            for (k, v) in values.iter().enumerate() {
+                p[k] = v
+                    .parse()
+                    .map_err(|_| at(line, format!("`{v}` is not a number")))?;
+            }
+            points.push(p);
+        }
+        OperatingProfile::new(points).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// The operating point at model time `t`.
+    pub fn at(&self, t: f64) -> StepInput {
+        let p = &self.points;
+        let k = p.partition_point(|q| q[0] <= t);
+        let [speed, torque] = if k == 0 {
+            [p[0][1], p[0][2]]
+        } else if k == p.len() {
+            [p[k - 1][1], p[k - 1][2]]
+        } else {
+            let (a, b) = (p[k - 1], p[k]);
+            let w = (t - a[0]) / (b[0] - a[0]);
+            [a[1] + w * (b[1] - a[1]), a[2] + w * (b[2] - a[2])]
+        };
+        StepInput {
+            sun_speed: speed,
+            sun_torque: torque,
+        }
+    }
+
+    /// Time of the last point [s].
+    pub fn end(&self) -> f64 {
+        self.points[self.points.len() - 1][0]
+    }
 }
 
 /// Mean, extremes and peak-to-peak of one recorded quantity.
@@ -64,6 +172,11 @@ pub struct Summary {
     /// maximum and minimum critical stress).
     pub sun_max_tensile_stress: Stats,
     pub sun_max_compressive_stress: Stats,
+    /// The same for the ring and each planet.
+    pub ring_max_tensile_stress: Stats,
+    pub ring_max_compressive_stress: Stats,
+    pub planet_max_tensile_stress: Vec<Stats>,
+    pub planet_max_compressive_stress: Vec<Stats>,
     /// Steps whose LCP did not report `Solved`.
     pub unsolved_steps: usize,
     /// Simulated seconds per wall-clock second.
@@ -82,15 +195,20 @@ pub fn run(
     let mut model = Model::new(cfg, tables)?;
     model.set_errors(errors)?;
     let dt = model.time_step();
-    let input = StepInput {
+    let constant = StepInput {
         sun_speed: cfg.operating_point.input_speed.si(),
         sun_torque: cfg.operating_point.input_torque.si(),
+    };
+    // The measured input at the end of step k (model time (k + 1)·dt).
+    let input = |k: usize| match &options.profile {
+        Some(profile) => profile.at((k + 1) as f64 * dt),
+        None => constant,
     };
     let settle_steps = (options.settle / dt).round() as usize;
     let steps = ((options.duration / dt).round() as usize).max(1);
     let started = std::time::Instant::now();
     for k in 0..settle_steps {
-        model.step(&input)?;
+        model.step(&input(k))?;
         if k % 200 == 0 {
             progress(k as f64 / (settle_steps + steps) as f64);
         }
@@ -107,9 +225,10 @@ pub fn run(
     let mut recorded: Vec<StepOutput> = Vec::with_capacity(steps);
     let mut line = String::new();
     for k in 0..steps {
-        let o = model.step(&input)?;
+        let step_input = input(settle_steps + k);
+        let o = model.step(&step_input)?;
         line.clear();
-        row(o, &mut line);
+        row(o, &step_input, &mut line);
         writeln!(csv, "{line}").map_err(io)?;
         recorded.push(o.clone());
         if k % 200 == 0 {
@@ -142,6 +261,30 @@ pub fn run(
         sun_max_compressive_stress: Stats::of(
             recorded.iter().map(|o| o.sun_stress.max_compressive.value),
         ),
+        ring_max_tensile_stress: Stats::of(
+            recorded.iter().map(|o| o.ring_stress.max_tensile.value),
+        ),
+        ring_max_compressive_stress: Stats::of(
+            recorded.iter().map(|o| o.ring_stress.max_compressive.value),
+        ),
+        planet_max_tensile_stress: (0..planets)
+            .map(|i| {
+                Stats::of(
+                    recorded
+                        .iter()
+                        .map(|o| o.planet_stress[i].max_tensile.value),
+                )
+            })
+            .collect(),
+        planet_max_compressive_stress: (0..planets)
+            .map(|i| {
+                Stats::of(
+                    recorded
+                        .iter()
+                        .map(|o| o.planet_stress[i].max_compressive.value),
+                )
+            })
+            .collect(),
         unsolved_steps: recorded
             .iter()
             .filter(|o| o.lcp.status != crate::contact::LcpStatus::Solved)
@@ -166,8 +309,9 @@ pub enum SimulateError {
 }
 
 fn header(planets: usize) -> String {
-    let mut h =
-        String::from("time_s,sun_fx_N,sun_fy_N,sun_f_N,carrier_fx_N,carrier_fy_N,carrier_f_N");
+    let mut h = String::from(
+        "time_s,sun_speed_rad_s,sun_torque_N_m,sun_fx_N,sun_fy_N,sun_f_N,carrier_fx_N,carrier_fy_N,carrier_f_N",
+    );
     for i in 1..=planets {
         let _ = write!(
             h,
@@ -175,14 +319,20 @@ fn header(planets: usize) -> String {
         );
     }
     h.push_str(",pairs_in_contact,coast_pairs,sun_max_tensile_Pa,sun_max_compressive_Pa,sun_twist_rad,lcp_solved");
+    h.push_str(",ring_max_tensile_Pa,ring_max_compressive_Pa");
+    for i in 1..=planets {
+        let _ = write!(h, ",planet{i}_max_tensile_Pa,planet{i}_max_compressive_Pa");
+    }
     h
 }
 
-fn row(o: &StepOutput, s: &mut String) {
+fn row(o: &StepOutput, input: &StepInput, s: &mut String) {
     let _ = write!(
         s,
-        "{:.7},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
+        "{:.7},{:.6},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3}",
         o.time,
+        input.sun_speed,
+        input.sun_torque,
         o.sun.vector[0],
         o.sun.vector[1],
         o.sun.magnitude,
@@ -213,6 +363,13 @@ fn row(o: &StepOutput, s: &mut String) {
         o.sun_twist,
         u8::from(o.lcp.status == crate::contact::LcpStatus::Solved)
     );
+    for g in std::iter::once(&o.ring_stress).chain(&o.planet_stress) {
+        let _ = write!(
+            s,
+            ",{:.1},{:.1}",
+            g.max_tensile.value, g.max_compressive.value
+        );
+    }
 }
 
 /// The summary as the table `simulate` prints.
@@ -248,6 +405,21 @@ pub fn table(s: &Summary) -> String {
     }
     line("sun max tensile [MPa]", &s.sun_max_tensile_stress, 1e-6);
     line("sun max compr. [MPa]", &s.sun_max_compressive_stress, 1e-6);
+    line("ring max tensile [MPa]", &s.ring_max_tensile_stress, 1e-6);
+    line(
+        "ring max compr. [MPa]",
+        &s.ring_max_compressive_stress,
+        1e-6,
+    );
+    for (i, (t, c)) in s
+        .planet_max_tensile_stress
+        .iter()
+        .zip(&s.planet_max_compressive_stress)
+        .enumerate()
+    {
+        line(&format!("planet {} max tens. [MPa]", i + 1), t, 1e-6);
+        line(&format!("planet {} max compr. [MPa]", i + 1), c, 1e-6);
+    }
     let _ = writeln!(
         t,
         "overload sharing {:.4}; unsolved LCP steps {}; real-time factor {:.3}",

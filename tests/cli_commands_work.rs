@@ -130,4 +130,79 @@ fn simulate_writes_steps_and_summary_and_rejects_bad_flags() {
         stderr.contains("field `planet_tangential[0]`: `25` has no unit"),
         "{stderr}"
     );
+
+    // A scripted operating point: a torque step at 3 ms and a speed ramp from 0 to 170 rad/s
+    // over 10 ms; the CSV's input columns follow the linear interpolation of the profile.
+    let profile = dir.path().join("profile.csv");
+    std::fs::write(
+        &profile,
+        "# ramp and step\ntime_s,sun_speed_rad_s,sun_torque_N_m\n0,0,100\n0.003,51,100\n0.003,51,1412\n0.01,170,1412\n",
+    )
+    .unwrap();
+    let (ok, _, stderr) = run(&[
+        "simulate",
+        "--settle",
+        "0",
+        "--profile",
+        profile.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    let csv = std::fs::read_to_string(out.join("steps.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').take(3).map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(
+        rows.len(),
+        100,
+        "default duration: to the profile's last point"
+    );
+    for r in &rows {
+        let (t, speed, torque) = (r[0], r[1], r[2]);
+        let expected_speed = 17_000.0 * t.min(0.01);
+        assert!(
+            (speed - expected_speed).abs() < 1e-3,
+            "t = {t}: speed {speed}"
+        );
+        let expected_torque = if t < 0.003 - 1e-9 { 100.0 } else { 1412.0 };
+        assert_eq!(torque, expected_torque, "t = {t}");
+    }
+    std::fs::write(
+        &profile,
+        "time_s,sun_speed_rad_s,sun_torque_N_m\n0,0,100\n0.002,-5,100\n",
+    )
+    .unwrap();
+    let (ok, _, stderr) = run(&[
+        "simulate",
+        "--profile",
+        profile.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert_eq!(
+        stderr.trim(),
+        format!(
+            "error: --profile {}: point 2: `sun_speed_rad_s` = -5: valid range is ≥ 0 rad/s",
+            profile.display()
+        )
+    );
+    std::fs::write(&profile, "time_s,speed,torque\n0,0,100\n").unwrap();
+    let (ok, _, stderr) = run(&[
+        "simulate",
+        "--profile",
+        profile.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(
+        stderr.contains(
+            ":1: header `time_s,speed,torque`: expected `time_s,sun_speed_rad_s,sun_torque_N_m`"
+        ),
+        "{stderr}"
+    );
 }
