@@ -11,4 +11,5 @@ pub mod geometry;
 pub mod model;
 pub mod msgs;
 pub mod simulate;
+pub mod study;
 pub mod units;

@@ -32,6 +32,25 @@ enum Command {
     /// Build (or load from cache) the FE influence tables; print mesh statistics and the
     /// pitch-point stiffness and root stress against ISO 6336; draw a mesh and a stress field.
     Fe(FeArgs),
+    /// Reproduce the paper's parametric study: every error case at 25 and 50 µm (4 planets)
+    /// and 25 µm (3 planets); writes results.csv and report.md with every finding checked.
+    Study(StudyArgs),
+}
+
+#[derive(Args)]
+struct StudyArgs {
+    /// Which planet counts: 3, 4 or all.
+    #[arg(long, default_value = "all", value_parser = ["3", "4", "all"])]
+    planets: String,
+    /// Model tier: realtime (the reference tier is not built yet).
+    #[arg(long, default_value = "realtime", value_parser = ["realtime", "reference"])]
+    tier: String,
+    /// Worker threads (default: the available cores).
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// Output directory.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
 }
 
 #[derive(Args)]
@@ -230,6 +249,27 @@ fn print_geometry(set: &GearSet, json: bool) -> Result<(), Failure> {
 }
 
 /// Checks a duration flag: finite, in (0, 60] s (settling may be 0).
+/// A progress bar on stderr when it is a terminal (nothing in pipes and logs): call with the
+/// fraction done, 0…1.
+fn progress_bar() -> impl Fn(f64) + Sync {
+    let interactive = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    move |f: f64| {
+        if interactive {
+            let width = 40;
+            let done = ((f * width as f64).round() as usize).min(width);
+            eprint!(
+                "\r[{}{}] {:>3.0}%",
+                "#".repeat(done),
+                " ".repeat(width - done),
+                f * 100.0
+            );
+            if f >= 1.0 {
+                eprintln!();
+            }
+        }
+    }
+}
+
 fn duration_flag(name: &str, value: f64, allow_zero: bool) -> Result<f64, Failure> {
     let ok = value.is_finite() && value <= 60.0 && (value > 0.0 || (allow_zero && value == 0.0));
     if ok {
@@ -273,22 +313,7 @@ fn simulate(args: SimulateArgs) -> Result<(), Failure> {
     let (tables, source) = cache::load_or_compute(&cfg, &set, &cache::default_dir())
         .map_err(|e| Failure(format!("error: {e}")))?;
     eprintln!("FE tables: {source:?}");
-    let interactive = std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let progress = |f: f64| {
-        if interactive {
-            let width = 40;
-            let done = (f * width as f64).round() as usize;
-            eprint!(
-                "\r[{}{}] {:>3.0}%",
-                "#".repeat(done),
-                " ".repeat(width - done.min(width)),
-                f * 100.0
-            );
-            if f >= 1.0 {
-                eprintln!();
-            }
-        }
-    };
+    let progress = progress_bar();
     let options = gearbox_twin::simulate::SimulateOptions {
         settle,
         duration,
@@ -301,6 +326,81 @@ fn simulate(args: SimulateArgs) -> Result<(), Failure> {
         "wrote {}/steps.csv and {}/summary.json\n",
         args.out.display(),
         args.out.display()
+    ));
+    Ok(())
+}
+
+fn study(args: StudyArgs) -> Result<(), Failure> {
+    use gearbox_twin::config::OH58_3PLANET_YAML;
+    use gearbox_twin::fe::cache;
+    use gearbox_twin::study;
+    if args.tier == "reference" {
+        return Err(Failure(
+            "error: --tier reference: the reference tier is not built yet (issue 5); valid today is `realtime`".into(),
+        ));
+    }
+    let counts: Vec<usize> = match args.planets.as_str() {
+        "3" => vec![3],
+        "4" => vec![4],
+        _ => vec![4, 3],
+    };
+    let mut configs = Vec::new();
+    for &n in &counts {
+        let yaml = if n == 3 {
+            OH58_3PLANET_YAML
+        } else {
+            OH58_4PLANET_YAML
+        };
+        let cfg = GearboxConfig::from_yaml_str(yaml)
+            .map_err(|e| Failure(format!("error: the embedded preset: {e:?}")))?;
+        let set = GearSet::new(&cfg).map_err(|e| Failure(format!("error: {e}")))?;
+        let (tables, _) = cache::load_or_compute(&cfg, &set, &cache::default_dir())
+            .map_err(|e| Failure(format!("error: {e}")))?;
+        configs.push((n, cfg, tables));
+    }
+    let threads = match args.threads {
+        Some(0) => return Err(Failure("error: --threads = 0: valid range is ≥ 1".into())),
+        Some(t) => t,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let cases = study::paper_cases(&counts);
+    let bar = progress_bar();
+    let results = study::run_study(
+        &cases,
+        &configs,
+        study::StudyOptions::default(),
+        threads,
+        |done, total| bar(done as f64 / total as f64),
+    )
+    .map_err(|e| Failure(format!("error: {e}")))?;
+    let findings = study::findings::check_all(&results);
+    let out = &args.out;
+    std::fs::create_dir_all(out).map_err(|e| Failure(format!("error: {}: {e}", out.display())))?;
+    let write = |name: &str, text: &str| {
+        let path = out.join(name);
+        std::fs::write(&path, text).map_err(|e| Failure(format!("error: {}: {e}", path.display())))
+    };
+    write("results.csv", &study::report::csv(&results))?;
+    write(
+        "report.md",
+        &study::report::markdown(&results, &findings, &[]),
+    )?;
+    let held = findings.iter().filter(|f| f.holds).count();
+    for f in &findings {
+        emit(&format!(
+            "{} {:<28} {}\n",
+            if f.holds { "✓" } else { "✗" },
+            f.id,
+            f.evidence
+        ));
+    }
+    emit(&format!(
+        "{held} of {} findings hold; {} cases in {:.1} s on {threads} threads; wrote {}/results.csv and {}/report.md\n",
+        findings.len(),
+        results.results.len(),
+        results.wall,
+        out.display(),
+        out.display()
     ));
     Ok(())
 }
@@ -332,6 +432,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
         Command::Fe(args) => run_fe(args),
+        Command::Study(args) => study(args),
         Command::Geometry(args) => {
             let cfg = load(&args.config)?;
             let set = GearSet::new(&cfg).map_err(|e| Failure(format!("error: {e}")))?;

@@ -1,0 +1,407 @@
+//! The paper's parametric study (§3): every error case at 25 µm and 50 µm with 4 planets and at
+//! 25 µm with 3 planets, at the nominal operating point; per case the paper's metrics, the
+//! same normalised as the paper does, and the paper's findings checked automatically
+//! ([`findings`]). `gearbox-twin study` writes `results.csv` and `report.md`.
+
+pub mod findings;
+pub mod report;
+
+use crate::config::GearboxConfig;
+use crate::errors::{ManufacturingErrors, ToothRunError};
+use crate::fe::tables::Tables;
+use crate::geometry::GearSet;
+use crate::model::{Model, ModelError, StepInput};
+use serde::Serialize;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// The error of a case (paper §2): one kind, on planet 1 where it is a planet error.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ErrorKind {
+    Normal,
+    SunPosition,
+    RingPosition,
+    PlanetRadial,
+    PlanetTangential,
+    SunRunout,
+    RingRunout,
+    PlanetRunout,
+    SunThickness,
+    RingThickness,
+    PlanetThickness,
+}
+
+impl ErrorKind {
+    /// Every error kind of the paper, in its order.
+    pub const ERRORS: [ErrorKind; 10] = [
+        ErrorKind::SunPosition,
+        ErrorKind::RingPosition,
+        ErrorKind::PlanetRadial,
+        ErrorKind::PlanetTangential,
+        ErrorKind::SunRunout,
+        ErrorKind::RingRunout,
+        ErrorKind::PlanetRunout,
+        ErrorKind::SunThickness,
+        ErrorKind::RingThickness,
+        ErrorKind::PlanetThickness,
+    ];
+
+    pub fn label(self) -> &'static str {
+        match self {
+            ErrorKind::Normal => "normal",
+            ErrorKind::SunPosition => "sun position",
+            ErrorKind::RingPosition => "ring position",
+            ErrorKind::PlanetRadial => "planet 1 radial position",
+            ErrorKind::PlanetTangential => "planet 1 tangential position",
+            ErrorKind::SunRunout => "sun runout",
+            ErrorKind::RingRunout => "ring runout",
+            ErrorKind::PlanetRunout => "planet 1 runout",
+            ErrorKind::SunThickness => "sun thickness (quarter of the teeth)",
+            ErrorKind::RingThickness => "ring thickness (quarter of the teeth)",
+            ErrorKind::PlanetThickness => "planet 1 thickness",
+        }
+    }
+
+    /// Position, runout or thickness.
+    pub fn family(self) -> &'static str {
+        match self {
+            ErrorKind::Normal => "none",
+            ErrorKind::SunPosition
+            | ErrorKind::RingPosition
+            | ErrorKind::PlanetRadial
+            | ErrorKind::PlanetTangential => "position",
+            ErrorKind::SunRunout | ErrorKind::RingRunout | ErrorKind::PlanetRunout => "runout",
+            _ => "thickness",
+        }
+    }
+
+    /// Whether the error is on a planet.
+    pub fn on_planet(self) -> bool {
+        matches!(
+            self,
+            ErrorKind::PlanetRadial
+                | ErrorKind::PlanetTangential
+                | ErrorKind::PlanetRunout
+                | ErrorKind::PlanetThickness
+        )
+    }
+
+    /// The error set of this kind and size [m]; thickness runs start at tooth 0 and cover a
+    /// quarter of the teeth (rounded), as in the paper.
+    pub fn errors(self, size: f64, sun_teeth: usize, ring_teeth: usize) -> ManufacturingErrors {
+        let quarter = |teeth: usize| ToothRunError {
+            thickness: size,
+            first_tooth: 0,
+            tooth_count: (teeth as f64 / 4.0).round() as usize,
+        };
+        let mut e = ManufacturingErrors::default();
+        match self {
+            ErrorKind::Normal => {}
+            ErrorKind::SunPosition => e.sun_position_x = size,
+            ErrorKind::RingPosition => e.ring_position_x = size,
+            ErrorKind::PlanetRadial => e.planet_radial = vec![size],
+            ErrorKind::PlanetTangential => e.planet_tangential = vec![size],
+            ErrorKind::SunRunout => e.sun_runout = size,
+            ErrorKind::RingRunout => e.ring_runout = size,
+            ErrorKind::PlanetRunout => e.planet_runout = vec![size],
+            ErrorKind::SunThickness => e.sun_thickness = quarter(sun_teeth),
+            ErrorKind::RingThickness => e.ring_thickness = quarter(ring_teeth),
+            ErrorKind::PlanetThickness => e.planet_thickness = vec![size],
+        }
+        e
+    }
+}
+
+/// One run of the study.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Case {
+    pub planets: usize,
+    pub kind: ErrorKind,
+    /// Error size [m] (0 for normal).
+    pub size: f64,
+}
+
+impl Case {
+    /// E.g. `4p sun position 25 µm`.
+    pub fn name(&self) -> String {
+        if self.kind == ErrorKind::Normal {
+            format!("{}p normal", self.planets)
+        } else {
+            format!(
+                "{}p {} {:.0} µm",
+                self.planets,
+                self.kind.label(),
+                self.size * 1e6
+            )
+        }
+    }
+}
+
+/// The paper's cases for the given planet counts: normal, then every error at 25 and 50 µm
+/// (4 planets) or 25 µm (3 planets).
+pub fn paper_cases(planet_counts: &[usize]) -> Vec<Case> {
+    let mut cases = Vec::new();
+    for &planets in planet_counts {
+        cases.push(Case {
+            planets,
+            kind: ErrorKind::Normal,
+            size: 0.0,
+        });
+        let sizes: &[f64] = if planets == 4 {
+            &[25e-6, 50e-6]
+        } else {
+            &[25e-6]
+        };
+        for &size in sizes {
+            for kind in ErrorKind::ERRORS {
+                cases.push(Case {
+                    planets,
+                    kind,
+                    size,
+                });
+            }
+        }
+    }
+    cases
+}
+
+/// The recorded signals of a case, one entry per step.
+#[derive(Debug, Clone, Default)]
+pub struct Series {
+    pub dt: f64,
+    pub mesh_frequency: f64,
+    pub carrier_period: f64,
+    /// Model time [s] from the start of recording.
+    pub time: Vec<f64>,
+    /// Sun and carrier bearing force vectors, global frame [N].
+    pub sun_vector: Vec<[f64; 2]>,
+    pub carrier_vector: Vec<[f64; 2]>,
+    /// Bearing force magnitudes [N].
+    pub sun: Vec<f64>,
+    pub carrier: Vec<f64>,
+    pub planets: Vec<Vec<f64>>,
+    pub load_sharing: Vec<Vec<f64>>,
+    /// Sun fillet: largest tensile and largest compressive (negative) principal stress [Pa].
+    pub sun_max_stress: Vec<f64>,
+    pub sun_min_stress: Vec<f64>,
+    /// Planet 1 centre displacement from its nominal pin position in the carrier frame
+    /// (radial, tangential) [m], for the locus plot.
+    pub planet1_locus: Vec<[f64; 2]>,
+}
+
+/// Mean, maximum, minimum and peak-to-peak of a signal.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+pub struct Stat {
+    pub mean: f64,
+    pub max: f64,
+    pub min: f64,
+    pub peak_to_peak: f64,
+}
+
+impl Stat {
+    pub fn of(v: &[f64]) -> Stat {
+        let (mut s, mut max, mut min) = (0.0, f64::MIN, f64::MAX);
+        for &x in v {
+            s += x;
+            max = max.max(x);
+            min = min.min(x);
+        }
+        Stat {
+            mean: s / v.len().max(1) as f64,
+            max,
+            min,
+            peak_to_peak: max - min,
+        }
+    }
+}
+
+/// The paper's metrics of one case.
+#[derive(Debug, Clone, Serialize)]
+pub struct Metrics {
+    pub sun: Stat,
+    pub carrier: Stat,
+    pub planets: Vec<Stat>,
+    pub load_sharing: Vec<Stat>,
+    /// Peak LS over 1/N.
+    pub overload_sharing: f64,
+    /// Maximum over the run of the sun's largest tensile fillet stress, and minimum of its
+    /// largest compressive one (the paper's maximum and minimum critical stress) [Pa].
+    pub max_critical_stress: f64,
+    pub min_critical_stress: f64,
+}
+
+impl Metrics {
+    pub fn of(s: &Series) -> Metrics {
+        let load_sharing: Vec<Stat> = s.load_sharing.iter().map(|v| Stat::of(v)).collect();
+        let peak = load_sharing.iter().map(|l| l.max).fold(0.0, f64::max);
+        Metrics {
+            sun: Stat::of(&s.sun),
+            carrier: Stat::of(&s.carrier),
+            planets: s.planets.iter().map(|v| Stat::of(v)).collect(),
+            overload_sharing: peak * s.planets.len() as f64,
+            load_sharing,
+            max_critical_stress: Stat::of(&s.sun_max_stress).max,
+            min_critical_stress: Stat::of(&s.sun_min_stress).min,
+        }
+    }
+}
+
+/// A finished case.
+#[derive(Debug, Clone)]
+pub struct CaseResult {
+    pub case: Case,
+    pub metrics: Metrics,
+    pub series: Series,
+    /// Wall time of the run [s].
+    pub wall: f64,
+}
+
+/// How long each case runs.
+#[derive(Debug, Clone, Copy)]
+pub struct StudyOptions {
+    /// Settling time before recording [s] (the start-up transient decays with μ = 479 1/s).
+    pub settle: f64,
+    /// Recorded carrier revolutions (at least one, paper §3).
+    pub revolutions: f64,
+}
+
+impl Default for StudyOptions {
+    fn default() -> Self {
+        StudyOptions {
+            settle: 0.05,
+            revolutions: 1.0,
+        }
+    }
+}
+
+/// Runs one case on a model of `cfg` (whose planet count must match the case).
+pub fn run_case(
+    cfg: &GearboxConfig,
+    tables: &Tables,
+    case: Case,
+    options: StudyOptions,
+) -> Result<CaseResult, ModelError> {
+    let started = std::time::Instant::now();
+    let mut model = Model::new(cfg, tables)?;
+    let set: GearSet = model.gear_set().clone();
+    model.set_errors(&case.kind.errors(case.size, set.sun.teeth, set.ring.teeth))?;
+    let input = StepInput {
+        sun_speed: cfg.operating_point.input_speed.si(),
+        sun_torque: cfg.operating_point.input_torque.si(),
+    };
+    let dt = model.time_step();
+    for _ in 0..(options.settle / dt).round() as usize {
+        model.step(&input)?;
+    }
+    let kin = set.kinematics_at(input.sun_speed);
+    let steps = (options.revolutions * kin.carrier_period / dt).ceil() as usize;
+    let n = set.planets.len();
+    let mut s = Series {
+        dt,
+        mesh_frequency: kin.mesh_frequency,
+        carrier_period: kin.carrier_period,
+        planets: vec![Vec::with_capacity(steps); n],
+        load_sharing: vec![Vec::with_capacity(steps); n],
+        ..Default::default()
+    };
+    let t0 = (options.settle / dt).round() * dt;
+    for _ in 0..steps {
+        let o = model.step(&input)?;
+        s.time.push(o.time - t0);
+        s.sun.push(o.sun.magnitude);
+        s.sun_vector.push(o.sun.vector);
+        s.carrier_vector.push(o.carrier.vector);
+        s.carrier.push(o.carrier.magnitude);
+        for i in 0..n {
+            s.planets[i].push(o.planets[i].magnitude);
+            s.load_sharing[i].push(o.load_sharing[i]);
+        }
+        s.sun_max_stress.push(o.sun_stress.max_tensile.value);
+        s.sun_min_stress.push(o.sun_stress.max_compressive.value);
+        // The bearing force is −k × the pin stretch: the planet centre relative to its pin,
+        // turned into the carrier frame of planet 1 (radial out, tangential with rotation).
+        let phi = o.carrier_angle + set.planets[0].angle;
+        let k = cfg.bearings.planet.translational_stiffness.si();
+        let [fx, fy] = o.planets[0].vector;
+        let (dx, dy) = (-fx / k, -fy / k);
+        let (sn, cs) = phi.sin_cos();
+        s.planet1_locus
+            .push([dx * cs + dy * sn, -dx * sn + dy * cs]);
+    }
+    Ok(CaseResult {
+        case,
+        metrics: Metrics::of(&s),
+        series: s,
+        wall: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// Every case's result, in the order of the cases.
+#[derive(Debug, Clone)]
+pub struct StudyResults {
+    pub results: Vec<CaseResult>,
+    /// Wall time of the whole study [s] and the worker threads used.
+    pub wall: f64,
+    pub threads: usize,
+}
+
+impl StudyResults {
+    /// The result of a case, if it was run.
+    pub fn get(&self, planets: usize, kind: ErrorKind, size: f64) -> Option<&CaseResult> {
+        self.results.iter().find(|r| {
+            r.case.planets == planets && r.case.kind == kind && (r.case.size - size).abs() < 1e-9
+        })
+    }
+
+    pub fn normal(&self, planets: usize) -> Option<&CaseResult> {
+        self.get(planets, ErrorKind::Normal, 0.0)
+    }
+}
+
+/// Runs `cases` on `threads` worker threads; `configs` gives the configuration and tables for
+/// each planet count. `progress(done, total)` is called after each case.
+pub fn run_study(
+    cases: &[Case],
+    configs: &[(usize, GearboxConfig, Tables)],
+    options: StudyOptions,
+    threads: usize,
+    progress: impl Fn(usize, usize) + Sync,
+) -> Result<StudyResults, String> {
+    let started = std::time::Instant::now();
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let slots: Mutex<Vec<Option<Result<CaseResult, String>>>> = Mutex::new(vec![None; cases.len()]);
+    let threads = threads.clamp(1, cases.len().max(1));
+    std::thread::scope(|scope| {
+        for _ in 0..threads {
+            scope.spawn(|| {
+                loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&case) = cases.get(k) else { break };
+                    let result = match configs.iter().find(|c| c.0 == case.planets) {
+                        Some((_, cfg, tables)) => run_case(cfg, tables, case, options)
+                            .map_err(|e| format!("{}: {e}", case.name())),
+                        None => Err(format!("{}: no configuration", case.name())),
+                    };
+                    if let Ok(mut slots) = slots.lock() {
+                        slots[k] = Some(result);
+                    }
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, cases.len());
+                }
+            });
+        }
+    });
+    let slots = slots
+        .into_inner()
+        .map_err(|_| "a worker panicked".to_string())?;
+    let mut results = Vec::with_capacity(cases.len());
+    for slot in slots {
+        results.push(slot.ok_or("a case did not run")??);
+    }
+    Ok(StudyResults {
+        results,
+        wall: started.elapsed().as_secs_f64(),
+        threads,
+    })
+}

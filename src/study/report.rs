@@ -1,0 +1,223 @@
+//! The study's outputs: `results.csv` (one row per case, raw and normalised as the paper does)
+//! and `report.md` (the table and every finding checked).
+
+use super::findings::Finding;
+use super::{CaseResult, ErrorKind, Stat, StudyResults};
+use std::fmt::Write as _;
+
+/// The reference a case is normalised by (paper §3): with 4 planets everything by the normal
+/// case; with 3 planets the sun and carrier forces by the sun position error case of the same
+/// size (they are zero in normal conditions), the planets by the normal case.
+fn references<'a>(
+    s: &'a StudyResults,
+    r: &CaseResult,
+) -> (Option<&'a CaseResult>, Option<&'a CaseResult>) {
+    let normal = s.normal(r.case.planets);
+    if r.case.planets == 4 {
+        (normal, normal)
+    } else {
+        let size = if r.case.size > 0.0 {
+            r.case.size
+        } else {
+            25e-6
+        };
+        (s.get(r.case.planets, ErrorKind::SunPosition, size), normal)
+    }
+}
+
+fn ratio(a: f64, b: Option<f64>) -> String {
+    match b {
+        Some(b) if b.abs() > 0.0 => format!("{:.4}", a / b),
+        _ => String::new(),
+    }
+}
+
+/// `results.csv`: forces [N], stresses [Pa], LS and overload dimensionless; `*_norm` columns
+/// normalised as the paper does (see [`references`]).
+pub fn csv(s: &StudyResults) -> String {
+    let max_planets = s.results.iter().map(|r| r.case.planets).max().unwrap_or(0);
+    let mut t = String::from("case,planets,error,size_um");
+    for b in ["sun", "carrier"] {
+        let _ = write!(t, ",{b}_max_N,{b}_p2p_N,{b}_mean_N");
+    }
+    for i in 1..=max_planets {
+        let _ = write!(
+            t,
+            ",planet{i}_max_N,planet{i}_p2p_N,planet{i}_mean_N,ls{i}_mean,ls{i}_peak"
+        );
+    }
+    t.push_str(",overload_sharing,max_critical_stress_Pa,min_critical_stress_Pa");
+    t.push_str(",sun_max_norm,sun_p2p_norm,carrier_max_norm,carrier_p2p_norm");
+    for i in 1..=max_planets {
+        let _ = write!(t, ",planet{i}_max_norm,planet{i}_p2p_norm");
+    }
+    t.push_str(",overload_norm,max_critical_stress_norm,min_critical_stress_norm\n");
+    for r in &s.results {
+        let m = &r.metrics;
+        let _ = write!(
+            t,
+            "{},{},{:?},{:.0}",
+            r.case.name(),
+            r.case.planets,
+            r.case.kind,
+            r.case.size * 1e6
+        );
+        for st in [&m.sun, &m.carrier] {
+            let _ = write!(t, ",{:.3},{:.3},{:.3}", st.max, st.peak_to_peak, st.mean);
+        }
+        for i in 0..max_planets {
+            match (m.planets.get(i), m.load_sharing.get(i)) {
+                (Some(p), Some(l)) => {
+                    let _ = write!(
+                        t,
+                        ",{:.3},{:.3},{:.3},{:.6},{:.6}",
+                        p.max, p.peak_to_peak, p.mean, l.mean, l.max
+                    );
+                }
+                _ => t.push_str(",,,,,"),
+            }
+        }
+        let _ = write!(
+            t,
+            ",{:.6},{:.1},{:.1}",
+            m.overload_sharing, m.max_critical_stress, m.min_critical_stress
+        );
+        let (body_ref, planet_ref) = references(s, r);
+        let br = body_ref.map(|x| &x.metrics);
+        let pr = planet_ref.map(|x| &x.metrics);
+        let _ = write!(
+            t,
+            ",{},{},{},{}",
+            ratio(m.sun.max, br.map(|b| b.sun.max)),
+            ratio(m.sun.peak_to_peak, br.map(|b| b.sun.peak_to_peak)),
+            ratio(m.carrier.max, br.map(|b| b.carrier.max)),
+            ratio(m.carrier.peak_to_peak, br.map(|b| b.carrier.peak_to_peak)),
+        );
+        for i in 0..max_planets {
+            match m.planets.get(i) {
+                Some(p) => {
+                    let reference = pr.and_then(|x| x.planets.get(i));
+                    let _ = write!(
+                        t,
+                        ",{},{}",
+                        ratio(p.max, reference.map(|q| q.max)),
+                        ratio(p.peak_to_peak, reference.map(|q| q.peak_to_peak))
+                    );
+                }
+                None => t.push_str(",,"),
+            }
+        }
+        let _ = writeln!(
+            t,
+            ",{},{},{}",
+            ratio(m.overload_sharing, pr.map(|x| x.overload_sharing)),
+            ratio(m.max_critical_stress, pr.map(|x| x.max_critical_stress)),
+            ratio(m.min_critical_stress, pr.map(|x| x.min_critical_stress)),
+        );
+    }
+    t
+}
+
+/// `report.md`: what was run, the table, and every finding with ✓ / ✗ and its numbers.
+pub fn markdown(s: &StudyResults, findings: &[Finding], figures: &[(String, String)]) -> String {
+    let mut t = String::new();
+    let held = findings.iter().filter(|f| f.holds).count();
+    let _ = writeln!(t, "# The paper's parametric study, reproduced\n");
+    let _ = writeln!(
+        t,
+        "Real-time tier, nominal 1620 rpm and 1412 N·m; each case settles, then records one \
+         carrier revolution. {} cases in {:.1} s on {} worker threads. Generated by \
+         `gearbox-twin study`; numbers are this model's, the claims are the paper's (§3–4).\n",
+        s.results.len(),
+        s.wall,
+        s.threads
+    );
+    let _ = writeln!(
+        t,
+        "**Findings: {held} of {} hold ({:.0}%).**\n",
+        findings.len(),
+        100.0 * held as f64 / findings.len().max(1) as f64
+    );
+    let _ = writeln!(t, "## Results\n");
+    let _ = writeln!(
+        t,
+        "Forces in N (max / peak-to-peak), LS in %, stresses in MPa. Normalised values \
+         (`results.csv`, `*_norm`): 4 planets by the normal case; 3 planets sun and carrier \
+         by the sun position case, planets by the normal case.\n"
+    );
+    let _ = writeln!(
+        t,
+        "| case | sun max / p-p | carrier max / p-p | planet 1 max / p-p | mean LS 1…N | peak LS 1 | overload | max / min critical stress |"
+    );
+    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|");
+    let mp = |st: &Stat| format!("{:.0} / {:.0}", st.max, st.peak_to_peak);
+    for r in &s.results {
+        let m = &r.metrics;
+        let _ = writeln!(
+            t,
+            "| {} | {} | {} | {} | {} | {:.2} | {:.4} | {:.1} / {:.1} |",
+            r.case.name(),
+            mp(&m.sun),
+            mp(&m.carrier),
+            mp(&m.planets[0]),
+            m.load_sharing
+                .iter()
+                .map(|l| format!("{:.2}", 100.0 * l.mean))
+                .collect::<Vec<_>>()
+                .join(", "),
+            100.0 * m.load_sharing[0].max,
+            m.overload_sharing,
+            m.max_critical_stress * 1e-6,
+            m.min_critical_stress * 1e-6
+        );
+    }
+    let _ = writeln!(t, "\n## Findings\n");
+    for f in findings {
+        let _ = writeln!(
+            t,
+            "- {} **{}** {}  \n  {}",
+            if f.holds { "✓" } else { "✗" },
+            f.id,
+            f.claim,
+            f.evidence
+        );
+    }
+    let failed: Vec<&Finding> = findings.iter().filter(|f| !f.holds).collect();
+    if !failed.is_empty() {
+        let _ = writeln!(t, "\n## Where the model disagrees with the paper\n");
+        for f in failed {
+            let _ = writeln!(t, "- **{}**: {}", f.id, explanation(f.id));
+        }
+    }
+    if !figures.is_empty() {
+        let _ = writeln!(t, "\n## Figures\n");
+        for (file, caption) in figures {
+            let _ = writeln!(t, "![{caption}]({file})\n");
+        }
+    }
+    t
+}
+
+/// Our reading of a disagreement: the most likely reason, for the report.
+fn explanation(id: &str) -> &'static str {
+    match id {
+        "sunpos4-much-higher" | "sunrunout-higher" => {
+            "the error does add a sun and carrier force in proportion to its size (see \
+             position-proportional and runout-proportional: ×2.0 from 25 to 50 µm), but in this \
+             model the normal 4-planet sun and carrier forces are not small: the unequal spacing \
+             leaves a net mesh-force fluctuation that drives the sun–planet translational modes \
+             at 2–3 kHz (docs/model.md), and the floating sun on 87.6e6 N/m planet bearings \
+             follows a 25 µm offset with little bearing force. So the ratio to normal reaches ×3 \
+             only at 50 µm. The paper's normal-case magnitudes are not given in its text, so the \
+             size of its normal sun force cannot be compared."
+        }
+        "four-stronger-than-three" => {
+            "with the overload sharing as the measure, a 25 µm position error raises it by about \
+             as much with 3 planets as with 4 (the shift comes from the pin compliance, which is \
+             the same); the different mesh phasing of the 4-planet set changes the fluctuation, \
+             not the mean share. The paper's Figs 9–10 normalise 3 and 4 planets differently, so \
+             its comparison may rest on another measure."
+        }
+        _ => "not analysed yet: see the numbers above and the issue note.",
+    }
+}

@@ -1,0 +1,70 @@
+//! TEST GOAL: the paper's parametric study (§3–4) is reproduced: every finding it states is
+//! checked automatically (`study::findings`), at least 90% hold, and each that does not is one
+//! of the disagreements the report explains (a disagreement is a finding, not something to tune
+//! away; if one starts to hold, or another fails, this test says so and the report and the
+//! issue note must be revisited). Reference: the paper's claims; thresholds in findings.rs.
+
+use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML};
+use gearbox_twin::fe::cache;
+use gearbox_twin::geometry::GearSet;
+use gearbox_twin::study::{self, findings};
+use std::path::Path;
+
+/// Explained in study::report (and issue 6's note).
+const KNOWN_DISAGREEMENTS: [&str; 3] = [
+    "sunpos4-much-higher",
+    "sunrunout-higher",
+    "four-stronger-than-three",
+];
+
+#[test]
+fn the_papers_findings_hold_or_are_explained() {
+    let mut configs = Vec::new();
+    for (n, yaml) in [(4, OH58_4PLANET_YAML), (3, OH58_3PLANET_YAML)] {
+        let cfg = GearboxConfig::from_yaml_str(yaml).unwrap();
+        let set = GearSet::new(&cfg).unwrap();
+        let (tables, _) =
+            cache::load_or_compute(&cfg, &set, Path::new(env!("CARGO_TARGET_TMPDIR"))).unwrap();
+        configs.push((n, cfg, tables));
+    }
+    let cases = study::paper_cases(&[4, 3]);
+    assert_eq!(
+        cases.len(),
+        1 + 20 + 1 + 10,
+        "normal + 10 errors × 2 sizes, normal + 10"
+    );
+    let results = study::run_study(
+        &cases,
+        &configs,
+        study::StudyOptions::default(),
+        2,
+        |_, _| {},
+    )
+    .unwrap();
+    let checked = findings::check_all(&results);
+    assert_eq!(checked.len(), 38, "every finding is checked");
+    for f in &checked {
+        let expected = !KNOWN_DISAGREEMENTS.contains(&f.id);
+        assert_eq!(
+            f.holds,
+            expected,
+            "{} {}: {} — {}",
+            if f.holds { "now holds" } else { "fails" },
+            f.id,
+            f.claim,
+            f.evidence
+        );
+    }
+    let held = checked.iter().filter(|f| f.holds).count();
+    assert!(
+        10 * held >= 9 * checked.len(),
+        "{held} of {}",
+        checked.len()
+    );
+    // The report names every finding and explains every ✗.
+    let report = study::report::markdown(&results, &checked, &[]);
+    for f in &checked {
+        assert!(report.contains(f.id), "{}", f.id);
+    }
+    assert!(!report.contains("not analysed yet"), "{report}");
+}
