@@ -84,9 +84,12 @@ operating_point:
 
 solver:
   time_step: 1e-4 s
-  # HHT-alpha integration (not in the paper, which names Newmark): -0.05 damps the numerical
-  # high-frequency content that contact loss excites, at second-order accuracy (DESIGN.md §3).
-  hht_alpha: -0.05
+  # HHT-alpha integration (not in the paper, which names Newmark), with the contact loads
+  # implicit at the end of each step (docs/model.md). At dt = 1e-4 s the tooth contacts switch
+  # faster than the step resolves: with alpha = -0.05 the model gains energy and diverges at
+  # light load (10% torque); -0.15 is the least damping that stays bounded at every load we
+  # tried, -0.2 keeps a margin (spectral radius 0.67 at high frequency).
+  hht_alpha: -0.2
 
 # Finite-element model of the gear bodies (not in the paper; see src/fe). Element counts per
 # tooth sector of the teeth near the loaded one; the other teeth get about half.

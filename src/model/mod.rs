@@ -8,9 +8,12 @@
 //! ring is held at its outer circle. Nominal motion follows the measured sun speed
 //! (kinematics of `geometry`); its accelerations enter as inertial loads.
 //!
-//! Step (HHT-α, α ∈ [−1/3, 0], β = (1−α)²/4, γ = 1/2 − α): with the gaps linearised about the
-//! predicted state, q = q_free + K_eff⁻¹ G μ, μ = (1+α) λ, and the LCP
-//! w = g(q̃) + Gᵀ(q_free − q̃) + (Gᵀ K_eff⁻¹ G + C_el/(1+α)) μ ≥ 0, μ ≥ 0, μᵀw = 0.
+//! Step (HHT-α, α ∈ [−1/3, 0], β = (1−α)²/4, γ = 1/2 − α): bearing, damping, inertial and
+//! external forces are HHT-averaged; the contact loads λ act implicitly at the end of the step
+//! (weight c = 1 on λ_{n+1}; the averaged form c = 1 + α gains energy when tooth contacts
+//! switch within a step and diverges at light load, docs/model.md). With the gaps linearised
+//! about the predicted state, q = q_free + K_eff⁻¹ G μ, μ = c λ, and the LCP
+//! w = g(q̃) + Gᵀ(q_free − q̃) + (Gᵀ K_eff⁻¹ G + C_el/c) μ ≥ 0, μ ≥ 0, μᵀw = 0.
 //! K_eff is constant, so its inverse is computed once; `step` does not allocate.
 
 use crate::config::GearboxConfig;
@@ -236,6 +239,10 @@ pub struct Model {
     planets: usize,
     dt: f64,
     alpha: f64,
+    /// Weight c of the contact force at the end of the step in the equation of motion, the
+    /// previous step's getting 1 − c: 1 (contact force implicit at t_{n+1}, see
+    /// the module notes) or 1 + α (HHT-averaged like the other forces).
+    contact_weight: f64,
     beta: f64,
     gamma: f64,
     mass: Vec<f64>,
@@ -426,6 +433,7 @@ impl Model {
             planets,
             dt,
             alpha,
+            contact_weight: 1.0,
             beta,
             gamma,
             mass,
@@ -487,7 +495,7 @@ impl Model {
     /// The tooth pairs of the last step's LCP (every pair that could touch; the loaded ones
     /// have `load > 0`).
     pub fn contacts(&self) -> impl Iterator<Item = ContactState> + '_ {
-        let scale = 1.0 / (1.0 + self.alpha);
+        let scale = 1.0 / self.contact_weight;
         let lambda = self.lcp.lambda(self.active.len());
         self.active.iter().zip(lambda).map(move |(pair, &mu)| {
             let (dofs, gr, nd) = pair.dofs();
@@ -597,13 +605,14 @@ impl Model {
         for i in 0..n {
             self.q_pred[i] = self.q[i] + dt * self.v[i] + 0.5 * dt * dt * self.a[i];
         }
-        // rhs = M q̂/(β dt²) + (1+α) C (γ/(β dt) q̂ − v̂) + α (C v_n + K q_n) + (1+α) f − α f_n − α G_n λ_n
+        // rhs = M q̂/(β dt²) + (1+α) C (γ/(β dt) q̂ − v̂) + α (C v_n + K q_n) + (1+α) f − α f_n
+        //       − (c − 1) G_n λ_n
         for i in 0..n {
             let q_hat = self.q[i] + dt * self.v[i] + dt * dt * (0.5 - beta) * self.a[i];
             self.tmp[i] = q_hat;
             self.rhs[i] = self.mass[i] * q_hat / (beta * dt * dt) + (1.0 + alpha) * self.force[i]
                 - alpha * self.force_prev[i]
-                - alpha * self.contact_force_prev[i];
+                - (self.contact_weight - 1.0) * self.contact_force_prev[i];
         }
         // The damping term's velocity, u = (1+α)(γ/(β dt) q̂ − v̂) + α v_n, v̂ = v_n + dt(1−γ) a_n.
         for j in 0..n {
@@ -747,7 +756,7 @@ impl Model {
                 for c in 0..before {
                     let other = &self.active[c];
                     if mu[c] > 0.0 && (other.ring == pair.ring || other.planet == pair.planet) {
-                        w += self.pair_compliance(&pair, other) * mu[c] / (1.0 + alpha);
+                        w += self.pair_compliance(&pair, other) * mu[c] / self.contact_weight;
                     }
                 }
                 if w < -tolerance && self.active.len() < self.active.capacity() {
@@ -765,7 +774,7 @@ impl Model {
         };
         let t3 = Instant::now();
 
-        // Integrate: q = q_free + K_eff⁻¹ G μ; λ = μ/(1+α).
+        // Integrate: q = q_free + K_eff⁻¹ G μ; λ = μ/c.
         let mu = self.lcp.lambda(s);
         for i in 0..n {
             self.tmp[i] = self.q_free[i] + self.contact_disp[i];
@@ -797,7 +806,7 @@ impl Model {
         for (c, pair) in self.active.iter().enumerate() {
             let (dofs, gr, nd) = pair.dofs();
             for d in 0..nd {
-                self.contact_force_prev[dofs[d]] += gr[d] * mu[c] / (1.0 + alpha);
+                self.contact_force_prev[dofs[d]] += gr[d] * mu[c] / self.contact_weight;
             }
             if mu[c] > 0.0 {
                 self.loaded_prev.push(pair.key());
@@ -826,7 +835,7 @@ impl Model {
     }
 
     /// The LCP of the `s` active pairs: K_eff⁻¹ G (n × s, in `kg`),
-    /// W = Gᵀ K_eff⁻¹ G + C_el/(1+α) (symmetrised) and rhs = the free gaps.
+    /// W = Gᵀ K_eff⁻¹ G + C_el/c (symmetrised) and rhs = the free gaps.
     #[allow(clippy::needless_range_loop)]
     fn assemble_lcp(&mut self, s: usize) {
         let n = self.n;
@@ -837,7 +846,7 @@ impl Model {
                 self.kg[i * s + c] = (0..nd).map(|d| row[dofs[d]] * gr[d]).sum();
             }
         }
-        let scale = 1.0 / (1.0 + self.alpha);
+        let scale = 1.0 / self.contact_weight;
         for r in 0..s {
             let (dofs, gr, nd) = self.active[r].dofs();
             for c in 0..=r {
@@ -967,7 +976,7 @@ impl Model {
             out.ring_mesh_pairs[i] = 0;
         }
         let m = self.active.len();
-        let scale = 1.0 / (1.0 + self.alpha);
+        let scale = 1.0 / self.contact_weight;
         let lambda = self.lcp.lambda(m);
         out.pairs_in_contact = 0;
         out.coast_pairs_in_contact = 0;

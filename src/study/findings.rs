@@ -351,11 +351,16 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
                 .zip(&n.metrics.planets)
                 .map(|(a, b)| (a.mean - b.mean).abs() / b.mean)
                 .fold(0.0, f64::max);
-            let rc = e.metrics.carrier.mean / n.metrics.carrier.mean;
+            // The rms, not the mean magnitude: a small added force of another phase than the
+            // normal case's fluctuating carrier force raises the rms but can leave the mean of
+            // |F| unchanged (both are shown).
+            let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+            let rc = rms(&e.series.carrier) / rms(&n.series.carrier);
+            let mc = e.metrics.carrier.mean / n.metrics.carrier.mean;
             (
                 d < SAME_MEAN && rc > 1.0 && rc < MUCH,
                 format!(
-                    "planet means within {:.2}% of normal (threshold 1%); carrier mean ×{rc:.2} (threshold 1–3)",
+                    "planet means within {:.2}% of normal (threshold 1%); carrier force rms ×{rc:.4} of normal (threshold 1–3; mean ×{mc:.4})",
                     100.0 * d
                 ),
             )
