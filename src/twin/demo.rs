@@ -1,0 +1,33 @@
+//! The embedded operating profile of `run --demo`: the OH-58's rated point reached by a ramp,
+//! so that a newcomer sees the twin work with no other publisher.
+
+/// Rated input speed: 1620 rpm [rad/s].
+pub const RATED_SPEED: f64 = 1620.0 * std::f64::consts::PI / 30.0;
+/// Rated input torque [N·m].
+pub const RATED_TORQUE: f64 = 1412.0;
+/// Duration of the ramp from rest to the rated point [s].
+pub const RAMP_TIME: f64 = 2.0;
+/// Interval between the profile's operating points [s] (50 Hz, like a typical sensor feed).
+pub const PERIOD: f64 = 0.02;
+
+/// The operating point of the profile `t` seconds after its start: a linear ramp of speed and
+/// torque from zero to the rated point over [`RAMP_TIME`], then constant.
+pub fn operating_point(t: f64) -> (f64, f64) {
+    let f = (t / RAMP_TIME).clamp(0.0, 1.0);
+    (f * RATED_SPEED, f * RATED_TORQUE)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ramps_to_the_rated_point_and_holds() {
+        assert_eq!(operating_point(-1.0), (0.0, 0.0));
+        let (w, m) = operating_point(1.0);
+        assert!((w - RATED_SPEED / 2.0).abs() < 1e-12 && (m - 706.0).abs() < 1e-12);
+        assert_eq!(operating_point(RAMP_TIME), (RATED_SPEED, RATED_TORQUE));
+        assert_eq!(operating_point(100.0), (RATED_SPEED, RATED_TORQUE));
+        assert!((RATED_SPEED - 169.646).abs() < 1e-3);
+    }
+}

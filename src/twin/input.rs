@@ -1,0 +1,425 @@
+//! The twin's inputs: validation of every input message (naming the field and its valid range),
+//! the conversion between the `ManufacturingErrors` message and the model's error set, and the
+//! operating-point track that holds or interpolates the measured input between messages.
+
+use crate::errors::{self, ManufacturingErrors, ToothRunError};
+use crate::msgs;
+
+/// Why an input message was rejected: the topic's field, the value and its valid range. The
+/// last valid input stays in force.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{topic}: field `{field}` = {value}: valid range is {range}; the last valid input stays in force")]
+pub struct InputError {
+    /// The input topic (relative name), e.g. `operating_point`.
+    pub topic: &'static str,
+    /// The field, as named in the `.msg` file (with an index for arrays).
+    pub field: String,
+    /// The rejected value, with its unit.
+    pub value: String,
+    /// The valid range, with its unit.
+    pub range: String,
+}
+
+/// Limits of an acceptable operating point (parameters `limits.*`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InputLimits {
+    /// Largest accepted input speed [rad/s] (default 1000 rad/s ≈ 9550 rpm, ~6× the OH-58's
+    /// 1620 rpm): anything faster is a sensor fault, not a gearbox state.
+    pub max_input_speed: f64,
+    /// Largest accepted input torque [N·m] (default 10 000 N·m, ~7× the OH-58's 1412 N·m).
+    pub max_input_torque: f64,
+}
+
+impl Default for InputLimits {
+    fn default() -> Self {
+        InputLimits {
+            max_input_speed: 1000.0,
+            max_input_torque: 10_000.0,
+        }
+    }
+}
+
+/// One accepted operating point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OperatingSample {
+    /// When it was measured: the header stamp, or the receipt time when the stamp is zero
+    /// [ns of ROS time].
+    pub stamp: i64,
+    /// When the twin received it, on its pacing clock [ns].
+    pub received: i64,
+    /// Sun speed [rad/s].
+    pub speed: f64,
+    /// Sun torque [N·m].
+    pub torque: f64,
+}
+
+/// Checks an operating point: both values finite, speed in [0, max], torque in [0, max].
+pub fn validate_operating_point(
+    msg: &msgs::OperatingPoint,
+    limits: &InputLimits,
+) -> Result<(), InputError> {
+    let check = |field: &str, v: f64, max: f64, unit: &str| {
+        if v.is_finite() && (0.0..=max).contains(&v) {
+            Ok(())
+        } else {
+            Err(InputError {
+                topic: "operating_point",
+                field: field.into(),
+                value: format!("{v} {unit}"),
+                range: format!("a finite value in [0, {max}] {unit}"),
+            })
+        }
+    };
+    check(
+        "input_speed",
+        msg.input_speed,
+        limits.max_input_speed,
+        "rad/s",
+    )?;
+    check(
+        "input_torque",
+        msg.input_torque,
+        limits.max_input_torque,
+        "N*m",
+    )?;
+    Ok(())
+}
+
+/// How the operating point in force at a step is found from the messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InputMode {
+    /// The latest accepted message holds until the next one.
+    Hold,
+    /// Linear in the message stamps between the two messages around the step's time; the
+    /// latest one holds after it.
+    Interpolate,
+}
+
+/// The accepted operating points, newest last (a short history for interpolation).
+#[derive(Debug, Clone)]
+pub struct OperatingTrack {
+    samples: std::collections::VecDeque<OperatingSample>,
+}
+
+/// How many accepted samples the track keeps for interpolation.
+const TRACK_LEN: usize = 64;
+
+impl Default for OperatingTrack {
+    fn default() -> Self {
+        OperatingTrack {
+            samples: std::collections::VecDeque::with_capacity(TRACK_LEN),
+        }
+    }
+}
+
+impl OperatingTrack {
+    /// Adds an accepted sample. A sample stamped before the newest one replaces the history
+    /// (a publisher restarted or its clock jumped back), so that stamps stay ascending.
+    pub fn push(&mut self, sample: OperatingSample) {
+        if self.samples.back().is_some_and(|b| sample.stamp < b.stamp) {
+            self.samples.clear();
+        }
+        if self.samples.len() == TRACK_LEN {
+            self.samples.pop_front();
+        }
+        self.samples.push_back(sample);
+    }
+
+    /// The newest accepted sample.
+    pub fn latest(&self) -> Option<&OperatingSample> {
+        self.samples.back()
+    }
+
+    /// Speed and torque in force at time `t` [ns]: `None` before the first sample.
+    pub fn at(&self, t: i64, mode: InputMode) -> Option<(f64, f64)> {
+        let last = self.samples.back()?;
+        if mode == InputMode::Hold || t >= last.stamp {
+            return Some((last.speed, last.torque));
+        }
+        // First sample stamped after t; before the first sample, the first holds.
+        let k = self.samples.partition_point(|s| s.stamp <= t);
+        if k == 0 {
+            let first = self.samples.front()?;
+            return Some((first.speed, first.torque));
+        }
+        let (a, b) = (&self.samples[k - 1], &self.samples[k]);
+        let f = (t - a.stamp) as f64 / (b.stamp - a.stamp).max(1) as f64;
+        Some((
+            a.speed + f * (b.speed - a.speed),
+            a.torque + f * (b.torque - a.torque),
+        ))
+    }
+}
+
+/// Converts an error-set message into the model's error set, checking every field: finite,
+/// |value| ≤ [`errors::MAX_ERROR`], per-planet arrays at most one entry per planet, tooth runs
+/// within the gear. The message's field names are the model's, so the error names the field.
+pub fn errors_from_msg(
+    msg: &msgs::ManufacturingErrors,
+    planets: usize,
+    sun_teeth: usize,
+    ring_teeth: usize,
+) -> Result<ManufacturingErrors, InputError> {
+    let run = |r: &msgs::ToothRunError| ToothRunError {
+        thickness: r.thickness,
+        first_tooth: r.first_tooth as usize,
+        tooth_count: r.tooth_count as usize,
+    };
+    let set = ManufacturingErrors {
+        sun_position_x: msg.sun_position_x,
+        ring_position_x: msg.ring_position_x,
+        planet_radial: msg.planet_radial.clone(),
+        planet_tangential: msg.planet_tangential.clone(),
+        sun_runout: msg.sun_runout,
+        ring_runout: msg.ring_runout,
+        planet_runout: msg.planet_runout.clone(),
+        planet_thickness: msg.planet_thickness.clone(),
+        sun_thickness: run(&msg.sun_thickness),
+        ring_thickness: run(&msg.ring_thickness),
+    };
+    set.validate(planets, sun_teeth, ring_teeth)
+        .map_err(|e| InputError {
+            topic: "manufacturing_errors",
+            field: e.field,
+            value: e.value,
+            range: e
+                .reason
+                .strip_prefix("valid range is ")
+                .unwrap_or(&e.reason)
+                .to_string(),
+        })?;
+    Ok(set)
+}
+
+/// The message form of a model error set (what the node reports back on its status).
+pub fn errors_to_msg(set: &ManufacturingErrors) -> msgs::ManufacturingErrors {
+    let run = |r: &ToothRunError| msgs::ToothRunError {
+        thickness: r.thickness,
+        first_tooth: u32::try_from(r.first_tooth).unwrap_or(u32::MAX),
+        tooth_count: u32::try_from(r.tooth_count).unwrap_or(u32::MAX),
+    };
+    msgs::ManufacturingErrors {
+        header: Default::default(),
+        sun_position_x: set.sun_position_x,
+        ring_position_x: set.ring_position_x,
+        planet_radial: set.planet_radial.clone(),
+        planet_tangential: set.planet_tangential.clone(),
+        sun_runout: set.sun_runout,
+        ring_runout: set.ring_runout,
+        planet_runout: set.planet_runout.clone(),
+        planet_thickness: set.planet_thickness.clone(),
+        sun_thickness: run(&set.sun_thickness),
+        ring_thickness: run(&set.ring_thickness),
+    }
+}
+
+/// Checks a measured `BearingLoads` message: `planets` holds one entry per planet, the
+/// `load_sharing` arrays one per planet or none; a value a sensor cannot give is NaN, but an
+/// infinite value, or a negative magnitude, rejects the message.
+pub fn validate_measured(msg: &msgs::BearingLoads, planets: usize) -> Result<(), InputError> {
+    const TOPIC: &str = "measured/bearing_loads";
+    let err = |field: String, value: String, range: String| InputError {
+        topic: TOPIC,
+        field,
+        value,
+        range,
+    };
+    if msg.planets.len() != planets {
+        return Err(err(
+            "planets".into(),
+            format!("{} entries", msg.planets.len()),
+            format!("exactly one entry per planet ({planets})"),
+        ));
+    }
+    for (name, list) in [
+        ("load_sharing", &msg.load_sharing),
+        ("load_sharing_peak", &msg.load_sharing_peak),
+    ] {
+        if !list.is_empty() && list.len() != planets {
+            return Err(err(
+                name.into(),
+                format!("{} entries", list.len()),
+                format!("one entry per planet ({planets}) or none"),
+            ));
+        }
+        for (i, &v) in list.iter().enumerate() {
+            if v.is_infinite() || v < 0.0 || v > 1.0 {
+                return Err(err(
+                    format!("{name}[{i}]"),
+                    format!("{v}"),
+                    "[0, 1], or NaN when not measured".into(),
+                ));
+            }
+        }
+    }
+    let bearings = std::iter::once(("sun".to_string(), &msg.sun))
+        .chain(std::iter::once(("carrier".to_string(), &msg.carrier)))
+        .chain(
+            msg.planets
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (format!("planets[{i}]"), p)),
+        );
+    for (name, b) in bearings {
+        for (field, v) in [
+            ("mean_force.x", b.mean_force.x),
+            ("mean_force.y", b.mean_force.y),
+        ] {
+            if v.is_infinite() {
+                return Err(err(
+                    format!("{name}.{field}"),
+                    format!("{v} N"),
+                    "a finite force [N], or NaN when not measured".into(),
+                ));
+            }
+        }
+        for (field, v) in [
+            ("mean_magnitude", b.mean_magnitude),
+            ("min_magnitude", b.min_magnitude),
+            ("peak_magnitude", b.peak_magnitude),
+            ("rms_magnitude", b.rms_magnitude),
+        ] {
+            if v.is_infinite() || v < 0.0 {
+                return Err(err(
+                    format!("{name}.{field}"),
+                    format!("{v} N"),
+                    "a finite magnitude >= 0 N, or NaN when not measured".into(),
+                ));
+            }
+        }
+    }
+    if msg.overload_sharing.is_infinite() || msg.overload_sharing < 0.0 {
+        return Err(err(
+            "overload_sharing".into(),
+            format!("{}", msg.overload_sharing),
+            "a finite value >= 0, or NaN when not measured".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// The largest error magnitude accepted [m] (re-exported for diagnostics and docs).
+pub const MAX_ERROR: f64 = errors::MAX_ERROR;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn op(speed: f64, torque: f64) -> msgs::OperatingPoint {
+        msgs::OperatingPoint {
+            input_speed: speed,
+            input_torque: torque,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn operating_point_rejections_name_field_and_range() {
+        let limits = InputLimits::default();
+        assert!(validate_operating_point(&op(169.65, 1412.0), &limits).is_ok());
+        assert!(validate_operating_point(&op(0.0, 0.0), &limits).is_ok());
+        let e = validate_operating_point(&op(f64::NAN, 1412.0), &limits).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "operating_point: field `input_speed` = NaN rad/s: valid range is a finite value in \
+             [0, 1000] rad/s; the last valid input stays in force"
+        );
+        let e = validate_operating_point(&op(100.0, f64::INFINITY), &limits).unwrap_err();
+        assert_eq!((e.field.as_str(), e.value.as_str()), ("input_torque", "inf N*m"));
+        let e = validate_operating_point(&op(-1.0, 10.0), &limits).unwrap_err();
+        assert_eq!(e.field, "input_speed");
+        let e = validate_operating_point(&op(1.0, -10.0), &limits).unwrap_err();
+        assert_eq!(e.field, "input_torque");
+        let e = validate_operating_point(&op(1e6, 10.0), &limits).unwrap_err();
+        assert_eq!((e.field.as_str(), e.range.as_str()), ("input_speed", "a finite value in [0, 1000] rad/s"));
+        let e = validate_operating_point(&op(1.0, 1e7), &limits).unwrap_err();
+        assert_eq!(e.range, "a finite value in [0, 10000] N*m");
+    }
+
+    fn sample(stamp: i64, speed: f64) -> OperatingSample {
+        OperatingSample {
+            stamp,
+            received: stamp,
+            speed,
+            torque: 2.0 * speed,
+        }
+    }
+
+    #[test]
+    fn track_holds_or_interpolates_between_stamps() {
+        let mut t = OperatingTrack::default();
+        assert_eq!(t.at(0, InputMode::Hold), None);
+        t.push(sample(1_000, 10.0));
+        t.push(sample(2_000, 20.0));
+        assert_eq!(t.at(1_500, InputMode::Hold), Some((20.0, 40.0)));
+        assert_eq!(t.at(1_500, InputMode::Interpolate), Some((15.0, 30.0)));
+        assert_eq!(t.at(1_250, InputMode::Interpolate), Some((12.5, 25.0)));
+        assert_eq!(t.at(500, InputMode::Interpolate), Some((10.0, 20.0)));
+        assert_eq!(t.at(9_000, InputMode::Interpolate), Some((20.0, 40.0)));
+        // A stamp that goes back restarts the history.
+        t.push(sample(100, 5.0));
+        assert_eq!(t.at(1_500, InputMode::Interpolate), Some((5.0, 10.0)));
+    }
+
+    #[test]
+    fn error_message_converts_both_ways_and_rejects_wrong_lengths() {
+        let msg = msgs::ManufacturingErrors {
+            planet_tangential: vec![25e-6],
+            sun_thickness: msgs::ToothRunError {
+                thickness: 10e-6,
+                first_tooth: 3,
+                tooth_count: 7,
+            },
+            ..Default::default()
+        };
+        let set = errors_from_msg(&msg, 4, 27, 99).unwrap();
+        assert_eq!(set.planet_tangential, vec![25e-6]);
+        assert_eq!(set.sun_thickness.first_tooth, 3);
+        assert_eq!(errors_to_msg(&set), msg);
+        let five = msgs::ManufacturingErrors {
+            planet_radial: vec![0.0; 5],
+            ..Default::default()
+        };
+        let e = errors_from_msg(&five, 4, 27, 99).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "manufacturing_errors: field `planet_radial` = 5 entries: valid range is at most one \
+             entry per planet (4); the last valid input stays in force"
+        );
+        let big = msgs::ManufacturingErrors {
+            planet_tangential: vec![0.0, 1.5e-3],
+            ..Default::default()
+        };
+        let e = errors_from_msg(&big, 4, 27, 99).unwrap_err();
+        assert_eq!(e.field, "planet_tangential[1]");
+        assert_eq!(e.range, "a finite value with |value| ≤ 200 µm");
+        let run = msgs::ManufacturingErrors {
+            ring_thickness: msgs::ToothRunError {
+                thickness: 1e-6,
+                first_tooth: 120,
+                tooth_count: 1,
+            },
+            ..Default::default()
+        };
+        assert_eq!(errors_from_msg(&run, 4, 27, 99).unwrap_err().field, "ring_thickness");
+    }
+
+    #[test]
+    fn measured_loads_need_one_entry_per_planet() {
+        let mut m = msgs::BearingLoads {
+            planets: vec![Default::default(); 4],
+            ..Default::default()
+        };
+        assert!(validate_measured(&m, 4).is_ok());
+        m.planets[2].mean_magnitude = f64::NAN; // not measured: fine
+        assert!(validate_measured(&m, 4).is_ok());
+        m.planets[2].mean_magnitude = -3.0;
+        assert_eq!(
+            validate_measured(&m, 4).unwrap_err().field,
+            "planets[2].mean_magnitude"
+        );
+        m.planets.push(Default::default());
+        let e = validate_measured(&m, 4).unwrap_err();
+        assert_eq!((e.field.as_str(), e.value.as_str()), ("planets", "5 entries"));
+    }
+}

@@ -1,0 +1,646 @@
+//! The real-time-decimated twin engine (DESIGN.md §2): drives the real [`Model`] in fixed
+//! internal steps against a pacing clock, holds or interpolates the operating point between
+//! messages, aggregates publish windows into the output messages, aligns measured loads for
+//! residuals, and accounts for real-time factor, lag, input age and solver health.
+//!
+//! The engine never reads a clock and never touches DDS: its owner passes the pacing clock's
+//! time (wall clock, or `/clock` under `use_sim_time`) to [`Engine::advance`], which steps the
+//! model up to that time, at most one window per call. Model time `t` is mapped onto ROS time
+//! as `epoch + t`, where the epoch is the clock's time at the engine's creation, so stamps are
+//! in model time and on the clock's time line.
+//!
+//! Policy when the model falls behind: at each window boundary, if model time is behind the
+//! clock by more than `max_lag`, the model skips ahead to the clock (model time jumps, the
+//! skipped steps are counted, the next window is flagged FLAG_SKIPPED_AHEAD and the status
+//! says SKIPPED_AHEAD); otherwise it computes windows back to back (CATCHING_UP) until it has
+//! caught up. Tests drive it with a simulated clock, never with wall time.
+
+pub mod demo;
+pub mod input;
+pub mod params;
+pub mod residuals;
+pub mod window;
+
+use crate::config::GearboxConfig;
+use crate::contact::LcpStatus;
+use crate::errors::ManufacturingErrors;
+use crate::fe::tables::Tables;
+use crate::model::{Model, ModelError, StepInput};
+use crate::msgs::{self, PublishWindow as W, TwinStatus as S, diagnostic_msgs};
+use input::{InputError, OperatingSample, OperatingTrack};
+use params::{ModelSettings, TwinSettings};
+use residuals::ResidualAligner;
+use std::time::Instant;
+use window::{WindowAccumulator, WindowMessages, WindowMeta};
+
+/// Nanoseconds per second.
+const NS: f64 = 1e9;
+
+/// Why the engine could not be built or reconfigured.
+#[derive(Debug, thiserror::Error)]
+pub enum TwinError {
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    #[error("time step {0} s is not a positive whole number of nanoseconds")]
+    TimeStep(f64),
+}
+
+/// Everything one finished window produces.
+#[derive(Debug, Clone)]
+pub struct WindowOutputs {
+    pub messages: WindowMessages,
+    /// The engine's state after the window (also the content of /diagnostics).
+    pub status: msgs::TwinStatus,
+    /// Residuals of measurements that were waiting for this window.
+    pub residuals: Vec<msgs::LoadResiduals>,
+}
+
+/// What a call of [`Engine::advance`] did.
+#[derive(Debug, Clone)]
+pub enum Progress {
+    /// No valid operating point yet: the model has not started.
+    Idle,
+    /// Caught up with the clock; the current window completes at this clock time [ns].
+    Waiting { window_end: i64 },
+    /// A window completed.
+    Window(Box<WindowOutputs>),
+}
+
+/// Counters since start.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Counters {
+    pub steps: u64,
+    pub skipped_steps: u64,
+    pub skip_events: u64,
+    pub quarantined_steps: u64,
+    pub unsolved_steps: u64,
+    pub windows: u64,
+    pub rejected_inputs: u64,
+}
+
+/// The twin engine: the real model plus pacing, inputs, windows and residuals.
+pub struct Engine {
+    cfg: GearboxConfig,
+    tables: Tables,
+    model: Model,
+    settings: TwinSettings,
+    model_settings: ModelSettings,
+    frame_id: String,
+    planets: usize,
+    sun_teeth: usize,
+    ring_teeth: usize,
+    dt_ns: i64,
+    epoch: i64,
+    /// Model time reached: the end of the last step [ns after the epoch].
+    model_ns: i64,
+    next_step: u64,
+    started: bool,
+    settle_until: i64,
+    window: WindowAccumulator,
+    window_start: i64,
+    window_first_step: u64,
+    window_steps: usize,
+    window_flags: u32,
+    window_step_time: (f64, f64),
+    steps_per_window: usize,
+    track: OperatingTrack,
+    pending_errors: Option<ManufacturingErrors>,
+    pending_model: Option<ModelSettings>,
+    errors_msg: msgs::ManufacturingErrors,
+    aligner: ResidualAligner,
+    counters: Counters,
+    last_skip: Option<(f64, u64)>,
+    last_window_clock: Option<(i64, u64)>,
+    rtf: f64,
+    last_rejection: Option<InputError>,
+    last_model_error: Option<String>,
+}
+
+/// Steps per window at `rate` [Hz] with steps of `dt` [s]: the nearest whole number, ≥ 1.
+fn steps_per_window(rate: f64, dt: f64) -> usize {
+    ((1.0 / (rate * dt)).round() as usize).max(1)
+}
+
+fn dt_ns(dt: f64) -> Result<i64, TwinError> {
+    let ns = (dt * NS).round() as i64;
+    if ns > 0 { Ok(ns) } else { Err(TwinError::TimeStep(dt)) }
+}
+
+impl Engine {
+    /// Builds the engine on the real model of `cfg` (with its FE tables). `clock_now` is the
+    /// pacing clock's time [ns]: model time 0 maps onto it.
+    pub fn new(
+        cfg: &GearboxConfig,
+        tables: &Tables,
+        settings: TwinSettings,
+        frame_id: &str,
+        clock_now: i64,
+    ) -> Result<Engine, TwinError> {
+        let model = Model::new(cfg, tables)?;
+        let set = model.gear_set();
+        let planet_angles: Vec<f64> = set.planets.iter().map(|p| p.angle).collect();
+        let (planets, sun_teeth, ring_teeth) =
+            (planet_angles.len(), set.sun.teeth, set.ring.teeth);
+        let dt = model.time_step();
+        let spw = steps_per_window(settings.publish_rate, dt);
+        Ok(Engine {
+            cfg: cfg.clone(),
+            tables: tables.clone(),
+            settings,
+            model_settings: ModelSettings::of(cfg),
+            frame_id: frame_id.to_string(),
+            planets,
+            sun_teeth,
+            ring_teeth,
+            dt_ns: dt_ns(dt)?,
+            epoch: clock_now,
+            model_ns: 0,
+            next_step: 0,
+            started: false,
+            settle_until: 0,
+            window: WindowAccumulator::new(planet_angles, spw),
+            window_start: 0,
+            window_first_step: 0,
+            window_steps: 0,
+            window_flags: 0,
+            window_step_time: (0.0, 0.0),
+            steps_per_window: spw,
+            track: OperatingTrack::default(),
+            pending_errors: None,
+            pending_model: None,
+            errors_msg: Default::default(),
+            aligner: ResidualAligner::default(),
+            counters: Counters::default(),
+            last_skip: None,
+            last_window_clock: None,
+            rtf: 0.0,
+            last_rejection: None,
+            last_model_error: None,
+            model,
+        })
+    }
+
+    /// Number of planets of the gear set.
+    pub fn planets(&self) -> usize {
+        self.planets
+    }
+
+    /// Teeth of sun and ring.
+    pub fn teeth(&self) -> (usize, usize) {
+        (self.sun_teeth, self.ring_teeth)
+    }
+
+    /// The internal time step [s].
+    pub fn time_step(&self) -> f64 {
+        self.model.time_step()
+    }
+
+    /// Internal steps per publish window.
+    pub fn steps_per_window(&self) -> usize {
+        self.steps_per_window
+    }
+
+    /// The settings in force.
+    pub fn settings(&self) -> &TwinSettings {
+        &self.settings
+    }
+
+    /// Counters since start.
+    pub fn counters(&self) -> Counters {
+        self.counters
+    }
+
+    /// The ROS time of model time 0 [ns].
+    pub fn epoch(&self) -> i64 {
+        self.epoch
+    }
+
+    /// The most recent rejected input, if any.
+    pub fn last_rejection(&self) -> Option<&InputError> {
+        self.last_rejection.as_ref()
+    }
+
+    /// The newest accepted operating point.
+    pub fn operating_point(&self) -> Option<&OperatingSample> {
+        self.track.latest()
+    }
+
+    /// Replaces the run-time settings; they take effect at the next window boundary.
+    pub fn set_settings(&mut self, settings: TwinSettings) {
+        self.settings = settings;
+    }
+
+    /// Rebuilds the model with new damping or solver settings at the next window boundary
+    /// (it restarts from rest, flagged SETTLING). An invalid combination is reported by the
+    /// rebuild and the current model stays.
+    pub fn set_model_settings(&mut self, m: ModelSettings) {
+        if m != self.model_settings {
+            self.pending_model = Some(m);
+        }
+    }
+
+    /// Records an input rejected before it reached the engine (e.g. undecodable).
+    pub fn reject(&mut self, e: InputError) {
+        self.counters.rejected_inputs += 1;
+        self.last_rejection = Some(e);
+    }
+
+    /// Records a rejection; an accepted message clears the last rejection of its topic from
+    /// the inputs diagnostic (the count stays).
+    fn checked<T>(&mut self, topic: &str, r: Result<T, InputError>) -> Result<T, InputError> {
+        match &r {
+            Err(e) => self.reject(e.clone()),
+            Ok(_) => {
+                if self.last_rejection.as_ref().is_some_and(|e| e.topic == topic) {
+                    self.last_rejection = None;
+                }
+            }
+        }
+        r
+    }
+
+    /// Takes an operating point received at clock time `now` [ns]. A rejected one leaves the
+    /// last valid operating point in force.
+    pub fn push_operating_point(
+        &mut self,
+        msg: &msgs::OperatingPoint,
+        now: i64,
+    ) -> Result<(), InputError> {
+        let r = input::validate_operating_point(msg, &self.settings.limits);
+        self.checked("operating_point", r)?;
+        let stamp = msg.header.stamp.to_nanos();
+        self.track.push(OperatingSample {
+            stamp: if stamp == 0 { now } else { stamp },
+            received: now,
+            speed: msg.input_speed,
+            torque: msg.input_torque,
+        });
+        Ok(())
+    }
+
+    /// Takes an error set; it is applied at the next internal step.
+    pub fn push_errors(&mut self, msg: &msgs::ManufacturingErrors) -> Result<(), InputError> {
+        let r = input::errors_from_msg(msg, self.planets, self.sun_teeth, self.ring_teeth);
+        let set = self.checked("manufacturing_errors", r)?;
+        self.pending_errors = Some(set);
+        Ok(())
+    }
+
+    /// Applies an error set given as parameters (already validated by the parameter layer,
+    /// checked again here).
+    pub fn set_errors(&mut self, set: &ManufacturingErrors) -> Result<(), InputError> {
+        self.push_errors(&input::errors_to_msg(set))
+    }
+
+    /// Takes measured bearing loads: their residual if the window containing their stamp has
+    /// been computed (else they wait for it).
+    pub fn push_measured(
+        &mut self,
+        msg: msgs::BearingLoads,
+    ) -> Result<Option<msgs::LoadResiduals>, InputError> {
+        let r = input::validate_measured(&msg, self.planets);
+        self.checked("measured/bearing_loads", r)?;
+        Ok(self.aligner.add_measured(msg, &self.settings.residuals))
+    }
+
+    /// The clock time at which the current window completes [ns] (once started).
+    pub fn window_end(&self) -> Option<i64> {
+        self.started.then(|| {
+            self.epoch
+                + self.window_start
+                + self.dt_ns * self.steps_per_window.max(self.window_steps) as i64
+        })
+    }
+
+    /// Steps the model up to clock time `now` [ns], at most one window per call.
+    pub fn advance(&mut self, now: i64) -> Progress {
+        let clock = now - self.epoch;
+        if !self.started {
+            if self.track.latest().is_none() {
+                return Progress::Idle;
+            }
+            self.started = true;
+            self.model_ns = clock.max(0) / self.dt_ns * self.dt_ns;
+            self.settle_until = self.model_ns + (self.settings.settle_time * NS) as i64;
+            self.begin_window(now);
+        }
+        if self.window_steps == 0 {
+            self.window_boundary(clock);
+        }
+        loop {
+            if self.window_steps >= self.steps_per_window {
+                return Progress::Window(Box::new(self.finish_window(now)));
+            }
+            if self.model_ns + self.dt_ns > clock {
+                return Progress::Waiting {
+                    window_end: self.window_end().unwrap_or(now),
+                };
+            }
+            self.step();
+        }
+    }
+
+    /// At a window boundary: rebuild the model, re-size the window, skip ahead if too far
+    /// behind.
+    fn window_boundary(&mut self, clock: i64) {
+        if let Some(m) = self.pending_model.take() {
+            match self.rebuild(m) {
+                Ok(()) => self.last_model_error = None,
+                Err(e) => self.last_model_error = Some(e.to_string()),
+            }
+        }
+        let spw = steps_per_window(self.settings.publish_rate, self.model.time_step());
+        self.steps_per_window = spw;
+        let lag = clock - self.model_ns;
+        if lag as f64 > self.settings.max_lag * NS {
+            let steps = (lag / self.dt_ns) as u64;
+            self.model_ns += steps as i64 * self.dt_ns;
+            self.next_step += steps;
+            self.counters.skipped_steps += steps;
+            self.counters.skip_events += 1;
+            self.last_skip = Some((lag as f64 / NS, steps));
+            self.window_start = self.model_ns;
+            self.window_first_step = self.next_step;
+            self.window_flags |= W::FLAG_SKIPPED_AHEAD;
+        }
+    }
+
+    fn rebuild(&mut self, m: ModelSettings) -> Result<(), TwinError> {
+        let cfg = m.applied_to(&self.cfg);
+        let mut model = Model::new(&cfg, &self.tables)?;
+        model.set_errors(self.model.errors())?;
+        let dt = dt_ns(model.time_step())?;
+        // Keep model time on the new step grid.
+        self.model_ns = self.model_ns / dt * dt;
+        self.window_start = self.model_ns;
+        self.dt_ns = dt;
+        self.model = model;
+        self.model_settings = m;
+        self.settle_until = self.model_ns + (self.settings.settle_time * NS) as i64;
+        Ok(())
+    }
+
+    fn begin_window(&mut self, now: i64) {
+        self.window.clear();
+        self.window_start = self.model_ns;
+        self.window_first_step = self.next_step;
+        self.window_steps = 0;
+        self.window_flags = 0;
+        self.window_step_time = (0.0, 0.0);
+        if self.last_window_clock.is_none() {
+            self.last_window_clock = Some((now, self.counters.steps));
+        }
+    }
+
+    fn step(&mut self) {
+        let end = self.model_ns + self.dt_ns;
+        let stamp_end = self.epoch + end;
+        if let Some(e) = self.pending_errors.take() {
+            match self.model.set_errors(&e) {
+                Ok(()) => {
+                    self.errors_msg = input::errors_to_msg(&e);
+                    self.window_flags |= W::FLAG_ERRORS_CHANGED;
+                }
+                Err(err) => self.last_model_error = Some(err.to_string()),
+            }
+        }
+        let (speed, torque) = self
+            .track
+            .at(stamp_end, self.settings.input_mode)
+            .unwrap_or((0.0, 0.0));
+        if let Some(s) = self.track.latest()
+            && (stamp_end - s.received) as f64 > self.settings.input_timeout * NS
+        {
+            self.window_flags |= W::FLAG_STALE_INPUT;
+        }
+        if end <= self.settle_until {
+            self.window_flags |= W::FLAG_SETTLING;
+        }
+        let offset = (self.model_ns - self.window_start) as f64 / NS;
+        let t0 = Instant::now();
+        match self.model.step(&StepInput {
+            sun_speed: speed,
+            sun_torque: torque,
+        }) {
+            Ok(out) => {
+                if out.lcp.status != LcpStatus::Solved {
+                    self.counters.unsolved_steps += 1;
+                }
+                self.window.add(out, offset);
+            }
+            Err(e) => {
+                self.counters.quarantined_steps += 1;
+                self.window_flags |= W::FLAG_QUARANTINED;
+                self.last_model_error = Some(e.to_string());
+            }
+        }
+        let took = t0.elapsed().as_secs_f64();
+        self.window_step_time.0 += took;
+        self.window_step_time.1 = self.window_step_time.1.max(took);
+        self.model_ns = end;
+        self.next_step += 1;
+        self.window_steps += 1;
+        self.counters.steps += 1;
+    }
+
+    fn finish_window(&mut self, now: i64) -> WindowOutputs {
+        let dt = self.model.time_step();
+        let meta = WindowMeta {
+            stamp: self.epoch + self.window_start,
+            first_step: self.window_first_step,
+            step_size: dt,
+            duration: (self.model_ns - self.window_start) as f64 / NS,
+            flags: self.window_flags,
+            frame_id: self.frame_id.clone(),
+        };
+        let messages = self.window.messages(&meta);
+        let residuals = self
+            .aligner
+            .add_predicted(&messages.bearing_loads, &self.settings.residuals);
+        self.counters.windows += 1;
+        // Real-time factor: model time computed per second of clock since the last window.
+        if let Some((t, steps)) = self.last_window_clock
+            && now > t
+        {
+            self.rtf = (self.counters.steps - steps) as f64 * dt / ((now - t) as f64 / NS);
+        }
+        self.last_window_clock = Some((now, self.counters.steps));
+        let status = self.status_at(now, self.window_flags);
+        self.begin_window(now);
+        WindowOutputs {
+            messages,
+            status,
+            residuals,
+        }
+    }
+
+    /// The engine's state at clock time `now` [ns], as after a window with `flags`.
+    fn status_at(&self, now: i64, flags: u32) -> msgs::TwinStatus {
+        let lag = ((now - self.epoch - self.model_ns) as f64 / NS).max(0.0);
+        let input_age = self
+            .track
+            .latest()
+            .map(|s| ((now - s.received) as f64 / NS).max(0.0))
+            .unwrap_or(f64::INFINITY);
+        let window_len = self.steps_per_window as f64 * self.model.time_step();
+        let mut notes = Vec::new();
+        let state = if !self.started {
+            notes.push("waiting for a valid operating_point".to_string());
+            S::STATE_STARTING
+        } else if flags & W::FLAG_STALE_INPUT != 0 {
+            notes.push(format!(
+                "no valid operating_point for {input_age:.3} s (input_timeout {} s): the model runs on the last one",
+                self.settings.input_timeout
+            ));
+            S::STATE_STALE
+        } else if flags & W::FLAG_SKIPPED_AHEAD != 0 {
+            let (behind, steps) = self.last_skip.unwrap_or((0.0, 0));
+            notes.push(format!(
+                "fell {behind:.3} s behind the clock (max_lag {} s): skipped {steps} steps ahead",
+                self.settings.max_lag
+            ));
+            S::STATE_SKIPPED_AHEAD
+        } else if lag > window_len {
+            notes.push(format!(
+                "{lag:.3} s behind the clock, catching up (max_lag {} s)",
+                self.settings.max_lag
+            ));
+            S::STATE_CATCHING_UP
+        } else {
+            S::STATE_RUNNING
+        };
+        if flags & W::FLAG_QUARANTINED != 0
+            && let Some(e) = &self.last_model_error
+        {
+            notes.push(format!("quarantined step: {e}"));
+        }
+        let n = self.window_steps.max(1) as f64;
+        msgs::TwinStatus {
+            header: msgs::std_msgs::Header {
+                stamp: msgs::builtin_interfaces::Time::from_nanos(now),
+                frame_id: self.frame_id.clone(),
+            },
+            state,
+            message: notes.join("; "),
+            model_time: msgs::builtin_interfaces::Time::from_nanos(self.epoch + self.model_ns),
+            real_time_factor: self.rtf,
+            lag,
+            input_age,
+            step_count: self.counters.steps,
+            skipped_steps: self.counters.skipped_steps,
+            quarantined_steps: self.counters.quarantined_steps,
+            step_time_mean: self.window_step_time.0 / n,
+            step_time_max: self.window_step_time.1,
+            errors: self.errors_msg.clone(),
+        }
+    }
+
+    /// The current state at `now` [ns] between windows (e.g. while idle).
+    pub fn status(&self, now: i64) -> msgs::TwinStatus {
+        let input_stale = self.track.latest().is_some_and(|s| {
+            (now - s.received) as f64 > self.settings.input_timeout * NS
+        });
+        self.status_at(now, if input_stale { W::FLAG_STALE_INPUT } else { 0 })
+    }
+
+    /// /diagnostics content: the engine's state and the inputs' health.
+    pub fn diagnostics(&self, status: &msgs::TwinStatus, hardware_id: &str) -> msgs::diagnostic_msgs::DiagnosticArray {
+        diagnostics(status, self, hardware_id)
+    }
+}
+
+fn kv(key: &str, value: impl std::fmt::Display) -> diagnostic_msgs::KeyValue {
+    diagnostic_msgs::KeyValue {
+        key: key.into(),
+        value: value.to_string(),
+    }
+}
+
+/// The DiagnosticArray of a status: `<node>: engine` (level by state) and `<node>: inputs`
+/// (WARN with the last rejection, naming the field and range).
+fn diagnostics(
+    status: &msgs::TwinStatus,
+    engine: &Engine,
+    hardware_id: &str,
+) -> diagnostic_msgs::DiagnosticArray {
+    use diagnostic_msgs::DiagnosticStatus as D;
+    let level = match status.state {
+        S::STATE_RUNNING => D::OK,
+        S::STATE_STALE => D::STALE,
+        S::STATE_FAULT => D::ERROR,
+        _ => D::WARN,
+    };
+    let state = match status.state {
+        S::STATE_STARTING => "STARTING",
+        S::STATE_RUNNING => "RUNNING",
+        S::STATE_STALE => "STALE",
+        S::STATE_CATCHING_UP => "CATCHING_UP",
+        S::STATE_SKIPPED_AHEAD => "SKIPPED_AHEAD",
+        _ => "FAULT",
+    };
+    let c = engine.counters;
+    let compute_rtf = if status.step_time_mean > 0.0 {
+        engine.time_step() / status.step_time_mean
+    } else {
+        0.0
+    };
+    let engine_status = D {
+        level,
+        name: "gearbox_twin: engine".into(),
+        message: if status.message.is_empty() {
+            state.to_string()
+        } else {
+            format!("{state}: {}", status.message)
+        },
+        hardware_id: hardware_id.into(),
+        values: vec![
+            kv("state", state),
+            kv("model_time [s]", format!("{:.6}", status.model_time.as_secs_f64())),
+            kv("real_time_factor", format!("{:.3}", status.real_time_factor)),
+            kv("compute_real_time_factor", format!("{compute_rtf:.3}")),
+            kv("lag [s]", format!("{:.6}", status.lag)),
+            kv("input_age [s]", format!("{:.6}", status.input_age)),
+            kv("step_time_mean [s]", format!("{:.3e}", status.step_time_mean)),
+            kv("step_time_max [s]", format!("{:.3e}", status.step_time_max)),
+            kv("time_step [s]", engine.time_step()),
+            kv("steps_per_window", engine.steps_per_window),
+            kv("steps", c.steps),
+            kv("skipped_steps", c.skipped_steps),
+            kv("skip_events", c.skip_events),
+            kv("quarantined_steps", c.quarantined_steps),
+            kv("lcp_unsolved_steps", c.unsolved_steps),
+            kv("windows", c.windows),
+            kv("residuals_unmatched", engine.aligner.unmatched),
+            kv(
+                "model_error",
+                engine.last_model_error.as_deref().unwrap_or("none"),
+            ),
+        ],
+    };
+    let inputs = match &engine.last_rejection {
+        Some(e) => D {
+            level: D::WARN,
+            name: "gearbox_twin: inputs".into(),
+            message: e.to_string(),
+            hardware_id: hardware_id.into(),
+            values: vec![
+                kv("topic", e.topic),
+                kv("field", &e.field),
+                kv("value", &e.value),
+                kv("valid_range", &e.range),
+                kv("rejected_inputs", c.rejected_inputs),
+            ],
+        },
+        None => D {
+            level: D::OK,
+            name: "gearbox_twin: inputs".into(),
+            message: "all inputs valid".into(),
+            hardware_id: hardware_id.into(),
+            values: vec![kv("rejected_inputs", 0)],
+        },
+    };
+    diagnostic_msgs::DiagnosticArray {
+        header: status.header.clone(),
+        status: vec![engine_status, inputs],
+    }
+}

@@ -1,0 +1,658 @@
+//! The node's settings as ROS parameters: one table of names, descriptions, units, ranges and
+//! defaults ([`SPECS`]), validation that names the parameter and its range, and the ROS-2-style
+//! params YAML file (`/**: ros__parameters:` or `<node name>: ros__parameters:`).
+//!
+//! Nothing here touches DDS: `node` declares the table with ros2-client, runs [`ParamSet::check`]
+//! as the parameter validator and [`ParamSet::apply`] when a value is set.
+
+use super::input::{InputLimits, InputMode};
+use super::residuals::ResidualSettings;
+use crate::config::GearboxConfig;
+use crate::errors::{MAX_ERROR, ManufacturingErrors};
+
+/// Settings of the engine that can change while it runs (each takes effect at the next
+/// window boundary).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TwinSettings {
+    /// Publish windows per second [Hz], in [1, 1000] (default 100); a window is the nearest
+    /// whole number (≥ 1) of internal steps.
+    pub publish_rate: f64,
+    /// An operating point older than this makes the twin STALE [s], in [0.01, 60] (default 0.5).
+    pub input_timeout: f64,
+    /// Catch-up bound [s], in [0, 10] (default 0.1): behind the clock by more than this at a
+    /// window boundary, the model skips ahead to the clock instead of catching up.
+    pub max_lag: f64,
+    /// Hold or interpolate the operating point between messages (default hold).
+    pub input_mode: InputMode,
+    /// Windows within this time of the model's start or reset are flagged SETTLING [s], in
+    /// [0, 10] (default 0.03: the start-up transient decays in ~5 ms with μ = 479 /s).
+    pub settle_time: f64,
+    /// Limits of an acceptable operating point.
+    pub limits: InputLimits,
+    /// Residual thresholds and normalisation.
+    pub residuals: ResidualSettings,
+}
+
+impl Default for TwinSettings {
+    fn default() -> Self {
+        TwinSettings {
+            publish_rate: 100.0,
+            input_timeout: 0.5,
+            max_lag: 0.1,
+            input_mode: InputMode::Hold,
+            settle_time: 0.03,
+            limits: InputLimits::default(),
+            residuals: ResidualSettings::default(),
+        }
+    }
+}
+
+/// Settings that rebuild the model (it restarts from rest, flagged SETTLING).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModelSettings {
+    /// Rayleigh mass coefficient μ [1/s].
+    pub mass_coefficient: f64,
+    /// Rayleigh stiffness coefficient η [s].
+    pub stiffness_coefficient: f64,
+    /// Internal time step [s].
+    pub time_step: f64,
+    /// HHT-α parameter [-].
+    pub hht_alpha: f64,
+}
+
+impl ModelSettings {
+    /// The configuration's values.
+    pub fn of(cfg: &GearboxConfig) -> Self {
+        ModelSettings {
+            mass_coefficient: cfg.damping.mass_coefficient.si(),
+            stiffness_coefficient: cfg.damping.stiffness_coefficient.si(),
+            time_step: cfg.solver.time_step.si(),
+            hht_alpha: cfg.solver.hht_alpha,
+        }
+    }
+
+    /// `cfg` with these values.
+    pub fn applied_to(&self, cfg: &GearboxConfig) -> GearboxConfig {
+        let mut c = cfg.clone();
+        c.damping.mass_coefficient = crate::units::Rate(self.mass_coefficient);
+        c.damping.stiffness_coefficient = crate::units::Time(self.stiffness_coefficient);
+        c.solver.time_step = crate::units::Time(self.time_step);
+        c.solver.hht_alpha = self.hht_alpha;
+        c
+    }
+}
+
+/// A parameter value (the subset of ROS parameter types the node uses).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ParamValue {
+    Integer(i64),
+    Double(f64),
+    String(String),
+    DoubleArray(Vec<f64>),
+}
+
+/// The type of a parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ParamKind {
+    Integer,
+    Double,
+    String,
+    DoubleArray,
+}
+
+/// One declared parameter.
+#[derive(Debug, Clone, Copy)]
+pub struct ParamSpec {
+    pub name: &'static str,
+    pub kind: ParamKind,
+    /// What it does and its unit.
+    pub description: &'static str,
+    /// Numeric range [from, to] (for arrays: of each element), if any.
+    pub range: Option<(f64, f64)>,
+    /// The range in words (also for strings).
+    pub constraints: &'static str,
+}
+
+const fn spec(
+    name: &'static str,
+    kind: ParamKind,
+    description: &'static str,
+    range: Option<(f64, f64)>,
+    constraints: &'static str,
+) -> ParamSpec {
+    ParamSpec {
+        name,
+        kind,
+        description,
+        range,
+        constraints,
+    }
+}
+
+use ParamKind::{Double, DoubleArray, Integer, String as Str};
+
+/// Every parameter of the node (besides ros2-client's `use_sim_time`).
+pub const SPECS: &[ParamSpec] = &[
+    spec("publish_rate", Double, "Publish windows per second [Hz]; a window is the nearest whole number of internal steps", Some((1.0, 1000.0)), "1 <= value <= 1000 Hz"),
+    spec("input_timeout", Double, "No valid operating_point for longer than this [s] makes the twin STALE", Some((0.01, 60.0)), "0.01 <= value <= 60 s"),
+    spec("max_lag", Double, "Catch-up bound [s]: behind the clock by more than this, the model skips ahead", Some((0.0, 10.0)), "0 <= value <= 10 s"),
+    spec("input_mode", Str, "How the operating point is applied between messages: hold or interpolate (linear in the stamps)", None, "hold or interpolate"),
+    spec("settle_time", Double, "Windows within this time of the model's start or reset are flagged SETTLING [s]", Some((0.0, 10.0)), "0 <= value <= 10 s"),
+    spec("frame_id", Str, "frame_id of the output headers: the gearbox's global frame (read at start)", None, "a non-empty ROS frame name"),
+    spec("limits.max_input_speed", Double, "Largest accepted input_speed [rad/s]; faster is rejected as a sensor fault", Some((1.0, 10_000.0)), "1 <= value <= 10000 rad/s"),
+    spec("limits.max_input_torque", Double, "Largest accepted input_torque [N*m]", Some((1.0, 1.0e6)), "1 <= value <= 1e6 N*m"),
+    spec("residuals.threshold", Double, "Alarm threshold on |normalised mean-load residual| [-]", Some((1e-6, 100.0)), "1e-6 <= value <= 100"),
+    spec("residuals.load_sharing_threshold", Double, "Alarm threshold on |load sharing residual| [-]", Some((1e-6, 1.0)), "1e-6 <= value <= 1"),
+    spec("residuals.reference_load", Double, "Load that normalises residuals [N]; 0 uses the predicted mean planet bearing load", Some((0.0, 1.0e7)), "0 <= value <= 1e7 N"),
+    spec("damping.mass_coefficient", Double, "Rayleigh damping mu of C = mu M + eta K [1/s] (rebuilds the model)", Some((0.0, 1.0e5)), "0 <= value <= 1e5 1/s"),
+    spec("damping.stiffness_coefficient", Double, "Rayleigh damping eta of C = mu M + eta K [s] (rebuilds the model)", Some((0.0, 1.0e-3)), "0 <= value <= 1e-3 s"),
+    spec("solver.time_step", Double, "Internal time step of the model [s] (rebuilds the model)", Some((1.0e-6, 1.0e-3)), "1e-6 <= value <= 1e-3 s"),
+    spec("solver.hht_alpha", Double, "HHT-alpha of the time integration [-]; 0 is Newmark average acceleration (rebuilds the model)", Some((-1.0 / 3.0, 0.0)), "-1/3 <= value <= 0"),
+    spec("errors.sun_position_x", Double, "Sun axis displacement along global x [m]", Some((-MAX_ERROR, MAX_ERROR)), "|value| <= 0.2 mm"),
+    spec("errors.ring_position_x", Double, "Ring axis displacement along global x [m]", Some((-MAX_ERROR, MAX_ERROR)), "|value| <= 0.2 mm"),
+    spec("errors.planet_radial", DoubleArray, "Radial pin position error of each planet [m], planet 1 first", Some((-MAX_ERROR, MAX_ERROR)), "at most one entry per planet, each |value| <= 0.2 mm"),
+    spec("errors.planet_tangential", DoubleArray, "Tangential pin position error of each planet [m], positive against carrier rotation", Some((-MAX_ERROR, MAX_ERROR)), "at most one entry per planet, each |value| <= 0.2 mm"),
+    spec("errors.sun_runout", Double, "Sun runout along its own x axis [m]", Some((-MAX_ERROR, MAX_ERROR)), "|value| <= 0.2 mm"),
+    spec("errors.ring_runout", Double, "Ring runout along its own x axis [m]", Some((-MAX_ERROR, MAX_ERROR)), "|value| <= 0.2 mm"),
+    spec("errors.planet_runout", DoubleArray, "Runout of each planet [m]", Some((-MAX_ERROR, MAX_ERROR)), "at most one entry per planet, each |value| <= 0.2 mm"),
+    spec("errors.planet_thickness", DoubleArray, "Tooth thickness error of all teeth of each planet [m]", Some((-MAX_ERROR, MAX_ERROR)), "at most one entry per planet, each |value| <= 0.2 mm"),
+    spec("errors.sun_thickness.thickness", Double, "Tooth thickness error on a run of sun teeth [m]", Some((-MAX_ERROR, MAX_ERROR)), "|value| <= 0.2 mm"),
+    spec("errors.sun_thickness.first_tooth", Integer, "First sun tooth of the thickness error run", Some((0.0, 1000.0)), "0 <= value < sun teeth"),
+    spec("errors.sun_thickness.tooth_count", Integer, "Number of sun teeth in the run", Some((0.0, 1000.0)), "0 <= value <= sun teeth"),
+    spec("errors.ring_thickness.thickness", Double, "Tooth thickness error on a run of ring teeth [m]", Some((-MAX_ERROR, MAX_ERROR)), "|value| <= 0.2 mm"),
+    spec("errors.ring_thickness.first_tooth", Integer, "First ring tooth of the thickness error run", Some((0.0, 1000.0)), "0 <= value < ring teeth"),
+    spec("errors.ring_thickness.tooth_count", Integer, "Number of ring teeth in the run", Some((0.0, 1000.0)), "0 <= value <= ring teeth"),
+];
+
+/// The spec of `name`.
+pub fn spec_of(name: &str) -> Option<&'static ParamSpec> {
+    SPECS.iter().find(|s| s.name == name)
+}
+
+/// Why a parameter value was rejected: names the parameter and its valid range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ParamError {
+    #[error("parameter `{name}` = {value}: valid range is {range}")]
+    OutOfRange {
+        name: String,
+        value: String,
+        range: String,
+    },
+    #[error("parameter `{name}` has type {expected:?}; got {got}")]
+    Type {
+        name: String,
+        expected: ParamKind,
+        got: String,
+    },
+    #[error("unknown parameter `{name}`")]
+    Unknown { name: String },
+    #[error("params file {path}: {message}")]
+    File { path: String, message: String },
+}
+
+/// What part of the engine a change affects.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ParamChange {
+    Settings,
+    Model,
+    Errors,
+    /// Read at start only (frame_id).
+    Startup,
+}
+
+/// Every parameter's current value, typed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamSet {
+    pub settings: TwinSettings,
+    pub model: ModelSettings,
+    pub errors: ManufacturingErrors,
+    pub frame_id: String,
+    planets: usize,
+    sun_teeth: usize,
+    ring_teeth: usize,
+}
+
+impl ParamSet {
+    /// Defaults for a gear set of `cfg` (model settings from the configuration).
+    pub fn new(cfg: &GearboxConfig, planets: usize, sun_teeth: usize, ring_teeth: usize) -> Self {
+        ParamSet {
+            settings: TwinSettings::default(),
+            model: ModelSettings::of(cfg),
+            errors: ManufacturingErrors::default(),
+            frame_id: "gearbox".into(),
+            planets,
+            sun_teeth,
+            ring_teeth,
+        }
+    }
+
+    /// The current value of every parameter, in [`SPECS`] order.
+    pub fn values(&self) -> Vec<(&'static str, ParamValue)> {
+        SPECS
+            .iter()
+            .filter_map(|s| self.get(s.name).map(|v| (s.name, v)))
+            .collect()
+    }
+
+    /// The value of `name`.
+    pub fn get(&self, name: &str) -> Option<ParamValue> {
+        use ParamValue as V;
+        let s = &self.settings;
+        let e = &self.errors;
+        Some(match name {
+            "publish_rate" => V::Double(s.publish_rate),
+            "input_timeout" => V::Double(s.input_timeout),
+            "max_lag" => V::Double(s.max_lag),
+            "input_mode" => V::String(
+                match s.input_mode {
+                    InputMode::Hold => "hold",
+                    InputMode::Interpolate => "interpolate",
+                }
+                .into(),
+            ),
+            "settle_time" => V::Double(s.settle_time),
+            "frame_id" => V::String(self.frame_id.clone()),
+            "limits.max_input_speed" => V::Double(s.limits.max_input_speed),
+            "limits.max_input_torque" => V::Double(s.limits.max_input_torque),
+            "residuals.threshold" => V::Double(s.residuals.threshold),
+            "residuals.load_sharing_threshold" => V::Double(s.residuals.load_sharing_threshold),
+            "residuals.reference_load" => V::Double(s.residuals.reference_load),
+            "damping.mass_coefficient" => V::Double(self.model.mass_coefficient),
+            "damping.stiffness_coefficient" => V::Double(self.model.stiffness_coefficient),
+            "solver.time_step" => V::Double(self.model.time_step),
+            "solver.hht_alpha" => V::Double(self.model.hht_alpha),
+            "errors.sun_position_x" => V::Double(e.sun_position_x),
+            "errors.ring_position_x" => V::Double(e.ring_position_x),
+            "errors.planet_radial" => V::DoubleArray(e.planet_radial.clone()),
+            "errors.planet_tangential" => V::DoubleArray(e.planet_tangential.clone()),
+            "errors.sun_runout" => V::Double(e.sun_runout),
+            "errors.ring_runout" => V::Double(e.ring_runout),
+            "errors.planet_runout" => V::DoubleArray(e.planet_runout.clone()),
+            "errors.planet_thickness" => V::DoubleArray(e.planet_thickness.clone()),
+            "errors.sun_thickness.thickness" => V::Double(e.sun_thickness.thickness),
+            "errors.sun_thickness.first_tooth" => V::Integer(e.sun_thickness.first_tooth as i64),
+            "errors.sun_thickness.tooth_count" => V::Integer(e.sun_thickness.tooth_count as i64),
+            "errors.ring_thickness.thickness" => V::Double(e.ring_thickness.thickness),
+            "errors.ring_thickness.first_tooth" => {
+                V::Integer(e.ring_thickness.first_tooth as i64)
+            }
+            "errors.ring_thickness.tooth_count" => {
+                V::Integer(e.ring_thickness.tooth_count as i64)
+            }
+            _ => return None,
+        })
+    }
+
+    /// Whether `value` would be accepted for `name` (nothing changes).
+    pub fn check(&self, name: &str, value: &ParamValue) -> Result<ParamChange, ParamError> {
+        self.clone().apply(name, value)
+    }
+
+    /// Sets `name` to `value` after checking its type and range; on error nothing changes.
+    pub fn apply(&mut self, name: &str, value: &ParamValue) -> Result<ParamChange, ParamError> {
+        let spec = spec_of(name).ok_or_else(|| ParamError::Unknown { name: name.into() })?;
+        let out_of_range = |v: String| ParamError::OutOfRange {
+            name: name.into(),
+            value: v,
+            range: spec.constraints.into(),
+        };
+        let type_error = || ParamError::Type {
+            name: name.into(),
+            expected: spec.kind,
+            got: format!("{value:?}"),
+        };
+        let in_range = |v: f64| {
+            spec.range
+                .is_none_or(|(lo, hi)| v.is_finite() && v >= lo && v <= hi)
+        };
+        let mut next = self.clone();
+        let change = match (spec.kind, value) {
+            (ParamKind::Double, ParamValue::Double(v)) => {
+                if !in_range(*v) {
+                    return Err(out_of_range(format!("{v}")));
+                }
+                next.set_double(name, *v)
+            }
+            (ParamKind::Integer, ParamValue::Integer(v)) => {
+                if !in_range(*v as f64) {
+                    return Err(out_of_range(format!("{v}")));
+                }
+                next.set_integer(name, *v as usize)
+            }
+            (ParamKind::DoubleArray, ParamValue::DoubleArray(v)) => {
+                if v.len() > self.planets {
+                    return Err(ParamError::OutOfRange {
+                        name: name.into(),
+                        value: format!("{} entries", v.len()),
+                        range: format!("at most one entry per planet ({})", self.planets),
+                    });
+                }
+                if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !in_range(**x)) {
+                    return Err(ParamError::OutOfRange {
+                        name: format!("{name}[{i}]"),
+                        value: format!("{x}"),
+                        range: spec.constraints.into(),
+                    });
+                }
+                next.set_array(name, v.clone())
+            }
+            (ParamKind::String, ParamValue::String(v)) => match name {
+                "input_mode" => {
+                    next.settings.input_mode = match v.as_str() {
+                        "hold" => InputMode::Hold,
+                        "interpolate" => InputMode::Interpolate,
+                        _ => return Err(out_of_range(format!("\"{v}\""))),
+                    };
+                    ParamChange::Settings
+                }
+                _ => {
+                    if v.is_empty() || v.contains(char::is_whitespace) {
+                        return Err(out_of_range(format!("\"{v}\"")));
+                    }
+                    next.frame_id = v.clone();
+                    ParamChange::Startup
+                }
+            },
+            // A params file may write a whole number for a double.
+            (ParamKind::Double, ParamValue::Integer(v)) => {
+                return self.apply(name, &ParamValue::Double(*v as f64));
+            }
+            _ => return Err(type_error()),
+        };
+        if change == ParamChange::Errors {
+            next.errors
+                .validate(self.planets, self.sun_teeth, self.ring_teeth)
+                .map_err(|e| ParamError::OutOfRange {
+                    name: format!("errors.{}", e.field),
+                    value: e.value,
+                    range: e
+                        .reason
+                        .strip_prefix("valid range is ")
+                        .unwrap_or(&e.reason)
+                        .into(),
+                })?;
+        }
+        *self = next;
+        Ok(change)
+    }
+
+    fn set_double(&mut self, name: &str, v: f64) -> ParamChange {
+        let s = &mut self.settings;
+        let e = &mut self.errors;
+        match name {
+            "publish_rate" => s.publish_rate = v,
+            "input_timeout" => s.input_timeout = v,
+            "max_lag" => s.max_lag = v,
+            "settle_time" => s.settle_time = v,
+            "limits.max_input_speed" => s.limits.max_input_speed = v,
+            "limits.max_input_torque" => s.limits.max_input_torque = v,
+            "residuals.threshold" => s.residuals.threshold = v,
+            "residuals.load_sharing_threshold" => s.residuals.load_sharing_threshold = v,
+            "residuals.reference_load" => s.residuals.reference_load = v,
+            "damping.mass_coefficient" => {
+                self.model.mass_coefficient = v;
+                return ParamChange::Model;
+            }
+            "damping.stiffness_coefficient" => {
+                self.model.stiffness_coefficient = v;
+                return ParamChange::Model;
+            }
+            "solver.time_step" => {
+                self.model.time_step = v;
+                return ParamChange::Model;
+            }
+            "solver.hht_alpha" => {
+                self.model.hht_alpha = v;
+                return ParamChange::Model;
+            }
+            "errors.sun_position_x" => e.sun_position_x = v,
+            "errors.ring_position_x" => e.ring_position_x = v,
+            "errors.sun_runout" => e.sun_runout = v,
+            "errors.ring_runout" => e.ring_runout = v,
+            "errors.sun_thickness.thickness" => e.sun_thickness.thickness = v,
+            "errors.ring_thickness.thickness" => e.ring_thickness.thickness = v,
+            _ => {}
+        }
+        if name.starts_with("errors.") {
+            ParamChange::Errors
+        } else {
+            ParamChange::Settings
+        }
+    }
+
+    fn set_integer(&mut self, name: &str, v: usize) -> ParamChange {
+        let e = &mut self.errors;
+        match name {
+            "errors.sun_thickness.first_tooth" => e.sun_thickness.first_tooth = v,
+            "errors.sun_thickness.tooth_count" => e.sun_thickness.tooth_count = v,
+            "errors.ring_thickness.first_tooth" => e.ring_thickness.first_tooth = v,
+            "errors.ring_thickness.tooth_count" => e.ring_thickness.tooth_count = v,
+            _ => {}
+        }
+        ParamChange::Errors
+    }
+
+    fn set_array(&mut self, name: &str, v: Vec<f64>) -> ParamChange {
+        let e = &mut self.errors;
+        match name {
+            "errors.planet_radial" => e.planet_radial = v,
+            "errors.planet_tangential" => e.planet_tangential = v,
+            "errors.planet_runout" => e.planet_runout = v,
+            "errors.planet_thickness" => e.planet_thickness = v,
+            _ => {}
+        }
+        ParamChange::Errors
+    }
+
+    /// Applies a params YAML file: the `ros__parameters` of the section `/**`, `/<name>`,
+    /// `<name>` or `/<namespace>/<name>` (all that match, in file order), nested mappings
+    /// joined with `.`. Unknown parameters and bad values are errors naming the parameter.
+    pub fn apply_yaml(
+        &mut self,
+        text: &str,
+        path: &str,
+        node_name: &str,
+        namespace: &str,
+    ) -> Result<Vec<&'static str>, ParamError> {
+        let file_err = |message: String| ParamError::File {
+            path: path.into(),
+            message,
+        };
+        let doc: serde_yaml_ng::Value =
+            serde_yaml_ng::from_str(text).map_err(|e| file_err(e.to_string()))?;
+        let map = doc
+            .as_mapping()
+            .ok_or_else(|| file_err("expected a mapping of node names".into()))?;
+        let ns = namespace.trim_end_matches('/');
+        let full = format!("{ns}/{node_name}");
+        let mut set = Vec::new();
+        let mut matched = false;
+        for (key, section) in map {
+            let key = key.as_str().unwrap_or_default();
+            let ours = key == "/**"
+                || key == node_name
+                || key == format!("/{node_name}")
+                || key == full
+                || key == full.trim_start_matches('/');
+            if !ours {
+                continue;
+            }
+            matched = true;
+            let params = section
+                .get("ros__parameters")
+                .ok_or_else(|| file_err(format!("section `{key}` has no `ros__parameters`")))?;
+            let mut flat = Vec::new();
+            flatten("", params, &mut flat);
+            for (name, value) in flat {
+                let value = yaml_value(&value).ok_or_else(|| ParamError::Type {
+                    name: name.clone(),
+                    expected: spec_of(&name).map(|s| s.kind).unwrap_or(ParamKind::String),
+                    got: format!("{value:?}"),
+                })?;
+                if name == "use_sim_time" {
+                    continue; // ros2-client's own parameter: the node applies it
+                }
+                self.apply(&name, &value)?;
+                if let Some(s) = spec_of(&name) {
+                    set.push(s.name);
+                }
+            }
+        }
+        if !matched {
+            return Err(file_err(format!(
+                "no section for this node: expected `/**`, `{node_name}` or `{full}` with `ros__parameters`"
+            )));
+        }
+        Ok(set)
+    }
+}
+
+/// `use_sim_time` from a params file, if given (ros2-client owns that parameter).
+pub fn yaml_use_sim_time(text: &str) -> Option<bool> {
+    let doc: serde_yaml_ng::Value = serde_yaml_ng::from_str(text).ok()?;
+    doc.as_mapping()?.iter().find_map(|(_, section)| {
+        section
+            .get("ros__parameters")?
+            .get("use_sim_time")?
+            .as_bool()
+    })
+}
+
+fn flatten(prefix: &str, v: &serde_yaml_ng::Value, out: &mut Vec<(String, serde_yaml_ng::Value)>) {
+    match v.as_mapping() {
+        Some(m) => {
+            for (k, child) in m {
+                let k = k.as_str().unwrap_or_default();
+                let name = if prefix.is_empty() {
+                    k.to_string()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                flatten(&name, child, out);
+            }
+        }
+        None => out.push((prefix.to_string(), v.clone())),
+    }
+}
+
+fn yaml_value(v: &serde_yaml_ng::Value) -> Option<ParamValue> {
+    use serde_yaml_ng::Value as Y;
+    Some(match v {
+        Y::Number(n) if n.is_i64() => ParamValue::Integer(n.as_i64()?),
+        Y::Number(n) => ParamValue::Double(n.as_f64()?),
+        Y::String(s) => ParamValue::String(s.clone()),
+        Y::Bool(_) => return None,
+        Y::Sequence(items) => ParamValue::DoubleArray(
+            items
+                .iter()
+                .map(|x| x.as_f64())
+                .collect::<Option<Vec<f64>>>()?,
+        ),
+        _ => return None,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn set() -> ParamSet {
+        ParamSet::new(&GearboxConfig::default_preset(), 4, 27, 99)
+    }
+
+    #[test]
+    fn every_spec_has_a_value_and_a_description() {
+        let p = set();
+        for s in SPECS {
+            assert!(p.get(s.name).is_some(), "{}", s.name);
+            assert!(!s.description.is_empty() && !s.constraints.is_empty());
+        }
+        assert_eq!(p.values().len(), SPECS.len());
+        assert_eq!(p.get("solver.time_step"), Some(ParamValue::Double(1e-4)));
+    }
+
+    #[test]
+    fn values_are_checked_against_their_ranges() {
+        let mut p = set();
+        assert_eq!(
+            p.apply("publish_rate", &ParamValue::Double(50.0)),
+            Ok(ParamChange::Settings)
+        );
+        assert_eq!(p.settings.publish_rate, 50.0);
+        let e = p.apply("publish_rate", &ParamValue::Double(0.0)).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "parameter `publish_rate` = 0: valid range is 1 <= value <= 1000 Hz"
+        );
+        assert_eq!(p.settings.publish_rate, 50.0);
+        assert!(p.apply("publish_rate", &ParamValue::Double(f64::NAN)).is_err());
+        assert!(matches!(
+            p.apply("publish_rate", &ParamValue::String("x".into())),
+            Err(ParamError::Type { .. })
+        ));
+        assert_eq!(
+            p.apply("solver.time_step", &ParamValue::Double(5e-5)),
+            Ok(ParamChange::Model)
+        );
+        let e = p
+            .apply("errors.planet_tangential", &ParamValue::DoubleArray(vec![0.0; 5]))
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "parameter `errors.planet_tangential` = 5 entries: valid range is at most one entry per planet (4)"
+        );
+        let e = p
+            .apply("errors.planet_tangential", &ParamValue::DoubleArray(vec![0.0, 2e-3]))
+            .unwrap_err();
+        assert!(e.to_string().starts_with("parameter `errors.planet_tangential[1]` = 0.002"));
+        assert_eq!(
+            p.apply("errors.planet_tangential", &ParamValue::DoubleArray(vec![25e-6])),
+            Ok(ParamChange::Errors)
+        );
+        assert_eq!(p.errors.planet_tangential, vec![25e-6]);
+        let e = p
+            .apply("errors.sun_thickness.first_tooth", &ParamValue::Integer(27))
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "parameter `errors.sun_thickness` = first_tooth 27 tooth_count 0: valid range is first_tooth < 27 and tooth_count ≤ 27"
+        );
+        assert!(p.apply("input_mode", &ParamValue::String("spline".into())).is_err());
+        assert!(p.apply("nope", &ParamValue::Double(1.0)).is_err());
+    }
+
+    #[test]
+    fn params_file_in_ros2_format() {
+        let text = "\
+/**:
+  ros__parameters:
+    publish_rate: 50
+    use_sim_time: true
+    residuals:
+      threshold: 0.2
+gearbox_twin:
+  ros__parameters:
+    errors:
+      planet_tangential: [25.0e-6, 0.0]
+other_node:
+  ros__parameters:
+    publish_rate: 7.0
+";
+        let mut p = set();
+        let names = p.apply_yaml(text, "p.yaml", "gearbox_twin", "/").unwrap();
+        assert_eq!(
+            names,
+            vec!["publish_rate", "residuals.threshold", "errors.planet_tangential"]
+        );
+        assert_eq!(p.settings.publish_rate, 50.0);
+        assert_eq!(p.settings.residuals.threshold, 0.2);
+        assert_eq!(p.errors.planet_tangential, vec![25e-6, 0.0]);
+        assert_eq!(yaml_use_sim_time(text), Some(true));
+        let bad = "/**:\n  ros__parameters:\n    max_lag: -1.0\n";
+        assert_eq!(
+            p.apply_yaml(bad, "p.yaml", "gearbox_twin", "/").unwrap_err().to_string(),
+            "parameter `max_lag` = -1: valid range is 0 <= value <= 10 s"
+        );
+        assert!(p.apply_yaml("x:\n  ros__parameters: {}\n", "p.yaml", "gearbox_twin", "/").is_err());
+    }
+}
