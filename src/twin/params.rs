@@ -484,14 +484,14 @@ impl ParamSet {
             let mut flat = Vec::new();
             flatten("", params, &mut flat);
             for (name, value) in flat {
+                if name == "use_sim_time" {
+                    continue; // ros2-client's own parameter: the node applies it
+                }
                 let value = yaml_value(&value).ok_or_else(|| ParamError::Type {
                     name: name.clone(),
                     expected: spec_of(&name).map(|s| s.kind).unwrap_or(ParamKind::String),
                     got: format!("{value:?}"),
                 })?;
-                if name == "use_sim_time" {
-                    continue; // ros2-client's own parameter: the node applies it
-                }
                 self.apply(&name, &value)?;
                 if let Some(s) = spec_of(&name) {
                     set.push(s.name);
