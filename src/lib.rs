@@ -10,6 +10,7 @@ pub mod fe;
 pub mod geometry;
 pub mod model;
 pub mod msgs;
+pub mod node;
 pub mod twin;
 pub mod simulate;
 pub mod units;

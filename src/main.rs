@@ -32,6 +32,53 @@ enum Command {
     /// Build (or load from cache) the FE influence tables; print mesh statistics and the
     /// pitch-point stiffness and root stress against ISO 6336; draw a mesh and a stress field.
     Fe(FeArgs),
+    /// Run the twin as a ROS 2 node (topics under its namespace; see README "Run the node").
+    Run(RunArgs),
+}
+
+#[derive(Args)]
+struct RunArgs {
+    #[command(flatten)]
+    config: ConfigArg,
+    /// ROS-2-style params YAML file (`/**: ros__parameters: ...`).
+    #[arg(long, value_name = "FILE")]
+    params_file: Option<PathBuf>,
+    /// Namespace of the node and its topics, e.g. /plant1.
+    #[arg(long, value_name = "NS", default_value = "/")]
+    namespace: String,
+    /// Node name.
+    #[arg(long, value_name = "NAME", default_value = gearbox_twin::node::NODE_NAME)]
+    name: String,
+    /// Drive the twin from the embedded profile (ramp to 1620 rpm, 1412 N·m) and print a live
+    /// one-line summary.
+    #[arg(long)]
+    demo: bool,
+    /// FE table cache directory (default as for `fe`).
+    #[arg(long, value_name = "DIR")]
+    cache_dir: Option<PathBuf>,
+}
+
+fn run_node(args: RunArgs) -> Result<(), Failure> {
+    let cfg = load(&args.config)?;
+    let stop = gearbox_twin::node::signal::install();
+    let namespace = if args.namespace.is_empty() {
+        "/".to_string()
+    } else if args.namespace.starts_with('/') {
+        args.namespace
+    } else {
+        format!("/{}", args.namespace)
+    };
+    let opts = gearbox_twin::node::RunOptions {
+        config: cfg,
+        params_file: args.params_file,
+        namespace,
+        node_name: args.name,
+        demo: args.demo,
+        cache_dir: args
+            .cache_dir
+            .unwrap_or_else(gearbox_twin::fe::cache::default_dir),
+    };
+    gearbox_twin::node::run(opts, stop).map_err(|e| Failure(format!("error: {e}")))
 }
 
 #[derive(Args)]
@@ -316,6 +363,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
         Command::Fe(args) => run_fe(args),
+        Command::Run(args) => run_node(args),
         Command::Geometry(args) => {
             let cfg = load(&args.config)?;
             let set = GearSet::new(&cfg).map_err(|e| Failure(format!("error: {e}")))?;

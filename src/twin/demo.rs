@@ -1,5 +1,10 @@
 //! The embedded operating profile of `run --demo`: the OH-58's rated point reached by a ramp,
 //! so that a newcomer sees the twin work with no other publisher.
+//!
+//! The torque ramps from half the rated torque, not from zero: at light load (10 % of rated,
+//! constant or ramped) the current model loses contact in the backlash and its loads diverge to
+//! MN within 0.25 s, while from 50 % up it stays bounded (measured on the 4-planet preset with
+//! dt = 1e-4 s; reported to the model's owner).
 
 /// Rated input speed: 1620 rpm [rad/s].
 pub const RATED_SPEED: f64 = 1620.0 * std::f64::consts::PI / 30.0;
@@ -10,11 +15,18 @@ pub const RAMP_TIME: f64 = 2.0;
 /// Interval between the profile's operating points [s] (50 Hz, like a typical sensor feed).
 pub const PERIOD: f64 = 0.02;
 
-/// The operating point of the profile `t` seconds after its start: a linear ramp of speed and
-/// torque from zero to the rated point over [`RAMP_TIME`], then constant.
+/// Torque at the start of the ramp [N·m]: half the rated torque.
+pub const START_TORQUE: f64 = 0.5 * RATED_TORQUE;
+
+/// The operating point of the profile `t` seconds after its start: linear ramps of the speed
+/// from rest and of the torque from [`START_TORQUE`] to the rated point over [`RAMP_TIME`],
+/// then constant.
 pub fn operating_point(t: f64) -> (f64, f64) {
     let f = (t / RAMP_TIME).clamp(0.0, 1.0);
-    (f * RATED_SPEED, f * RATED_TORQUE)
+    (
+        f * RATED_SPEED,
+        START_TORQUE + f * (RATED_TORQUE - START_TORQUE),
+    )
 }
 
 #[cfg(test)]
@@ -23,9 +35,9 @@ mod tests {
 
     #[test]
     fn ramps_to_the_rated_point_and_holds() {
-        assert_eq!(operating_point(-1.0), (0.0, 0.0));
+        assert_eq!(operating_point(-1.0), (0.0, 706.0));
         let (w, m) = operating_point(1.0);
-        assert!((w - RATED_SPEED / 2.0).abs() < 1e-12 && (m - 706.0).abs() < 1e-12);
+        assert!((w - RATED_SPEED / 2.0).abs() < 1e-12 && (m - 1059.0).abs() < 1e-12);
         assert_eq!(operating_point(RAMP_TIME), (RATED_SPEED, RATED_TORQUE));
         assert_eq!(operating_point(100.0), (RATED_SPEED, RATED_TORQUE));
         assert!((RATED_SPEED - 169.646).abs() < 1e-3);

@@ -35,6 +35,8 @@ use window::{WindowAccumulator, WindowMessages, WindowMeta};
 
 /// Nanoseconds per second.
 const NS: f64 = 1e9;
+/// Clock span over which the real-time factor is measured [ns].
+const RTF_SPAN: i64 = 500_000_000;
 
 /// Why the engine could not be built or reconfigured.
 #[derive(Debug, thiserror::Error)]
@@ -458,13 +460,14 @@ impl Engine {
             .aligner
             .add_predicted(&messages.bearing_loads, &self.settings.residuals);
         self.counters.windows += 1;
-        // Real-time factor: model time computed per second of clock since the last window.
+        // Real-time factor: model time computed per second of clock, over at least 0.5 s of
+        // clock (a single window's span is too short to measure on a jittery clock).
         if let Some((t, steps)) = self.last_window_clock
-            && now > t
+            && now - t >= RTF_SPAN
         {
             self.rtf = (self.counters.steps - steps) as f64 * dt / ((now - t) as f64 / NS);
+            self.last_window_clock = Some((now, self.counters.steps));
         }
-        self.last_window_clock = Some((now, self.counters.steps));
         let status = self.status_at(now, self.window_flags);
         self.begin_window(now);
         WindowOutputs {

@@ -1,0 +1,553 @@
+//! The ROS 2 node (`gearbox-twin run`): ros2-client over rustdds, no ROS installation.
+//!
+//! Topics (DESIGN.md §4), relative to the node's namespace:
+//! - in: `operating_point`, `manufacturing_errors`, `measured/bearing_loads` (reliable,
+//!   keep-last 10; a best-effort publisher matches too);
+//! - out: `bearing_loads`, `critical_stress`, `residuals`, `status` (reliable, keep-last 10),
+//!   `bearing_load_waveform` (reliable, keep-last 10), `/diagnostics` (reliable, keep-last 10;
+//!   at 1 Hz and at once when an input is rejected);
+//! - `/rosout` logging, `/parameter_events`, the six parameter services, `/clock` under
+//!   `use_sim_time`.
+//!
+//! Threads: ros2-client's spinner (discovery, parameter services, `/clock`), and the twin
+//! thread, which owns the [`Engine`] (the real model), polls the inputs between windows, paces
+//! against the clock and publishes. The main thread waits for SIGINT / SIGTERM.
+
+pub mod signal;
+
+use crate::config::GearboxConfig;
+use crate::fe::{cache, tables::Tables};
+use crate::geometry::GearSet;
+use crate::msgs::{self, RosMessage};
+use crate::twin::input::InputError;
+use crate::twin::params::{ParamChange, ParamSet, ParamValue, yaml_use_sim_time};
+use crate::twin::{Engine, Progress, TwinError, WindowOutputs, demo};
+use ros2_client::log::LogLevel;
+use ros2_client::{
+    Context, ContextOptions, Name, Node, NodeName, NodeOptions, ParameterValue, Publisher,
+    QosProfile, Subscription,
+    qos::{History, WhenFull},
+    rosout,
+};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, mpsc};
+use std::time::{Duration, Instant};
+
+/// Default node name.
+pub const NODE_NAME: &str = "gearbox_twin";
+
+/// What `gearbox-twin run` was asked to do.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    pub config: GearboxConfig,
+    /// A ROS-2-style params YAML file.
+    pub params_file: Option<PathBuf>,
+    /// Namespace, e.g. `/` or `/plant1`.
+    pub namespace: String,
+    pub node_name: String,
+    /// Drive the twin from the embedded profile and print a live summary line.
+    pub demo: bool,
+    /// FE table cache directory.
+    pub cache_dir: PathBuf,
+}
+
+/// Why the node could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum NodeError {
+    #[error("ROS_DOMAIN_ID = `{0}`: valid range is an integer in [0, 232]")]
+    DomainId(String),
+    #[error("invalid node name or namespace `{0}`: {1}")]
+    Name(String, String),
+    #[error("DDS: {0}")]
+    Dds(String),
+    #[error("{0}")]
+    Params(String),
+    #[error("FE tables: {0}")]
+    Fe(String),
+    #[error(transparent)]
+    Twin(#[from] TwinError),
+    #[error("geometry: {0}")]
+    Geometry(String),
+}
+
+fn dds<E: std::fmt::Debug>(e: E) -> NodeError {
+    NodeError::Dds(format!("{e:?}"))
+}
+
+/// The DDS domain from `ROS_DOMAIN_ID` (0 when unset or empty).
+pub fn domain_id() -> Result<u16, NodeError> {
+    match std::env::var("ROS_DOMAIN_ID") {
+        Ok(s) if !s.trim().is_empty() => match s.trim().parse::<u16>() {
+            Ok(id) if id <= 232 => Ok(id),
+            _ => Err(NodeError::DomainId(s)),
+        },
+        _ => Ok(0),
+    }
+}
+
+fn to_ros(v: &ParamValue) -> ParameterValue {
+    match v {
+        ParamValue::Integer(i) => ParameterValue::Integer(*i),
+        ParamValue::Double(d) => ParameterValue::Double(*d),
+        ParamValue::String(s) => ParameterValue::String(s.clone()),
+        ParamValue::DoubleArray(a) => ParameterValue::DoubleArray(a.clone()),
+    }
+}
+
+fn from_ros(v: &ParameterValue) -> Option<ParamValue> {
+    Some(match v {
+        ParameterValue::Integer(i) => ParamValue::Integer(*i),
+        ParameterValue::Double(d) => ParamValue::Double(*d),
+        ParameterValue::String(s) => ParamValue::String(s.clone()),
+        ParameterValue::DoubleArray(a) => ParamValue::DoubleArray(a.clone()),
+        ParameterValue::IntegerArray(a) => {
+            ParamValue::DoubleArray(a.iter().map(|&i| i as f64).collect())
+        }
+        _ => return None,
+    })
+}
+
+/// QoS of every topic: reliable, volatile, keep-last 10.
+pub fn qos() -> QosProfile {
+    QosProfile::publisher_default()
+        .reliability_reliable(WhenFull::DEFAULT)
+        .history(History::KeepLast { depth: 10 })
+}
+
+fn topic_name(path: &str) -> Result<Name, NodeError> {
+    let (ns, base) = path.rsplit_once('/').unwrap_or(("", path));
+    Name::new(ns, base).map_err(|e| NodeError::Name(path.into(), format!("{e:?}")))
+}
+
+struct Outputs {
+    bearing_loads: Publisher<msgs::BearingLoads>,
+    critical_stress: Publisher<msgs::CriticalStress>,
+    waveform: Publisher<msgs::BearingLoadWaveform>,
+    residuals: Publisher<msgs::LoadResiduals>,
+    status: Publisher<msgs::TwinStatus>,
+    diagnostics: Publisher<msgs::diagnostic_msgs::DiagnosticArray>,
+}
+
+struct Inputs {
+    operating_point: Subscription<msgs::OperatingPoint>,
+    errors: Subscription<msgs::ManufacturingErrors>,
+    measured: Subscription<msgs::BearingLoads>,
+}
+
+fn publisher<T: RosMessage>(node: &mut Node, path: &str) -> Result<Publisher<T>, NodeError> {
+    let topic = node
+        .create_topic(&topic_name(path)?, T::INFO.type_name(), &qos())
+        .map_err(dds)?;
+    node.create_publisher::<T>(&topic, None).map_err(dds)
+}
+
+fn subscription<T: RosMessage>(
+    node: &mut Node,
+    path: &str,
+) -> Result<Subscription<T>, NodeError> {
+    let topic = node
+        .create_topic(&topic_name(path)?, T::INFO.type_name(), &qos())
+        .map_err(dds)?;
+    node.create_subscription::<T>(&topic, None).map_err(dds)
+}
+
+/// Loads (or computes) the FE tables of `cfg`.
+pub fn tables(cfg: &GearboxConfig, dir: &std::path::Path) -> Result<Tables, NodeError> {
+    let set = GearSet::new(cfg).map_err(|e| NodeError::Geometry(e.to_string()))?;
+    cache::load_or_compute(cfg, &set, dir)
+        .map(|(t, _)| t)
+        .map_err(|e| NodeError::Fe(e.to_string()))
+}
+
+/// Runs the node until `stop` is set (SIGINT / SIGTERM).
+pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
+    let domain = domain_id()?;
+    let set = GearSet::new(&opts.config).map_err(|e| NodeError::Geometry(e.to_string()))?;
+    let mut params = ParamSet::new(
+        &opts.config,
+        set.planets.len(),
+        set.sun.teeth,
+        set.ring.teeth,
+    );
+    if opts.demo {
+        // The profile's points arrive at 50 Hz: interpolate between them (a params file may
+        // still say otherwise).
+        params.settings.input_mode = crate::twin::input::InputMode::Interpolate;
+    }
+    let mut use_sim_time = None;
+    if let Some(path) = &opts.params_file {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            NodeError::Params(format!("cannot read params file {}: {e}", path.display()))
+        })?;
+        params
+            .apply_yaml(
+                &text,
+                &path.display().to_string(),
+                &opts.node_name,
+                &opts.namespace,
+            )
+            .map_err(|e| NodeError::Params(e.to_string()))?;
+        use_sim_time = yaml_use_sim_time(&text);
+    }
+    let tables = tables(&opts.config, &opts.cache_dir)?;
+
+    let shared = Arc::new(Mutex::new(params.clone()));
+    let (change_tx, change_rx) = mpsc::channel::<ParamChange>();
+    let mut options = NodeOptions::new()
+        .enable_rosout(true)
+        .start_parameter_services(true);
+    for (name, value) in params.values() {
+        options = options.declare_parameter(name, to_ros(&value));
+    }
+    let check = Arc::clone(&shared);
+    options = options.parameter_validator(Box::new(move |name, value| {
+        if name == "use_sim_time" {
+            return Ok(());
+        }
+        let v = from_ros(value).ok_or_else(|| format!("parameter `{name}`: unsupported type"))?;
+        let p = check.lock().map_err(|_| "parameter store poisoned".to_string())?;
+        p.check(name, &v).map(|_| ()).map_err(|e| e.to_string())
+    }));
+    let apply = Arc::clone(&shared);
+    let change_tx = Mutex::new(change_tx);
+    options = options.parameter_set_action(Box::new(move |name, value| {
+        if name == "use_sim_time" {
+            return Ok(());
+        }
+        let v = from_ros(value).ok_or_else(|| format!("parameter `{name}`: unsupported type"))?;
+        let mut p = apply.lock().map_err(|_| "parameter store poisoned".to_string())?;
+        let change = p.apply(name, &v).map_err(|e| e.to_string())?;
+        if let Ok(tx) = change_tx.lock() {
+            let _ = tx.send(change);
+        }
+        Ok(())
+    }));
+
+    let context =
+        Context::with_options(ContextOptions::new().domain_id(domain)).map_err(dds)?;
+    let node_name = NodeName::new(&opts.namespace, &opts.node_name).map_err(|e| {
+        NodeError::Name(
+            format!("{}/{}", opts.namespace, opts.node_name),
+            format!("{e:?}"),
+        )
+    })?;
+    let mut node = context.new_node(node_name, options).map_err(dds)?;
+    if let Some(sim) = use_sim_time {
+        node.set_parameter("use_sim_time", ParameterValue::Boolean(sim))
+            .map_err(NodeError::Params)?;
+    }
+    let outputs = Outputs {
+        bearing_loads: publisher(&mut node, "bearing_loads")?,
+        critical_stress: publisher(&mut node, "critical_stress")?,
+        waveform: publisher(&mut node, "bearing_load_waveform")?,
+        residuals: publisher(&mut node, "residuals")?,
+        status: publisher(&mut node, "status")?,
+        diagnostics: publisher(&mut node, "/diagnostics")?,
+    };
+    let inputs = Inputs {
+        operating_point: subscription(&mut node, "operating_point")?,
+        errors: subscription(&mut node, "manufacturing_errors")?,
+        measured: subscription(&mut node, "measured/bearing_loads")?,
+    };
+    let spinner = node.spinner().map_err(dds)?;
+    let spin_thread = std::thread::Builder::new()
+        .name("ros2-spinner".into())
+        .spawn(move || {
+            let _ = futures::executor::block_on(spinner.spin());
+        })
+        .map_err(|e| NodeError::Dds(e.to_string()))?;
+
+    rosout!(
+        node,
+        LogLevel::Info,
+        "gearbox_twin: {} ({} planets), dt {} s, {} Hz windows, domain {domain}{}",
+        opts.config.name,
+        set.planets.len(),
+        params.model.time_step,
+        params.settings.publish_rate,
+        if opts.demo { ", demo profile" } else { "" }
+    );
+    let result = std::thread::scope(|s| {
+        let twin = std::thread::Builder::new()
+            .name("twin".into())
+            .spawn_scoped(s, || {
+                twin_loop(TwinLoop {
+                    node: &node,
+                    context: &context,
+                    cfg: &opts.config,
+                    tables: &tables,
+                    params: &shared,
+                    changes: change_rx,
+                    outputs,
+                    inputs,
+                    demo: opts.demo,
+                    stop,
+                })
+            });
+        match twin {
+            Ok(handle) => handle
+                .join()
+                .unwrap_or_else(|_| Err(NodeError::Dds("the twin thread panicked".into()))),
+            Err(e) => Err(NodeError::Dds(e.to_string())),
+        }
+    });
+    rosout!(node, LogLevel::Info, "gearbox_twin: shutting down");
+    node.stop_spinner();
+    let _ = spin_thread.join();
+    result
+}
+
+struct TwinLoop<'a> {
+    node: &'a Node,
+    context: &'a Context,
+    cfg: &'a GearboxConfig,
+    tables: &'a Tables,
+    params: &'a Mutex<ParamSet>,
+    changes: mpsc::Receiver<ParamChange>,
+    outputs: Outputs,
+    inputs: Inputs,
+    demo: bool,
+    stop: &'a AtomicBool,
+}
+
+fn now_ns(node: &Node) -> i64 {
+    node.time_now().to_nanos()
+}
+
+fn undecodable(topic: &'static str, type_name: &str, e: impl std::fmt::Display) -> InputError {
+    InputError {
+        topic,
+        field: "(whole message)".into(),
+        value: format!("undecodable ({e})"),
+        range: format!("a {type_name} message"),
+    }
+}
+
+fn publish<T: serde::Serialize>(p: &Publisher<T>, m: T, failures: &mut u64) {
+    if p.publish(m).is_err() {
+        *failures += 1;
+    }
+}
+
+fn twin_loop(l: TwinLoop<'_>) -> Result<(), NodeError> {
+    let p = l.params.lock().map(|p| p.clone()).map_err(|_| NodeError::Params("poisoned".into()))?;
+    let hardware_id = l.cfg.name.clone();
+    let build = |now: i64, p: &ParamSet| -> Result<Engine, NodeError> {
+        let cfg = p.model.applied_to(l.cfg);
+        let mut e = Engine::new(&cfg, l.tables, p.settings, &p.frame_id, now)?;
+        if p.errors != Default::default() {
+            e.set_errors(&p.errors)
+                .map_err(|e| NodeError::Params(e.to_string()))?;
+        }
+        Ok(e)
+    };
+    let mut engine = build(now_ns(l.node), &p)?;
+    let logger = l.node.logging_handle();
+    let mut failures = 0u64;
+    let mut last_diag = Instant::now() - Duration::from_secs(10);
+    let mut last_summary = Instant::now();
+    let mut last_now = now_ns(l.node);
+    let demo_start = Instant::now();
+    let mut next_demo = Instant::now();
+    let mut last_status: Option<msgs::TwinStatus> = None;
+    let mut last_window: Option<Box<WindowOutputs>> = None;
+    let mut mismatch_reported: Vec<(String, String)> = Vec::new();
+    let interactive = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let dds_prefix = format!(
+        "rt{}",
+        l.node.fully_qualified_name().rsplit_once('/').map(|(ns, _)| ns).unwrap_or("")
+    );
+    while !l.stop.load(Ordering::SeqCst) {
+        let now = now_ns(l.node);
+        // The clock went back (use_sim_time switched on, or a bag restarted): start again.
+        if now < last_now - 1_000_000_000 {
+            let p = l.params.lock().map(|p| p.clone()).map_err(|_| NodeError::Params("poisoned".into()))?;
+            engine = build(now, &p)?;
+            rosout!(logger, LogLevel::Warn, "gearbox_twin: the clock went back by {:.3} s; the twin restarts", (last_now - now) as f64 * 1e-9);
+        }
+        last_now = now;
+        // Parameter changes.
+        let mut rebuild_errors = false;
+        while let Ok(change) = l.changes.try_recv() {
+            let p = l.params.lock().map(|p| p.clone()).map_err(|_| NodeError::Params("poisoned".into()))?;
+            match change {
+                ParamChange::Settings => engine.set_settings(p.settings),
+                ParamChange::Model => engine.set_model_settings(p.model),
+                ParamChange::Errors => rebuild_errors = true,
+                ParamChange::Startup => {}
+            }
+        }
+        if rebuild_errors {
+            let p = l.params.lock().map(|p| p.errors.clone()).map_err(|_| NodeError::Params("poisoned".into()))?;
+            let _ = engine.set_errors(&p);
+        }
+        // Inputs.
+        let mut rejected = false;
+        loop {
+            match l.inputs.operating_point.take() {
+                Ok(Some((m, _))) => rejected |= engine.push_operating_point(&m, now).is_err(),
+                Ok(None) => break,
+                Err(e) => {
+                    engine.reject(undecodable("operating_point", msgs::OperatingPoint::INFO.ros_name, e));
+                    rejected = true;
+                }
+            }
+        }
+        loop {
+            match l.inputs.errors.take() {
+                Ok(Some((m, _))) => rejected |= engine.push_errors(&m).is_err(),
+                Ok(None) => break,
+                Err(e) => {
+                    engine.reject(undecodable("manufacturing_errors", msgs::ManufacturingErrors::INFO.ros_name, e));
+                    rejected = true;
+                }
+            }
+        }
+        loop {
+            match l.inputs.measured.take() {
+                Ok(Some((m, _))) => match engine.push_measured(m) {
+                    Ok(Some(r)) => publish(&l.outputs.residuals, r, &mut failures),
+                    Ok(None) => {}
+                    Err(_) => rejected = true,
+                },
+                Ok(None) => break,
+                Err(e) => {
+                    engine.reject(undecodable("measured/bearing_loads", msgs::BearingLoads::INFO.ros_name, e));
+                    rejected = true;
+                }
+            }
+        }
+        if l.demo && Instant::now() >= next_demo {
+            let (w, m) = demo::operating_point(demo_start.elapsed().as_secs_f64());
+            let _ = engine.push_operating_point(
+                &msgs::OperatingPoint {
+                    header: msgs::std_msgs::Header {
+                        stamp: msgs::builtin_interfaces::Time::from_nanos(now),
+                        frame_id: String::new(),
+                    },
+                    input_speed: w,
+                    input_torque: m,
+                },
+                now,
+            );
+            next_demo += Duration::from_secs_f64(demo::PERIOD);
+        }
+        if rejected {
+            if let Some(e) = engine.last_rejection() {
+                rosout!(logger, LogLevel::Warn, "{e}");
+            }
+            let status = engine.status(now);
+            publish(&l.outputs.diagnostics, engine.diagnostics(&status, &hardware_id), &mut failures);
+        }
+        // Step.
+        let sleep = match engine.advance(now) {
+            Progress::Window(w) => {
+                let m = &w.messages;
+                publish(&l.outputs.bearing_loads, m.bearing_loads.clone(), &mut failures);
+                publish(&l.outputs.critical_stress, m.critical_stress.clone(), &mut failures);
+                publish(&l.outputs.waveform, m.waveform.clone(), &mut failures);
+                publish(&l.outputs.status, w.status.clone(), &mut failures);
+                for r in &w.residuals {
+                    publish(&l.outputs.residuals, r.clone(), &mut failures);
+                }
+                last_status = Some(w.status.clone());
+                last_window = Some(w);
+                None
+            }
+            Progress::Waiting { window_end } => Some(Duration::from_nanos(
+                (window_end - now).clamp(0, 5_000_000) as u64,
+            )),
+            Progress::Idle => Some(Duration::from_millis(5)),
+        };
+        // Diagnostics at 1 Hz, and a check for publishers of another type on our inputs.
+        if last_diag.elapsed() >= Duration::from_secs(1) {
+            last_diag = Instant::now();
+            for (topic, info) in [
+                ("operating_point", msgs::OperatingPoint::INFO),
+                ("manufacturing_errors", msgs::ManufacturingErrors::INFO),
+                ("measured/bearing_loads", msgs::BearingLoads::INFO),
+            ] {
+                let dds_name = format!("{dds_prefix}/{topic}");
+                let expected = info.type_name().dds_msg_type();
+                for t in l.context.discovered_topics() {
+                    if t.name == dds_name && t.type_name != expected
+                        && !mismatch_reported.contains(&(t.name.clone(), t.type_name.clone()))
+                    {
+                        mismatch_reported.push((t.name.clone(), t.type_name.clone()));
+                        let e = InputError {
+                            topic: match topic {
+                                "operating_point" => "operating_point",
+                                "manufacturing_errors" => "manufacturing_errors",
+                                _ => "measured/bearing_loads",
+                            },
+                            field: "(message type)".into(),
+                            value: t.type_name.clone(),
+                            range: format!("{} ({expected})", info.ros_name),
+                        };
+                        rosout!(logger, LogLevel::Warn, "{e}");
+                        engine.reject(e);
+                    }
+                }
+            }
+            let status = match (&last_status, engine.operating_point()) {
+                (Some(s), _) if now - s.header.stamp.to_nanos() < 1_000_000_000 => s.clone(),
+                _ => engine.status(now),
+            };
+            publish(&l.outputs.diagnostics, engine.diagnostics(&status, &hardware_id), &mut failures);
+        }
+        if l.demo && last_summary.elapsed() >= Duration::from_millis(if interactive { 250 } else { 1000 }) {
+            last_summary = Instant::now();
+            if let Some(w) = &last_window {
+                let line = summary_line(w, engine.operating_point().map(|s| (s.speed, s.torque)), engine.epoch());
+                if interactive {
+                    eprint!("\r\x1b[K{line}");
+                } else {
+                    eprintln!("{line}");
+                }
+            }
+        }
+        if let Some(d) = sleep {
+            std::thread::sleep(d.max(Duration::from_micros(200)));
+        }
+    }
+    if l.demo && interactive {
+        eprintln!();
+    }
+    Ok(())
+}
+
+/// The live one-line summary of `run --demo`: model time, real-time factor, operating point,
+/// bearing loads, load sharing and state.
+pub fn summary_line(w: &WindowOutputs, op: Option<(f64, f64)>, epoch: i64) -> String {
+    let b = &w.messages.bearing_loads;
+    let s = &w.status;
+    let state = match s.state {
+        msgs::TwinStatus::STATE_RUNNING => "RUNNING",
+        msgs::TwinStatus::STATE_STALE => "STALE",
+        msgs::TwinStatus::STATE_CATCHING_UP => "CATCHING_UP",
+        msgs::TwinStatus::STATE_SKIPPED_AHEAD => "SKIPPED_AHEAD",
+        msgs::TwinStatus::STATE_STARTING => "STARTING",
+        _ => "FAULT",
+    };
+    let (w_in, m_in) = op.unwrap_or((0.0, 0.0));
+    let planets: Vec<String> = b
+        .planets
+        .iter()
+        .map(|p| format!("{:.2}", p.mean_magnitude * 1e-3))
+        .collect();
+    let ls: Vec<String> = b.load_sharing.iter().map(|v| format!("{v:.4}")).collect();
+    format!(
+        "t {:8.3} s | RTF {:.2} | {:6.1} rpm {:6.1} N·m | sun {:.2} kN carrier {:.2} kN planets [{}] kN | LS [{}] | sun σmax {:.0} MPa | {state} (skipped {} steps)",
+        (s.model_time.to_nanos() - epoch) as f64 * 1e-9,
+        s.real_time_factor,
+        w_in * 30.0 / std::f64::consts::PI,
+        m_in,
+        b.sun.mean_magnitude * 1e-3,
+        b.carrier.mean_magnitude * 1e-3,
+        planets.join(" "),
+        ls.join(" "),
+        w.messages.critical_stress.sun.max_tensile_stress * 1e-6,
+        s.skipped_steps,
+    )
+}
