@@ -115,9 +115,17 @@ pub fn qos() -> QosProfile {
         .history(History::KeepLast { depth: 10 })
 }
 
-fn topic_name(path: &str) -> Result<Name, NodeError> {
-    let (ns, base) = path.rsplit_once('/').unwrap_or(("", path));
-    Name::new(ns, base).map_err(|e| NodeError::Name(path.into(), format!("{e:?}")))
+/// The absolute name of topic `path` under `namespace` (an absolute `path` stays). Resolved
+/// here because ros2-client 0.12 joins a relative name to the root namespace `/` as `rt//name`.
+fn topic_name(namespace: &str, path: &str) -> Result<Name, NodeError> {
+    let full = if path.starts_with('/') {
+        path.to_string()
+    } else {
+        format!("{}/{path}", namespace.trim_end_matches('/'))
+    };
+    let (ns, base) = full.rsplit_once('/').unwrap_or(("", &full));
+    let ns = if ns.is_empty() { "/" } else { ns };
+    Name::new(ns, base).map_err(|e| NodeError::Name(full.clone(), format!("{e:?}")))
 }
 
 struct Outputs {
@@ -136,8 +144,9 @@ struct Inputs {
 }
 
 fn publisher<T: RosMessage>(node: &mut Node, path: &str) -> Result<Publisher<T>, NodeError> {
+    let ns = node.namespace().to_string();
     let topic = node
-        .create_topic(&topic_name(path)?, T::INFO.type_name(), &qos())
+        .create_topic(&topic_name(&ns, path)?, T::INFO.type_name(), &qos())
         .map_err(dds)?;
     node.create_publisher::<T>(&topic, None).map_err(dds)
 }
@@ -146,8 +155,9 @@ fn subscription<T: RosMessage>(
     node: &mut Node,
     path: &str,
 ) -> Result<Subscription<T>, NodeError> {
+    let ns = node.namespace().to_string();
     let topic = node
-        .create_topic(&topic_name(path)?, T::INFO.type_name(), &qos())
+        .create_topic(&topic_name(&ns, path)?, T::INFO.type_name(), &qos())
         .map_err(dds)?;
     node.create_subscription::<T>(&topic, None).map_err(dds)
 }
