@@ -11,6 +11,6 @@ pub mod geometry;
 pub mod model;
 pub mod msgs;
 pub mod node;
-pub mod twin;
 pub mod simulate;
+pub mod twin;
 pub mod units;

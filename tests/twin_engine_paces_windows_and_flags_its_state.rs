@@ -44,13 +44,17 @@ fn run(e: &mut Engine, now: &mut i64, n: usize, feed: usize) -> Vec<WindowOutput
     let mut k = 0;
     while out.len() < n {
         if feed > 0 && k % feed == 0 {
-            e.push_operating_point(&op(169.65, 1412.0, *now), *now).unwrap();
+            e.push_operating_point(&op(169.65, 1412.0, *now), *now)
+                .unwrap();
         }
         k += 1;
         match e.advance(*now) {
             Progress::Window(w) => out.push(*w),
             Progress::Waiting { window_end } => {
-                assert!(window_end > *now, "window end {window_end} not after now {now}");
+                assert!(
+                    window_end > *now,
+                    "window end {window_end} not after now {now}"
+                );
                 *now = window_end;
             }
             Progress::Idle => panic!("idle after an operating point"),
@@ -134,12 +138,18 @@ fn stale_after_the_input_timeout_and_resumes() {
     assert!(w.status.input_age > 0.03, "{}", w.status.input_age);
     assert!(w.status.message.contains("input_timeout"));
     let diag = e.diagnostics(&w.status, "test");
-    assert_eq!(diag.status[0].level, msgs::diagnostic_msgs::DiagnosticStatus::STALE);
+    assert_eq!(
+        diag.status[0].level,
+        msgs::diagnostic_msgs::DiagnosticStatus::STALE
+    );
     // The model kept running on the last input: the planets still carry load.
     assert!(w.messages.bearing_loads.planets[0].mean_magnitude > 1e3);
     // Input resumes: the next full window is clean again.
     let back = run(&mut e, &mut now, 2, 1);
-    assert_eq!(back[1].messages.bearing_loads.window.flags & W::FLAG_STALE_INPUT, 0);
+    assert_eq!(
+        back[1].messages.bearing_loads.window.flags & W::FLAG_STALE_INPUT,
+        0
+    );
     assert_eq!(back[1].status.state, S::STATE_RUNNING);
 }
 
@@ -154,7 +164,8 @@ fn catches_up_within_the_bound_and_skips_ahead_beyond_it() {
     };
     let mut e = engine(settings);
     let mut now = EPOCH;
-    e.push_operating_point(&op(169.65, 1412.0, now), now).unwrap();
+    e.push_operating_point(&op(169.65, 1412.0, now), now)
+        .unwrap();
     run(&mut e, &mut now, 2, 0);
     // The clock jumps 30 ms (within the 50 ms bound): windows come back to back, CATCHING_UP,
     // without skipping, until model time reaches the clock.
@@ -165,7 +176,11 @@ fn catches_up_within_the_bound_and_skips_ahead_beyond_it() {
     }
     assert_eq!(catching.len(), 30);
     assert_eq!(catching[0].status.state, S::STATE_CATCHING_UP);
-    assert!(catching.iter().all(|w| w.messages.bearing_loads.window.flags & W::FLAG_SKIPPED_AHEAD == 0));
+    assert!(
+        catching
+            .iter()
+            .all(|w| w.messages.bearing_loads.window.flags & W::FLAG_SKIPPED_AHEAD == 0)
+    );
     assert_eq!(catching.last().unwrap().status.state, S::STATE_RUNNING);
     assert_eq!(e.counters().skipped_steps, 0);
     // The clock jumps 0.2 s (beyond the bound): the next window starts at the clock, flagged.
@@ -179,7 +194,11 @@ fn catches_up_within_the_bound_and_skips_ahead_beyond_it() {
     let b = &w.messages.bearing_loads;
     assert_ne!(b.window.flags & W::FLAG_SKIPPED_AHEAD, 0);
     assert_eq!(w.status.state, S::STATE_SKIPPED_AHEAD);
-    assert!(w.status.message.contains("skipped 2000 steps"), "{}", w.status.message);
+    assert!(
+        w.status.message.contains("skipped 2000 steps"),
+        "{}",
+        w.status.message
+    );
     assert_eq!(b.header.stamp.to_nanos(), before_end + 200 * MS);
     assert_eq!(b.window.first_step, before.window.first_step + 10 + 2000);
     assert_eq!(e.counters().skipped_steps, 2000);
@@ -213,7 +232,10 @@ fn planet_tangential_error_raises_planet_1_load_sharing_within_a_few_windows() {
     );
     assert_eq!(after[0].status.errors.planet_tangential, vec![50e-6]);
     let ls1 = after[3].messages.bearing_loads.load_sharing[0];
-    assert!(ls1 > ls0 + 0.002, "LS of planet 1: {ls0} before, {ls1} after 50 µm");
+    assert!(
+        ls1 > ls0 + 0.002,
+        "LS of planet 1: {ls0} before, {ls1} after 50 µm"
+    );
     let ls = &after[3].messages.bearing_loads.load_sharing;
     assert!(ls[0] > ls[1] && ls[0] > ls[2] && ls[0] > ls[3], "{ls:?}");
 }
@@ -231,10 +253,17 @@ fn residuals_align_measured_loads_by_stamp_and_alarm_on_thresholds() {
     let mut measured = predicted.clone();
     measured.header.stamp =
         msgs::builtin_interfaces::Time::from_nanos(predicted.header.stamp.to_nanos() + 4 * MS);
-    let r = e.push_measured(measured.clone()).unwrap().expect("aligned at once");
+    let r = e
+        .push_measured(measured.clone())
+        .unwrap()
+        .expect("aligned at once");
     assert_eq!(r.header.stamp, predicted.header.stamp);
     assert_eq!(r.measured_stamp, measured.header.stamp);
-    assert!(r.planets.iter().all(|p| p.mean_magnitude == 0.0 && !p.alarm));
+    assert!(
+        r.planets
+            .iter()
+            .all(|p| p.mean_magnitude == 0.0 && !p.alarm)
+    );
     assert!(!r.alarm);
     // Planet 1 measured 20 % above the prediction: alarm at the default threshold 0.1.
     measured.planets[0].mean_magnitude *= 1.2;

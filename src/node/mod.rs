@@ -151,10 +151,7 @@ fn publisher<T: RosMessage>(node: &mut Node, path: &str) -> Result<Publisher<T>,
     node.create_publisher::<T>(&topic, None).map_err(dds)
 }
 
-fn subscription<T: RosMessage>(
-    node: &mut Node,
-    path: &str,
-) -> Result<Subscription<T>, NodeError> {
+fn subscription<T: RosMessage>(node: &mut Node, path: &str) -> Result<Subscription<T>, NodeError> {
     let ns = node.namespace().to_string();
     let topic = node
         .create_topic(&topic_name(&ns, path)?, T::INFO.type_name(), &qos())
@@ -216,7 +213,9 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
             return Ok(());
         }
         let v = from_ros(value).ok_or_else(|| format!("parameter `{name}`: unsupported type"))?;
-        let p = check.lock().map_err(|_| "parameter store poisoned".to_string())?;
+        let p = check
+            .lock()
+            .map_err(|_| "parameter store poisoned".to_string())?;
         p.check(name, &v).map(|_| ()).map_err(|e| e.to_string())
     }));
     let apply = Arc::clone(&shared);
@@ -226,7 +225,9 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
             return Ok(());
         }
         let v = from_ros(value).ok_or_else(|| format!("parameter `{name}`: unsupported type"))?;
-        let mut p = apply.lock().map_err(|_| "parameter store poisoned".to_string())?;
+        let mut p = apply
+            .lock()
+            .map_err(|_| "parameter store poisoned".to_string())?;
         let change = p.apply(name, &v).map_err(|e| e.to_string())?;
         if let Ok(tx) = change_tx.lock() {
             let _ = tx.send(change);
@@ -234,8 +235,7 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         Ok(())
     }));
 
-    let context =
-        Context::with_options(ContextOptions::new().domain_id(domain)).map_err(dds)?;
+    let context = Context::with_options(ContextOptions::new().domain_id(domain)).map_err(dds)?;
     let node_name = NodeName::new(&opts.namespace, &opts.node_name).map_err(|e| {
         NodeError::Name(
             format!("{}/{}", opts.namespace, opts.node_name),
@@ -341,7 +341,11 @@ fn publish<T: serde::Serialize>(p: &Publisher<T>, m: T, failures: &mut u64) {
 }
 
 fn twin_loop(l: TwinLoop<'_>) -> Result<(), NodeError> {
-    let p = l.params.lock().map(|p| p.clone()).map_err(|_| NodeError::Params("poisoned".into()))?;
+    let p = l
+        .params
+        .lock()
+        .map(|p| p.clone())
+        .map_err(|_| NodeError::Params("poisoned".into()))?;
     let hardware_id = l.cfg.name.clone();
     let build = |now: i64, p: &ParamSet| -> Result<Engine, NodeError> {
         let cfg = p.model.applied_to(l.cfg);
@@ -366,21 +370,38 @@ fn twin_loop(l: TwinLoop<'_>) -> Result<(), NodeError> {
     let interactive = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let dds_prefix = format!(
         "rt{}",
-        l.node.fully_qualified_name().rsplit_once('/').map(|(ns, _)| ns).unwrap_or("")
+        l.node
+            .fully_qualified_name()
+            .rsplit_once('/')
+            .map(|(ns, _)| ns)
+            .unwrap_or("")
     );
     while !l.stop.load(Ordering::SeqCst) {
         let now = now_ns(l.node);
         // The clock went back (use_sim_time switched on, or a bag restarted): start again.
         if now < last_now - 1_000_000_000 {
-            let p = l.params.lock().map(|p| p.clone()).map_err(|_| NodeError::Params("poisoned".into()))?;
+            let p = l
+                .params
+                .lock()
+                .map(|p| p.clone())
+                .map_err(|_| NodeError::Params("poisoned".into()))?;
             engine = build(now, &p)?;
-            rosout!(logger, LogLevel::Warn, "gearbox_twin: the clock went back by {:.3} s; the twin restarts", (last_now - now) as f64 * 1e-9);
+            rosout!(
+                logger,
+                LogLevel::Warn,
+                "gearbox_twin: the clock went back by {:.3} s; the twin restarts",
+                (last_now - now) as f64 * 1e-9
+            );
         }
         last_now = now;
         // Parameter changes.
         let mut rebuild_errors = false;
         while let Ok(change) = l.changes.try_recv() {
-            let p = l.params.lock().map(|p| p.clone()).map_err(|_| NodeError::Params("poisoned".into()))?;
+            let p = l
+                .params
+                .lock()
+                .map(|p| p.clone())
+                .map_err(|_| NodeError::Params("poisoned".into()))?;
             match change {
                 ParamChange::Settings => engine.set_settings(p.settings),
                 ParamChange::Model => engine.set_model_settings(p.model),
@@ -389,28 +410,59 @@ fn twin_loop(l: TwinLoop<'_>) -> Result<(), NodeError> {
             }
         }
         if rebuild_errors {
-            let p = l.params.lock().map(|p| p.errors.clone()).map_err(|_| NodeError::Params("poisoned".into()))?;
+            let p = l
+                .params
+                .lock()
+                .map(|p| p.errors.clone())
+                .map_err(|_| NodeError::Params("poisoned".into()))?;
             let _ = engine.set_errors(&p);
         }
-        // Inputs.
-        let mut rejected = false;
+        // Inputs. Each rejection goes to /diagnostics (and rosout) at once, before a later
+        // valid message of the same topic clears it from the inputs status.
+        let report = |engine: &Engine, failures: &mut u64| {
+            if let Some(e) = engine.last_rejection() {
+                rosout!(logger, LogLevel::Warn, "{e}");
+            }
+            let status = engine.status(now);
+            publish(
+                &l.outputs.diagnostics,
+                engine.diagnostics(&status, &hardware_id),
+                failures,
+            );
+        };
         loop {
             match l.inputs.operating_point.take() {
-                Ok(Some((m, _))) => rejected |= engine.push_operating_point(&m, now).is_err(),
+                Ok(Some((m, _))) => {
+                    if engine.push_operating_point(&m, now).is_err() {
+                        report(&engine, &mut failures);
+                    }
+                }
                 Ok(None) => break,
                 Err(e) => {
-                    engine.reject(undecodable("operating_point", msgs::OperatingPoint::INFO.ros_name, e));
-                    rejected = true;
+                    engine.reject(undecodable(
+                        "operating_point",
+                        msgs::OperatingPoint::INFO.ros_name,
+                        e,
+                    ));
+                    report(&engine, &mut failures);
                 }
             }
         }
         loop {
             match l.inputs.errors.take() {
-                Ok(Some((m, _))) => rejected |= engine.push_errors(&m).is_err(),
+                Ok(Some((m, _))) => {
+                    if engine.push_errors(&m).is_err() {
+                        report(&engine, &mut failures);
+                    }
+                }
                 Ok(None) => break,
                 Err(e) => {
-                    engine.reject(undecodable("manufacturing_errors", msgs::ManufacturingErrors::INFO.ros_name, e));
-                    rejected = true;
+                    engine.reject(undecodable(
+                        "manufacturing_errors",
+                        msgs::ManufacturingErrors::INFO.ros_name,
+                        e,
+                    ));
+                    report(&engine, &mut failures);
                 }
             }
         }
@@ -419,12 +471,16 @@ fn twin_loop(l: TwinLoop<'_>) -> Result<(), NodeError> {
                 Ok(Some((m, _))) => match engine.push_measured(m) {
                     Ok(Some(r)) => publish(&l.outputs.residuals, r, &mut failures),
                     Ok(None) => {}
-                    Err(_) => rejected = true,
+                    Err(_) => report(&engine, &mut failures),
                 },
                 Ok(None) => break,
                 Err(e) => {
-                    engine.reject(undecodable("measured/bearing_loads", msgs::BearingLoads::INFO.ros_name, e));
-                    rejected = true;
+                    engine.reject(undecodable(
+                        "measured/bearing_loads",
+                        msgs::BearingLoads::INFO.ros_name,
+                        e,
+                    ));
+                    report(&engine, &mut failures);
                 }
             }
         }
@@ -443,19 +499,20 @@ fn twin_loop(l: TwinLoop<'_>) -> Result<(), NodeError> {
             );
             next_demo += Duration::from_secs_f64(demo::PERIOD);
         }
-        if rejected {
-            if let Some(e) = engine.last_rejection() {
-                rosout!(logger, LogLevel::Warn, "{e}");
-            }
-            let status = engine.status(now);
-            publish(&l.outputs.diagnostics, engine.diagnostics(&status, &hardware_id), &mut failures);
-        }
         // Step.
         let sleep = match engine.advance(now) {
             Progress::Window(w) => {
                 let m = &w.messages;
-                publish(&l.outputs.bearing_loads, m.bearing_loads.clone(), &mut failures);
-                publish(&l.outputs.critical_stress, m.critical_stress.clone(), &mut failures);
+                publish(
+                    &l.outputs.bearing_loads,
+                    m.bearing_loads.clone(),
+                    &mut failures,
+                );
+                publish(
+                    &l.outputs.critical_stress,
+                    m.critical_stress.clone(),
+                    &mut failures,
+                );
                 publish(&l.outputs.waveform, m.waveform.clone(), &mut failures);
                 publish(&l.outputs.status, w.status.clone(), &mut failures);
                 for r in &w.residuals {
@@ -481,7 +538,8 @@ fn twin_loop(l: TwinLoop<'_>) -> Result<(), NodeError> {
                 let dds_name = format!("{dds_prefix}/{topic}");
                 let expected = info.type_name().dds_msg_type();
                 for t in l.context.discovered_topics() {
-                    if t.name == dds_name && t.type_name != expected
+                    if t.name == dds_name
+                        && t.type_name != expected
                         && !mismatch_reported.contains(&(t.name.clone(), t.type_name.clone()))
                     {
                         mismatch_reported.push((t.name.clone(), t.type_name.clone()));
@@ -495,8 +553,8 @@ fn twin_loop(l: TwinLoop<'_>) -> Result<(), NodeError> {
                             value: t.type_name.clone(),
                             range: format!("{} ({expected})", info.ros_name),
                         };
-                        rosout!(logger, LogLevel::Warn, "{e}");
                         engine.reject(e);
+                        report(&engine, &mut failures);
                     }
                 }
             }
@@ -504,12 +562,22 @@ fn twin_loop(l: TwinLoop<'_>) -> Result<(), NodeError> {
                 (Some(s), _) if now - s.header.stamp.to_nanos() < 1_000_000_000 => s.clone(),
                 _ => engine.status(now),
             };
-            publish(&l.outputs.diagnostics, engine.diagnostics(&status, &hardware_id), &mut failures);
+            publish(
+                &l.outputs.diagnostics,
+                engine.diagnostics(&status, &hardware_id),
+                &mut failures,
+            );
         }
-        if l.demo && last_summary.elapsed() >= Duration::from_millis(if interactive { 250 } else { 1000 }) {
+        if l.demo
+            && last_summary.elapsed() >= Duration::from_millis(if interactive { 250 } else { 1000 })
+        {
             last_summary = Instant::now();
             if let Some(w) = &last_window {
-                let line = summary_line(w, engine.operating_point().map(|s| (s.speed, s.torque)), engine.epoch());
+                let line = summary_line(
+                    w,
+                    engine.operating_point().map(|s| (s.speed, s.torque)),
+                    engine.epoch(),
+                );
                 if interactive {
                     eprint!("\r\x1b[K{line}");
                 } else {

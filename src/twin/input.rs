@@ -8,7 +8,9 @@ use crate::msgs;
 /// Why an input message was rejected: the topic's field, the value and its valid range. The
 /// last valid input stays in force.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{topic}: field `{field}` = {value}: valid range is {range}; the last valid input stays in force")]
+#[error(
+    "{topic}: field `{field}` = {value}: valid range is {range}; the last valid input stays in force"
+)]
 pub struct InputError {
     /// The input topic (relative name), e.g. `operating_point`.
     pub topic: &'static str,
@@ -325,13 +327,19 @@ mod tests {
              [0, 1000] rad/s; the last valid input stays in force"
         );
         let e = validate_operating_point(&op(100.0, f64::INFINITY), &limits).unwrap_err();
-        assert_eq!((e.field.as_str(), e.value.as_str()), ("input_torque", "inf N*m"));
+        assert_eq!(
+            (e.field.as_str(), e.value.as_str()),
+            ("input_torque", "inf N*m")
+        );
         let e = validate_operating_point(&op(-1.0, 10.0), &limits).unwrap_err();
         assert_eq!(e.field, "input_speed");
         let e = validate_operating_point(&op(1.0, -10.0), &limits).unwrap_err();
         assert_eq!(e.field, "input_torque");
         let e = validate_operating_point(&op(1e6, 10.0), &limits).unwrap_err();
-        assert_eq!((e.field.as_str(), e.range.as_str()), ("input_speed", "a finite value in [0, 1000] rad/s"));
+        assert_eq!(
+            (e.field.as_str(), e.range.as_str()),
+            ("input_speed", "a finite value in [0, 1000] rad/s")
+        );
         let e = validate_operating_point(&op(1.0, 1e7), &limits).unwrap_err();
         assert_eq!(e.range, "a finite value in [0, 10000] N*m");
     }
@@ -401,7 +409,10 @@ mod tests {
             },
             ..Default::default()
         };
-        assert_eq!(errors_from_msg(&run, 4, 27, 99).unwrap_err().field, "ring_thickness");
+        assert_eq!(
+            errors_from_msg(&run, 4, 27, 99).unwrap_err().field,
+            "ring_thickness"
+        );
     }
 
     #[test]
@@ -420,6 +431,9 @@ mod tests {
         );
         m.planets.push(Default::default());
         let e = validate_measured(&m, 4).unwrap_err();
-        assert_eq!((e.field.as_str(), e.value.as_str()), ("planets", "5 entries"));
+        assert_eq!(
+            (e.field.as_str(), e.value.as_str()),
+            ("planets", "5 entries")
+        );
     }
 }

@@ -125,7 +125,11 @@ fn steps_per_window(rate: f64, dt: f64) -> usize {
 
 fn dt_ns(dt: f64) -> Result<i64, TwinError> {
     let ns = (dt * NS).round() as i64;
-    if ns > 0 { Ok(ns) } else { Err(TwinError::TimeStep(dt)) }
+    if ns > 0 {
+        Ok(ns)
+    } else {
+        Err(TwinError::TimeStep(dt))
+    }
 }
 
 impl Engine {
@@ -141,8 +145,7 @@ impl Engine {
         let model = Model::new(cfg, tables)?;
         let set = model.gear_set();
         let planet_angles: Vec<f64> = set.planets.iter().map(|p| p.angle).collect();
-        let (planets, sun_teeth, ring_teeth) =
-            (planet_angles.len(), set.sun.teeth, set.ring.teeth);
+        let (planets, sun_teeth, ring_teeth) = (planet_angles.len(), set.sun.teeth, set.ring.teeth);
         let dt = model.time_step();
         let spw = steps_per_window(settings.publish_rate, dt);
         Ok(Engine {
@@ -253,7 +256,11 @@ impl Engine {
         match &r {
             Err(e) => self.reject(e.clone()),
             Ok(_) => {
-                if self.last_rejection.as_ref().is_some_and(|e| e.topic == topic) {
+                if self
+                    .last_rejection
+                    .as_ref()
+                    .is_some_and(|e| e.topic == topic)
+                {
                     self.last_rejection = None;
                 }
             }
@@ -540,14 +547,19 @@ impl Engine {
 
     /// The current state at `now` [ns] between windows (e.g. while idle).
     pub fn status(&self, now: i64) -> msgs::TwinStatus {
-        let input_stale = self.track.latest().is_some_and(|s| {
-            (now - s.received) as f64 > self.settings.input_timeout * NS
-        });
+        let input_stale = self
+            .track
+            .latest()
+            .is_some_and(|s| (now - s.received) as f64 > self.settings.input_timeout * NS);
         self.status_at(now, if input_stale { W::FLAG_STALE_INPUT } else { 0 })
     }
 
     /// /diagnostics content: the engine's state and the inputs' health.
-    pub fn diagnostics(&self, status: &msgs::TwinStatus, hardware_id: &str) -> msgs::diagnostic_msgs::DiagnosticArray {
+    pub fn diagnostics(
+        &self,
+        status: &msgs::TwinStatus,
+        hardware_id: &str,
+    ) -> msgs::diagnostic_msgs::DiagnosticArray {
         diagnostics(status, self, hardware_id)
     }
 }
@@ -598,12 +610,21 @@ fn diagnostics(
         hardware_id: hardware_id.into(),
         values: vec![
             kv("state", state),
-            kv("model_time [s]", format!("{:.6}", status.model_time.as_secs_f64())),
-            kv("real_time_factor", format!("{:.3}", status.real_time_factor)),
+            kv(
+                "model_time [s]",
+                format!("{:.6}", status.model_time.as_secs_f64()),
+            ),
+            kv(
+                "real_time_factor",
+                format!("{:.3}", status.real_time_factor),
+            ),
             kv("compute_real_time_factor", format!("{compute_rtf:.3}")),
             kv("lag [s]", format!("{:.6}", status.lag)),
             kv("input_age [s]", format!("{:.6}", status.input_age)),
-            kv("step_time_mean [s]", format!("{:.3e}", status.step_time_mean)),
+            kv(
+                "step_time_mean [s]",
+                format!("{:.3e}", status.step_time_mean),
+            ),
             kv("step_time_max [s]", format!("{:.3e}", status.step_time_max)),
             kv("time_step [s]", engine.time_step()),
             kv("steps_per_window", engine.steps_per_window),

@@ -133,35 +133,209 @@ use ParamKind::{Double, DoubleArray, Integer, String as Str};
 
 /// Every parameter of the node (besides ros2-client's `use_sim_time`).
 pub const SPECS: &[ParamSpec] = &[
-    spec("publish_rate", Double, "Publish windows per second [Hz]; a window is the nearest whole number of internal steps", Some((1.0, 1000.0)), "1 <= value <= 1000 Hz"),
-    spec("input_timeout", Double, "No valid operating_point for longer than this [s] makes the twin STALE", Some((0.01, 60.0)), "0.01 <= value <= 60 s"),
-    spec("max_lag", Double, "Catch-up bound [s]: behind the clock by more than this, the model skips ahead", Some((0.0, 10.0)), "0 <= value <= 10 s"),
-    spec("input_mode", Str, "How the operating point is applied between messages: hold or interpolate (linear in the stamps)", None, "hold or interpolate"),
-    spec("settle_time", Double, "Windows within this time of the model's start or reset are flagged SETTLING [s]", Some((0.0, 10.0)), "0 <= value <= 10 s"),
-    spec("frame_id", Str, "frame_id of the output headers: the gearbox's global frame (read at start)", None, "a non-empty ROS frame name"),
-    spec("limits.max_input_speed", Double, "Largest accepted input_speed [rad/s]; faster is rejected as a sensor fault", Some((1.0, 10_000.0)), "1 <= value <= 10000 rad/s"),
-    spec("limits.max_input_torque", Double, "Largest accepted input_torque [N*m]", Some((1.0, 1.0e6)), "1 <= value <= 1e6 N*m"),
-    spec("residuals.threshold", Double, "Alarm threshold on |normalised mean-load residual| [-]", Some((1e-6, 100.0)), "1e-6 <= value <= 100"),
-    spec("residuals.load_sharing_threshold", Double, "Alarm threshold on |load sharing residual| [-]", Some((1e-6, 1.0)), "1e-6 <= value <= 1"),
-    spec("residuals.reference_load", Double, "Load that normalises residuals [N]; 0 uses the predicted mean planet bearing load", Some((0.0, 1.0e7)), "0 <= value <= 1e7 N"),
-    spec("damping.mass_coefficient", Double, "Rayleigh damping mu of C = mu M + eta K [1/s] (rebuilds the model)", Some((0.0, 1.0e5)), "0 <= value <= 1e5 1/s"),
-    spec("damping.stiffness_coefficient", Double, "Rayleigh damping eta of C = mu M + eta K [s] (rebuilds the model)", Some((0.0, 1.0e-3)), "0 <= value <= 1e-3 s"),
-    spec("solver.time_step", Double, "Internal time step of the model [s] (rebuilds the model)", Some((1.0e-6, 1.0e-3)), "1e-6 <= value <= 1e-3 s"),
-    spec("solver.hht_alpha", Double, "HHT-alpha of the time integration [-]; 0 is Newmark average acceleration (rebuilds the model)", Some((-1.0 / 3.0, 0.0)), "-1/3 <= value <= 0"),
-    spec("errors.sun_position_x", Double, "Sun axis displacement along global x [m]", Some((-MAX_ERROR, MAX_ERROR)), "|value| <= 0.2 mm"),
-    spec("errors.ring_position_x", Double, "Ring axis displacement along global x [m]", Some((-MAX_ERROR, MAX_ERROR)), "|value| <= 0.2 mm"),
-    spec("errors.planet_radial", DoubleArray, "Radial pin position error of each planet [m], planet 1 first", Some((-MAX_ERROR, MAX_ERROR)), "at most one entry per planet, each |value| <= 0.2 mm"),
-    spec("errors.planet_tangential", DoubleArray, "Tangential pin position error of each planet [m], positive against carrier rotation", Some((-MAX_ERROR, MAX_ERROR)), "at most one entry per planet, each |value| <= 0.2 mm"),
-    spec("errors.sun_runout", Double, "Sun runout along its own x axis [m]", Some((-MAX_ERROR, MAX_ERROR)), "|value| <= 0.2 mm"),
-    spec("errors.ring_runout", Double, "Ring runout along its own x axis [m]", Some((-MAX_ERROR, MAX_ERROR)), "|value| <= 0.2 mm"),
-    spec("errors.planet_runout", DoubleArray, "Runout of each planet [m]", Some((-MAX_ERROR, MAX_ERROR)), "at most one entry per planet, each |value| <= 0.2 mm"),
-    spec("errors.planet_thickness", DoubleArray, "Tooth thickness error of all teeth of each planet [m]", Some((-MAX_ERROR, MAX_ERROR)), "at most one entry per planet, each |value| <= 0.2 mm"),
-    spec("errors.sun_thickness.thickness", Double, "Tooth thickness error on a run of sun teeth [m]", Some((-MAX_ERROR, MAX_ERROR)), "|value| <= 0.2 mm"),
-    spec("errors.sun_thickness.first_tooth", Integer, "First sun tooth of the thickness error run", Some((0.0, 1000.0)), "0 <= value < sun teeth"),
-    spec("errors.sun_thickness.tooth_count", Integer, "Number of sun teeth in the run", Some((0.0, 1000.0)), "0 <= value <= sun teeth"),
-    spec("errors.ring_thickness.thickness", Double, "Tooth thickness error on a run of ring teeth [m]", Some((-MAX_ERROR, MAX_ERROR)), "|value| <= 0.2 mm"),
-    spec("errors.ring_thickness.first_tooth", Integer, "First ring tooth of the thickness error run", Some((0.0, 1000.0)), "0 <= value < ring teeth"),
-    spec("errors.ring_thickness.tooth_count", Integer, "Number of ring teeth in the run", Some((0.0, 1000.0)), "0 <= value <= ring teeth"),
+    spec(
+        "publish_rate",
+        Double,
+        "Publish windows per second [Hz]; a window is the nearest whole number of internal steps",
+        Some((1.0, 1000.0)),
+        "1 <= value <= 1000 Hz",
+    ),
+    spec(
+        "input_timeout",
+        Double,
+        "No valid operating_point for longer than this [s] makes the twin STALE",
+        Some((0.01, 60.0)),
+        "0.01 <= value <= 60 s",
+    ),
+    spec(
+        "max_lag",
+        Double,
+        "Catch-up bound [s]: behind the clock by more than this, the model skips ahead",
+        Some((0.0, 10.0)),
+        "0 <= value <= 10 s",
+    ),
+    spec(
+        "input_mode",
+        Str,
+        "How the operating point is applied between messages: hold or interpolate (linear in the stamps)",
+        None,
+        "hold or interpolate",
+    ),
+    spec(
+        "settle_time",
+        Double,
+        "Windows within this time of the model's start or reset are flagged SETTLING [s]",
+        Some((0.0, 10.0)),
+        "0 <= value <= 10 s",
+    ),
+    spec(
+        "frame_id",
+        Str,
+        "frame_id of the output headers: the gearbox's global frame (read at start)",
+        None,
+        "a non-empty ROS frame name",
+    ),
+    spec(
+        "limits.max_input_speed",
+        Double,
+        "Largest accepted input_speed [rad/s]; faster is rejected as a sensor fault",
+        Some((1.0, 10_000.0)),
+        "1 <= value <= 10000 rad/s",
+    ),
+    spec(
+        "limits.max_input_torque",
+        Double,
+        "Largest accepted input_torque [N*m]",
+        Some((1.0, 1.0e6)),
+        "1 <= value <= 1e6 N*m",
+    ),
+    spec(
+        "residuals.threshold",
+        Double,
+        "Alarm threshold on |normalised mean-load residual| [-]",
+        Some((1e-6, 100.0)),
+        "1e-6 <= value <= 100",
+    ),
+    spec(
+        "residuals.load_sharing_threshold",
+        Double,
+        "Alarm threshold on |load sharing residual| [-]",
+        Some((1e-6, 1.0)),
+        "1e-6 <= value <= 1",
+    ),
+    spec(
+        "residuals.reference_load",
+        Double,
+        "Load that normalises residuals [N]; 0 uses the predicted mean planet bearing load",
+        Some((0.0, 1.0e7)),
+        "0 <= value <= 1e7 N",
+    ),
+    spec(
+        "damping.mass_coefficient",
+        Double,
+        "Rayleigh damping mu of C = mu M + eta K [1/s] (rebuilds the model)",
+        Some((0.0, 1.0e5)),
+        "0 <= value <= 1e5 1/s",
+    ),
+    spec(
+        "damping.stiffness_coefficient",
+        Double,
+        "Rayleigh damping eta of C = mu M + eta K [s] (rebuilds the model)",
+        Some((0.0, 1.0e-3)),
+        "0 <= value <= 1e-3 s",
+    ),
+    spec(
+        "solver.time_step",
+        Double,
+        "Internal time step of the model [s] (rebuilds the model)",
+        Some((1.0e-6, 1.0e-3)),
+        "1e-6 <= value <= 1e-3 s",
+    ),
+    spec(
+        "solver.hht_alpha",
+        Double,
+        "HHT-alpha of the time integration [-]; 0 is Newmark average acceleration (rebuilds the model)",
+        Some((-1.0 / 3.0, 0.0)),
+        "-1/3 <= value <= 0",
+    ),
+    spec(
+        "errors.sun_position_x",
+        Double,
+        "Sun axis displacement along global x [m]",
+        Some((-MAX_ERROR, MAX_ERROR)),
+        "|value| <= 0.2 mm",
+    ),
+    spec(
+        "errors.ring_position_x",
+        Double,
+        "Ring axis displacement along global x [m]",
+        Some((-MAX_ERROR, MAX_ERROR)),
+        "|value| <= 0.2 mm",
+    ),
+    spec(
+        "errors.planet_radial",
+        DoubleArray,
+        "Radial pin position error of each planet [m], planet 1 first",
+        Some((-MAX_ERROR, MAX_ERROR)),
+        "at most one entry per planet, each |value| <= 0.2 mm",
+    ),
+    spec(
+        "errors.planet_tangential",
+        DoubleArray,
+        "Tangential pin position error of each planet [m], positive against carrier rotation",
+        Some((-MAX_ERROR, MAX_ERROR)),
+        "at most one entry per planet, each |value| <= 0.2 mm",
+    ),
+    spec(
+        "errors.sun_runout",
+        Double,
+        "Sun runout along its own x axis [m]",
+        Some((-MAX_ERROR, MAX_ERROR)),
+        "|value| <= 0.2 mm",
+    ),
+    spec(
+        "errors.ring_runout",
+        Double,
+        "Ring runout along its own x axis [m]",
+        Some((-MAX_ERROR, MAX_ERROR)),
+        "|value| <= 0.2 mm",
+    ),
+    spec(
+        "errors.planet_runout",
+        DoubleArray,
+        "Runout of each planet [m]",
+        Some((-MAX_ERROR, MAX_ERROR)),
+        "at most one entry per planet, each |value| <= 0.2 mm",
+    ),
+    spec(
+        "errors.planet_thickness",
+        DoubleArray,
+        "Tooth thickness error of all teeth of each planet [m]",
+        Some((-MAX_ERROR, MAX_ERROR)),
+        "at most one entry per planet, each |value| <= 0.2 mm",
+    ),
+    spec(
+        "errors.sun_thickness.thickness",
+        Double,
+        "Tooth thickness error on a run of sun teeth [m]",
+        Some((-MAX_ERROR, MAX_ERROR)),
+        "|value| <= 0.2 mm",
+    ),
+    spec(
+        "errors.sun_thickness.first_tooth",
+        Integer,
+        "First sun tooth of the thickness error run",
+        Some((0.0, 1000.0)),
+        "0 <= value < sun teeth",
+    ),
+    spec(
+        "errors.sun_thickness.tooth_count",
+        Integer,
+        "Number of sun teeth in the run",
+        Some((0.0, 1000.0)),
+        "0 <= value <= sun teeth",
+    ),
+    spec(
+        "errors.ring_thickness.thickness",
+        Double,
+        "Tooth thickness error on a run of ring teeth [m]",
+        Some((-MAX_ERROR, MAX_ERROR)),
+        "|value| <= 0.2 mm",
+    ),
+    spec(
+        "errors.ring_thickness.first_tooth",
+        Integer,
+        "First ring tooth of the thickness error run",
+        Some((0.0, 1000.0)),
+        "0 <= value < ring teeth",
+    ),
+    spec(
+        "errors.ring_thickness.tooth_count",
+        Integer,
+        "Number of ring teeth in the run",
+        Some((0.0, 1000.0)),
+        "0 <= value <= ring teeth",
+    ),
 ];
 
 /// The spec of `name`.
@@ -273,12 +447,8 @@ impl ParamSet {
             "errors.sun_thickness.first_tooth" => V::Integer(e.sun_thickness.first_tooth as i64),
             "errors.sun_thickness.tooth_count" => V::Integer(e.sun_thickness.tooth_count as i64),
             "errors.ring_thickness.thickness" => V::Double(e.ring_thickness.thickness),
-            "errors.ring_thickness.first_tooth" => {
-                V::Integer(e.ring_thickness.first_tooth as i64)
-            }
-            "errors.ring_thickness.tooth_count" => {
-                V::Integer(e.ring_thickness.tooth_count as i64)
-            }
+            "errors.ring_thickness.first_tooth" => V::Integer(e.ring_thickness.first_tooth as i64),
+            "errors.ring_thickness.tooth_count" => V::Integer(e.ring_thickness.tooth_count as i64),
             _ => return None,
         })
     }
@@ -579,13 +749,18 @@ mod tests {
             Ok(ParamChange::Settings)
         );
         assert_eq!(p.settings.publish_rate, 50.0);
-        let e = p.apply("publish_rate", &ParamValue::Double(0.0)).unwrap_err();
+        let e = p
+            .apply("publish_rate", &ParamValue::Double(0.0))
+            .unwrap_err();
         assert_eq!(
             e.to_string(),
             "parameter `publish_rate` = 0: valid range is 1 <= value <= 1000 Hz"
         );
         assert_eq!(p.settings.publish_rate, 50.0);
-        assert!(p.apply("publish_rate", &ParamValue::Double(f64::NAN)).is_err());
+        assert!(
+            p.apply("publish_rate", &ParamValue::Double(f64::NAN))
+                .is_err()
+        );
         assert!(matches!(
             p.apply("publish_rate", &ParamValue::String("x".into())),
             Err(ParamError::Type { .. })
@@ -595,18 +770,30 @@ mod tests {
             Ok(ParamChange::Model)
         );
         let e = p
-            .apply("errors.planet_tangential", &ParamValue::DoubleArray(vec![0.0; 5]))
+            .apply(
+                "errors.planet_tangential",
+                &ParamValue::DoubleArray(vec![0.0; 5]),
+            )
             .unwrap_err();
         assert_eq!(
             e.to_string(),
             "parameter `errors.planet_tangential` = 5 entries: valid range is at most one entry per planet (4)"
         );
         let e = p
-            .apply("errors.planet_tangential", &ParamValue::DoubleArray(vec![0.0, 2e-3]))
+            .apply(
+                "errors.planet_tangential",
+                &ParamValue::DoubleArray(vec![0.0, 2e-3]),
+            )
             .unwrap_err();
-        assert!(e.to_string().starts_with("parameter `errors.planet_tangential[1]` = 0.002"));
+        assert!(
+            e.to_string()
+                .starts_with("parameter `errors.planet_tangential[1]` = 0.002")
+        );
         assert_eq!(
-            p.apply("errors.planet_tangential", &ParamValue::DoubleArray(vec![25e-6])),
+            p.apply(
+                "errors.planet_tangential",
+                &ParamValue::DoubleArray(vec![25e-6])
+            ),
             Ok(ParamChange::Errors)
         );
         assert_eq!(p.errors.planet_tangential, vec![25e-6]);
@@ -617,7 +804,10 @@ mod tests {
             e.to_string(),
             "parameter `errors.sun_thickness` = first_tooth 27 tooth_count 0: valid range is first_tooth < 27 and tooth_count ≤ 27"
         );
-        assert!(p.apply("input_mode", &ParamValue::String("spline".into())).is_err());
+        assert!(
+            p.apply("input_mode", &ParamValue::String("spline".into()))
+                .is_err()
+        );
         assert!(p.apply("nope", &ParamValue::Double(1.0)).is_err());
     }
 
@@ -642,7 +832,11 @@ other_node:
         let names = p.apply_yaml(text, "p.yaml", "gearbox_twin", "/").unwrap();
         assert_eq!(
             names,
-            vec!["publish_rate", "residuals.threshold", "errors.planet_tangential"]
+            vec![
+                "publish_rate",
+                "residuals.threshold",
+                "errors.planet_tangential"
+            ]
         );
         assert_eq!(p.settings.publish_rate, 50.0);
         assert_eq!(p.settings.residuals.threshold, 0.2);
@@ -650,9 +844,14 @@ other_node:
         assert_eq!(yaml_use_sim_time(text), Some(true));
         let bad = "/**:\n  ros__parameters:\n    max_lag: -1.0\n";
         assert_eq!(
-            p.apply_yaml(bad, "p.yaml", "gearbox_twin", "/").unwrap_err().to_string(),
+            p.apply_yaml(bad, "p.yaml", "gearbox_twin", "/")
+                .unwrap_err()
+                .to_string(),
             "parameter `max_lag` = -1: valid range is 0 <= value <= 10 s"
         );
-        assert!(p.apply_yaml("x:\n  ros__parameters: {}\n", "p.yaml", "gearbox_twin", "/").is_err());
+        assert!(
+            p.apply_yaml("x:\n  ros__parameters: {}\n", "p.yaml", "gearbox_twin", "/")
+                .is_err()
+        );
     }
 }

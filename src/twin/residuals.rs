@@ -102,7 +102,12 @@ impl ResidualAligner {
     }
 }
 
-fn bearing(m: &msgs::BearingLoad, p: &msgs::BearingLoad, reference: f64, threshold: f64) -> msgs::BearingResidual {
+fn bearing(
+    m: &msgs::BearingLoad,
+    p: &msgs::BearingLoad,
+    reference: f64,
+    threshold: f64,
+) -> msgs::BearingResidual {
     let mean = m.mean_magnitude - p.mean_magnitude;
     let normalized = mean / reference;
     msgs::BearingResidual {
@@ -126,14 +131,24 @@ pub fn residual(
     s: &ResidualSettings,
 ) -> msgs::LoadResiduals {
     let n = predicted.planets.len().max(1) as f64;
-    let auto = predicted.planets.iter().map(|p| p.mean_magnitude).sum::<f64>() / n;
+    let auto = predicted
+        .planets
+        .iter()
+        .map(|p| p.mean_magnitude)
+        .sum::<f64>()
+        / n;
     let reference = if s.reference_load > 0.0 {
         s.reference_load
     } else {
         auto.max(1.0)
     };
     let sun = bearing(&measured.sun, &predicted.sun, reference, s.threshold);
-    let carrier = bearing(&measured.carrier, &predicted.carrier, reference, s.threshold);
+    let carrier = bearing(
+        &measured.carrier,
+        &predicted.carrier,
+        reference,
+        s.threshold,
+    );
     let planets: Vec<_> = measured
         .planets
         .iter()

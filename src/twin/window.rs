@@ -277,7 +277,11 @@ impl WindowAccumulator {
                 window: window.clone(),
                 sun: self.sun_stress.message(),
                 ring: self.ring_stress.message(),
-                planets: self.planet_stress.iter().map(StressStats::message).collect(),
+                planets: self
+                    .planet_stress
+                    .iter()
+                    .map(StressStats::message)
+                    .collect(),
             },
             waveform: msgs::BearingLoadWaveform {
                 header,

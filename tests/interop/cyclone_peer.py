@@ -208,12 +208,12 @@ def start_node(binary, cache, params):
     return proc
 
 
-def diag_with(peer, *words, seconds=5.0):
+def diag_with(peer, *words, seconds=5.0, feed=True):
     def pred(name, m):
         if name != "diagnostics":
             return False
         return any(all(w in s.message for w in words) for s in m.status)
-    return peer.wait_for(pred, seconds)
+    return peer.wait_for(pred, seconds, feed=feed)
 
 
 def interop(peer):
@@ -280,7 +280,7 @@ def interop(peer):
     check(stale is not None, "status STALE after the input stops")
     flagged = [x for x in peer.got["bearing_loads"][0] if x.window.flags & 1]
     check(len(flagged) > 0, "windows flagged STALE_INPUT")
-    d = diag_with(peer, "STALE", seconds=3.0)
+    d = diag_with(peer, "STALE", seconds=3.0, feed=False)
     check(d is not None, "/diagnostics says STALE")
     peer.clear()
     back = peer.wait_for(lambda n, x: n == "status" and x.state in (1, 3, 4), 5.0)

@@ -1,0 +1,205 @@
+//! TEST GOAL: the node's parameters (DESIGN.md §4) are read and set at run time through the
+//! ROS 2 parameter services from a second, independent ros2-client node: a value from the
+//! params YAML file (`/**: ros__parameters:`) is what get_parameters returns; a valid
+//! publish_rate is accepted and takes effect (windows of 1e-4 s steps shrink from 100 to 50
+//! steps at 200 Hz); out-of-range values are refused with a reason naming the parameter and its
+//! range, and the value in force stays. Inside scripts/isolated (scripts/test), domain 23.
+
+use gearbox_twin::msgs::{self, RosMessage};
+use ros2_client::rcl_interfaces::{
+    GetParametersRequest, GetParametersResponse, SetParametersRequest, SetParametersResponse,
+};
+use ros2_client::{
+    Context, ContextOptions, Message, Name, Node, NodeName, NodeOptions, Parameter, ParameterValue,
+    ServiceMapping, ServiceTypeName, service::Client,
+};
+use std::process::{Child, Command};
+use std::time::{Duration, Instant};
+
+const DOMAIN: u16 = 23;
+
+struct Killed(Child);
+impl Drop for Killed {
+    fn drop(&mut self) {
+        // SIGTERM: the node shuts down cleanly.
+        // SAFETY: kill(2) on our own child's pid.
+        unsafe { libc::kill(self.0.id() as i32, libc::SIGTERM) };
+        let _ = self.0.wait();
+    }
+}
+
+fn call<Req: Message + Clone + 'static, Resp: Message + 'static>(
+    client: &Client<Req, Resp>,
+    req: Req,
+) -> Resp {
+    let deadline = Instant::now() + Duration::from_secs(20);
+    let mut id = None;
+    while Instant::now() < deadline {
+        if id.is_none() {
+            id = client.send_request(req.clone()).ok();
+        }
+        if let Ok(Some((rid, resp))) = client.receive_response()
+            && Some(rid) == id
+        {
+            return resp;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+        // Resend once a second until the service is discovered.
+        if deadline.duration_since(Instant::now()).as_millis() % 1000 < 25 {
+            id = None;
+        }
+    }
+    panic!("no response from the parameter service");
+}
+
+fn services(
+    node: &mut Node,
+) -> (
+    Client<GetParametersRequest, GetParametersResponse>,
+    Client<SetParametersRequest, SetParametersResponse>,
+) {
+    let qos = ros2_client::QosProfile::publisher_default();
+    let get = node
+        .create_client(
+            ServiceMapping::Enhanced,
+            &Name::parse("/gearbox_twin/get_parameters").unwrap(),
+            &ServiceTypeName::new("rcl_interfaces", "GetParameters"),
+            qos.clone(),
+            qos.clone(),
+        )
+        .unwrap();
+    let set = node
+        .create_client(
+            ServiceMapping::Enhanced,
+            &Name::parse("/gearbox_twin/set_parameters").unwrap(),
+            &ServiceTypeName::new("rcl_interfaces", "SetParameters"),
+            qos.clone(),
+            qos,
+        )
+        .unwrap();
+    (get, set)
+}
+
+fn get(client: &Client<GetParametersRequest, GetParametersResponse>, name: &str) -> ParameterValue {
+    let r = call(
+        client,
+        GetParametersRequest {
+            names: vec![name.into()],
+        },
+    );
+    ParameterValue::from(r.values[0].clone())
+}
+
+fn set(
+    client: &Client<SetParametersRequest, SetParametersResponse>,
+    name: &str,
+    value: ParameterValue,
+) -> (bool, String) {
+    let r = call(
+        client,
+        SetParametersRequest {
+            parameter: vec![
+                Parameter {
+                    name: name.into(),
+                    value,
+                }
+                .into(),
+            ],
+        },
+    );
+    (r.results[0].successful, r.results[0].reason.clone())
+}
+
+#[test]
+fn parameters_get_and_set_through_the_services_from_a_second_node() {
+    assert_eq!(
+        std::env::var("GEARBOX_TWIN_ISOLATED").as_deref(),
+        Ok("1"),
+        "opens a DDS participant: run inside scripts/isolated (scripts/test does)"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let params = dir.path().join("params.yaml");
+    std::fs::write(
+        &params,
+        "/**:\n  ros__parameters:\n    residuals:\n      threshold: 0.25\n",
+    )
+    .unwrap();
+    let _node = Killed(
+        Command::new(env!("CARGO_BIN_EXE_gearbox-twin"))
+            .args(["run", "--demo", "--params-file"])
+            .arg(&params)
+            .arg("--cache-dir")
+            .arg(env!("CARGO_TARGET_TMPDIR"))
+            .env("ROS_DOMAIN_ID", DOMAIN.to_string())
+            .spawn()
+            .unwrap(),
+    );
+    let context = Context::with_options(ContextOptions::new().domain_id(DOMAIN)).unwrap();
+    let mut node = context
+        .new_node(
+            NodeName::new("/", "param_client").unwrap(),
+            NodeOptions::new().enable_rosout(false),
+        )
+        .unwrap();
+    let topic = node
+        .create_topic(
+            &Name::new("/", "bearing_loads").unwrap(),
+            msgs::BearingLoads::INFO.type_name(),
+            &gearbox_twin::node::qos(),
+        )
+        .unwrap();
+    let loads = node
+        .create_subscription::<msgs::BearingLoads>(&topic, None)
+        .unwrap();
+    let (getc, setc) = services(&mut node);
+    let spinner = node.spinner().unwrap();
+    std::thread::spawn(move || futures::executor::block_on(spinner.spin()));
+
+    assert_eq!(
+        get(&getc, "residuals.threshold"),
+        ParameterValue::Double(0.25),
+        "from the params file"
+    );
+    assert_eq!(get(&getc, "publish_rate"), ParameterValue::Double(100.0));
+    // Out of range: refused, naming the parameter and its range; the value stays.
+    let (ok, reason) = set(&setc, "publish_rate", ParameterValue::Double(0.0));
+    assert!(!ok);
+    assert!(
+        reason.contains("publish_rate") && reason.contains("1 <= value <= 1000 Hz"),
+        "{reason}"
+    );
+    let (ok, reason) = set(
+        &setc,
+        "errors.planet_tangential",
+        ParameterValue::DoubleArray(vec![0.0; 5]),
+    );
+    assert!(
+        !ok && reason.contains("at most one entry per planet (4)"),
+        "{reason}"
+    );
+    assert_eq!(get(&getc, "publish_rate"), ParameterValue::Double(100.0));
+    // Valid: accepted, and the windows follow.
+    let (ok, reason) = set(&setc, "publish_rate", ParameterValue::Double(200.0));
+    assert!(ok, "{reason}");
+    assert_eq!(get(&getc, "publish_rate"), ParameterValue::Double(200.0));
+    let deadline = Instant::now() + Duration::from_secs(20);
+    let mut counts = Vec::new();
+    while Instant::now() < deadline {
+        while let Ok(Some((m, _))) = loads.take() {
+            counts.push(m.window.step_count);
+        }
+        if counts.iter().rev().take(5).filter(|&&c| c == 50).count() == 5 {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(
+        counts.contains(&100),
+        "windows of 100 steps before: {counts:?}"
+    );
+    assert_eq!(
+        counts.iter().rev().take(5).collect::<Vec<_>>(),
+        vec![&50; 5],
+        "{counts:?}"
+    );
+}
