@@ -245,7 +245,7 @@ pub fn validate_measured(msg: &msgs::BearingLoads, planets: usize) -> Result<(),
             ));
         }
         for (i, &v) in list.iter().enumerate() {
-            if v.is_infinite() || v < 0.0 || v > 1.0 {
+            if !v.is_nan() && !(0.0..=1.0).contains(&v) {
                 return Err(err(
                     format!("{name}[{i}]"),
                     format!("{v}"),
