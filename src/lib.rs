@@ -10,6 +10,8 @@ pub mod fe;
 pub mod geometry;
 pub mod model;
 pub mod msgs;
+pub mod node;
 pub mod simulate;
 pub mod study;
+pub mod twin;
 pub mod units;
