@@ -10,5 +10,6 @@ pub mod fe;
 pub mod geometry;
 pub mod model;
 pub mod msgs;
+pub mod plot;
 pub mod simulate;
 pub mod units;

@@ -1,0 +1,608 @@
+//! Figure → a list of drawing primitives in pixels (y down), shared by the SVG writer and the
+//! rasterizer.
+
+use super::decimate;
+use super::ticks::{self, Ticks};
+use super::{BACKGROUND, Chart, Figure, PALETTE, PlotError, Rgb, Style};
+
+/// A rectangle in pixels, y down.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rect {
+    pub x: f64,
+    pub y: f64,
+    pub w: f64,
+    pub h: f64,
+}
+
+impl Rect {
+    pub fn right(&self) -> f64 {
+        self.x + self.w
+    }
+    pub fn bottom(&self) -> f64 {
+        self.y + self.h
+    }
+}
+
+/// The linear map of one axis: value `lo` lands on pixel `px_lo`, `hi` on `px_hi`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AxisMap {
+    pub lo: f64,
+    pub hi: f64,
+    pub px_lo: f64,
+    pub px_hi: f64,
+}
+
+impl AxisMap {
+    /// Pixel coordinate of value `v`.
+    pub fn px(&self, v: f64) -> f64 {
+        self.px_lo + (v - self.lo) / (self.hi - self.lo) * (self.px_hi - self.px_lo)
+    }
+}
+
+/// Where a panel landed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PanelLayout {
+    /// The plot area (inside the frame).
+    pub plot: Rect,
+    /// x: left edge → right edge.
+    pub x: AxisMap,
+    /// y: bottom edge → top edge.
+    pub y: AxisMap,
+    pub x_ticks: Vec<f64>,
+    pub y_ticks: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Anchor {
+    Start,
+    Middle,
+    End,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Prim {
+    Rect {
+        r: Rect,
+        fill: Option<Rgb>,
+        stroke: Option<(Rgb, f64)>,
+    },
+    Line {
+        points: Vec<[f64; 2]>,
+        colour: Rgb,
+        width: f64,
+        dashed: bool,
+        clip: Option<usize>,
+        /// Legend name when this is a data series.
+        series: Option<String>,
+    },
+    Markers {
+        points: Vec<[f64; 2]>,
+        colour: Rgb,
+        radius: f64,
+        clip: Option<usize>,
+        series: Option<String>,
+    },
+    /// `y` is the baseline; `rotate`: turned 90° anticlockwise about (x, y).
+    Text {
+        x: f64,
+        y: f64,
+        text: String,
+        size: f64,
+        anchor: Anchor,
+        rotate: bool,
+        colour: Rgb,
+        bold: bool,
+    },
+}
+
+pub(crate) struct Scene {
+    pub width: u32,
+    pub height: u32,
+    /// Clip rectangles referenced by index.
+    pub clips: Vec<Rect>,
+    pub prims: Vec<Prim>,
+    pub panels: Vec<PanelLayout>,
+}
+
+const INK: Rgb = Rgb(0x22, 0x22, 0x22);
+const GRID: Rgb = Rgb(0xe2, 0xe2, 0xe2);
+const TITLE_SIZE: f64 = 20.0;
+const PANEL_TITLE_SIZE: f64 = 15.0;
+const LABEL_SIZE: f64 = 15.0;
+const TICK_SIZE: f64 = 13.0;
+const LEGEND_SIZE: f64 = 13.0;
+const TICK_LEN: f64 = 5.0;
+const LEGEND_SAMPLE: f64 = 26.0;
+const LEGEND_ROW: f64 = 20.0;
+
+/// Approximate advance width of `s` at `size` px in DejaVu Sans (the rasterizer's font; SVG
+/// viewers substitute a similar sans-serif): used only to make room for text.
+pub(crate) fn text_width(s: &str, size: f64) -> f64 {
+    s.chars()
+        .map(|c| match c {
+            '0'..='9' => 0.636,
+            'i' | 'j' | 'l' | '.' | ',' | ':' | ';' | '\'' | '|' | '!' => 0.3,
+            ' ' | '(' | ')' | '[' | ']' | '-' | 'f' | 't' | 'r' => 0.38,
+            'm' | 'w' | 'M' | 'W' => 0.9,
+            'A'..='Z' => 0.7,
+            _ => 0.6,
+        })
+        .sum::<f64>()
+        * size
+}
+
+fn finite_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    values
+        .filter(|v| v.is_finite())
+        .fold(None, |acc, v| match acc {
+            None => Some((v, v)),
+            Some((a, b)) => Some((f64::min(a, v), f64::max(b, v))),
+        })
+}
+
+fn union(a: Option<(f64, f64)>, b: Option<(f64, f64)>) -> Option<(f64, f64)> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some((a.0.min(b.0), a.1.max(b.1))),
+        (a, None) => a,
+        (None, b) => b,
+    }
+}
+
+/// Data range of the finite points (both coordinates finite) of a chart along one axis.
+fn data_range(chart: &Chart, along_x: bool) -> Option<(f64, f64)> {
+    chart.series.iter().fold(None, |acc, s| {
+        let pts = s.x.iter().zip(&s.y).filter_map(|(&x, &y)| {
+            (x.is_finite() && y.is_finite()).then_some(if along_x { x } else { y })
+        });
+        union(acc, finite_range(pts))
+    })
+}
+
+fn check_range(chart: &Chart, axis: &'static str, r: Option<(f64, f64)>) -> Result<(), PlotError> {
+    if let Some((lo, hi)) = r
+        && !(lo.is_finite() && hi.is_finite() && lo < hi)
+    {
+        return Err(PlotError::Range {
+            chart: chart.title.clone(),
+            axis,
+            lo,
+            hi,
+        });
+    }
+    Ok(())
+}
+
+fn validate(fig: &Figure) -> Result<(), PlotError> {
+    if !(200..=8000).contains(&fig.width) || !(200..=8000).contains(&fig.height) {
+        return Err(PlotError::Size {
+            width: fig.width,
+            height: fig.height,
+        });
+    }
+    if fig.panels.is_empty() {
+        return Err(PlotError::NoPanels);
+    }
+    if fig.columns == 0 {
+        return Err(PlotError::Columns {
+            columns: fig.columns,
+        });
+    }
+    for c in &fig.panels {
+        check_range(c, "x", c.x.range)?;
+        check_range(c, "y", c.y.range)?;
+        for s in &c.series {
+            if s.x.len() != s.y.len() {
+                return Err(PlotError::LengthMismatch {
+                    chart: c.title.clone(),
+                    series: s.name.clone(),
+                    x_len: s.x.len(),
+                    y_len: s.y.len(),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+fn axis_ticks(fixed: Option<(f64, f64)>, data: Option<(f64, f64)>, intervals: usize) -> Ticks {
+    match (fixed, data) {
+        (Some((lo, hi)), _) => ticks::within(lo, hi, intervals),
+        (None, Some((lo, hi))) => ticks::covering(lo, hi, intervals),
+        (None, None) => ticks::covering(0.0, 1.0, intervals),
+    }
+}
+
+fn text(x: f64, y: f64, s: &str, size: f64, anchor: Anchor) -> Prim {
+    Prim::Text {
+        x,
+        y,
+        text: s.to_string(),
+        size,
+        anchor,
+        rotate: false,
+        colour: INK,
+        bold: false,
+    }
+}
+
+fn snap(v: f64) -> f64 {
+    v.round() + 0.5
+}
+
+pub(crate) fn build(fig: &Figure) -> Result<Scene, PlotError> {
+    validate(fig)?;
+    let (w, h) = (fig.width as f64, fig.height as f64);
+    let n = fig.panels.len();
+    let cols = fig.columns.min(n);
+    let rows = n.div_ceil(cols);
+    let share_x = fig.share_x && cols == 1;
+    let top = if fig.title.is_empty() { 8.0 } else { 44.0 };
+    let cell_w = w / cols as f64;
+    let cell_h = (h - top) / rows as f64;
+    let x_intervals = (((cell_w - 200.0) / 90.0).floor() as usize).clamp(2, 10);
+    let y_intervals = (((cell_h - 70.0) / 45.0).floor() as usize).clamp(2, 8);
+
+    // Shared x: the first fixed range of any panel, else the union of the data.
+    let shared_fixed = fig.panels.iter().find_map(|c| c.x.range);
+    let shared_data = fig
+        .panels
+        .iter()
+        .fold(None, |a, c| union(a, data_range(c, true)));
+    let mut xt: Vec<Ticks> = fig
+        .panels
+        .iter()
+        .map(|c| {
+            if share_x {
+                axis_ticks(shared_fixed, shared_data, x_intervals)
+            } else {
+                axis_ticks(c.x.range, data_range(c, true), x_intervals)
+            }
+        })
+        .collect();
+    let mut yt: Vec<Ticks> = fig
+        .panels
+        .iter()
+        .map(|c| axis_ticks(c.y.range, data_range(c, false), y_intervals))
+        .collect();
+
+    // Margins common to all panels, so that stacked x axes line up.
+    let tick_label_w = yt
+        .iter()
+        .flat_map(|t| ticks::labels(t).0)
+        .map(|l| text_width(&l, TICK_SIZE))
+        .fold(0.0, f64::max);
+    let left = 14.0 + LABEL_SIZE + 10.0 + tick_label_w + TICK_LEN + 6.0;
+    let legend_w = fig
+        .panels
+        .iter()
+        .flat_map(|c| c.series.iter())
+        .filter(|s| !s.name.is_empty())
+        .map(|s| text_width(&s.name, LEGEND_SIZE))
+        .fold(None, |a: Option<f64>, v| Some(a.map_or(v, |a| a.max(v))));
+    let right = match legend_w {
+        Some(tw) => 14.0 + LEGEND_SAMPLE + 8.0 + tw + 14.0,
+        None => 24.0,
+    };
+
+    let mut prims = vec![Prim::Rect {
+        r: Rect {
+            x: 0.0,
+            y: 0.0,
+            w,
+            h,
+        },
+        fill: Some(BACKGROUND),
+        stroke: None,
+    }];
+    if !fig.title.is_empty() {
+        prims.push(Prim::Text {
+            x: w / 2.0,
+            y: 28.0,
+            text: fig.title.clone(),
+            size: TITLE_SIZE,
+            anchor: Anchor::Middle,
+            rotate: false,
+            colour: INK,
+            bold: true,
+        });
+    }
+    let mut clips = Vec::new();
+    let mut panels = Vec::new();
+    for (k, chart) in fig.panels.iter().enumerate() {
+        let (row, col) = (k / cols, k % cols);
+        let shows_x = !share_x || row == rows - 1;
+        let cx = col as f64 * cell_w;
+        let cy = top + row as f64 * cell_h;
+        let title_band = if chart.title.is_empty() { 10.0 } else { 28.0 };
+        let bottom_band = if shows_x {
+            TICK_LEN + 4.0 + TICK_SIZE + 8.0 + LABEL_SIZE + 8.0
+        } else {
+            12.0
+        };
+        let x0 = snap(cx + left);
+        let x1 = snap(cx + cell_w - right);
+        let y0 = snap(cy + title_band);
+        let y1 = snap(cy + cell_h - bottom_band);
+        let plot = Rect {
+            x: x0,
+            y: y0,
+            w: (x1 - x0).max(10.0),
+            h: (y1 - y0).max(10.0),
+        };
+        if chart.equal_aspect {
+            // Widen the axis with fewer units per pixel about its centre.
+            let (sx, sy) = (
+                (xt[k].hi - xt[k].lo) / plot.w,
+                (yt[k].hi - yt[k].lo) / plot.h,
+            );
+            let s = sx.max(sy);
+            let widen = |t: &Ticks, len: f64, n: usize| {
+                let c = 0.5 * (t.lo + t.hi);
+                ticks::within(c - 0.5 * s * len, c + 0.5 * s * len, n)
+            };
+            if sx < s {
+                xt[k] = widen(&xt[k], plot.w, x_intervals);
+            }
+            if sy < s {
+                yt[k] = widen(&yt[k], plot.h, y_intervals);
+            }
+        }
+        let xm = AxisMap {
+            lo: xt[k].lo,
+            hi: xt[k].hi,
+            px_lo: plot.x,
+            px_hi: plot.right(),
+        };
+        let ym = AxisMap {
+            lo: yt[k].lo,
+            hi: yt[k].hi,
+            px_lo: plot.bottom(),
+            px_hi: plot.y,
+        };
+        prims.push(Prim::Rect {
+            r: plot,
+            fill: Some(BACKGROUND),
+            stroke: None,
+        });
+        // Grid and ticks.
+        let (xl, xe) = ticks::labels(&xt[k]);
+        for (v, label) in xt[k].values.iter().zip(&xl) {
+            let px = snap(xm.px(*v) - 0.5);
+            prims.push(grid_line([px, plot.y], [px, plot.bottom()]));
+            prims.push(ink_line(
+                [px, plot.bottom()],
+                [px, plot.bottom() + TICK_LEN],
+            ));
+            if shows_x {
+                prims.push(text(
+                    px,
+                    plot.bottom() + TICK_LEN + 4.0 + TICK_SIZE,
+                    label,
+                    TICK_SIZE,
+                    Anchor::Middle,
+                ));
+            }
+        }
+        let (yl, ye) = ticks::labels(&yt[k]);
+        for (v, label) in yt[k].values.iter().zip(&yl) {
+            let py = snap(ym.px(*v) - 0.5);
+            prims.push(grid_line([plot.x, py], [plot.right(), py]));
+            prims.push(ink_line([plot.x - TICK_LEN, py], [plot.x, py]));
+            prims.push(text(
+                plot.x - TICK_LEN - 4.0,
+                py + 0.35 * TICK_SIZE,
+                label,
+                TICK_SIZE,
+                Anchor::End,
+            ));
+        }
+        if let Some(e) = ye {
+            prims.push(text(
+                plot.x,
+                plot.y - 6.0,
+                &format!("×1e{e}"),
+                TICK_SIZE,
+                Anchor::Start,
+            ));
+        }
+        if shows_x {
+            if let Some(e) = xe {
+                prims.push(text(
+                    plot.right(),
+                    plot.bottom() + TICK_LEN + 4.0 + 2.0 * TICK_SIZE + 4.0,
+                    &format!("×1e{e}"),
+                    TICK_SIZE,
+                    Anchor::End,
+                ));
+            }
+            prims.push(text(
+                plot.x + plot.w / 2.0,
+                plot.bottom() + bottom_band - 8.0,
+                &chart.x.label,
+                LABEL_SIZE,
+                Anchor::Middle,
+            ));
+        }
+        prims.push(Prim::Text {
+            x: cx + 14.0 + LABEL_SIZE,
+            y: plot.y + plot.h / 2.0,
+            text: chart.y.label.clone(),
+            size: LABEL_SIZE,
+            anchor: Anchor::Middle,
+            rotate: true,
+            colour: INK,
+            bold: false,
+        });
+        if !chart.title.is_empty() {
+            prims.push(Prim::Text {
+                x: plot.x + plot.w / 2.0,
+                y: plot.y - 9.0,
+                text: chart.title.clone(),
+                size: PANEL_TITLE_SIZE,
+                anchor: Anchor::Middle,
+                rotate: false,
+                colour: INK,
+                bold: true,
+            });
+        }
+        // Series, clipped to the plot area.
+        let clip = clips.len();
+        clips.push(plot);
+        let columns = plot.w.ceil() as usize;
+        let mut legend_row = 0usize;
+        for (i, s) in chart.series.iter().enumerate() {
+            let colour = s.colour.unwrap_or(PALETTE[i % PALETTE.len()]);
+            let series = Some(s.name.clone());
+            if matches!(s.style, Style::Line | Style::LineMarkers) {
+                for run in finite_runs(&s.x, &s.y) {
+                    let (rx, ry) = (&s.x[run.clone()], &s.y[run.clone()]);
+                    let pts = line_points(rx, ry, &xm, &ym, columns);
+                    if pts.len() >= 2 {
+                        prims.push(Prim::Line {
+                            points: pts,
+                            colour,
+                            width: s.width,
+                            dashed: s.dashed,
+                            clip: Some(clip),
+                            series: series.clone(),
+                        });
+                    }
+                }
+            }
+            if matches!(s.style, Style::Markers | Style::LineMarkers) {
+                let all: Vec<[f64; 2]> =
+                    s.x.iter()
+                        .zip(&s.y)
+                        .filter(|(x, y)| x.is_finite() && y.is_finite())
+                        .map(|(&x, &y)| [xm.px(x), ym.px(y)])
+                        .collect();
+                let keep = decimate::by_distance(&all, 0.5 * s.marker_radius);
+                prims.push(Prim::Markers {
+                    points: keep.into_iter().map(|k| all[k]).collect(),
+                    colour,
+                    radius: s.marker_radius,
+                    clip: Some(clip),
+                    series: series.clone(),
+                });
+            }
+            if !s.name.is_empty() {
+                let lx = plot.right() + 14.0;
+                let ly = plot.y + 12.0 + legend_row as f64 * LEGEND_ROW;
+                legend_row += 1;
+                if matches!(s.style, Style::Line | Style::LineMarkers) {
+                    prims.push(Prim::Line {
+                        points: vec![[lx, ly], [lx + LEGEND_SAMPLE, ly]],
+                        colour,
+                        width: s.width.max(2.0),
+                        dashed: s.dashed,
+                        clip: None,
+                        series: None,
+                    });
+                }
+                if matches!(s.style, Style::Markers | Style::LineMarkers) {
+                    prims.push(Prim::Markers {
+                        points: vec![[lx + LEGEND_SAMPLE / 2.0, ly]],
+                        colour,
+                        radius: s.marker_radius,
+                        clip: None,
+                        series: None,
+                    });
+                }
+                prims.push(text(
+                    lx + LEGEND_SAMPLE + 8.0,
+                    ly + 0.35 * LEGEND_SIZE,
+                    &s.name,
+                    LEGEND_SIZE,
+                    Anchor::Start,
+                ));
+            }
+        }
+        prims.push(Prim::Rect {
+            r: plot,
+            fill: None,
+            stroke: Some((INK, 1.0)),
+        });
+        panels.push(PanelLayout {
+            plot,
+            x: xm,
+            y: ym,
+            x_ticks: xt[k].values.clone(),
+            y_ticks: yt[k].values.clone(),
+        });
+    }
+    Ok(Scene {
+        width: fig.width,
+        height: fig.height,
+        clips,
+        prims,
+        panels,
+    })
+}
+
+fn grid_line(a: [f64; 2], b: [f64; 2]) -> Prim {
+    Prim::Line {
+        points: vec![a, b],
+        colour: GRID,
+        width: 1.0,
+        dashed: false,
+        clip: None,
+        series: None,
+    }
+}
+
+fn ink_line(a: [f64; 2], b: [f64; 2]) -> Prim {
+    Prim::Line {
+        points: vec![a, b],
+        colour: INK,
+        width: 1.0,
+        dashed: false,
+        clip: None,
+        series: None,
+    }
+}
+
+/// Index ranges of the maximal runs of points with both coordinates finite.
+fn finite_runs(x: &[f64], y: &[f64]) -> Vec<std::ops::Range<usize>> {
+    let mut runs = Vec::new();
+    let mut start = None;
+    for i in 0..x.len().min(y.len()) {
+        let ok = x[i].is_finite() && y[i].is_finite();
+        match (ok, start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                runs.push(s..i);
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        runs.push(s..x.len().min(y.len()));
+    }
+    runs
+}
+
+/// Pixel points of one finite run, decimated when it has more than 4 points per pixel column.
+fn line_points(x: &[f64], y: &[f64], xm: &AxisMap, ym: &AxisMap, columns: usize) -> Vec<[f64; 2]> {
+    if x.len() > 4 * columns {
+        if decimate::is_non_decreasing(x) {
+            return decimate::min_max_per_column(x, y, xm.lo, xm.hi, columns)
+                .into_iter()
+                .map(|i| [xm.px(x[i]), ym.px(y[i])])
+                .collect();
+        }
+        let all: Vec<[f64; 2]> = x
+            .iter()
+            .zip(y)
+            .map(|(&a, &b)| [xm.px(a), ym.px(b)])
+            .collect();
+        return decimate::simplify(&all, 0.25)
+            .into_iter()
+            .map(|i| all[i])
+            .collect();
+    }
+    x.iter()
+        .zip(y)
+        .map(|(&a, &b)| [xm.px(a), ym.px(b)])
+        .collect()
+}
