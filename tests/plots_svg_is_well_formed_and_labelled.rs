@@ -1,0 +1,240 @@
+//! TEST GOAL: the plot SVG is well-formed XML (parsed by roxmltree, an independent XML 1.0
+//! parser), names every series in its legend and carries the axis labels; the axis transform
+//! is the closed-form linear map onto the plot frame (tolerance 0.006 px: coordinates are
+//! written with 2 decimals); stacked panels share one x map; equal aspect gives equal metres
+//! per pixel (relative 1e-9).
+
+use gearbox_twin::plot::{Chart, Figure, Series, paper};
+
+fn parse(svg: &str) -> roxmltree::Document<'_> {
+    match roxmltree::Document::parse(svg) {
+        Ok(d) => d,
+        Err(e) => panic!(
+            "SVG is not well-formed XML: {e}\n{}",
+            &svg[..svg.len().min(2000)]
+        ),
+    }
+}
+
+fn texts(doc: &roxmltree::Document<'_>) -> Vec<String> {
+    doc.descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .map(|n| n.text().unwrap_or("").to_string())
+        .collect()
+}
+
+fn polyline_points(doc: &roxmltree::Document<'_>, name: &str) -> Vec<Vec<[f64; 2]>> {
+    doc.descendants()
+        .filter(|n| {
+            n.has_tag_name("polyline")
+                && n.attribute("class") == Some("series")
+                && n.attribute("data-name") == Some(name)
+        })
+        .map(|n| {
+            n.attribute("points")
+                .unwrap_or("")
+                .split_whitespace()
+                .map(|p| {
+                    let (a, b) = p.split_once(',').expect("x,y pair");
+                    [a.parse().expect("x"), b.parse().expect("y")]
+                })
+                .collect()
+        })
+        .collect()
+}
+
+fn wave(n: usize, phase: f64) -> (Vec<f64>, Vec<f64>) {
+    let x: Vec<f64> = (0..n).map(|i| i as f64 * 0.05).collect();
+    let y = x
+        .iter()
+        .map(|t| 0.25 + 0.02 * (t * 6.0 + phase).sin())
+        .collect();
+    (x, y)
+}
+
+#[test]
+fn stacked_figure_parses_and_names_every_series_and_axis() {
+    let (x, ls1) = wave(400, 0.0);
+    let (_, ls2) = wave(400, 1.0);
+    let (_, ls3) = wave(400, 2.0);
+    let (_, ls4) = wave(400, 3.0);
+    let sun: Vec<f64> = x.iter().map(|t| 150.0 + 40.0 * (t * 3.0).sin()).collect();
+    let carrier: Vec<f64> = x.iter().map(|t| 90.0 + 30.0 * (t * 2.0).cos()).collect();
+    // A name that needs escaping must come back verbatim through the XML parser.
+    let odd = "p4 <ring & \"pin\">";
+    let fig = paper::bearings_and_load_sharing_figure(
+        "Sun position error 25 µm, four planets",
+        paper::TimeAxis::MeshCycles(&x),
+        &sun,
+        &carrier,
+        &[("p1", &ls1), ("p2", &ls2), ("p3", &ls3), (odd, &ls4)],
+    );
+    let svg = fig.to_svg().expect("svg");
+    let doc = parse(&svg);
+    let root = doc.root_element();
+    assert_eq!(root.tag_name().name(), "svg");
+    assert_eq!(
+        root.tag_name().namespace(),
+        Some("http://www.w3.org/2000/svg")
+    );
+    assert_eq!(root.attribute("width"), Some("1200"));
+    assert_eq!(root.attribute("height"), Some("700"));
+
+    let t = texts(&doc);
+    for name in ["sun", "carrier", "p1", "p2", "p3", odd] {
+        assert!(t.iter().any(|s| s == name), "legend lacks `{name}`: {t:?}");
+        assert_eq!(
+            polyline_points(&doc, name).len(),
+            1,
+            "series `{name}` not drawn once"
+        );
+    }
+    for label in [
+        paper::BEARING_FORCE_LABEL,
+        paper::LOAD_SHARING_LABEL,
+        "Sun position error 25 µm, four planets",
+    ] {
+        assert!(t.iter().any(|s| s == label), "missing text `{label}`");
+    }
+    // Shared x: the x label only under the bottom panel.
+    assert_eq!(
+        t.iter().filter(|s| *s == paper::MESH_CYCLES_LABEL).count(),
+        1
+    );
+    // ... and one x map for all three panels.
+    let panels = fig.layout().expect("layout");
+    assert_eq!(panels.len(), 3);
+    for p in &panels[1..] {
+        assert_eq!(p.x, panels[0].x);
+        assert!(p.plot.y > panels[0].plot.y);
+    }
+}
+
+#[test]
+fn polyline_lands_on_the_closed_form_axis_transform() {
+    let xs = [0.0, 2.5, 5.0, 7.5, 10.0];
+    let ys = [-2.0, 1.0, 0.0, 1.5, 2.0];
+    let fig = Figure::single(
+        Chart::new("transform", "x [s]", "y [N]")
+            .x_range(0.0, 10.0)
+            .y_range(-2.0, 2.0)
+            .with(Series::line("known", &xs, &ys)),
+    )
+    .with_size(1000, 600);
+    let layout = fig.layout().expect("layout");
+    let p = &layout[0];
+    let (r, xm, ym) = (p.plot, p.x, p.y);
+    assert_eq!((xm.lo, xm.hi, ym.lo, ym.hi), (0.0, 10.0, -2.0, 2.0));
+    assert!(r.x > 0.0 && r.y > 0.0 && r.x + r.w < 1000.0 && r.y + r.h < 600.0);
+
+    let svg = fig.to_svg().expect("svg");
+    let doc = parse(&svg);
+    // The frame drawn in the SVG is the plot rectangle the layout reports.
+    let frame = doc
+        .descendants()
+        .find(|n| n.has_tag_name("rect") && n.attribute("fill") == Some("none"))
+        .expect("frame rect");
+    let attr = |k: &str| -> f64 { frame.attribute(k).expect(k).parse().expect(k) };
+    assert!((attr("x") - r.x).abs() < 0.006 && (attr("y") - r.y).abs() < 0.006);
+    assert!((attr("width") - r.w).abs() < 0.006 && (attr("height") - r.h).abs() < 0.006);
+
+    let lines = polyline_points(&doc, "known");
+    assert_eq!(lines.len(), 1);
+    assert_eq!(lines[0].len(), xs.len());
+    for ((px, py), (x, y)) in lines[0]
+        .iter()
+        .map(|p| (p[0], p[1]))
+        .zip(xs.iter().zip(&ys))
+    {
+        // x: left edge at 0, right edge at 10; y: bottom edge at -2, top edge at +2.
+        let ex = r.x + (x - 0.0) / 10.0 * r.w;
+        let ey = r.y + r.h - (y + 2.0) / 4.0 * r.h;
+        assert!((px - ex).abs() < 0.006, "x {x}: {px} vs {ex}");
+        assert!((py - ey).abs() < 0.006, "y {y}: {py} vs {ey}");
+    }
+}
+
+#[test]
+fn locus_has_equal_metres_per_pixel_and_covers_the_data() {
+    // An ellipse 40 µm wide and 10 µm tall around (3 µm, -1 µm).
+    let n = 500;
+    let th: Vec<f64> = (0..=n)
+        .map(|i| i as f64 / n as f64 * std::f64::consts::TAU)
+        .collect();
+    let x: Vec<f64> = th.iter().map(|t| 3e-6 + 20e-6 * t.cos()).collect();
+    let y: Vec<f64> = th.iter().map(|t| -1e-6 + 5e-6 * t.sin()).collect();
+    let fig = paper::locus_figure("Locus of p1", "p1", &x, &y);
+    let p = &fig.layout().expect("layout")[0];
+    let sx = (p.x.hi - p.x.lo) / p.plot.w;
+    let sy = (p.y.hi - p.y.lo) / p.plot.h;
+    assert!(((sx - sy) / sx).abs() < 1e-9, "{sx} vs {sy} m/px");
+    assert!(p.x.lo <= -17e-6 && p.x.hi >= 23e-6);
+    assert!(p.y.lo <= -6e-6 && p.y.hi >= 4e-6);
+    let svg = fig.to_svg().expect("svg");
+    let doc = parse(&svg);
+    let t = texts(&doc);
+    assert!(t.iter().any(|s| s == "x [m]") && t.iter().any(|s| s == "y [m]"));
+    assert!(t.iter().any(|s| s == "p1"));
+    // Micrometre ticks are shown with a common factor.
+    assert!(t.iter().any(|s| s == "×1e-6"), "{t:?}");
+}
+
+#[test]
+fn trend_figure_has_markers_and_lines_for_each_quantity() {
+    let e = [0.0, 25e-6, 50e-6];
+    let sun = [1.0, 3.2, 5.9];
+    let planet = [1.0, 1.1, 1.25];
+    let fig = paper::trend_figure(
+        "Position error, four planets",
+        "Sun position error [m]",
+        "Maximum relative to no error [-]",
+        &e,
+        &[("sun bearing", &sun), ("planet bearing", &planet)],
+    );
+    let svg = fig.to_svg().expect("svg");
+    let doc = parse(&svg);
+    for name in ["sun bearing", "planet bearing"] {
+        let g = doc
+            .descendants()
+            .find(|n| {
+                n.attribute("class") == Some("markers") && n.attribute("data-name") == Some(name)
+            })
+            .expect("marker group");
+        assert_eq!(g.children().filter(|c| c.has_tag_name("circle")).count(), 3);
+        assert_eq!(polyline_points(&doc, name).len(), 1);
+    }
+    let t = texts(&doc);
+    assert!(t.iter().any(|s| s == "Sun position error [m]"));
+    assert!(t.iter().any(|s| s == "Maximum relative to no error [-]"));
+}
+
+#[test]
+fn bad_input_is_an_error_not_a_panic() {
+    let fig = Figure::single(Chart::new("bad", "x [s]", "y [N]").with(Series::line(
+        "short",
+        &[0.0, 1.0],
+        &[1.0],
+    )));
+    let e = fig.to_svg().expect_err("length mismatch");
+    assert_eq!(
+        e.to_string(),
+        "chart `bad`, series `short`: x has 2 points but y has 1"
+    );
+    let fig = Figure::single(Chart::new("r", "x [s]", "y [N]").y_range(1.0, 1.0));
+    assert!(fig.to_png(None).is_err());
+    assert!(
+        Figure::single(Chart::new("s", "x", "y"))
+            .with_size(10, 10)
+            .to_svg()
+            .is_err()
+    );
+    // Non-finite samples break the line instead of failing.
+    let fig = Figure::single(Chart::new("nan", "x [s]", "y [N]").with(Series::line(
+        "gappy",
+        &[0.0, 1.0, 2.0, 3.0, 4.0],
+        &[1.0, 2.0, f64::NAN, 2.0, 1.0],
+    )));
+    let svg = fig.to_svg().expect("svg");
+    let doc = parse(&svg);
+    assert_eq!(polyline_points(&doc, "gappy").len(), 2);
+}
