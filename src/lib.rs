@@ -11,6 +11,7 @@ pub mod geometry;
 pub mod model;
 pub mod msgs;
 pub mod node;
+pub mod plot;
 pub mod simulate;
 pub mod study;
 pub mod twin;
