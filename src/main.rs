@@ -428,9 +428,14 @@ fn study(args: StudyArgs) -> Result<(), Failure> {
         std::fs::write(&path, text).map_err(|e| Failure(format!("error: {}: {e}", path.display())))
     };
     write("results.csv", &study::report::csv(&results))?;
+    let (figures, warning) =
+        study::figures::write_all(&results, out).map_err(|e| Failure(format!("error: {e}")))?;
+    if let Some(w) = warning {
+        eprintln!("warning: {w}");
+    }
     write(
         "report.md",
-        &study::report::markdown(&results, &findings, &[]),
+        &study::report::markdown(&results, &findings, &figures),
     )?;
     let held = findings.iter().filter(|f| f.holds).count();
     for f in &findings {

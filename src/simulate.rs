@@ -291,12 +291,107 @@ pub fn run(
             .count(),
         real_time_factor: (settle_steps + steps) as f64 * dt / wall,
     };
+    let plot_warning = write_plots(
+        out,
+        &recorded,
+        model.gear_set().ring.teeth,
+        cfg.bearings.planet.translational_stiffness.si(),
+    )?;
     let json =
         serde_json::to_string_pretty(&summary).map_err(|e| SimulateError::Io(e.to_string()))?;
     let summary_path = out.join("summary.json");
     std::fs::write(&summary_path, json)
         .map_err(|e| SimulateError::Io(format!("{}: {e}", summary_path.display())))?;
+    if let Some(w) = plot_warning {
+        eprintln!("warning: {w}");
+    }
     Ok(summary)
+}
+
+/// The run's figures in the paper's style: `bearing_forces` (sun and carrier bearing forces and
+/// the planets' load sharing against tooth-mesh cycles) and `planet_forces` (planet bearing
+/// forces and the locus of planet 1's centre relative to its pin), each as SVG and PNG.
+/// Returns a warning when the PNGs had to be drawn without a font.
+fn write_plots(
+    out: &Path,
+    recorded: &[StepOutput],
+    ring_teeth: usize,
+    planet_bearing_stiffness: f64,
+) -> Result<Option<String>, SimulateError> {
+    use crate::plot::paper::{self, Locus, TimeAxis};
+    let Some(first) = recorded.first() else {
+        return Ok(None);
+    };
+    // Tooth-mesh cycles from the carrier angle (exact also for a scripted speed).
+    let cycles: Vec<f64> = recorded
+        .iter()
+        .map(|o| {
+            (o.carrier_angle - first.carrier_angle) * ring_teeth as f64
+                / (2.0 * std::f64::consts::PI)
+        })
+        .collect();
+    let column = |f: &dyn Fn(&StepOutput) -> f64| recorded.iter().map(f).collect::<Vec<f64>>();
+    let planets = first.planets.len();
+    let names: Vec<String> = (1..=planets).map(|i| format!("planet {i}")).collect();
+    let sharing: Vec<Vec<f64>> = (0..planets)
+        .map(|i| column(&|o| o.load_sharing[i]))
+        .collect();
+    let forces: Vec<Vec<f64>> = (0..planets)
+        .map(|i| column(&|o| o.planets[i].magnitude))
+        .collect();
+    let refs = |v: &'_ [Vec<f64>]| -> Vec<(String, Vec<f64>)> {
+        names.iter().cloned().zip(v.iter().cloned()).collect()
+    };
+    let (sharing, forces) = (refs(&sharing), refs(&forces));
+    let sharing_refs: Vec<(&str, &[f64])> = sharing
+        .iter()
+        .map(|(n, v)| (n.as_str(), v.as_slice()))
+        .collect();
+    let force_refs: Vec<(&str, &[f64])> = forces
+        .iter()
+        .map(|(n, v)| (n.as_str(), v.as_slice()))
+        .collect();
+    let sun = column(&|o| o.sun.magnitude);
+    let carrier = column(&|o| o.carrier.magnitude);
+    // Planet 1's centre relative to its pin: the bearing force is −k × the stretch.
+    let lx = column(&|o| -o.planets[0].vector[0] / planet_bearing_stiffness);
+    let ly = column(&|o| -o.planets[0].vector[1] / planet_bearing_stiffness);
+    let figures = [
+        (
+            "bearing_forces",
+            paper::bearings_and_load_sharing_figure(
+                "Sun and carrier bearing forces and planet load sharing",
+                TimeAxis::MeshCycles(&cycles),
+                &sun,
+                &carrier,
+                &sharing_refs,
+            )
+            .with_size(1000, 900),
+        ),
+        (
+            "planet_forces",
+            paper::planet_forces_and_locus_figure(
+                "Planet bearing forces and the locus of planet 1's centre",
+                &cycles,
+                &force_refs,
+                Locus {
+                    name: "planet 1 (global x, y, from its pin)",
+                    x: &lx,
+                    y: &ly,
+                },
+            ),
+        ),
+    ];
+    let mut warning = None;
+    for (stem, figure) in figures {
+        let written = figure
+            .write(&out.join(stem))
+            .map_err(|e| SimulateError::Io(e.to_string()))?;
+        if let Err(why) = written.png_text {
+            warning = Some(format!("PNG figures drawn without text: {why}"));
+        }
+    }
+    Ok(warning)
 }
 
 /// Why a run failed.

@@ -3,6 +3,7 @@
 //! same normalised as the paper does, and the paper's findings checked automatically
 //! ([`findings`]). `gearbox-twin study` writes `results.csv` and `report.md`.
 
+pub mod figures;
 pub mod findings;
 pub mod report;
 
