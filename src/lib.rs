@@ -3,6 +3,7 @@
 //! The pipeline is one-way (see `README.md` and DESIGN.md §2):
 //! `config → geometry → fe → compliance tables → model → outputs → twin → ros / record`.
 
+pub mod bag;
 pub mod config;
 pub mod contact;
 pub mod errors;

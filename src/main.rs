@@ -32,6 +32,9 @@ enum Command {
     /// Build (or load from cache) the FE influence tables; print mesh statistics and the
     /// pitch-point stiffness and root stress against ISO 6336; draw a mesh and a stress field.
     Fe(FeArgs),
+    /// Inspect and repair rosbag2 MCAP bags (`info`, `recover`).
+    #[command(subcommand)]
+    Bag(gearbox_twin::bag::cli::BagCommand),
 }
 
 #[derive(Args)]
@@ -332,6 +335,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
         Command::Fe(args) => run_fe(args),
+        Command::Bag(command) => run_bag(&command),
         Command::Geometry(args) => {
             let cfg = load(&args.config)?;
             let set = GearSet::new(&cfg).map_err(|e| Failure(format!("error: {e}")))?;
@@ -356,6 +360,12 @@ fn run(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
     }
+}
+
+/// `gearbox-twin bag …` (src/bag/cli.rs).
+fn run_bag(command: &gearbox_twin::bag::cli::BagCommand) -> Result<(), Failure> {
+    emit(&gearbox_twin::bag::cli::run(command).map_err(Failure)?);
+    Ok(())
 }
 
 fn main() -> ExitCode {
