@@ -152,6 +152,9 @@ fn every_type_round_trips_through_our_reader_mcap_ros2_and_rosbags() {
         assert_eq!(t["type"], *ty, "{topic}");
         assert_eq!(t["count"], SEEDS.len(), "{topic}");
         assert_eq!(t["serialization_format"], "cdr", "{topic}");
+        // REP 2011 type hash: ours (metadata.yaml) equals rosbags' own computation.
+        assert_eq!(t["digest"], t["rihs01"], "{topic}");
+        assert!(t["digest"].as_str().unwrap().starts_with("RIHS01_"), "{topic}");
         let depth = t["qos"][0]["depth"].as_u64().unwrap();
         let reliability = t["qos"][0]["reliability"].as_str().unwrap();
         assert!(

@@ -31,6 +31,7 @@ pub mod metadata;
 pub mod qos;
 mod reader;
 mod recover;
+pub mod rihs;
 pub mod schema;
 mod writer;
 

@@ -88,6 +88,8 @@ struct TopicState {
     name: String,
     type_name: String,
     qos: String,
+    /// REP 2011 `RIHS01_…` when the type is ours (same schema text), else empty.
+    hash: String,
     count: u64,
 }
 
@@ -305,10 +307,18 @@ impl BagWriter {
         let schema_id = mcap
             .add_schema(type_name, schema_encoding, schema)
             .map_err(|e| err("schema", e))?;
-        let metadata = BTreeMap::from([(
+        let hash = crate::msgs::find(type_name)
+            .filter(|info| info.schema.as_bytes() == schema)
+            .map(super::rihs::type_hash)
+            .unwrap_or_default();
+        let mut metadata = BTreeMap::from([(
             "offered_qos_profiles".to_string(),
             offered_qos_profiles.to_string(),
         )]);
+        if !hash.is_empty() {
+            // rosbag2 (Jazzy and later) stores the type hash in the channel metadata too.
+            metadata.insert("topic_type_hash".to_string(), hash.clone());
+        }
         let channel = mcap
             .add_channel(schema_id, name, MESSAGE_ENCODING, &metadata)
             .map_err(|e| err("channel", e))?;
@@ -318,6 +328,7 @@ impl BagWriter {
             name: name.to_string(),
             type_name: type_name.to_string(),
             qos: offered_qos_profiles.to_string(),
+            hash,
             count: 0,
         });
         self.by_name.insert(name.to_string(), slot);
@@ -466,7 +477,7 @@ impl BagWriter {
                             t.qos.clone(),
                         ))
                         .unwrap_or_default(),
-                        type_description_hash: String::new(),
+                        type_description_hash: t.hash.clone(),
                     },
                     message_count: t.count,
                 })

@@ -27,7 +27,7 @@ try:
     from mcap_ros2.decoder import DecoderFactory
     from rosbags.highlevel import AnyReader
     from rosbags.interfaces import Nodetype
-    from rosbags.rosbag2 import Writer
+    from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore, get_types_from_msg
 except ImportError as e:
     print(f"bag check tooling missing ({e}): run scripts/setup and use its .venv", file=sys.stderr)
@@ -105,6 +105,10 @@ def read_rosbags(bag):
                 "type": c.msgtype,
                 "count": c.msgcount,
                 "serialization_format": c.ext.serialization_format,
+                # The hash metadata.yaml records, and the one rosbags computes itself from
+                # the type it registered from the bag's schema text.
+                "digest": c.digest,
+                "rihs01": reader.typestore.hash_rihs01(c.msgtype),
                 "qos": [
                     {
                         "history": q.history.name.lower(),
@@ -161,7 +165,10 @@ def write_foreign(bag, msg_file, cases_file):
     name = "gearbox_twin_msgs/msg/OperatingPoint"
     ts.register(get_types_from_msg(Path(msg_file).read_text(), name))
     cases = json.load(open(cases_file))
-    with Writer(Path(bag), version=9) as writer:
+    writer = Writer(Path(bag), version=9, storage_plugin=StoragePlugin.MCAP)
+    # zstd chunks, as rosbag2's MCAP storage writes by default.
+    writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+    with writer:
         conn = writer.add_connection("/gearbox/operating_point", name, typestore=ts)
         for c in cases:
             data = ts.serialize_cdr(build(ts, name, c["value"]), name)
