@@ -3,6 +3,7 @@
 //! `gearbox-twin bag recover` turns a cut bag into a finished one.
 
 use gearbox_twin::bag::{BagWriter, QosProfile};
+use gearbox_twin::msgs::builtin_interfaces::Time;
 use gearbox_twin::msgs::{BearingLoads, OperatingPoint, RosMessage};
 use serde_json::Value;
 use std::process::Command;
@@ -33,9 +34,14 @@ fn bag_info_and_recover_from_the_command_line() {
         .add_topic::<BearingLoads>("/gearbox/bearing_loads", &QosProfile::sensor_data())
         .unwrap();
     for i in 0..30u64 {
-        bag.write(&op, T0 + i * 10_000_000, &OperatingPoint::sample(i)).unwrap();
+        let t = T0 + i * 10_000_000;
+        let mut m = OperatingPoint::sample(i);
+        m.header.stamp = Time::from_nanos(t as i64);
+        bag.write(&op, t, &m).unwrap();
         if i % 3 == 0 {
-            bag.write(&loads, T0 + i * 10_000_000 + 1, &BearingLoads::sample(i)).unwrap();
+            let mut m = BearingLoads::sample(i);
+            m.header.stamp = Time::from_nanos(t as i64);
+            bag.write(&loads, t + 1, &m).unwrap();
         }
     }
     bag.finish().unwrap();

@@ -8,15 +8,16 @@
 
 mod bag_common;
 
-use gearbox_twin::bag::{BagReader, BagWriter, QosProfile, SchemaCheck};
+use gearbox_twin::bag::{BagReader, BagWarning, BagWriter, QosProfile, SchemaCheck};
 use gearbox_twin::msgs::{MESSAGES, MessageVisitor, RosMessage, visit_all};
 use serde_json::{Value, json};
 
 const T0: u64 = 1_700_000_000_000_000_000;
 const SEEDS: [u64; 3] = [1, 2, 3];
 
-fn topic_of(name: &str) -> String {
-    let mut out = String::from("/test/");
+/// `/test/<package>/<snake_case type>`.
+fn topic_of(package: &str, name: &str) -> String {
+    let mut out = format!("/test/{package}/");
     for (i, c) in name.chars().enumerate() {
         if c.is_ascii_uppercase() && i > 0 {
             out.push('_');
@@ -35,8 +36,7 @@ struct Write<'a> {
 
 impl MessageVisitor for Write<'_> {
     fn visit<T: RosMessage>(&mut self) {
-        let name = format!("{}_{}", T::INFO.package, T::INFO.name);
-        let topic_name = topic_of(&name);
+        let topic_name = topic_of(T::INFO.package, T::INFO.name);
         let qos = if self.n % 2 == 0 {
             QosProfile::default()
         } else {
@@ -66,7 +66,7 @@ struct Check<'a> {
 
 impl MessageVisitor for Check<'_> {
     fn visit<T: RosMessage>(&mut self) {
-        let topic = topic_of(&format!("{}_{}", T::INFO.package, T::INFO.name));
+        let topic = topic_of(T::INFO.package, T::INFO.name);
         let decoded = self.reader.decode_topic::<T>(&topic).expect("decodes typed");
         let values: Vec<T> = decoded.into_iter().map(|(_, v)| v).collect();
         let expected: Vec<T> = SEEDS.iter().map(|&s| T::sample(s)).collect();
@@ -98,7 +98,15 @@ fn every_type_round_trips_through_our_reader_mcap_ros2_and_rosbags() {
 
     // Ours.
     let reader = BagReader::open(&dir).expect("opens");
-    assert!(reader.warnings().is_empty(), "{:?}", reader.warnings());
+    // The samples' stamps are arbitrary, so only "stamps out of order" may be reported.
+    assert!(
+        reader
+            .warnings()
+            .iter()
+            .all(|w| matches!(w, BagWarning::StampBackwards { .. })),
+        "{:?}",
+        reader.warnings()
+    );
     assert_eq!(reader.message_count(), total);
     assert!(reader.files()[0].finished);
     let mut check = Check {
@@ -110,9 +118,11 @@ fn every_type_round_trips_through_our_reader_mcap_ros2_and_rosbags() {
     for (m, (topic, ty, log_time, _)) in reader.messages().iter().zip(&expected) {
         assert_eq!((&m.topic.name, m.topic.type_name.as_str(), m.log_time), (topic, *ty, *log_time));
     }
-    // The header stamp is the publish time (std_msgs/Header first), else the log time.
+    // The stamp is the publish time (a std_msgs/Header or builtin_interfaces/Time first), else
+    // the log time.
     for m in reader.messages() {
-        if m.topic.known.expect("ours").fields[0].idl_type == "std_msgs/msg/Header" {
+        let first = m.topic.known.expect("ours").fields.first().map(|f| f.idl_type);
+        if matches!(first, Some("std_msgs/msg/Header" | "builtin_interfaces/msg/Time")) {
             let sec = i32::from_le_bytes(m.data[4..8].try_into().unwrap());
             let nsec = u32::from_le_bytes(m.data[8..12].try_into().unwrap());
             assert_eq!(m.publish_time, sec as u64 * 1_000_000_000 + nsec as u64);

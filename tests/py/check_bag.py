@@ -40,10 +40,11 @@ def plain(v):
         return [plain(x) for x in v.tolist()]
     if isinstance(v, numpy.generic):
         return v.item()
-    if hasattr(v, "__dataclass_fields__"):
-        return {n: plain(getattr(v, n)) for n in v.__dataclass_fields__ if n != "__msgtype__"}
     if hasattr(v, "__slots__") or hasattr(v, "__dict__"):
         names = getattr(v, "__slots__", None) or vars(v).keys()
+        # rosbags' classes also carry `__msgtype__` and the constants (upper case, while
+        # ROS field names are lower case): not fields.
+        names = [n for n in names if not n.startswith("__") and not n.isupper()]
         return {n: plain(getattr(v, n)) for n in names}
     if isinstance(v, (bytes, bytearray)):
         return list(v)
