@@ -42,11 +42,16 @@ fn a_truncated_file_reads_up_to_the_cut_and_names_file_and_record() {
     let n = reader.message_count();
     assert!(n > 50 && n < 200, "{n}");
     let text: Vec<String> = reader.warnings().iter().map(|w| w.to_string()).collect();
-    let cut = text.iter().find(|w| w.contains("truncated at record #")).expect("cut reported");
+    let cut = text
+        .iter()
+        .find(|w| w.contains("truncated at record #"))
+        .expect("cut reported");
     assert!(cut.contains("cut_0.mcap"), "{cut}");
     assert!(cut.contains("bytes are lost"), "{cut}");
     // Values before the cut are intact.
-    let ops = reader.decode_topic::<OperatingPoint>("/gearbox/operating_point").unwrap();
+    let ops = reader
+        .decode_topic::<OperatingPoint>("/gearbox/operating_point")
+        .unwrap();
     assert_eq!(ops.len() as u64, n);
     assert_eq!(ops[5].1.input_speed, OperatingPoint::sample(5).input_speed);
 }
@@ -95,10 +100,16 @@ fn a_file_that_is_not_mcap_is_refused_by_name() {
     let file = tmp.path().join("x.mcap");
     std::fs::write(&file, b"not an mcap file at all").unwrap();
     let err = BagReader::open(&file).unwrap_err().to_string();
-    assert!(err.contains("x.mcap: not an MCAP file: it starts with"), "{err}");
+    assert!(
+        err.contains("x.mcap: not an MCAP file: it starts with"),
+        "{err}"
+    );
     std::fs::write(&file, b"").unwrap();
     let err = BagReader::open(&file).unwrap_err().to_string();
-    assert!(err.contains("x.mcap: not an MCAP file: it has 0 bytes"), "{err}");
+    assert!(
+        err.contains("x.mcap: not an MCAP file: it has 0 bytes"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -108,7 +119,10 @@ fn empty_bags_are_reported() {
     let empty = tmp.path().join("empty");
     std::fs::create_dir(&empty).unwrap();
     let err = BagReader::open(&empty).unwrap_err().to_string();
-    assert!(err.contains("empty: no MCAP file to read: no metadata.yaml and no .mcap file"), "{err}");
+    assert!(
+        err.contains("empty: no MCAP file to read: no metadata.yaml and no .mcap file"),
+        "{err}"
+    );
     // A finished bag without messages: read, with a warning.
     let none = tmp.path().join("none");
     let mut bag = BagWriter::create(&none).unwrap();
@@ -120,12 +134,17 @@ fn empty_bags_are_reported() {
     assert_eq!(reader.message_count(), 0);
     assert_eq!(reader.topics().len(), 1);
     assert!(
-        reader.warnings().iter().any(|w| matches!(w, BagWarning::Empty { .. })),
+        reader
+            .warnings()
+            .iter()
+            .any(|w| matches!(w, BagWarning::Empty { .. })),
         "{:?}",
         reader.warnings()
     );
     // A missing path.
-    let err = BagReader::open(tmp.path().join("nope")).unwrap_err().to_string();
+    let err = BagReader::open(tmp.path().join("nope"))
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("nope: cannot open the bag"), "{err}");
 }
 
@@ -139,20 +158,44 @@ fn missing_or_inconsistent_metadata_is_reported() {
     std::fs::remove_file(dir.join("metadata.yaml")).unwrap();
     let reader = BagReader::open(&dir).unwrap();
     assert_eq!(reader.message_count(), 10);
-    let w = reader.warnings().iter().map(|w| w.to_string()).collect::<Vec<_>>();
-    assert!(w.iter().any(|w| w.contains("meta: no metadata.yaml")), "{w:?}");
-    // A count that disagrees: a warning naming metadata.yaml.
-    std::fs::write(dir.join("metadata.yaml"), yaml.replacen("message_count: 10", "message_count: 11", 1)).unwrap();
-    let reader = BagReader::open(&dir).unwrap();
-    let w = reader.warnings().iter().map(|w| w.to_string()).collect::<Vec<_>>();
+    let w = reader
+        .warnings()
+        .iter()
+        .map(|w| w.to_string())
+        .collect::<Vec<_>>();
     assert!(
-        w.iter().any(|w| w.contains("metadata.yaml disagrees with the files: it says 11 messages, the files hold 10")),
+        w.iter().any(|w| w.contains("meta: no metadata.yaml")),
+        "{w:?}"
+    );
+    // A count that disagrees: a warning naming metadata.yaml.
+    std::fs::write(
+        dir.join("metadata.yaml"),
+        yaml.replacen("message_count: 10", "message_count: 11", 1),
+    )
+    .unwrap();
+    let reader = BagReader::open(&dir).unwrap();
+    let w = reader
+        .warnings()
+        .iter()
+        .map(|w| w.to_string())
+        .collect::<Vec<_>>();
+    assert!(
+        w.iter().any(|w| w.contains(
+            "metadata.yaml disagrees with the files: it says 11 messages, the files hold 10"
+        )),
         "{w:?}"
     );
     // A listed file that does not exist, and a file that is not YAML: errors.
-    std::fs::write(dir.join("metadata.yaml"), yaml.replace("meta_0.mcap", "gone_0.mcap")).unwrap();
+    std::fs::write(
+        dir.join("metadata.yaml"),
+        yaml.replace("meta_0.mcap", "gone_0.mcap"),
+    )
+    .unwrap();
     let err = BagReader::open(&dir).unwrap_err().to_string();
-    assert!(err.contains("metadata.yaml lists gone_0.mcap, which does not exist"), "{err}");
+    assert!(
+        err.contains("metadata.yaml lists gone_0.mcap, which does not exist"),
+        "{err}"
+    );
     std::fs::write(dir.join("metadata.yaml"), "rosbag2_bagfile_information: [").unwrap();
     let err = BagReader::open(&dir).unwrap_err().to_string();
     assert!(err.contains("metadata.yaml: not YAML"), "{err}");
@@ -164,12 +207,19 @@ fn a_foreign_schema_is_reported_and_refused_only_when_decoding_typed() {
     let dir = tmp.path().join("foreign");
     let mut bag = BagWriter::create(&dir).unwrap();
     // Our type name, another layout (float32 torque): as a foreign, older definition would be.
-    let schema = OperatingPoint::INFO
-        .schema
-        .replacen("float64 input_torque", "float32 input_torque", 1);
+    let schema =
+        OperatingPoint::INFO
+            .schema
+            .replacen("float64 input_torque", "float32 input_torque", 1);
     let qos = qos_yaml(&[QosProfile::default()]);
     let t = bag
-        .add_raw_topic("/gearbox/operating_point", OperatingPoint::INFO.ros_name, "ros2msg", schema.as_bytes(), &qos)
+        .add_raw_topic(
+            "/gearbox/operating_point",
+            OperatingPoint::INFO.ros_name,
+            "ros2msg",
+            schema.as_bytes(),
+            &qos,
+        )
         .unwrap();
     let good = bag
         .add_topic::<BearingLoads>("/gearbox/bearing_loads", &QosProfile::default())
@@ -180,7 +230,11 @@ fn a_foreign_schema_is_reported_and_refused_only_when_decoding_typed() {
     bag.finish().unwrap();
 
     let reader = BagReader::open(&dir).expect("a foreign schema is not fatal");
-    let w = reader.warnings().iter().map(|w| w.to_string()).collect::<Vec<_>>();
+    let w = reader
+        .warnings()
+        .iter()
+        .map(|w| w.to_string())
+        .collect::<Vec<_>>();
     assert!(
         w.iter().any(|w| w.contains("topic /gearbox/operating_point (gearbox_twin_msgs/msg/OperatingPoint): the schema differs from ours")),
         "{w:?}"
@@ -191,11 +245,23 @@ fn a_foreign_schema_is_reported_and_refused_only_when_decoding_typed() {
         .decode_topic::<OperatingPoint>("/gearbox/operating_point")
         .unwrap_err()
         .to_string();
-    assert!(err.contains("foreign_0.mcap: topic /gearbox/operating_point: message #0"), "{err}");
+    assert!(
+        err.contains("foreign_0.mcap: topic /gearbox/operating_point: message #0"),
+        "{err}"
+    );
     assert!(err.contains("float32 input_torque"), "{err}");
     // The other topic decodes; a wrong type is named.
-    assert_eq!(reader.decode_topic::<BearingLoads>("/gearbox/bearing_loads").unwrap()[0].1, BearingLoads::sample(1));
-    let err = reader.decode_topic::<OperatingPoint>("/gearbox/bearing_loads").unwrap_err().to_string();
+    assert_eq!(
+        reader
+            .decode_topic::<BearingLoads>("/gearbox/bearing_loads")
+            .unwrap()[0]
+            .1,
+        BearingLoads::sample(1)
+    );
+    let err = reader
+        .decode_topic::<OperatingPoint>("/gearbox/bearing_loads")
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("message #1 has type gearbox_twin_msgs/msg/BearingLoads, not gearbox_twin_msgs/msg/OperatingPoint"), "{err}");
 }
 
@@ -215,10 +281,26 @@ fn stamps_and_log_times_out_of_order_are_warned_and_messages_sorted() {
     }
     bag.finish().unwrap();
     let reader = BagReader::open(&dir).unwrap();
-    let w = reader.warnings().iter().map(|w| w.to_string()).collect::<Vec<_>>();
-    assert!(w.iter().any(|w| w.contains("order_0.mcap: topic /gearbox/operating_point: message #2 was logged at")), "{w:?}");
-    assert!(w.iter().any(|w| w.contains("message #2 is stamped") && w.contains("stamps out of order")), "{w:?}");
-    let times: Vec<u64> = reader.messages().iter().map(|m| (m.log_time - T0) / 1_000_000).collect();
+    let w = reader
+        .warnings()
+        .iter()
+        .map(|w| w.to_string())
+        .collect::<Vec<_>>();
+    assert!(
+        w.iter().any(|w| w
+            .contains("order_0.mcap: topic /gearbox/operating_point: message #2 was logged at")),
+        "{w:?}"
+    );
+    assert!(
+        w.iter()
+            .any(|w| w.contains("message #2 is stamped") && w.contains("stamps out of order")),
+        "{w:?}"
+    );
+    let times: Vec<u64> = reader
+        .messages()
+        .iter()
+        .map(|m| (m.log_time - T0) / 1_000_000)
+        .collect();
     assert_eq!(times, [0, 1, 2], "yielded in log-time order");
 }
 
@@ -232,14 +314,21 @@ fn writer_errors_name_the_bag_and_topic() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("w_0.mcap: topic name `gearbox/op` is not a valid ROS 2 topic name: it must start with `/`"), "{err}");
-    bag.add_topic::<OperatingPoint>("/op", &QosProfile::default()).unwrap();
+    bag.add_topic::<OperatingPoint>("/op", &QosProfile::default())
+        .unwrap();
     let err = bag
         .add_topic::<BearingLoads>("/op", &QosProfile::default())
         .unwrap_err()
         .to_string();
-    assert!(err.contains("topic /op was added already, with type gearbox_twin_msgs/msg/OperatingPoint"), "{err}");
+    assert!(
+        err.contains("topic /op was added already, with type gearbox_twin_msgs/msg/OperatingPoint"),
+        "{err}"
+    );
     drop(bag); // finishes without panicking
     assert!(dir.join("metadata.yaml").is_file(), "drop finishes the bag");
     let err = BagWriter::create(&dir).unwrap_err().to_string();
-    assert!(err.contains("the bag directory exists and is not empty"), "{err}");
+    assert!(
+        err.contains("the bag directory exists and is not empty"),
+        "{err}"
+    );
 }

@@ -38,7 +38,7 @@ fn bag_info_and_recover_from_the_command_line() {
         let mut m = OperatingPoint::sample(i);
         m.header.stamp = Time::from_nanos(t as i64);
         bag.write(&op, t, &m).unwrap();
-        if i % 3 == 0 {
+        if i.is_multiple_of(3) {
             let mut m = BearingLoads::sample(i);
             m.header.stamp = Time::from_nanos(t as i64);
             bag.write(&loads, t + 1, &m).unwrap();
@@ -51,16 +51,27 @@ fn bag_info_and_recover_from_the_command_line() {
     assert!(text.contains("Files:             cli_0.mcap"), "{text}");
     assert!(text.contains("Storage id:        mcap"), "{text}");
     assert!(text.contains("Duration:          0.290000000s"), "{text}");
-    assert!(text.contains("Start:             Jan  2 2024 03:04:05.000000000 (1704164645.000000000)"), "{text}");
+    assert!(
+        text.contains("Start:             Jan  2 2024 03:04:05.000000000 (1704164645.000000000)"),
+        "{text}"
+    );
     assert!(text.contains("Messages:          40"), "{text}");
-    assert!(text.contains(&format!(
-        "Topic: /gearbox/operating_point | Type: {} | Count: 30 | Serialization Format: cdr",
-        OperatingPoint::INFO.ros_name
-    )), "{text}");
+    assert!(
+        text.contains(&format!(
+            "Topic: /gearbox/operating_point | Type: {} | Count: 30 | Serialization Format: cdr",
+            OperatingPoint::INFO.ros_name
+        )),
+        "{text}"
+    );
     assert!(text.contains("Topic: /gearbox/bearing_loads | Type: gearbox_twin_msgs/msg/BearingLoads | Count: 10 | Serialization Format: cdr"), "{text}");
     assert!(!text.contains("Warning"), "{text}");
 
-    let (ok, json, err) = twin(&["bag".as_ref(), "info".as_ref(), dir.as_os_str(), "--json".as_ref()]);
+    let (ok, json, err) = twin(&[
+        "bag".as_ref(),
+        "info".as_ref(),
+        dir.as_os_str(),
+        "--json".as_ref(),
+    ]);
     assert!(ok, "{err}");
     let v: Value = serde_json::from_str(&json).expect("JSON");
     assert_eq!(v["message_count"], 40);
@@ -77,15 +88,25 @@ fn bag_info_and_recover_from_the_command_line() {
     std::fs::remove_file(dir.join("metadata.yaml")).unwrap();
     let (ok, text, err) = twin(&["bag".as_ref(), "info".as_ref(), dir.as_os_str()]);
     assert!(ok, "{err}");
-    assert!(text.contains("Warning:") && text.contains("no summary"), "{text}");
+    assert!(
+        text.contains("Warning:") && text.contains("no summary"),
+        "{text}"
+    );
     let (ok, text, err) = twin(&["bag".as_ref(), "recover".as_ref(), dir.as_os_str()]);
     assert!(ok, "{err}");
     assert!(text.contains("recovered 40 messages into"), "{text}");
     let (ok, text, err) = twin(&["bag".as_ref(), "info".as_ref(), dir.as_os_str()]);
     assert!(ok, "{err}");
-    assert!(text.contains("Messages:          40") && !text.contains("Warning"), "{text}");
+    assert!(
+        text.contains("Messages:          40") && !text.contains("Warning"),
+        "{text}"
+    );
 
-    let (ok, _, err) = twin(&["bag".as_ref(), "info".as_ref(), tmp.path().join("missing").as_os_str()]);
+    let (ok, _, err) = twin(&[
+        "bag".as_ref(),
+        "info".as_ref(),
+        tmp.path().join("missing").as_os_str(),
+    ]);
     assert!(!ok);
     assert!(err.contains("missing: cannot open the bag"), "{err}");
 }

@@ -38,8 +38,15 @@ fn a_rosbags_bag_with_our_operating_point_is_read_and_decoded() {
     let meta = reader.metadata().expect("rosbags writes metadata.yaml");
     assert_eq!(meta.version, 9);
     assert_eq!(meta.ros_distro, "rosbags");
-    assert!(reader.files()[0].library.starts_with("rosbags"), "{:?}", reader.files()[0]);
-    let topic = &reader.topic("/gearbox/operating_point").expect("topic").info;
+    assert!(
+        reader.files()[0].library.starts_with("rosbags"),
+        "{:?}",
+        reader.files()[0]
+    );
+    let topic = &reader
+        .topic("/gearbox/operating_point")
+        .expect("topic")
+        .info;
     assert_eq!(topic.type_name, OperatingPoint::INFO.ros_name);
     // rosbags prints the definition its own way: same layout, other text.
     assert!(
@@ -47,13 +54,17 @@ fn a_rosbags_bag_with_our_operating_point_is_read_and_decoded() {
         "{:?}",
         topic.check
     );
-    assert!(matches!(topic.offered_qos_profiles.as_str(), "" | "[]"), "{}", topic.offered_qos_profiles);
+    assert!(
+        matches!(topic.offered_qos_profiles.as_str(), "" | "[]"),
+        "{}",
+        topic.offered_qos_profiles
+    );
     // rosbags computed the REP 2011 hash of the type it registered; ours is the same.
     let yaml: serde_yaml_ng::Value =
         serde_yaml_ng::from_str(&std::fs::read_to_string(bag.join("metadata.yaml")).unwrap())
             .unwrap();
-    let hash = &yaml["rosbag2_bagfile_information"]["topics_with_message_count"][0]
-        ["topic_metadata"]["type_description_hash"];
+    let hash = &yaml["rosbag2_bagfile_information"]["topics_with_message_count"][0]["topic_metadata"]
+        ["type_description_hash"];
     assert_eq!(
         hash.as_str(),
         Some(gearbox_twin::bag::rihs::type_hash(OperatingPoint::INFO).as_str())

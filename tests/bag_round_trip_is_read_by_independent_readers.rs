@@ -37,12 +37,15 @@ struct Write<'a> {
 impl MessageVisitor for Write<'_> {
     fn visit<T: RosMessage>(&mut self) {
         let topic_name = topic_of(T::INFO.package, T::INFO.name);
-        let qos = if self.n % 2 == 0 {
+        let qos = if self.n.is_multiple_of(2) {
             QosProfile::default()
         } else {
             QosProfile::sensor_data()
         };
-        let topic = self.bag.add_topic::<T>(&topic_name, &qos).expect("adds topic");
+        let topic = self
+            .bag
+            .add_topic::<T>(&topic_name, &qos)
+            .expect("adds topic");
         for seed in SEEDS {
             let msg = T::sample(seed);
             let log_time = T0 + self.n * 1_000_000;
@@ -67,7 +70,10 @@ struct Check<'a> {
 impl MessageVisitor for Check<'_> {
     fn visit<T: RosMessage>(&mut self) {
         let topic = topic_of(T::INFO.package, T::INFO.name);
-        let decoded = self.reader.decode_topic::<T>(&topic).expect("decodes typed");
+        let decoded = self
+            .reader
+            .decode_topic::<T>(&topic)
+            .expect("decodes typed");
         let values: Vec<T> = decoded.into_iter().map(|(_, v)| v).collect();
         let expected: Vec<T> = SEEDS.iter().map(|&s| T::sample(s)).collect();
         assert_eq!(values, expected, "{topic}");
@@ -116,13 +122,25 @@ fn every_type_round_trips_through_our_reader_mcap_ros2_and_rosbags() {
     visit_all(&mut check);
     assert_eq!(check.checked as u64, total);
     for (m, (topic, ty, log_time, _)) in reader.messages().iter().zip(&expected) {
-        assert_eq!((&m.topic.name, m.topic.type_name.as_str(), m.log_time), (topic, *ty, *log_time));
+        assert_eq!(
+            (&m.topic.name, m.topic.type_name.as_str(), m.log_time),
+            (topic, *ty, *log_time)
+        );
     }
     // The stamp is the publish time (a std_msgs/Header or builtin_interfaces/Time first), else
     // the log time.
     for m in reader.messages() {
-        let first = m.topic.known.expect("ours").fields.first().map(|f| f.idl_type);
-        if matches!(first, Some("std_msgs/msg/Header" | "builtin_interfaces/msg/Time")) {
+        let first = m
+            .topic
+            .known
+            .expect("ours")
+            .fields
+            .first()
+            .map(|f| f.idl_type);
+        if matches!(
+            first,
+            Some("std_msgs/msg/Header" | "builtin_interfaces/msg/Time")
+        ) {
             let sec = i32::from_le_bytes(m.data[4..8].try_into().unwrap());
             let nsec = u32::from_le_bytes(m.data[8..12].try_into().unwrap());
             assert_eq!(m.publish_time, sec as u64 * 1_000_000_000 + nsec as u64);
@@ -135,7 +153,12 @@ fn every_type_round_trips_through_our_reader_mcap_ros2_and_rosbags() {
     let theirs = bag_common::independent_read(&dir);
     let mcap = &theirs["mcap"][0];
     assert_eq!(mcap["profile"], "ros2");
-    assert!(mcap["library"].as_str().unwrap().starts_with("gearbox-twin/"));
+    assert!(
+        mcap["library"]
+            .as_str()
+            .unwrap()
+            .starts_with("gearbox-twin/")
+    );
     assert_eq!(mcap["has_summary"], true);
     assert_eq!(mcap["statistics"]["message_count"], total);
     assert_eq!(mcap["chunk_compression"], json!(["zstd"]));
@@ -148,7 +171,10 @@ fn every_type_round_trips_through_our_reader_mcap_ros2_and_rosbags() {
         assert_eq!(ch["schema_encoding"], "ros2msg", "{topic}");
         let qos = ch["metadata"]["offered_qos_profiles"].as_str().unwrap();
         assert!(qos.starts_with("- history: keep_last\n  depth: "), "{qos}");
-        assert!(qos.contains("avoid_ros_namespace_conventions: false"), "{qos}");
+        assert!(
+            qos.contains("avoid_ros_namespace_conventions: false"),
+            "{qos}"
+        );
     }
     let rosbags = &theirs["rosbags"];
     assert_eq!(rosbags["message_count"], total);
@@ -164,7 +190,10 @@ fn every_type_round_trips_through_our_reader_mcap_ros2_and_rosbags() {
         assert_eq!(t["serialization_format"], "cdr", "{topic}");
         // REP 2011 type hash: ours (metadata.yaml) equals rosbags' own computation.
         assert_eq!(t["digest"], t["rihs01"], "{topic}");
-        assert!(t["digest"].as_str().unwrap().starts_with("RIHS01_"), "{topic}");
+        assert!(
+            t["digest"].as_str().unwrap().starts_with("RIHS01_"),
+            "{topic}"
+        );
         let depth = t["qos"][0]["depth"].as_u64().unwrap();
         let reliability = t["qos"][0]["reliability"].as_str().unwrap();
         assert!(

@@ -19,7 +19,9 @@ const T0: u64 = 1_700_000_000_000_000_000;
 fn message(i: u64) -> OperatingPoint {
     OperatingPoint {
         header: std_msgs::Header {
-            stamp: gearbox_twin::msgs::builtin_interfaces::Time::from_nanos((T0 + i * 1_000_000) as i64),
+            stamp: gearbox_twin::msgs::builtin_interfaces::Time::from_nanos(
+                (T0 + i * 1_000_000) as i64,
+            ),
             frame_id: "sun".into(),
         },
         input_speed: 100.0 + i as f64 * 1e-3,
@@ -44,10 +46,11 @@ fn sigkill_child_records_until_killed() {
         .expect("topic");
     let mut out = std::io::stdout().lock();
     for i in 0.. {
-        bag.write(&topic, T0 + i * 1_000_000, &message(i)).expect("writes");
+        bag.write(&topic, T0 + i * 1_000_000, &message(i))
+            .expect("writes");
         writeln!(out, "{i}").expect("stdout");
         out.flush().expect("stdout");
-        if i % 50 == 0 {
+        if i.is_multiple_of(50) {
             std::thread::sleep(std::time::Duration::from_millis(1));
         }
     }
@@ -58,7 +61,12 @@ fn sigkill_loses_at_most_the_open_chunk_and_recover_finishes_the_bag() {
     let tmp = tempfile::tempdir().expect("temp dir");
     let dir = tmp.path().join("killed");
     let mut child = Command::new(std::env::current_exe().expect("test binary"))
-        .args(["--exact", "sigkill_child_records_until_killed", "--nocapture", "--test-threads=1"])
+        .args([
+            "--exact",
+            "sigkill_child_records_until_killed",
+            "--nocapture",
+            "--test-threads=1",
+        ])
         .env("BAG_SIGKILL_CHILD", &dir)
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
@@ -85,7 +93,10 @@ fn sigkill_loses_at_most_the_open_chunk_and_recover_finishes_the_bag() {
     let status = child.wait().expect("waits");
     assert!(!status.success(), "the recorder was killed");
     let written = last_written.expect("the recorder wrote") + 1;
-    assert!(!dir.join("metadata.yaml").exists(), "a killed recorder writes no metadata.yaml");
+    assert!(
+        !dir.join("metadata.yaml").exists(),
+        "a killed recorder writes no metadata.yaml"
+    );
 
     let record = 31 + to_cdr(&message(0)).expect("encodes").len() as u64;
     let per_chunk = CHUNK / record + 1;
@@ -93,13 +104,23 @@ fn sigkill_loses_at_most_the_open_chunk_and_recover_finishes_the_bag() {
     // Our reader, on the unfinished bag: everything but the open chunk, with the cut reported.
     let reader = BagReader::open(&dir).expect("reads the unfinished bag");
     let read = reader.message_count();
-    assert!(read <= written && written - read <= per_chunk, "written {written}, read {read}, chunk {per_chunk}");
+    assert!(
+        read <= written && written - read <= per_chunk,
+        "written {written}, read {read}, chunk {per_chunk}"
+    );
     assert!(read >= 1500, "read {read}");
     let file = &reader.files()[0];
     assert!(!file.finished);
-    assert!(reader.warnings().iter().any(|w| matches!(w, BagWarning::NoMetadata { .. })));
+    assert!(
+        reader
+            .warnings()
+            .iter()
+            .any(|w| matches!(w, BagWarning::NoMetadata { .. }))
+    );
     let cut = reader.warnings().iter().find_map(|w| match w {
-        BagWarning::Truncated { lost_bytes, offset, .. } => Some((*lost_bytes, *offset)),
+        BagWarning::Truncated {
+            lost_bytes, offset, ..
+        } => Some((*lost_bytes, *offset)),
         _ => None,
     });
     // The kill may land between chunks (nothing lost) or in one (its bytes lost).
@@ -126,7 +147,11 @@ fn sigkill_loses_at_most_the_open_chunk_and_recover_finishes_the_bag() {
     assert!(dir.join("metadata.yaml").is_file());
     assert!(dir.join("killed_0.mcap.orig").is_file());
     let recovered = BagReader::open(&dir).expect("reads the recovered bag");
-    assert!(recovered.warnings().is_empty(), "{:?}", recovered.warnings());
+    assert!(
+        recovered.warnings().is_empty(),
+        "{:?}",
+        recovered.warnings()
+    );
     assert!(recovered.files()[0].finished);
     assert_eq!(
         recovered
@@ -134,13 +159,16 @@ fn sigkill_loses_at_most_the_open_chunk_and_recover_finishes_the_bag() {
             .expect("decodes"),
         values
     );
-    assert_eq!(recover(&dir).expect("second recover").already_finished, true);
+    assert!(recover(&dir).expect("second recover").already_finished);
 
     let theirs = bag_common::independent_read(&dir);
     assert_eq!(theirs["mcap"][0]["has_summary"], true);
     assert_eq!(theirs["mcap"][0]["statistics"]["message_count"], read);
     assert_eq!(theirs["rosbags"]["message_count"], read);
-    assert_eq!(theirs["rosbags"]["messages"].as_array().unwrap().len() as u64, read);
+    assert_eq!(
+        theirs["rosbags"]["messages"].as_array().unwrap().len() as u64,
+        read
+    );
     let last = &theirs["rosbags"]["messages"][read as usize - 1]["value"];
     assert_eq!(last["input_speed"], message(read - 1).input_speed);
     let _ = OperatingPoint::INFO;

@@ -195,7 +195,11 @@ impl fmt::Display for BagWarning {
                 path.display()
             ),
             BagWarning::MetadataMismatch { path, what } => {
-                write!(f, "{}: metadata.yaml disagrees with the files: {what}", path.display())
+                write!(
+                    f,
+                    "{}: metadata.yaml disagrees with the files: {what}",
+                    path.display()
+                )
             }
             BagWarning::LogTimeBackwards {
                 path,

@@ -79,7 +79,10 @@ impl BagInfo {
                     .unwrap_or_default()
             })
             .collect();
-        out.push_str(&format!("Files:             {}\n", names.join("\n                   ")));
+        out.push_str(&format!(
+            "Files:             {}\n",
+            names.join("\n                   ")
+        ));
         out.push_str(&format!("Bag size:          {}\n", human_size(self.size)));
         out.push_str(&format!("Storage id:        {}\n", self.storage_identifier));
         out.push_str(&format!("ROS Distro:        {}\n", self.ros_distro));
@@ -93,7 +96,10 @@ impl BagInfo {
             out.push_str(&format!("End:               {}\n", stamp_text(end)));
         }
         out.push_str(&format!("Messages:          {}\n", self.message_count));
-        out.push_str(&format!("Topic information: {}", if self.topics.is_empty() { "\n" } else { "" }));
+        out.push_str(&format!(
+            "Topic information: {}",
+            if self.topics.is_empty() { "\n" } else { "" }
+        ));
         for (i, t) in self.topics.iter().enumerate() {
             let pad = if i == 0 { "" } else { "                   " };
             let note = match &t.schema {

@@ -141,7 +141,10 @@ pub fn qos_yaml(profiles: &[QosProfile]) -> String {
         }
     }
     let time = |out: &mut String, key: &str, t: RmwTime| {
-        out.push_str(&format!("  {key}:\n    sec: {}\n    nsec: {}\n", t.sec, t.nsec));
+        out.push_str(&format!(
+            "  {key}:\n    sec: {}\n    nsec: {}\n",
+            t.sec, t.nsec
+        ));
     };
     let mut out = String::new();
     for p in profiles {
@@ -152,7 +155,11 @@ pub fn qos_yaml(profiles: &[QosProfile]) -> String {
         time(&mut out, "deadline", p.deadline);
         time(&mut out, "lifespan", p.lifespan);
         out.push_str(&format!("  liveliness: {}\n", name(&p.liveliness)));
-        time(&mut out, "liveliness_lease_duration", p.liveliness_lease_duration);
+        time(
+            &mut out,
+            "liveliness_lease_duration",
+            p.liveliness_lease_duration,
+        );
         out.push_str(&format!(
             "  avoid_ros_namespace_conventions: {}\n",
             p.avoid_ros_namespace_conventions
@@ -186,10 +193,7 @@ fn parse_profile(item: &serde_yaml_ng::Value) -> Result<QosProfile, String> {
             .ok_or_else(|| format!("offered_qos_profiles: `{key}` is missing"))
     };
     // rosbag2 ≤ 8 writes the rmw enum's integer; ≥ 9 its lower-case name.
-    fn policy<T: for<'de> Deserialize<'de>>(v: &Value, by_number: &[T], unknown: T) -> T
-    where
-        T: Copy,
-    {
+    fn policy<T: for<'de> Deserialize<'de> + Copy>(v: &Value, by_number: &[T], unknown: T) -> T {
         match v {
             Value::Number(n) => n
                 .as_u64()
@@ -225,12 +229,24 @@ fn parse_profile(item: &serde_yaml_ng::Value) -> Result<QosProfile, String> {
             .ok_or("offered_qos_profiles: `depth` is not an integer")? as u32,
         reliability: policy(
             get("reliability")?,
-            &[R::SystemDefault, R::Reliable, R::BestEffort, R::Unknown, R::BestAvailable],
+            &[
+                R::SystemDefault,
+                R::Reliable,
+                R::BestEffort,
+                R::Unknown,
+                R::BestAvailable,
+            ],
             R::Unknown,
         ),
         durability: policy(
             get("durability")?,
-            &[D::SystemDefault, D::TransientLocal, D::Volatile, D::Unknown, D::BestAvailable],
+            &[
+                D::SystemDefault,
+                D::TransientLocal,
+                D::Volatile,
+                D::Unknown,
+                D::BestAvailable,
+            ],
             D::Unknown,
         ),
         deadline: time("deadline")?,

@@ -280,7 +280,9 @@ impl BagReader {
         reader.messages.sort_by_key(|m| m.log_time);
         let total: u64 = reader.files.iter().map(|f| f.messages).sum();
         if total == 0 {
-            reader.warnings.push(BagWarning::Empty { path: path.clone() });
+            reader
+                .warnings
+                .push(BagWarning::Empty { path: path.clone() });
         }
         if let Some(meta) = &reader.metadata
             && let Some(expected) = meta.message_count
@@ -338,7 +340,10 @@ impl BagReader {
 
     /// First and last log time of the kept messages (ns), if any.
     pub fn time_range(&self) -> Option<(u64, u64)> {
-        Some((self.messages.first()?.log_time, self.messages.last()?.log_time))
+        Some((
+            self.messages.first()?.log_time,
+            self.messages.last()?.log_time,
+        ))
     }
 
     /// Every message of `topic` decoded as `T`, in log-time order, with its log time.
@@ -461,16 +466,19 @@ impl OrderCheck {
     }
 
     fn warnings(self) -> Vec<BagWarning> {
-        let log = self.log.into_iter().map(|(topic, (index, t, previous, count, path))| {
-            BagWarning::LogTimeBackwards {
-                path,
-                topic,
-                index,
-                log_time: t,
-                previous,
-                count,
-            }
-        });
+        let log = self
+            .log
+            .into_iter()
+            .map(
+                |(topic, (index, t, previous, count, path))| BagWarning::LogTimeBackwards {
+                    path,
+                    topic,
+                    index,
+                    log_time: t,
+                    previous,
+                    count,
+                },
+            );
         let stamp = self
             .stamp
             .into_iter()
@@ -555,14 +563,13 @@ impl Accumulator {
                     .insert(header.id, (header.name, header.encoding, data.into_owned()));
             }
             Record::Channel(c) => {
-                let (type_name, schema_encoding, schema) = match c.schema_id {
-                    0 => Default::default(),
-                    id => self
-                        .schemas
-                        .get(&id)
-                        .cloned()
-                        .ok_or_else(|| format!("channel {} uses unknown schema {id}", c.topic))?,
-                };
+                let (type_name, schema_encoding, schema) =
+                    match c.schema_id {
+                        0 => Default::default(),
+                        id => self.schemas.get(&id).cloned().ok_or_else(|| {
+                            format!("channel {} uses unknown schema {id}", c.topic)
+                        })?,
+                    };
                 self.channels.insert(
                     c.id,
                     ChannelDef {
@@ -680,7 +687,10 @@ pub(crate) fn scan_file(path: &Path, skip_corrupt: bool) -> Result<Scan, BagErro
             }
         };
         if left < 9 {
-            cut(format!("only {left} bytes left, a record header is 9"), &mut warnings);
+            cut(
+                format!("only {left} bytes left, a record header is 9"),
+                &mut warnings,
+            );
             report.lost_bytes = if data_end { 0 } else { left };
             break;
         }
@@ -717,9 +727,8 @@ pub(crate) fn scan_file(path: &Path, skip_corrupt: bool) -> Result<Scan, BagErro
         if opcode == op::FOOTER {
             // Footer, then the closing magic: a finished file.
             let mut end = [0u8; 8];
-            let closed = size - next_offset == 8
-                && input.read_exact(&mut end).is_ok()
-                && end == mcap::MAGIC;
+            let closed =
+                size - next_offset == 8 && input.read_exact(&mut end).is_ok() && end == mcap::MAGIC;
             report.finished = data_end && closed;
             if !report.finished {
                 warnings.push(BagWarning::NoSummary {

@@ -22,7 +22,11 @@ fn normalise_type(ty: &str, package: &str) -> String {
         None => (ty, ""),
     };
     // `[<=N]` is an unbounded sequence on the wire; `string<=N` a string.
-    let array = if array.starts_with("[<=") { "[]" } else { array };
+    let array = if array.starts_with("[<=") {
+        "[]"
+    } else {
+        array
+    };
     let base = base.split("<=").next().unwrap_or(base);
     let base = match base {
         "char" | "byte" => "uint8".to_string(),
@@ -133,7 +137,12 @@ mod tests {
             .lines()
             .map(|l| l.split('#').next().unwrap_or("").trim_end())
             .map(|l| l.replace("std_msgs/Header header", "Header header"))
-            .map(|l| l.replace("MSG: builtin_interfaces/Time", "MSG: builtin_interfaces/msg/Time"))
+            .map(|l| {
+                l.replace(
+                    "MSG: builtin_interfaces/Time",
+                    "MSG: builtin_interfaces/msg/Time",
+                )
+            })
             .collect::<Vec<_>>()
             .join("\n");
         assert_eq!(compare(name, ours, &reprinted), Ok(()));

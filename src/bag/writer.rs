@@ -295,9 +295,10 @@ impl BagWriter {
             });
         }
         let file = self.file.clone();
-        let mcap = self.mcap.as_mut().ok_or_else(|| BagError::Finished {
-            path: file.clone(),
-        })?;
+        let mcap = self
+            .mcap
+            .as_mut()
+            .ok_or_else(|| BagError::Finished { path: file.clone() })?;
         let err = |action, source| BagError::Mcap {
             path: file.clone(),
             action,
