@@ -215,6 +215,7 @@ mod tests {
 
     #[test]
     fn sha256_matches_fips_vectors() {
+        // FIPS 180-2 examples (also `sha256sum`).
         assert_eq!(
             hex(sha256(b"abc")),
             "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
@@ -227,7 +228,7 @@ mod tests {
             hex(sha256(
                 b"abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"
             )),
-            "248d6a61d20638b8e5c0ccb32ff63da58ffa4cc9cdf1f67d8eb1f35d2c6d8e7c"
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1"
         );
     }
 
