@@ -702,14 +702,17 @@ pub(crate) fn scan_file(path: &Path, skip_corrupt: bool) -> Result<Scan, BagErro
             head[1], head[2], head[3], head[4], head[5], head[6], head[7], head[8],
         ]);
         if len > left - 9 {
-            cut(
+            let what = if opcode == op::CHUNK && len == u64::MAX {
+                // The writer's placeholder: the chunk was being written when the file ended.
+                format!("an unfinished chunk ({} bytes of it were written)", left)
+            } else {
                 format!(
                     "the {} record claims {len} bytes, {} are left",
                     record_name(opcode),
                     left - 9
-                ),
-                &mut warnings,
-            );
+                )
+            };
+            cut(what, &mut warnings);
             report.lost_bytes = if data_end { 0 } else { left };
             break;
         }

@@ -398,11 +398,12 @@ impl BagWriter {
         cdr: &[u8],
     ) -> Result<(), BagError> {
         let sequence = self.state(topic)?.count as u32;
-        let file = self.file.clone();
-        let mcap = self
-            .mcap
-            .as_mut()
-            .ok_or_else(|| BagError::Finished { path: file.clone() })?;
+        // The hot path: no allocation unless it fails.
+        let Some(mcap) = self.mcap.as_mut() else {
+            return Err(BagError::Finished {
+                path: self.file.clone(),
+            });
+        };
         let header = mcap::records::MessageHeader {
             channel_id: topic.channel,
             sequence,
@@ -411,7 +412,7 @@ impl BagWriter {
         };
         mcap.write_to_known_channel(&header, cdr)
             .map_err(|source| BagError::Mcap {
-                path: file,
+                path: self.file.clone(),
                 action: "message write",
                 topic: Some(self.topics[topic.slot].name.clone()),
                 source,
@@ -437,13 +438,13 @@ impl BagWriter {
     /// the OS, so that a crash after it loses nothing written before. Cheap when no chunk is
     /// open; a recorder may call it on a timer.
     pub fn flush(&mut self) -> Result<(), BagError> {
-        let file = self.file.clone();
-        let mcap = self
-            .mcap
-            .as_mut()
-            .ok_or_else(|| BagError::Finished { path: file.clone() })?;
+        let Some(mcap) = self.mcap.as_mut() else {
+            return Err(BagError::Finished {
+                path: self.file.clone(),
+            });
+        };
         mcap.flush().map_err(|source| BagError::Mcap {
-            path: file,
+            path: self.file.clone(),
             action: "chunk flush",
             topic: None,
             source,
