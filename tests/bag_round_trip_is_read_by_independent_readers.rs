@@ -8,7 +8,7 @@
 
 mod bag_common;
 
-use gearbox_twin::bag::{BagReader, BagWarning, BagWriter, QosProfile, SchemaCheck};
+use gearbox_twin::bag::{BagReader, BagWarning, BagWriter, QosProfile, ReadOptions, SchemaCheck};
 use gearbox_twin::msgs::{MESSAGES, MessageVisitor, RosMessage, visit_all};
 use serde_json::{Value, json};
 
@@ -148,6 +148,20 @@ fn every_type_round_trips_through_our_reader_mcap_ros2_and_rosbags() {
             assert_eq!(m.publish_time, m.log_time);
         }
     }
+
+    // Keeping one topic: the others are counted, not held.
+    let one = topic_of("gearbox_twin_msgs", "OperatingPoint");
+    let filtered = BagReader::open_with(
+        &dir,
+        &ReadOptions {
+            topics: Some(vec![one.clone()]),
+            skip_corrupt: false,
+        },
+    )
+    .expect("opens");
+    assert_eq!(filtered.message_count(), total);
+    assert_eq!(filtered.messages().len(), SEEDS.len());
+    assert!(filtered.messages().iter().all(|m| m.topic.name == one));
 
     // Independent readers.
     let theirs = bag_common::independent_read(&dir);
