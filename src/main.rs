@@ -37,6 +37,9 @@ enum Command {
     Study(StudyArgs),
     /// Run the twin as a ROS 2 node (topics under its namespace; see README "Run the node").
     Run(RunArgs),
+    /// Inspect and repair rosbag2 MCAP bags (`info`, `recover`).
+    #[command(subcommand)]
+    Bag(gearbox_twin::bag::cli::BagCommand),
 }
 
 #[derive(Args)]
@@ -486,6 +489,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Fe(args) => run_fe(args),
         Command::Study(args) => study(args),
         Command::Run(args) => run_node(args),
+        Command::Bag(command) => run_bag(&command),
         Command::Geometry(args) => {
             let cfg = load(&args.config)?;
             let set = GearSet::new(&cfg).map_err(|e| Failure(format!("error: {e}")))?;
@@ -510,6 +514,12 @@ fn run(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
     }
+}
+
+/// `gearbox-twin bag …` (src/bag/cli.rs).
+fn run_bag(command: &gearbox_twin::bag::cli::BagCommand) -> Result<(), Failure> {
+    emit(&gearbox_twin::bag::cli::run(command).map_err(Failure)?);
+    Ok(())
 }
 
 fn main() -> ExitCode {
