@@ -18,7 +18,7 @@ pub fn min_max_per_column(
     let columns = columns.max(1);
     let span = x_hi - x_lo;
     let column = |v: f64| -> usize {
-        if !(span > 0.0) {
+        if span.is_nan() || span <= 0.0 {
             return 0;
         }
         let c = ((v - x_lo) / span * columns as f64).floor();

@@ -158,6 +158,12 @@ fn data_range(chart: &Chart, along_x: bool) -> Option<(f64, f64)> {
     })
 }
 
+fn has_markers(c: &Chart) -> bool {
+    c.series
+        .iter()
+        .any(|s| matches!(s.style, Style::Markers | Style::LineMarkers))
+}
+
 fn check_range(chart: &Chart, axis: &'static str, r: Option<(f64, f64)>) -> Result<(), PlotError> {
     if let Some((lo, hi)) = r
         && !(lo.is_finite() && hi.is_finite() && lo < hi)
@@ -204,10 +210,27 @@ fn validate(fig: &Figure) -> Result<(), PlotError> {
     Ok(())
 }
 
-fn axis_ticks(fixed: Option<(f64, f64)>, data: Option<(f64, f64)>, intervals: usize) -> Ticks {
+/// Ticks of one axis: inside a fixed range, else covering the data. With `pad`, data that
+/// would touch an end of the axis (a line running along the frame) is first widened by 2 %
+/// each side. Charts with markers are not padded: markers are not clipped at the frame.
+fn axis_ticks(
+    fixed: Option<(f64, f64)>,
+    data: Option<(f64, f64)>,
+    intervals: usize,
+    pad: bool,
+) -> Ticks {
     match (fixed, data) {
         (Some((lo, hi)), _) => ticks::within(lo, hi, intervals),
-        (None, Some((lo, hi))) => ticks::covering(lo, hi, intervals),
+        (None, Some((lo, hi))) => {
+            let t = ticks::covering(lo, hi, intervals);
+            let room = 0.005 * (t.hi - t.lo);
+            if pad && hi > lo && (lo - t.lo < room || t.hi - hi < room) {
+                let d = 0.02 * (hi - lo);
+                ticks::covering(lo - d, hi + d, intervals)
+            } else {
+                t
+            }
+        }
         (None, None) => ticks::covering(0.0, 1.0, intervals),
     }
 }
@@ -240,7 +263,7 @@ pub(crate) fn build(fig: &Figure) -> Result<Scene, PlotError> {
     let cell_w = w / cols as f64;
     let cell_h = (h - top) / rows as f64;
     let x_intervals = (((cell_w - 200.0) / 90.0).floor() as usize).clamp(2, 10);
-    let y_intervals = (((cell_h - 70.0) / 45.0).floor() as usize).clamp(2, 8);
+    let y_intervals = (((cell_h - 60.0) / 32.0).floor() as usize).clamp(3, 8);
 
     // Shared x: the first fixed range of any panel, else the union of the data.
     let shared_fixed = fig.panels.iter().find_map(|c| c.x.range);
@@ -253,16 +276,24 @@ pub(crate) fn build(fig: &Figure) -> Result<Scene, PlotError> {
         .iter()
         .map(|c| {
             if share_x {
-                axis_ticks(shared_fixed, shared_data, x_intervals)
+                axis_ticks(shared_fixed, shared_data, x_intervals, false)
             } else {
-                axis_ticks(c.x.range, data_range(c, true), x_intervals)
+                let pad = c.equal_aspect && !has_markers(c);
+                axis_ticks(c.x.range, data_range(c, true), x_intervals, pad)
             }
         })
         .collect();
     let mut yt: Vec<Ticks> = fig
         .panels
         .iter()
-        .map(|c| axis_ticks(c.y.range, data_range(c, false), y_intervals))
+        .map(|c| {
+            axis_ticks(
+                c.y.range,
+                data_range(c, false),
+                y_intervals,
+                !has_markers(c),
+            )
+        })
         .collect();
 
     // Margins common to all panels, so that stacked x axes line up.
@@ -475,13 +506,15 @@ pub(crate) fn build(fig: &Figure) -> Result<Scene, PlotError> {
                         .zip(&s.y)
                         .filter(|(x, y)| x.is_finite() && y.is_finite())
                         .map(|(&x, &y)| [xm.px(x), ym.px(y)])
+                        .filter(|p| inside(&plot, p))
                         .collect();
                 let keep = decimate::by_distance(&all, 0.5 * s.marker_radius);
                 prims.push(Prim::Markers {
                     points: keep.into_iter().map(|k| all[k]).collect(),
                     colour,
                     radius: s.marker_radius,
-                    clip: Some(clip),
+                    // Whole markers at the frame (x = 0 of a trend); those outside are dropped.
+                    clip: None,
                     series: series.clone(),
                 });
             }
@@ -559,6 +592,11 @@ fn ink_line(a: [f64; 2], b: [f64; 2]) -> Prim {
         clip: None,
         series: None,
     }
+}
+
+fn inside(r: &Rect, p: &[f64; 2]) -> bool {
+    let e = 1e-6;
+    p[0] >= r.x - e && p[0] <= r.right() + e && p[1] >= r.y - e && p[1] <= r.bottom() + e
 }
 
 /// Index ranges of the maximal runs of points with both coordinates finite.

@@ -21,6 +21,9 @@ pub const FONT_CANDIDATES: &[&str] = &[
     "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
 ];
 
+/// Points per stroked piece of a long polyline.
+const CHUNK: usize = 32;
+
 /// A TrueType / OpenType font held in memory, checked to parse.
 #[derive(Clone)]
 pub struct Font {
@@ -174,34 +177,50 @@ pub(crate) fn render(scene: &Scene, font: Option<&Font>) -> Result<Vec<u8>, Plot
                 clip,
                 ..
             } => {
-                let mut pb = PathBuilder::with_capacity(points.len(), points.len());
-                for (i, q) in points.iter().enumerate() {
-                    if i == 0 {
-                        pb.move_to(q[0] as f32, q[1] as f32);
-                    } else {
-                        pb.line_to(q[0] as f32, q[1] as f32);
-                    }
-                }
-                let Some(path) = pb.finish() else { continue };
                 let w = *width as f32;
+                let dash = if *dashed {
+                    StrokeDash::new(vec![4.0 * w, 3.0 * w], 0.0)
+                } else {
+                    None
+                };
+                // Long polylines are stroked in short overlapping pieces: tiny-skia's
+                // anti-aliased fill slows down sharply with the number of edges crossing one
+                // row, which a dense trace (thousands of zigzags) maximises. Round caps join
+                // the pieces; dashed lines stay whole so that the dash pattern runs on.
+                let piece = if dash.is_some() { points.len() } else { CHUNK };
                 let s = Stroke {
                     width: w,
-                    line_cap: LineCap::Butt,
-                    line_join: LineJoin::Round,
-                    dash: if *dashed {
-                        StrokeDash::new(vec![4.0 * w, 3.0 * w], 0.0)
+                    line_cap: if points.len() > piece {
+                        LineCap::Round
                     } else {
-                        None
+                        LineCap::Butt
                     },
+                    line_join: LineJoin::Round,
+                    dash,
                     ..Stroke::default()
                 };
-                pm.stroke_path(
-                    &path,
-                    &paint(*colour),
-                    &s,
-                    Transform::identity(),
-                    mask(clip),
-                );
+                let mut start = 0;
+                while start + 1 < points.len() {
+                    let end = (start + piece).min(points.len() - 1);
+                    let mut pb = PathBuilder::with_capacity(end - start + 1, end - start + 1);
+                    for (i, q) in points[start..=end].iter().enumerate() {
+                        if i == 0 {
+                            pb.move_to(q[0] as f32, q[1] as f32);
+                        } else {
+                            pb.line_to(q[0] as f32, q[1] as f32);
+                        }
+                    }
+                    if let Some(path) = pb.finish() {
+                        pm.stroke_path(
+                            &path,
+                            &paint(*colour),
+                            &s,
+                            Transform::identity(),
+                            mask(clip),
+                        );
+                    }
+                    start = end;
+                }
             }
             Prim::Markers {
                 points,
