@@ -19,12 +19,19 @@
 //! [`Font::system`]. Without a font [`Figure::write`] still writes the PNG, without text, and
 //! says so in [`Written::png_text`]; nothing here panics.
 //!
-//! Why this route: rendering the SVG with `resvg` would pull in an SVG parser, CSS, text
-//! shaping (rustybuzz) and image decoders, about 6× the compile time (≈ 160 s CPU against
-//! ≈ 27 s for tiny-skia + ttf-parser + miniz_oxide, measured with `cargo build -j1` and this
-//! crate's `opt-level = 2` for dependencies); `plotters` brings its own layout (we would still
-//! need our SVG conventions) and a font stack. Our charts need only lines, rectangles, circles
-//! and single-line Latin text, which tiny-skia and ttf-parser cover directly.
+//! Why this route: the three crates are pure Rust and cost about 20 s of CPU in a clean build
+//! (`cargo build -j1`, this crate's `opt-level = 2` for dependencies; they compile in parallel
+//! with faer and the ROS 2 stack, so the wall-clock cost on 2 cores is less). Rendering the SVG
+//! with `resvg` 0.45 (default features: SVG parser, CSS, text shaping with rustybuzz, fontdb,
+//! image decoders) costs about 165 s of CPU, 8× more; `plotters` brings its own layout (we would
+//! still need our SVG conventions) and a font stack. Our charts need only lines, rectangles,
+//! circles and single-line text, which tiny-skia and ttf-parser cover directly. The tests'
+//! independent checkers (`roxmltree`, `png`) are dev-dependencies, about 20 s of CPU more for
+//! test builds only.
+//!
+//! Speed: a 1200×700 chart of a few thousand points renders in well under a second; anti-aliased
+//! filling costs per edge crossing a scanline, so a dense trace (≈ 4 decimated points per pixel
+//! column swinging over the whole plot height) is the slow case, about 0.4 s per such series.
 //!
 //! # Large inputs
 //! A line series with many more points than the plot has pixel columns is decimated before
