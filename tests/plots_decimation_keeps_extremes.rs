@@ -2,7 +2,7 @@
 //! extremes (a one-sample spike up and one down) exactly, and per column the drawn points span
 //! exactly the column's minimum and maximum; the SVG of such a trace stays small while its
 //! polyline still reaches the spike's pixel (0.006 px: 2-decimal coordinates). A 100 000-point
-//! locus (x not monotonic) is simplified.
+//! locus (x not monotonic) is simplified to within 0.25 px.
 
 use gearbox_twin::plot::{decimate, paper};
 
@@ -81,7 +81,7 @@ fn a_100k_point_figure_is_small_and_still_shows_the_spikes() {
 }
 
 #[test]
-fn a_100k_point_locus_is_thinned() {
+fn a_100k_point_locus_is_simplified_within_a_quarter_pixel() {
     let n = 100_000;
     let th: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
     let x: Vec<f64> = th
@@ -92,8 +92,31 @@ fn a_100k_point_locus_is_thinned() {
         .iter()
         .map(|t| 2e-5 * t.sin() + 1e-6 * (t * 27.0).sin())
         .collect();
-    let svg = paper::locus_figure("Locus", "p1", &x, &y)
-        .to_svg()
-        .expect("svg");
-    assert!(svg.len() < 600_000, "SVG is {} bytes", svg.len());
+    let fig = paper::locus_figure("Locus", "p1", &x, &y);
+    let svg = fig.to_svg().expect("svg");
+    assert!(svg.len() < 200_000, "SVG is {} bytes", svg.len());
+    // The same simplification on the pixel points: every dropped point lies within 0.25 px of
+    // the segment between the kept points around it.
+    let p = &fig.layout().expect("layout")[0];
+    let px: Vec<[f64; 2]> = x
+        .iter()
+        .zip(&y)
+        .map(|(a, b)| [p.x.px(*a), p.y.px(*b)])
+        .collect();
+    let keep = decimate::simplify(&px, 0.25);
+    assert!(keep.len() < n / 10, "{} of {n} points kept", keep.len());
+    for w in keep.windows(2) {
+        let (a, b) = (px[w[0]], px[w[1]]);
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let len2 = dx * dx + dy * dy;
+        for q in &px[w[0] + 1..w[1]] {
+            let t = if len2 > 0.0 {
+                (((q[0] - a[0]) * dx + (q[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let d = ((q[0] - a[0] - t * dx).powi(2) + (q[1] - a[1] - t * dy).powi(2)).sqrt();
+            assert!(d <= 0.25 + 1e-9, "dropped point {d} px off the drawn line");
+        }
+    }
 }

@@ -238,3 +238,25 @@ fn bad_input_is_an_error_not_a_panic() {
     let doc = parse(&svg);
     assert_eq!(polyline_points(&doc, "gappy").len(), 2);
 }
+
+#[test]
+fn markers_outside_a_fixed_range_are_dropped() {
+    let fig = Figure::single(
+        Chart::new("m", "x [m]", "y [-]")
+            .x_range(0.0, 1.0)
+            .y_range(0.0, 1.0)
+            .with(Series::markers(
+                "pts",
+                &[0.0, 0.5, 1.5, 1.0],
+                &[0.0, 0.5, 0.5, 2.0],
+            )),
+    );
+    let svg = fig.to_svg().expect("svg");
+    let doc = parse(&svg);
+    let g = doc
+        .descendants()
+        .find(|n| n.attribute("data-name") == Some("pts"))
+        .expect("marker group");
+    // (0, 0) sits on the frame corner and is kept whole; (1.5, 0.5) and (1, 2) are outside.
+    assert_eq!(g.children().filter(|c| c.has_tag_name("circle")).count(), 2);
+}
