@@ -3,11 +3,18 @@
 //! params YAML file (`/**: ros__parameters:`) is what get_parameters returns; a valid
 //! publish_rate is accepted and takes effect (windows of 1e-4 s steps shrink from 100 to 50
 //! steps at 200 Hz); out-of-range values are refused with a reason naming the parameter and its
-//! range, and the value in force stays. Inside scripts/isolated (scripts/test), domain 23.
+//! range, and the value in force stays. describe_parameters returns the descriptions,
+//! read-only flags and ranges of src/twin/params.rs (rcl_interfaces/ParameterDescriptor:
+//! floating_point_range for doubles, integer_range for integers), list_parameters and
+//! get_parameter_types agree with them, and the read-only frame_id is refused.
+//! Inside scripts/isolated (scripts/test), domain 23.
 
 use gearbox_twin::msgs::{self, RosMessage};
+use ros2_client::parameters::raw::ParameterType;
 use ros2_client::rcl_interfaces::{
-    GetParametersRequest, GetParametersResponse, SetParametersRequest, SetParametersResponse,
+    DescribeParametersRequest, DescribeParametersResponse, GetParameterTypesRequest,
+    GetParameterTypesResponse, GetParametersRequest, GetParametersResponse, ListParametersRequest,
+    ListParametersResponse, SetParametersRequest, SetParametersResponse,
 };
 use ros2_client::{
     Context, ContextOptions, Message, Name, Node, NodeName, NodeOptions, Parameter, ParameterValue,
@@ -52,32 +59,32 @@ fn call<Req: Message + Clone + 'static, Resp: Message + 'static>(
     panic!("no response from the parameter service");
 }
 
+fn client<Req: Message + Clone + 'static, Resp: Message + 'static>(
+    node: &mut Node,
+    service: &str,
+    type_name: &str,
+) -> Client<Req, Resp> {
+    let qos = ros2_client::QosProfile::publisher_default();
+    node.create_client(
+        ServiceMapping::Enhanced,
+        &Name::parse(&format!("/gearbox_twin/{service}")).unwrap(),
+        &ServiceTypeName::new("rcl_interfaces", type_name),
+        qos.clone(),
+        qos,
+    )
+    .unwrap()
+}
+
 fn services(
     node: &mut Node,
 ) -> (
     Client<GetParametersRequest, GetParametersResponse>,
     Client<SetParametersRequest, SetParametersResponse>,
 ) {
-    let qos = ros2_client::QosProfile::publisher_default();
-    let get = node
-        .create_client(
-            ServiceMapping::Enhanced,
-            &Name::parse("/gearbox_twin/get_parameters").unwrap(),
-            &ServiceTypeName::new("rcl_interfaces", "GetParameters"),
-            qos.clone(),
-            qos.clone(),
-        )
-        .unwrap();
-    let set = node
-        .create_client(
-            ServiceMapping::Enhanced,
-            &Name::parse("/gearbox_twin/set_parameters").unwrap(),
-            &ServiceTypeName::new("rcl_interfaces", "SetParameters"),
-            qos.clone(),
-            qos,
-        )
-        .unwrap();
-    (get, set)
+    (
+        client(node, "get_parameters", "GetParameters"),
+        client(node, "set_parameters", "SetParameters"),
+    )
 }
 
 fn get(client: &Client<GetParametersRequest, GetParametersResponse>, name: &str) -> ParameterValue {
@@ -152,6 +159,12 @@ fn parameters_get_and_set_through_the_services_from_a_second_node() {
         .create_subscription::<msgs::BearingLoads>(&topic, None)
         .unwrap();
     let (getc, setc) = services(&mut node);
+    let describec: Client<DescribeParametersRequest, DescribeParametersResponse> =
+        client(&mut node, "describe_parameters", "DescribeParameters");
+    let listc: Client<ListParametersRequest, ListParametersResponse> =
+        client(&mut node, "list_parameters", "ListParameters");
+    let typesc: Client<GetParameterTypesRequest, GetParameterTypesResponse> =
+        client(&mut node, "get_parameter_types", "GetParameterTypes");
     let spinner = node.spinner().unwrap();
     std::thread::spawn(move || futures::executor::block_on(spinner.spin()));
 
@@ -161,6 +174,95 @@ fn parameters_get_and_set_through_the_services_from_a_second_node() {
         "from the params file"
     );
     assert_eq!(get(&getc, "publish_rate"), ParameterValue::Double(100.0));
+    // Descriptors: description, range and read-only flag from src/twin/params.rs.
+    let names: Vec<String> = [
+        "publish_rate",
+        "errors.sun_thickness.first_tooth",
+        "frame_id",
+        "use_sim_time",
+    ]
+    .map(String::from)
+    .to_vec();
+    let d = call(
+        &describec,
+        DescribeParametersRequest {
+            names: names.clone(),
+        },
+    )
+    .values;
+    assert_eq!(d.len(), 4);
+    assert_eq!(d[0].name, "publish_rate");
+    assert_eq!(d[0].r#type, ParameterType::DOUBLE);
+    assert!(
+        d[0].description
+            .starts_with("Publish windows per second [Hz]"),
+        "{}",
+        d[0].description
+    );
+    assert_eq!(d[0].additional_constraints, "1 <= value <= 1000 Hz");
+    assert!(!d[0].read_only);
+    assert_eq!(d[0].floating_point_range.len(), 1);
+    assert_eq!(
+        (
+            d[0].floating_point_range[0].from_value,
+            d[0].floating_point_range[0].to_value
+        ),
+        (1.0, 1000.0)
+    );
+    assert!(d[0].integer_range.is_empty());
+    // An integer range, sized to the 27-tooth sun of the preset.
+    assert_eq!(d[1].r#type, ParameterType::INTEGER);
+    assert!(d[1].floating_point_range.is_empty());
+    assert_eq!(
+        (
+            d[1].integer_range[0].from_value,
+            d[1].integer_range[0].to_value
+        ),
+        (0, 26)
+    );
+    assert!(d[2].read_only && d[2].r#type == ParameterType::STRING);
+    assert!(d[3].description.contains("/clock"), "{}", d[3].description);
+    let types = call(&typesc, GetParameterTypesRequest { names }).values;
+    assert_eq!(
+        types,
+        vec![
+            ParameterType::DOUBLE,
+            ParameterType::INTEGER,
+            ParameterType::STRING,
+            ParameterType::BOOL
+        ]
+    );
+    let listed = call(
+        &listc,
+        ListParametersRequest {
+            prefixes: vec!["solver".into()],
+            depth: 0,
+        },
+    )
+    .result;
+    assert_eq!(listed.names, vec!["solver.hht_alpha", "solver.time_step"]);
+    assert_eq!(listed.prefixes, vec!["solver"]);
+    let all = call(
+        &listc,
+        ListParametersRequest {
+            prefixes: vec![],
+            depth: 0,
+        },
+    )
+    .result;
+    assert_eq!(
+        all.names.len(),
+        30,
+        "29 of ours and use_sim_time: {:?}",
+        all.names
+    );
+    // Read-only: refused, and the value stays.
+    let (ok, reason) = set(&setc, "frame_id", ParameterValue::String("other".into()));
+    assert!(!ok && reason.contains("read-only"), "{reason}");
+    assert_eq!(
+        get(&getc, "frame_id"),
+        ParameterValue::String("gearbox".into())
+    );
     // Out of range: refused, naming the parameter and its range; the value stays.
     let (ok, reason) = set(&setc, "publish_rate", ParameterValue::Double(0.0));
     assert!(!ok);

@@ -6,13 +6,14 @@
 //! - out: `bearing_loads`, `critical_stress`, `residuals`, `status` (reliable, keep-last 10),
 //!   `bearing_load_waveform` (reliable, keep-last 10), `/diagnostics` (reliable, keep-last 10;
 //!   at 1 Hz and at once when an input is rejected);
-//! - `/rosout` logging, `/parameter_events`, the six parameter services, `/clock` under
-//!   `use_sim_time`.
+//! - `/rosout` logging, `/parameter_events`, the six parameter services ([`params`]: with our
+//!   descriptions, read-only flags and ranges), `/clock` under `use_sim_time`.
 //!
-//! Threads: ros2-client's spinner (discovery, parameter services, `/clock`), and the twin
+//! Threads: ros2-client's spinner (discovery, `/clock`), the parameter services, and the twin
 //! thread, which owns the [`Engine`] (the real model), polls the inputs between windows, paces
 //! against the clock and publishes. The main thread waits for SIGINT / SIGTERM.
 
+pub mod params;
 pub mod signal;
 
 use crate::config::GearboxConfig;
@@ -95,7 +96,7 @@ fn to_ros(v: &ParamValue) -> ParameterValue {
     }
 }
 
-fn from_ros(v: &ParameterValue) -> Option<ParamValue> {
+pub(crate) fn from_ros(v: &ParameterValue) -> Option<ParamValue> {
     Some(match v {
         ParameterValue::Integer(i) => ParamValue::Integer(*i),
         ParameterValue::Double(d) => ParamValue::Double(*d),
@@ -203,7 +204,8 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
     let (change_tx, change_rx) = mpsc::channel::<ParamChange>();
     let mut options = NodeOptions::new()
         .enable_rosout(true)
-        .start_parameter_services(true);
+        // Served by `params` (ros2-client's own know no descriptors).
+        .start_parameter_services(false);
     for (name, value) in params.values() {
         options = options.declare_parameter(name, to_ros(&value));
     }
@@ -260,6 +262,7 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         errors: subscription(&mut node, "manufacturing_errors")?,
         measured: subscription(&mut node, "measured/bearing_loads")?,
     };
+    let services = params::ParameterServices::new(&mut node)?;
     let spinner = node.spinner().map_err(dds)?;
     let spin_thread = std::thread::Builder::new()
         .name("ros2-spinner".into())
@@ -278,7 +281,16 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         params.settings.publish_rate,
         if opts.demo { ", demo profile" } else { "" }
     );
+    let (services_stop, services_stopped) = futures::channel::oneshot::channel::<()>();
     let result = std::thread::scope(|s| {
+        let serving = std::thread::Builder::new()
+            .name("parameters".into())
+            .spawn_scoped(s, || {
+                futures::executor::block_on(services.serve(&node, &shared, async {
+                    let _ = services_stopped.await;
+                }))
+            })
+            .map_err(|e| NodeError::Dds(e.to_string()))?;
         let twin = std::thread::Builder::new()
             .name("twin".into())
             .spawn_scoped(s, || {
@@ -295,12 +307,15 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
                     stop,
                 })
             });
-        match twin {
+        let result = match twin {
             Ok(handle) => handle
                 .join()
                 .unwrap_or_else(|_| Err(NodeError::Dds("the twin thread panicked".into()))),
             Err(e) => Err(NodeError::Dds(e.to_string())),
-        }
+        };
+        let _ = services_stop.send(());
+        let _ = serving.join();
+        result
     });
     rosout!(node, LogLevel::Info, "gearbox_twin: shutting down");
     node.stop_spinner();

@@ -98,6 +98,8 @@ pub enum ParamKind {
     Double,
     String,
     DoubleArray,
+    /// Only `use_sim_time` (ros2-client's own parameter).
+    Bool,
 }
 
 /// One declared parameter.
@@ -111,6 +113,8 @@ pub struct ParamSpec {
     pub range: Option<(f64, f64)>,
     /// The range in words (also for strings).
     pub constraints: &'static str,
+    /// Set only at start (params file); the parameter services refuse to change it.
+    pub read_only: bool,
 }
 
 const fn spec(
@@ -126,8 +130,26 @@ const fn spec(
         description,
         range,
         constraints,
+        read_only: false,
     }
 }
+
+/// `s`, read only.
+const fn read_only(s: ParamSpec) -> ParamSpec {
+    ParamSpec {
+        read_only: true,
+        ..s
+    }
+}
+
+/// ros2-client's built-in `use_sim_time`, described like ours.
+pub const USE_SIM_TIME: ParamSpec = spec(
+    "use_sim_time",
+    ParamKind::Bool,
+    "Pace the model against /clock (rosgraph_msgs/Clock) instead of the wall clock; the model stops when /clock stops",
+    None,
+    "true or false",
+);
 
 use ParamKind::{Double, DoubleArray, Integer, String as Str};
 
@@ -168,13 +190,13 @@ pub const SPECS: &[ParamSpec] = &[
         Some((0.0, 10.0)),
         "0 <= value <= 10 s",
     ),
-    spec(
+    read_only(spec(
         "frame_id",
         Str,
         "frame_id of the output headers: the gearbox's global frame (read at start)",
         None,
         "a non-empty ROS frame name",
-    ),
+    )),
     spec(
         "limits.max_input_speed",
         Double,
@@ -343,6 +365,34 @@ pub fn spec_of(name: &str) -> Option<&'static ParamSpec> {
     SPECS.iter().find(|s| s.name == name)
 }
 
+/// A numeric range as rcl_interfaces/ParameterDescriptor carries it (step 0: continuous).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NumericRange {
+    None,
+    /// rcl_interfaces/IntegerRange, both ends included.
+    Integer {
+        from: i64,
+        to: i64,
+    },
+    /// rcl_interfaces/FloatingPointRange, both ends included (for arrays: of each element).
+    FloatingPoint {
+        from: f64,
+        to: f64,
+    },
+}
+
+/// What `describe_parameters` answers for one parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Descriptor {
+    pub name: &'static str,
+    pub kind: ParamKind,
+    pub description: &'static str,
+    /// The range in words (rcl_interfaces' `additional_constraints`).
+    pub constraints: String,
+    pub read_only: bool,
+    pub range: NumericRange,
+}
+
 /// Why a parameter value was rejected: names the parameter and its valid range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ParamError {
@@ -450,6 +500,60 @@ impl ParamSet {
             "errors.ring_thickness.first_tooth" => V::Integer(e.ring_thickness.first_tooth as i64),
             "errors.ring_thickness.tooth_count" => V::Integer(e.ring_thickness.tooth_count as i64),
             _ => return None,
+        })
+    }
+
+    /// The descriptor of `name` (also `use_sim_time`): description, constraints, read-only flag
+    /// and numeric range, with the tooth ranges of this gear set (first_tooth < teeth,
+    /// tooth_count <= teeth).
+    pub fn descriptor(&self, name: &str) -> Option<Descriptor> {
+        let s = if name == USE_SIM_TIME.name {
+            &USE_SIM_TIME
+        } else {
+            spec_of(name)?
+        };
+        let teeth = if name.starts_with("errors.sun_thickness.") {
+            self.sun_teeth as i64
+        } else {
+            self.ring_teeth as i64
+        };
+        let (range, constraints) = match (s.kind, s.range) {
+            (ParamKind::Integer, Some(_)) if name.ends_with(".first_tooth") => (
+                NumericRange::Integer {
+                    from: 0,
+                    to: teeth - 1,
+                },
+                format!("0 <= value <= {} (a tooth of the gear)", teeth - 1),
+            ),
+            (ParamKind::Integer, Some(_)) if name.ends_with(".tooth_count") => (
+                NumericRange::Integer { from: 0, to: teeth },
+                format!("0 <= value <= {teeth} teeth"),
+            ),
+            (ParamKind::Integer, Some((lo, hi))) => (
+                NumericRange::Integer {
+                    from: lo as i64,
+                    to: hi as i64,
+                },
+                s.constraints.to_string(),
+            ),
+            (ParamKind::Double | ParamKind::DoubleArray, Some((lo, hi))) => (
+                NumericRange::FloatingPoint { from: lo, to: hi },
+                match s.kind {
+                    ParamKind::DoubleArray => {
+                        format!("{} ({} planets)", s.constraints, self.planets)
+                    }
+                    _ => s.constraints.to_string(),
+                },
+            ),
+            _ => (NumericRange::None, s.constraints.to_string()),
+        };
+        Some(Descriptor {
+            name: s.name,
+            kind: s.kind,
+            description: s.description,
+            constraints,
+            read_only: s.read_only,
+            range,
         })
     }
 
@@ -739,6 +843,51 @@ mod tests {
         }
         assert_eq!(p.values().len(), SPECS.len());
         assert_eq!(p.get("solver.time_step"), Some(ParamValue::Double(1e-4)));
+    }
+
+    #[test]
+    fn descriptors_carry_description_range_and_read_only() {
+        let p = set();
+        let d = p.descriptor("publish_rate").unwrap();
+        assert_eq!(d.kind, ParamKind::Double);
+        assert!(d.description.starts_with("Publish windows per second [Hz]"));
+        assert_eq!(
+            d.range,
+            NumericRange::FloatingPoint {
+                from: 1.0,
+                to: 1000.0
+            }
+        );
+        assert_eq!(d.constraints, "1 <= value <= 1000 Hz");
+        assert!(!d.read_only);
+        assert!(p.descriptor("frame_id").unwrap().read_only);
+        assert_eq!(p.descriptor("frame_id").unwrap().range, NumericRange::None);
+        // Tooth ranges follow this gear set (27 sun teeth, 99 ring teeth).
+        assert_eq!(
+            p.descriptor("errors.sun_thickness.first_tooth")
+                .unwrap()
+                .range,
+            NumericRange::Integer { from: 0, to: 26 }
+        );
+        assert_eq!(
+            p.descriptor("errors.ring_thickness.tooth_count")
+                .unwrap()
+                .range,
+            NumericRange::Integer { from: 0, to: 99 }
+        );
+        let u = p.descriptor("use_sim_time").unwrap();
+        assert_eq!(u.kind, ParamKind::Bool);
+        assert!(u.description.contains("/clock"));
+        assert!(p.descriptor("nope").is_none());
+        for s in SPECS {
+            let d = p.descriptor(s.name).unwrap();
+            assert_eq!(
+                matches!(d.range, NumericRange::None),
+                s.range.is_none(),
+                "{}",
+                s.name
+            );
+        }
     }
 
     #[test]
