@@ -9,7 +9,7 @@ use crate::plot::{Figure, PlotError};
 use std::path::Path;
 
 /// The paper's case figures: (file stem, planets, error kind, caption).
-const CASE_FIGURES: [(&str, usize, ErrorKind, &str); 11] = [
+const CASE_FIGURES: [(&str, usize, ErrorKind, &str); 12] = [
     (
         "fig02_normal_4p_planets",
         4,
