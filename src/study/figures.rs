@@ -76,6 +76,12 @@ const CASE_FIGURES: [(&str, usize, ErrorKind, &str); 12] = [
         ErrorKind::SunThickness,
         "Fig. 16: sun thickness error 25 µm (a quarter of the teeth), 4 planets",
     ),
+    (
+        "fig17_planet_thickness_4p",
+        4,
+        ErrorKind::PlanetThickness,
+        "Fig. 17: planet 1 thickness error 25 µm, 4 planets",
+    ),
 ];
 
 /// Figure size: small PNGs for the docs.

@@ -91,6 +91,15 @@ pub fn harmonic_share(v: &[f64], dt: f64, frequency: f64, harmonics: usize) -> f
     }
 }
 
+/// The values as `a, b, c` with `decimals` decimals (the evidence texts).
+fn list(values: &[f64], decimals: usize) -> String {
+    values
+        .iter()
+        .map(|v| format!("{v:.decimals$}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 fn spread(values: &[f64]) -> f64 {
     let max = values.iter().cloned().fold(f64::MIN, f64::max);
     let min = values.iter().cloned().fold(f64::MAX, f64::min);
@@ -296,7 +305,7 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
                 format!(
                     "planet means spread {:.2}% (threshold 1%), peak-to-peak {} N spread {:.1}% (threshold 15%)",
                     100.0 * spread(&means),
-                    p2p.iter().map(|v| format!("{v:.0}")).collect::<Vec<_>>().join(", "),
+                    list(&p2p, 0),
                     100.0 * spread(&p2p)
                 ),
             )
@@ -386,7 +395,7 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
                     means.iter().skip(1).all(|&m| means[0] > m) && share > 0.95,
                     format!(
                         "mean planet forces {} N; planet 1's mesh-averaged force is the highest in {:.0}% of the steps (threshold 95%)",
-                        means.iter().map(|v| format!("{v:.0}")).collect::<Vec<_>>().join(", "),
+                        list(&means, 0),
                         100.0 * share
                     ),
                 )
@@ -422,8 +431,8 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
                 top(&overload) == 3 && top(&peak) == 3,
                 format!(
                     "overload sharing {} and peak planet force {} N for sun / ring / radial / tangential position",
-                    overload.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>().join(", "),
-                    peak.iter().map(|v| format!("{v:.0}")).collect::<Vec<_>>().join(", ")
+                    list(&overload, 4),
+                    list(&peak, 0)
                 ),
             )
         }),
@@ -532,7 +541,7 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
                 format!(
                     "sun force min/max {:.0}/{:.0} N, carrier {:.0}/{:.0} N (threshold min < 15% of max); sun p-p/mean {:.2} vs {} (sun / ring position, sun / ring runout)",
                     m.sun.min, m.sun.max, m.carrier.min, m.carrier.max, rel(e),
-                    others.iter().map(|v| format!("{v:.2}")).collect::<Vec<_>>().join(", ")
+                    list(&others, 2)
                 ),
             )
         }),
@@ -548,7 +557,7 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
                 format!(
                     "means spread {:.2}% (threshold 1%); peak-to-peak {} N, spread {:.1}% (threshold > 5%)",
                     100.0 * spread(&means),
-                    p2p.iter().map(|v| format!("{v:.0}")).collect::<Vec<_>>().join(", "),
+                    list(&p2p, 0),
                     100.0 * spread(&p2p)
                 ),
             )
@@ -565,11 +574,7 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
                 c13 > IN_PHASE && c24 > IN_PHASE && peaks.iter().skip(1).all(|&p| peaks[0] > p),
                 format!(
                     "correlation p1–p3 {c13:.2}, p2–p4 {c24:.2} (threshold 0.8); peaks {} N",
-                    peaks
-                        .iter()
-                        .map(|v| format!("{v:.0}"))
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    list(&peaks, 0)
                 ),
             )
         }),
@@ -584,11 +589,7 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
                 c23 > IN_PHASE && peaks.iter().skip(1).all(|&p| peaks[0] > p),
                 format!(
                     "correlation p2–p3 {c23:.2} (threshold 0.8); peaks {} N",
-                    peaks
-                        .iter()
-                        .map(|v| format!("{v:.0}"))
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    list(&peaks, 0)
                 ),
             )
         }),
@@ -625,8 +626,8 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
                 sun[0] > sun[1].max(sun[2]) && p1[2] > p1[0].max(p1[1]),
                 format!(
                     "sun bearing peak-to-peak {} N (largest under sun runout?) and planet 1 bearing peak-to-peak {} N (largest under planet runout?) under sun / ring / planet runout",
-                    sun.iter().map(|v| format!("{v:.0}")).collect::<Vec<_>>().join(", "),
-                    p1.iter().map(|v| format!("{v:.0}")).collect::<Vec<_>>().join(", ")
+                    list(&sun, 0),
+                    list(&p1, 0)
                 ),
             )
         }),
@@ -641,8 +642,8 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
                 peak[2] > peak[0].max(peak[1]),
                 format!(
                     "peak planet force {} N (overload sharing {}) under sun / ring / planet runout",
-                    peak.iter().map(|v| format!("{v:.0}")).collect::<Vec<_>>().join(", "),
-                    overload.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>().join(", ")
+                    list(&peak, 0),
+                    list(&overload, 4)
                 ),
             )
         }),
@@ -707,8 +708,8 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
                 m[0] > m[2] && m[2] > m[1].max(m[3]) && same24,
                 format!(
                     "means {} N; peaks {} N",
-                    m.iter().map(|v| format!("{v:.0}")).collect::<Vec<_>>().join(", "),
-                    pk.iter().map(|v| format!("{v:.0}")).collect::<Vec<_>>().join(", ")
+                    list(&m, 0),
+                    list(&pk, 0)
                 ),
             )
         }),
