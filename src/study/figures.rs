@@ -182,7 +182,14 @@ fn trend_figures(s: &StudyResults) -> Vec<(String, Figure, String)> {
             );
             out.push((
                 format!("{fig}_{family}_trends_4p"),
-                Figure::row(caption.clone(), panels).with_size(1500, 560),
+                {
+                    // Two panels a row: the legends need the width.
+                    let rows = panels.len().div_ceil(2) as u32;
+                    let mut figure =
+                        Figure::row(caption.clone(), panels).with_size(1400, 80 + 460 * rows);
+                    figure.columns = 2;
+                    figure
+                },
                 caption,
             ));
         }
