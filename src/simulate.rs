@@ -308,6 +308,15 @@ pub fn run(
     Ok(summary)
 }
 
+/// Pairs each name with its trace, as the plot helpers take them.
+fn named<'a>(names: &'a [String], traces: &'a [Vec<f64>]) -> Vec<(&'a str, &'a [f64])> {
+    names
+        .iter()
+        .map(String::as_str)
+        .zip(traces.iter().map(Vec::as_slice))
+        .collect()
+}
+
 /// The run's figures in the paper's style: `bearing_forces` (sun and carrier bearing forces and
 /// the planets' load sharing against tooth-mesh cycles) and `planet_forces` (planet bearing
 /// forces and the locus of planet 1's centre relative to its pin), each as SVG and PNG.
@@ -339,18 +348,7 @@ fn write_plots(
     let forces: Vec<Vec<f64>> = (0..planets)
         .map(|i| column(&|o| o.planets[i].magnitude))
         .collect();
-    let refs = |v: &'_ [Vec<f64>]| -> Vec<(String, Vec<f64>)> {
-        names.iter().cloned().zip(v.iter().cloned()).collect()
-    };
-    let (sharing, forces) = (refs(&sharing), refs(&forces));
-    let sharing_refs: Vec<(&str, &[f64])> = sharing
-        .iter()
-        .map(|(n, v)| (n.as_str(), v.as_slice()))
-        .collect();
-    let force_refs: Vec<(&str, &[f64])> = forces
-        .iter()
-        .map(|(n, v)| (n.as_str(), v.as_slice()))
-        .collect();
+    let (sharing_refs, force_refs) = (named(&names, &sharing), named(&names, &forces));
     let sun = column(&|o| o.sun.magnitude);
     let carrier = column(&|o| o.carrier.magnitude);
     // Planet 1's centre relative to its pin: the bearing force is −k × the stretch.
