@@ -37,6 +37,11 @@ enum Command {
     Study(StudyArgs),
     /// Run the twin as a ROS 2 node (topics under its namespace; see README "Run the node").
     Run(RunArgs),
+    /// Feed a bag's inputs through the twin as fast as possible (deterministic) and write the
+    /// predictions as a bag (DIR/predictions).
+    Replay(ReplayArgs),
+    /// Publish a bag's topics over DDS at the recorded rate (or ×k), with /clock.
+    Play(PlayArgs),
     /// Inspect and repair rosbag2 MCAP bags (`info`, `recover`).
     #[command(subcommand)]
     Bag(gearbox_twin::bag::cli::BagCommand),
@@ -59,6 +64,50 @@ struct StudyArgs {
 }
 
 #[derive(Args)]
+struct ReplayArgs {
+    /// The bag: a rosbag2 directory or an .mcap file, with the twin's input topics.
+    bag: PathBuf,
+    #[command(flatten)]
+    config: ConfigArg,
+    /// ROS-2-style params YAML file, as for `run` (e.g. input_mode, errors.*).
+    #[arg(long, value_name = "FILE")]
+    params_file: Option<PathBuf>,
+    /// Namespace of the input topics (found from the bag when it has one twin).
+    #[arg(long, value_name = "NS")]
+    namespace: Option<String>,
+    /// Output directory (must not exist): predictions/ (a bag) and replay.json.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// FE table cache directory (default as for `fe`).
+    #[arg(long, value_name = "DIR")]
+    cache_dir: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct PlayArgs {
+    /// The bag: a rosbag2 directory or an .mcap file.
+    bag: PathBuf,
+    /// Playback rate: 1 is the recorded rate, 2 twice as fast, in (0, 100].
+    #[arg(long, default_value_t = 1.0)]
+    rate: f64,
+    /// Send each message this long (bag time, s) before /clock reaches its log time, so that
+    /// a node under use_sim_time has every input when it computes the steps after it; in
+    /// [0, 1].
+    #[arg(long, default_value_t = 0.02, value_name = "S")]
+    lead: f64,
+    /// /clock messages per second of bag time, in [1, 10000].
+    #[arg(long, default_value_t = 1000.0, value_name = "HZ")]
+    clock_rate: f64,
+    /// Wait this long (wall s) for subscribers to be discovered before the first message, in
+    /// [0, 60].
+    #[arg(long, default_value_t = 1.0, value_name = "S")]
+    wait: f64,
+    /// Only these topics (repeatable; default every topic of a type this build knows).
+    #[arg(long = "topic", value_name = "NAME")]
+    topics: Vec<String>,
+}
+
+#[derive(Args)]
 struct RunArgs {
     #[command(flatten)]
     config: ConfigArg,
@@ -78,6 +127,9 @@ struct RunArgs {
     /// FE table cache directory (default as for `fe`).
     #[arg(long, value_name = "DIR")]
     cache_dir: Option<PathBuf>,
+    /// Record inputs and outputs into this rosbag2 directory (MCAP, zstd; must not exist).
+    #[arg(long, value_name = "DIR")]
+    record: Option<PathBuf>,
 }
 
 fn run_node(args: RunArgs) -> Result<(), Failure> {
@@ -99,6 +151,7 @@ fn run_node(args: RunArgs) -> Result<(), Failure> {
         cache_dir: args
             .cache_dir
             .unwrap_or_else(gearbox_twin::fe::cache::default_dir),
+        record: args.record,
     };
     gearbox_twin::node::run(opts, stop).map_err(|e| Failure(format!("error: {e}")))
 }
@@ -124,6 +177,9 @@ struct SimulateArgs {
     /// Output directory.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
+    /// Do not write DIR/bag (the inputs and the 100 Hz window outputs as a rosbag2 MCAP bag).
+    #[arg(long)]
+    no_bag: bool,
 }
 
 #[derive(Subcommand)]
@@ -368,14 +424,20 @@ fn simulate(args: SimulateArgs) -> Result<(), Failure> {
         settle,
         duration,
         profile,
+        bag: !args.no_bag,
     };
     let summary = gearbox_twin::simulate::run(&cfg, &tables, &errors, options, &args.out, progress)
         .map_err(|e| Failure(format!("error: {e}")))?;
     emit(&gearbox_twin::simulate::table(&summary));
     emit(&format!(
-        "wrote {}/steps.csv and {}/summary.json\n",
+        "wrote {}/steps.csv, {}/summary.json{}\n",
         args.out.display(),
-        args.out.display()
+        args.out.display(),
+        if args.no_bag {
+            String::new()
+        } else {
+            format!(" and the bag {}/bag", args.out.display())
+        }
     ));
     Ok(())
 }
@@ -489,6 +551,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Fe(args) => run_fe(args),
         Command::Study(args) => study(args),
         Command::Run(args) => run_node(args),
+        Command::Replay(args) => replay(args),
+        Command::Play(args) => play(args),
         Command::Bag(command) => run_bag(&command),
         Command::Geometry(args) => {
             let cfg = load(&args.config)?;
@@ -514,6 +578,81 @@ fn run(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
     }
+}
+
+fn replay(args: ReplayArgs) -> Result<(), Failure> {
+    use gearbox_twin::bag::BagReader;
+    use gearbox_twin::record::replay;
+    use gearbox_twin::twin::params::ParamSet;
+    let cfg = load(&args.config)?;
+    let set = GearSet::new(&cfg).map_err(|e| Failure(format!("error: {e}")))?;
+    let mut params = ParamSet::new(&cfg, set.planets.len(), set.sun.teeth, set.ring.teeth);
+    let bag = BagReader::open(&args.bag).map_err(|e| Failure(format!("error: {e}")))?;
+    let namespace = replay::input_namespace(&bag, args.namespace.as_deref())
+        .map_err(|e| Failure(format!("error: {e}")))?;
+    if let Some(path) = &args.params_file {
+        params
+            .apply_file(path, gearbox_twin::node::NODE_NAME, &namespace)
+            .map_err(|e| Failure(format!("error: {e}")))?;
+    }
+    if args.out.exists() {
+        return Err(Failure(format!(
+            "error: --out {}: exists; give a new directory",
+            args.out.display()
+        )));
+    }
+    let cache_dir = args
+        .cache_dir
+        .unwrap_or_else(gearbox_twin::fe::cache::default_dir);
+    let tables = gearbox_twin::node::tables(&cfg, &cache_dir)
+        .map_err(|e| Failure(format!("error: {e}")))?;
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| Failure(format!("error: --out {}: {e}", args.out.display())))?;
+    let predictions = args.out.join("predictions");
+    let report = replay::replay(
+        &bag,
+        Some(&namespace),
+        &cfg,
+        &tables,
+        &params,
+        &predictions,
+        |_| {},
+        progress_bar(),
+    )
+    .map_err(|e| Failure(format!("error: {e}")))?;
+    let json = args.out.join("replay.json");
+    std::fs::write(&json, serde_json::to_string_pretty(&report)? + "\n")
+        .map_err(|e| Failure(format!("error: {}: {e}", json.display())))?;
+    emit(&replay::summary(&report));
+    for w in &report.warnings {
+        eprintln!("warning: {w}");
+    }
+    emit(&format!(
+        "wrote {} and {}\n",
+        predictions.display(),
+        json.display()
+    ));
+    Ok(())
+}
+
+fn play(args: PlayArgs) -> Result<(), Failure> {
+    use gearbox_twin::node::play;
+    let options = play::PlayOptions {
+        rate: args.rate,
+        lead: args.lead,
+        clock_rate: args.clock_rate,
+        wait: args.wait,
+        topics: args.topics,
+    };
+    options
+        .validate()
+        .map_err(|e| Failure(format!("error: {e}")))?;
+    let bag = gearbox_twin::bag::BagReader::open(&args.bag)
+        .map_err(|e| Failure(format!("error: {e}")))?;
+    let stop = gearbox_twin::node::signal::install();
+    let report = play::play(&bag, &options, stop).map_err(|e| Failure(format!("error: {e}")))?;
+    emit(&report);
+    Ok(())
 }
 
 /// `gearbox-twin bag …` (src/bag/cli.rs).

@@ -19,6 +19,147 @@ pub struct SimulateOptions {
     pub duration: f64,
     /// Scripted operating point (ramps, steps); `None`: the configuration's, constant.
     pub profile: Option<OperatingProfile>,
+    /// Also write `bag/`: the inputs and the twin's window outputs as a rosbag2 MCAP bag.
+    pub bag: bool,
+}
+
+/// `simulate`'s bag (`DIR/bag`): what the node would have received and published, on a time
+/// line that starts at ROS time 0 = model time 0. The operating point goes in at every step
+/// (stamped at the step's end, where the model takes it, plus one at 0), the error set at 0,
+/// and the steps are aggregated into the node's 100 Hz windows; so `replay DIR/bag` computes
+/// the same windows (tests/replay_reproduces_simulate_and_is_deterministic.rs).
+struct SimulateBag {
+    recorder: crate::record::recorder::TwinRecorder,
+    window: crate::twin::window::WindowAccumulator,
+    steps_per_window: usize,
+    dt_ns: i64,
+    dt: f64,
+    settle_ns: i64,
+    first_step: u64,
+}
+
+/// The node's default publish rate [Hz].
+const WINDOW_RATE: f64 = 100.0;
+
+impl SimulateBag {
+    fn create(
+        dir: &Path,
+        model: &Model,
+        errors: &ManufacturingErrors,
+        first: &StepInput,
+        settle: f64,
+    ) -> Result<Self, SimulateError> {
+        use crate::record::recorder::{RecordSet, TwinRecorder};
+        let bag_err = |e: crate::bag::BagError| SimulateError::Io(e.to_string());
+        replace_bag_dir(dir)?;
+        let mut recorder = TwinRecorder::create(
+            dir,
+            "/",
+            RecordSet {
+                status: false,
+                diagnostics: false,
+            },
+        )
+        .map_err(bag_err)?;
+        let mut errors_msg = crate::twin::input::errors_to_msg(errors);
+        errors_msg.header.frame_id = FRAME_ID.into();
+        recorder.errors(0, &errors_msg).map_err(bag_err)?;
+        let dt = model.time_step();
+        let mut bag = SimulateBag {
+            recorder,
+            window: crate::twin::window::WindowAccumulator::new(
+                model.gear_set().planets.iter().map(|p| p.angle).collect(),
+                (1.0 / (WINDOW_RATE * dt)).round() as usize,
+            ),
+            steps_per_window: ((1.0 / (WINDOW_RATE * dt)).round() as usize).max(1),
+            dt_ns: (dt * 1e9).round() as i64,
+            dt,
+            settle_ns: (settle * 1e9).round() as i64,
+            first_step: 0,
+        };
+        bag.operating_point(0, first)?;
+        Ok(bag)
+    }
+
+    fn operating_point(&mut self, stamp: i64, input: &StepInput) -> Result<(), SimulateError> {
+        let op = crate::msgs::OperatingPoint {
+            header: crate::msgs::std_msgs::Header {
+                stamp: crate::msgs::builtin_interfaces::Time::from_nanos(stamp),
+                frame_id: FRAME_ID.into(),
+            },
+            input_speed: input.sun_speed,
+            input_torque: input.sun_torque,
+        };
+        self.recorder
+            .operating_point(stamp, &op)
+            .map_err(|e| SimulateError::Io(e.to_string()))
+    }
+
+    /// Step `k` (from 0) took `input` (at its end) and gave `out`.
+    fn step(&mut self, k: u64, input: &StepInput, out: &StepOutput) -> Result<(), SimulateError> {
+        self.operating_point((k as i64 + 1) * self.dt_ns, input)?;
+        if self.window.is_empty() {
+            self.first_step = k;
+        }
+        // As the engine computes it (whole ns), so that both give the same offsets.
+        let offset = ((k - self.first_step) as i64 * self.dt_ns) as f64 / 1e9;
+        self.window.add(out, offset);
+        if self.window.len() == self.steps_per_window {
+            let start = self.first_step as i64 * self.dt_ns;
+            let end = (k as i64 + 1) * self.dt_ns;
+            let meta = crate::twin::window::WindowMeta {
+                stamp: start,
+                first_step: self.first_step,
+                step_size: self.dt,
+                duration: (end - start) as f64 * 1e-9,
+                flags: if end <= self.settle_ns {
+                    crate::msgs::PublishWindow::FLAG_SETTLING
+                } else {
+                    0
+                },
+                frame_id: FRAME_ID.into(),
+            };
+            let messages = self.window.messages(&meta);
+            let w = crate::twin::WindowOutputs {
+                messages,
+                status: Default::default(),
+                residuals: Vec::new(),
+            };
+            self.recorder
+                .window(end, &w)
+                .map_err(|e| SimulateError::Io(e.to_string()))?;
+            self.window.clear();
+        }
+        Ok(())
+    }
+
+    fn finish(self) -> Result<(), SimulateError> {
+        self.recorder
+            .finish()
+            .map_err(|e| SimulateError::Io(e.to_string()))
+    }
+}
+
+/// The global frame's name in the bag (the node's default `frame_id`).
+const FRAME_ID: &str = "gearbox";
+
+/// Makes room for a new bag at `dir`: an earlier run's bag (only `metadata.yaml` and `.mcap`
+/// files) is replaced; anything else there is an error rather than deleted.
+fn replace_bag_dir(dir: &Path) -> Result<(), SimulateError> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(());
+    };
+    let ours = entries.flatten().all(|e| {
+        let name = e.file_name().to_string_lossy().to_string();
+        name == "metadata.yaml" || name.ends_with(".mcap")
+    });
+    if !ours {
+        return Err(SimulateError::Io(format!(
+            "{}: exists and holds more than a bag; remove it or choose another --out",
+            dir.display()
+        )));
+    }
+    std::fs::remove_dir_all(dir).map_err(|e| SimulateError::Io(format!("{}: {e}", dir.display())))
 }
 
 /// A scripted operating point: (time [s], sun speed [rad/s], sun torque [N·m]) points from
@@ -206,15 +347,35 @@ pub fn run(
     };
     let settle_steps = (options.settle / dt).round() as usize;
     let steps = ((options.duration / dt).round() as usize).max(1);
+    std::fs::create_dir_all(out)
+        .map_err(|e| SimulateError::Io(format!("{}: {e}", out.display())))?;
+    let mut bag = match options.bag {
+        true => {
+            let first = match &options.profile {
+                Some(profile) => profile.at(0.0),
+                None => constant,
+            };
+            Some(SimulateBag::create(
+                &out.join("bag"),
+                &model,
+                errors,
+                &first,
+                options.settle,
+            )?)
+        }
+        false => None,
+    };
     let started = std::time::Instant::now();
     for k in 0..settle_steps {
-        model.step(&input(k))?;
+        let step_input = input(k);
+        let o = model.step(&step_input)?;
+        if let Some(bag) = &mut bag {
+            bag.step(k as u64, &step_input, o)?;
+        }
         if k % 200 == 0 {
             progress(k as f64 / (settle_steps + steps) as f64);
         }
     }
-    std::fs::create_dir_all(out)
-        .map_err(|e| SimulateError::Io(format!("{}: {e}", out.display())))?;
     let csv_path = out.join("steps.csv");
     let file = std::fs::File::create(&csv_path)
         .map_err(|e| SimulateError::Io(format!("{}: {e}", csv_path.display())))?;
@@ -227,6 +388,9 @@ pub fn run(
     for k in 0..steps {
         let step_input = input(settle_steps + k);
         let o = model.step(&step_input)?;
+        if let Some(bag) = &mut bag {
+            bag.step((settle_steps + k) as u64, &step_input, o)?;
+        }
         line.clear();
         row(o, &step_input, &mut line);
         writeln!(csv, "{line}").map_err(io)?;
@@ -236,6 +400,9 @@ pub fn run(
         }
     }
     csv.flush().map_err(io)?;
+    if let Some(bag) = bag {
+        bag.finish()?;
+    }
     progress(1.0);
     let wall = started.elapsed().as_secs_f64();
     let peak_ls = recorded

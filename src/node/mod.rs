@@ -14,6 +14,8 @@
 //! against the clock and publishes. The main thread waits for SIGINT / SIGTERM.
 
 pub mod params;
+pub mod play;
+pub mod recording;
 pub mod signal;
 
 use crate::config::GearboxConfig;
@@ -21,7 +23,9 @@ use crate::fe::{cache, tables::Tables};
 use crate::geometry::GearSet;
 use crate::msgs::{self, RosMessage};
 use crate::twin::input::InputError;
-use crate::twin::params::{ParamChange, ParamSet, ParamValue, yaml_use_sim_time};
+use crate::twin::params::{ParamChange, ParamSet, ParamValue};
+use crate::bag::BagError;
+use crate::record::recorder::{RecordSet, TwinRecorder};
 use crate::twin::{Engine, Progress, TwinError, WindowOutputs, demo};
 use ros2_client::log::LogLevel;
 use ros2_client::{
@@ -51,6 +55,8 @@ pub struct RunOptions {
     pub demo: bool,
     /// FE table cache directory.
     pub cache_dir: PathBuf,
+    /// Record inputs and outputs into this bag directory (`run --record DIR`).
+    pub record: Option<PathBuf>,
 }
 
 /// Why the node could not start.
@@ -70,6 +76,8 @@ pub enum NodeError {
     Twin(#[from] TwinError),
     #[error("geometry: {0}")]
     Geometry(String),
+    #[error("--record: {0}")]
+    Record(String),
 }
 
 fn dds<E: std::fmt::Debug>(e: E) -> NodeError {
@@ -183,22 +191,28 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         // still say otherwise).
         params.settings.input_mode = crate::twin::input::InputMode::Interpolate;
     }
-    let mut use_sim_time = None;
-    if let Some(path) = &opts.params_file {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            NodeError::Params(format!("cannot read params file {}: {e}", path.display()))
-        })?;
-        params
-            .apply_yaml(
-                &text,
-                &path.display().to_string(),
-                &opts.node_name,
-                &opts.namespace,
-            )
-            .map_err(|e| NodeError::Params(e.to_string()))?;
-        use_sim_time = yaml_use_sim_time(&text);
-    }
+    let use_sim_time = match &opts.params_file {
+        Some(path) => params
+            .apply_file(path, &opts.node_name, &opts.namespace)
+            .map_err(|e| NodeError::Params(e.to_string()))?,
+        None => None,
+    };
     let tables = tables(&opts.config, &opts.cache_dir)?;
+    // Created before DDS starts, so that a bad directory fails the command at once.
+    let recording = match &opts.record {
+        Some(dir) => recording::Recording::on(
+            TwinRecorder::create(
+                dir,
+                &opts.namespace,
+                RecordSet {
+                    status: true,
+                    diagnostics: true,
+                },
+            )
+            .map_err(|e| NodeError::Record(e.to_string()))?,
+        ),
+        None => recording::Recording::off(),
+    };
 
     let shared = Arc::new(Mutex::new(params.clone()));
     let (change_tx, change_rx) = mpsc::channel::<ParamChange>();
@@ -304,6 +318,7 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
                     outputs,
                     inputs,
                     demo: opts.demo,
+                    recording,
                     stop,
                 })
             });
@@ -333,6 +348,7 @@ struct TwinLoop<'a> {
     outputs: Outputs,
     inputs: Inputs,
     demo: bool,
+    recording: recording::Recording,
     stop: &'a AtomicBool,
 }
 
@@ -355,7 +371,32 @@ fn publish<T: serde::Serialize>(p: &Publisher<T>, m: T, failures: &mut u64) {
     }
 }
 
-fn twin_loop(l: TwinLoop<'_>) -> Result<(), NodeError> {
+/// Publishes `/diagnostics` for `status` (with the recording's state) and records it.
+fn publish_diagnostics(
+    l: &mut TwinLoop<'_>,
+    engine: &Engine,
+    status: &msgs::TwinStatus,
+    hardware_id: &str,
+    now: i64,
+    failures: &mut u64,
+) {
+    let mut d = engine.diagnostics(status, hardware_id);
+    d.status.extend(l.recording.status(hardware_id));
+    let logger = l.node.logging_handle();
+    if let Some(e) = l.recording.write(|r| r.diagnostics(now, &d)) {
+        rosout!(logger, LogLevel::Error, "gearbox_twin: {e}");
+    }
+    publish(&l.outputs.diagnostics, d, failures);
+}
+
+/// Records with `write`; a failure is logged once (recording stops, the twin goes on).
+fn record(l: &mut TwinLoop<'_>, write: impl FnOnce(&mut TwinRecorder) -> Result<(), BagError>) {
+    if let Some(e) = l.recording.write(write) {
+        rosout!(l.node.logging_handle(), LogLevel::Error, "gearbox_twin: {e}");
+    }
+}
+
+fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
     let p = l
         .params
         .lock()
@@ -391,6 +432,15 @@ fn twin_loop(l: TwinLoop<'_>) -> Result<(), NodeError> {
             .map(|(ns, _)| ns)
             .unwrap_or("")
     );
+    // Each rejection goes to /diagnostics (and rosout) at once, before a later valid message
+    // of the same topic clears it from the inputs status.
+    let report = |l: &mut TwinLoop<'_>, engine: &Engine, now: i64, failures: &mut u64| {
+        if let Some(e) = engine.last_rejection() {
+            rosout!(logger, LogLevel::Warn, "{e}");
+        }
+        let status = engine.status(now);
+        publish_diagnostics(l, engine, &status, &hardware_id, now, failures);
+    };
     while !l.stop.load(Ordering::SeqCst) {
         let now = now_ns(l.node);
         // The clock went back (use_sim_time switched on, or a bag restarted): start again.
@@ -432,24 +482,13 @@ fn twin_loop(l: TwinLoop<'_>) -> Result<(), NodeError> {
                 .map_err(|_| NodeError::Params("poisoned".into()))?;
             let _ = engine.set_errors(&p);
         }
-        // Inputs. Each rejection goes to /diagnostics (and rosout) at once, before a later
-        // valid message of the same topic clears it from the inputs status.
-        let report = |engine: &Engine, failures: &mut u64| {
-            if let Some(e) = engine.last_rejection() {
-                rosout!(logger, LogLevel::Warn, "{e}");
-            }
-            let status = engine.status(now);
-            publish(
-                &l.outputs.diagnostics,
-                engine.diagnostics(&status, &hardware_id),
-                failures,
-            );
-        };
+        // Inputs, recorded as received (a rejected one too: a replay meets it again).
         loop {
             match l.inputs.operating_point.take() {
                 Ok(Some((m, _))) => {
+                    record(&mut l, |r| r.operating_point(now, &m));
                     if engine.push_operating_point(&m, now).is_err() {
-                        report(&engine, &mut failures);
+                        report(&mut l, &engine, now, &mut failures);
                     }
                 }
                 Ok(None) => break,
@@ -459,15 +498,16 @@ fn twin_loop(l: TwinLoop<'_>) -> Result<(), NodeError> {
                         msgs::OperatingPoint::INFO.ros_name,
                         e,
                     ));
-                    report(&engine, &mut failures);
+                    report(&mut l, &engine, now, &mut failures);
                 }
             }
         }
         loop {
             match l.inputs.errors.take() {
                 Ok(Some((m, _))) => {
+                    record(&mut l, |r| r.errors(now, &m));
                     if engine.push_errors(&m).is_err() {
-                        report(&engine, &mut failures);
+                        report(&mut l, &engine, now, &mut failures);
                     }
                 }
                 Ok(None) => break,
@@ -477,17 +517,23 @@ fn twin_loop(l: TwinLoop<'_>) -> Result<(), NodeError> {
                         msgs::ManufacturingErrors::INFO.ros_name,
                         e,
                     ));
-                    report(&engine, &mut failures);
+                    report(&mut l, &engine, now, &mut failures);
                 }
             }
         }
         loop {
             match l.inputs.measured.take() {
-                Ok(Some((m, _))) => match engine.push_measured(m) {
-                    Ok(Some(r)) => publish(&l.outputs.residuals, r, &mut failures),
-                    Ok(None) => {}
-                    Err(_) => report(&engine, &mut failures),
-                },
+                Ok(Some((m, _))) => {
+                    record(&mut l, |r| r.measured(now, &m));
+                    match engine.push_measured(m) {
+                        Ok(Some(r)) => {
+                            record(&mut l, |rec| rec.residual(now, &r));
+                            publish(&l.outputs.residuals, r, &mut failures);
+                        }
+                        Ok(None) => {}
+                        Err(_) => report(&mut l, &engine, now, &mut failures),
+                    }
+                }
                 Ok(None) => break,
                 Err(e) => {
                     engine.reject(undecodable(
@@ -495,28 +541,28 @@ fn twin_loop(l: TwinLoop<'_>) -> Result<(), NodeError> {
                         msgs::BearingLoads::INFO.ros_name,
                         e,
                     ));
-                    report(&engine, &mut failures);
+                    report(&mut l, &engine, now, &mut failures);
                 }
             }
         }
         if l.demo && Instant::now() >= next_demo {
             let (w, m) = demo::operating_point(demo_start.elapsed().as_secs_f64());
-            let _ = engine.push_operating_point(
-                &msgs::OperatingPoint {
-                    header: msgs::std_msgs::Header {
-                        stamp: msgs::builtin_interfaces::Time::from_nanos(now),
-                        frame_id: String::new(),
-                    },
-                    input_speed: w,
-                    input_torque: m,
+            let op = msgs::OperatingPoint {
+                header: msgs::std_msgs::Header {
+                    stamp: msgs::builtin_interfaces::Time::from_nanos(now),
+                    frame_id: String::new(),
                 },
-                now,
-            );
+                input_speed: w,
+                input_torque: m,
+            };
+            record(&mut l, |r| r.operating_point(now, &op));
+            let _ = engine.push_operating_point(&op, now);
             next_demo += Duration::from_secs_f64(demo::PERIOD);
         }
         // Step.
         let sleep = match engine.advance(now) {
             Progress::Window(w) => {
+                record(&mut l, |r| r.window(now, &w));
                 let m = &w.messages;
                 publish(
                     &l.outputs.bearing_loads,
@@ -569,7 +615,7 @@ fn twin_loop(l: TwinLoop<'_>) -> Result<(), NodeError> {
                             range: format!("{} ({expected})", info.ros_name),
                         };
                         engine.reject(e);
-                        report(&engine, &mut failures);
+                        report(&mut l, &engine, now, &mut failures);
                     }
                 }
             }
@@ -577,11 +623,7 @@ fn twin_loop(l: TwinLoop<'_>) -> Result<(), NodeError> {
                 (Some(s), _) if now - s.header.stamp.to_nanos() < 1_000_000_000 => s.clone(),
                 _ => engine.status(now),
             };
-            publish(
-                &l.outputs.diagnostics,
-                engine.diagnostics(&status, &hardware_id),
-                &mut failures,
-            );
+            publish_diagnostics(&mut l, &engine, &status, &hardware_id, now, &mut failures);
         }
         if l.demo
             && last_summary.elapsed() >= Duration::from_millis(if interactive { 250 } else { 1000 })
@@ -606,6 +648,21 @@ fn twin_loop(l: TwinLoop<'_>) -> Result<(), NodeError> {
     }
     if l.demo && interactive {
         eprintln!();
+    }
+    if l.recording.is_on() {
+        let dir = l.recording.status(&hardware_id).map(|s| s.message);
+        match l.recording.finish() {
+            Ok(()) => rosout!(
+                logger,
+                LogLevel::Info,
+                "gearbox_twin: {} finished",
+                dir.unwrap_or_default()
+            ),
+            Err(e) => {
+                rosout!(logger, LogLevel::Error, "gearbox_twin: finishing the bag: {e}");
+                return Err(NodeError::Record(e.to_string()));
+            }
+        }
     }
     Ok(())
 }

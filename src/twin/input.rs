@@ -127,6 +127,11 @@ impl OperatingTrack {
         self.samples.push_back(sample);
     }
 
+    /// The oldest sample kept.
+    pub fn first(&self) -> Option<&OperatingSample> {
+        self.samples.front()
+    }
+
     /// The newest accepted sample.
     pub fn latest(&self) -> Option<&OperatingSample> {
         self.samples.back()

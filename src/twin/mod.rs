@@ -9,6 +9,13 @@
 //! as `epoch + t`, where the epoch is the clock's time at the engine's creation, so stamps are
 //! in model time and on the clock's time line.
 //!
+//! Determinism: what the model computes depends only on the inputs' stamps, never on when
+//! they arrived. Model time 0 is the first operating point's stamp (the step grid and the
+//! windows start there), the operating point at a step is taken from the stamps of the
+//! samples around the step's end, and an error set applies from the first step that ends
+//! after its stamp. So an offline replay of a bag and a live node fed by `play` (which sends
+//! inputs ahead of `/clock`) compute the same windows.
+//!
 //! Policy when the model falls behind: at each window boundary, if model time is behind the
 //! clock by more than `max_lag`, the model skips ahead to the clock (model time jumps, the
 //! skipped steps are counted, the next window is flagged FLAG_SKIPPED_AHEAD and the status
@@ -30,6 +37,7 @@ use crate::msgs::{self, PublishWindow as W, TwinStatus as S, diagnostic_msgs};
 use input::{InputError, OperatingSample, OperatingTrack};
 use params::{ModelSettings, TwinSettings};
 use residuals::ResidualAligner;
+use std::collections::VecDeque;
 use std::time::Instant;
 use window::{WindowAccumulator, WindowMessages, WindowMeta};
 
@@ -106,7 +114,8 @@ pub struct Engine {
     window_step_time: (f64, f64),
     steps_per_window: usize,
     track: OperatingTrack,
-    pending_errors: Option<ManufacturingErrors>,
+    /// Accepted error sets waiting for their stamp [ns of ROS time], in arrival order.
+    pending_errors: VecDeque<(i64, ManufacturingErrors)>,
     pending_model: Option<ModelSettings>,
     errors_msg: msgs::ManufacturingErrors,
     aligner: ResidualAligner,
@@ -171,7 +180,7 @@ impl Engine {
             window_step_time: (0.0, 0.0),
             steps_per_window: spw,
             track: OperatingTrack::default(),
-            pending_errors: None,
+            pending_errors: VecDeque::new(),
             pending_model: None,
             errors_msg: Default::default(),
             aligner: ResidualAligner::default(),
@@ -287,16 +296,18 @@ impl Engine {
         Ok(())
     }
 
-    /// Takes an error set; it is applied at the next internal step.
+    /// Takes an error set; it applies from the first internal step that ends after its
+    /// stamp (at the next step when the stamp is zero or already past).
     pub fn push_errors(&mut self, msg: &msgs::ManufacturingErrors) -> Result<(), InputError> {
         let r = input::errors_from_msg(msg, self.planets, self.sun_teeth, self.ring_teeth);
         let set = self.checked("manufacturing_errors", r)?;
-        self.pending_errors = Some(set);
+        self.pending_errors
+            .push_back((msg.header.stamp.to_nanos(), set));
         Ok(())
     }
 
     /// Applies an error set given as parameters (already validated by the parameter layer,
-    /// checked again here).
+    /// checked again here) at the next internal step.
     pub fn set_errors(&mut self, set: &ManufacturingErrors) -> Result<(), InputError> {
         self.push_errors(&input::errors_to_msg(set))
     }
@@ -323,16 +334,22 @@ impl Engine {
 
     /// Steps the model up to clock time `now` [ns], at most one window per call.
     pub fn advance(&mut self, now: i64) -> Progress {
-        let clock = now - self.epoch;
         if !self.started {
             if self.track.latest().is_none() {
                 return Progress::Idle;
             }
             self.started = true;
-            self.model_ns = clock.max(0) / self.dt_ns * self.dt_ns;
+            // Model time 0 is the first operating point's stamp: the step grid and the
+            // windows depend on the inputs only, not on when the first one arrived. One
+            // that is older than `max_lag` makes the first window skip ahead to the clock.
+            if let Some(first) = self.track.first() {
+                self.epoch = first.stamp;
+            }
+            self.model_ns = 0;
             self.settle_until = self.model_ns + (self.settings.settle_time * NS) as i64;
             self.begin_window(now);
         }
+        let clock = now - self.epoch;
         if self.window_steps == 0 {
             self.window_boundary(clock);
         }
@@ -404,7 +421,10 @@ impl Engine {
     fn step(&mut self) {
         let end = self.model_ns + self.dt_ns;
         let stamp_end = self.epoch + end;
-        if let Some(e) = self.pending_errors.take() {
+        while let Some((_, e)) = self
+            .pending_errors
+            .pop_front_if(|(stamp, _)| *stamp < stamp_end)
+        {
             match self.model.set_errors(&e) {
                 Ok(()) => {
                     self.errors_msg = input::errors_to_msg(&e);

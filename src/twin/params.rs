@@ -718,6 +718,23 @@ impl ParamSet {
         ParamChange::Errors
     }
 
+    /// Reads and applies the params YAML file at `path` ([`Self::apply_yaml`]); returns its
+    /// `use_sim_time`, if given.
+    pub fn apply_file(
+        &mut self,
+        path: &std::path::Path,
+        node_name: &str,
+        namespace: &str,
+    ) -> Result<Option<bool>, ParamError> {
+        let shown = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ParamError::File {
+            path: shown.clone(),
+            message: format!("cannot read it: {e}"),
+        })?;
+        self.apply_yaml(&text, &shown, node_name, namespace)?;
+        Ok(yaml_use_sim_time(&text))
+    }
+
     /// Applies a params YAML file: the `ros__parameters` of the section `/**`, `/<name>`,
     /// `<name>` or `/<namespace>/<name>` (all that match, in file order), nested mappings
     /// joined with `.`. Unknown parameters and bad values are errors naming the parameter.

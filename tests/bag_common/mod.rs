@@ -91,3 +91,64 @@ pub fn differences(ours: &Value, theirs: &Value, at: &str) -> Vec<String> {
         (a, b) => vec![format!("{at}: {a} != {b}")],
     }
 }
+
+/// Every message of `bag` decoded by our reader as (topic, log time, value as JSON), in log-time
+/// order; every topic must be of a type this build knows.
+pub fn our_values(bag: &Path) -> Vec<(String, u64, Value)> {
+    use gearbox_twin::bag::{BagMessage, BagReader};
+    use gearbox_twin::msgs::{MessageVisitor, RosMessage, visit_all};
+    struct Decode<'a> {
+        message: &'a BagMessage,
+        value: Option<Value>,
+    }
+    impl MessageVisitor for Decode<'_> {
+        fn visit<T: RosMessage>(&mut self) {
+            if self.value.is_none() && self.message.topic.type_name == T::INFO.ros_name {
+                let v: T = self.message.decode().expect("our reader decodes it");
+                self.value = Some(serde_json::to_value(&v).expect("JSON"));
+            }
+        }
+    }
+    let reader = BagReader::open(bag).expect("our reader opens the bag");
+    assert!(reader.warnings().is_empty(), "{:?}", reader.warnings());
+    reader
+        .messages()
+        .iter()
+        .map(|m| {
+            let mut d = Decode {
+                message: m,
+                value: None,
+            };
+            visit_all(&mut d);
+            let value = d
+                .value
+                .unwrap_or_else(|| panic!("{}: unknown type {}", m.topic.name, m.topic.type_name));
+            (m.topic.name.clone(), m.log_time, value)
+        })
+        .collect()
+}
+
+/// Asserts that Python `mcap` + `mcap-ros2-support` and `rosbags` (tests/py/check_bag.py)
+/// decode every message of `bag` to exactly our reader's values (numbers bit for bit); returns
+/// how many messages were compared.
+pub fn assert_independent_readers_agree(bag: &Path) -> usize {
+    let ours = our_values(bag);
+    let theirs = independent_read(bag);
+    let mut failures = Vec::new();
+    for reader in ["mcap", "rosbags"] {
+        let messages = if reader == "mcap" {
+            theirs["mcap"][0]["messages"].as_array()
+        } else {
+            theirs["rosbags"]["messages"].as_array()
+        }
+        .unwrap_or_else(|| panic!("{reader}: no messages in {theirs}"));
+        assert_eq!(messages.len(), ours.len(), "{reader}: message count");
+        for (m, (topic, log_time, value)) in messages.iter().zip(&ours) {
+            assert_eq!(m["topic"], *topic, "{reader}");
+            assert_eq!(m["log_time"], *log_time, "{reader} {topic}");
+            failures.extend(differences(value, &m["value"], &format!("{reader} {topic}")));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    ours.len()
+}

@@ -1,0 +1,9 @@
+//! Recording, replay and comparison (DESIGN.md §2 `record`, §5), on top of the bag layer
+//! ([`crate::bag`]: MCAP in rosbag2 directories):
+//! - [`recorder`]: the twin's topic set written into a bag (inputs as received, every window's
+//!   outputs), shared by `run --record`, `simulate --out` and `replay`;
+//! - [`replay`]: a bag's inputs fed through the same engine and model as fast as possible,
+//!   deterministically, predictions written as a bag.
+
+pub mod recorder;
+pub mod replay;
