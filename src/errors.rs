@@ -73,6 +73,27 @@ impl ManufacturingErrors {
         list.get(i).copied().unwrap_or(0.0)
     }
 
+    /// Whether both sets put the same errors into the geometry: missing per-planet entries
+    /// are zero, and a tooth run of zero thickness is no error wherever it lies.
+    pub fn equivalent(&self, other: &Self) -> bool {
+        let lists = |a: &[f64], b: &[f64]| {
+            (0..a.len().max(b.len())).all(|i| Self::of(a, i) == Self::of(b, i))
+        };
+        let runs = |a: &ToothRunError, b: &ToothRunError| {
+            a == b || (a.thickness == 0.0 && b.thickness == 0.0)
+        };
+        self.sun_position_x == other.sun_position_x
+            && self.ring_position_x == other.ring_position_x
+            && self.sun_runout == other.sun_runout
+            && self.ring_runout == other.ring_runout
+            && lists(&self.planet_radial, &other.planet_radial)
+            && lists(&self.planet_tangential, &other.planet_tangential)
+            && lists(&self.planet_runout, &other.planet_runout)
+            && lists(&self.planet_thickness, &other.planet_thickness)
+            && runs(&self.sun_thickness, &other.sun_thickness)
+            && runs(&self.ring_thickness, &other.ring_thickness)
+    }
+
     /// Checks sizes, finiteness and tooth ranges against a gear set with `planets` planets.
     pub fn validate(
         &self,

@@ -604,8 +604,8 @@ fn replay(args: ReplayArgs) -> Result<(), Failure> {
     let cache_dir = args
         .cache_dir
         .unwrap_or_else(gearbox_twin::fe::cache::default_dir);
-    let tables = gearbox_twin::node::tables(&cfg, &cache_dir)
-        .map_err(|e| Failure(format!("error: {e}")))?;
+    let tables =
+        gearbox_twin::node::tables(&cfg, &cache_dir).map_err(|e| Failure(format!("error: {e}")))?;
     std::fs::create_dir_all(&args.out)
         .map_err(|e| Failure(format!("error: --out {}: {e}", args.out.display())))?;
     let predictions = args.out.join("predictions");

@@ -70,17 +70,8 @@ fn replay_of_a_simulate_bag_gives_the_same_windows_byte_identically_each_time() 
     for k in 0..2 {
         // The same directory name: it is part of the bag's metadata.
         let out = tmp.path().join(format!("run{k}")).join("predictions");
-        let report = replay::replay(
-            &sim,
-            None,
-            &cfg,
-            &tables,
-            &params,
-            &out,
-            |_| {},
-            |_| {},
-        )
-        .expect("replays");
+        let report = replay::replay(&sim, None, &cfg, &tables, &params, &out, |_| {}, |_| {})
+            .expect("replays");
         assert_eq!(report.namespace, "/");
         assert_eq!(report.operating_points, 501);
         assert_eq!(report.error_sets, 1);
@@ -115,11 +106,21 @@ fn replay_of_a_simulate_bag_gives_the_same_windows_byte_identically_each_time() 
         c.window.flags = 0;
         c
     };
-    let sim_stress = sim.decode_topic::<CriticalStress>("/critical_stress").unwrap();
-    let rep_stress = rep.decode_topic::<CriticalStress>("/critical_stress").unwrap();
+    let sim_stress = sim
+        .decode_topic::<CriticalStress>("/critical_stress")
+        .unwrap();
+    let rep_stress = rep
+        .decode_topic::<CriticalStress>("/critical_stress")
+        .unwrap();
     assert_eq!(
-        sim_stress.into_iter().map(|(_, c)| unflag(c)).collect::<Vec<_>>(),
-        rep_stress.into_iter().map(|(_, c)| unflag(c)).collect::<Vec<_>>()
+        sim_stress
+            .into_iter()
+            .map(|(_, c)| unflag(c))
+            .collect::<Vec<_>>(),
+        rep_stress
+            .into_iter()
+            .map(|(_, c)| unflag(c))
+            .collect::<Vec<_>>()
     );
     let unflag = |mut w: BearingLoadWaveform| {
         w.window.flags = 0;
@@ -132,12 +133,21 @@ fn replay_of_a_simulate_bag_gives_the_same_windows_byte_identically_each_time() 
         .decode_topic::<BearingLoadWaveform>("/bearing_load_waveform")
         .unwrap();
     assert_eq!(
-        sim_wave.into_iter().map(|(_, w)| unflag(w)).collect::<Vec<_>>(),
-        rep_wave.into_iter().map(|(_, w)| unflag(w)).collect::<Vec<_>>()
+        sim_wave
+            .into_iter()
+            .map(|(_, w)| unflag(w))
+            .collect::<Vec<_>>(),
+        rep_wave
+            .into_iter()
+            .map(|(_, w)| unflag(w))
+            .collect::<Vec<_>>()
     );
 
     // Independent readers decode both bags to our values.
-    assert_eq!(bag_common::assert_independent_readers_agree(&sim_bag), 502 + 15);
+    assert_eq!(
+        bag_common::assert_independent_readers_agree(&sim_bag),
+        502 + 15
+    );
     let n = bag_common::assert_independent_readers_agree(&runs[0]);
     assert_eq!(n, 502 + 20, "inputs, 3 outputs and the status per window");
 }

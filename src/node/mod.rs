@@ -18,14 +18,14 @@ pub mod play;
 pub mod recording;
 pub mod signal;
 
+use crate::bag::BagError;
 use crate::config::GearboxConfig;
 use crate::fe::{cache, tables::Tables};
 use crate::geometry::GearSet;
 use crate::msgs::{self, RosMessage};
+use crate::record::recorder::{RecordSet, TwinRecorder};
 use crate::twin::input::InputError;
 use crate::twin::params::{ParamChange, ParamSet, ParamValue};
-use crate::bag::BagError;
-use crate::record::recorder::{RecordSet, TwinRecorder};
 use crate::twin::{Engine, Progress, TwinError, WindowOutputs, demo};
 use ros2_client::log::LogLevel;
 use ros2_client::{
@@ -392,7 +392,11 @@ fn publish_diagnostics(
 /// Records with `write`; a failure is logged once (recording stops, the twin goes on).
 fn record(l: &mut TwinLoop<'_>, write: impl FnOnce(&mut TwinRecorder) -> Result<(), BagError>) {
     if let Some(e) = l.recording.write(write) {
-        rosout!(l.node.logging_handle(), LogLevel::Error, "gearbox_twin: {e}");
+        rosout!(
+            l.node.logging_handle(),
+            LogLevel::Error,
+            "gearbox_twin: {e}"
+        );
     }
 }
 
@@ -659,7 +663,11 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                 dir.unwrap_or_default()
             ),
             Err(e) => {
-                rosout!(logger, LogLevel::Error, "gearbox_twin: finishing the bag: {e}");
+                rosout!(
+                    logger,
+                    LogLevel::Error,
+                    "gearbox_twin: finishing the bag: {e}"
+                );
                 return Err(NodeError::Record(e.to_string()));
             }
         }

@@ -14,7 +14,9 @@
 use super::{NodeError, dds, domain_id, qos};
 use crate::bag::{BagMessage, BagReader};
 use crate::msgs::{self, RosMessage, rosgraph_msgs};
-use ros2_client::{Context, ContextOptions, MessageTypeName, Name, NodeName, NodeOptions, Publisher};
+use ros2_client::{
+    Context, ContextOptions, MessageTypeName, Name, NodeName, NodeOptions, Publisher,
+};
 use serde::ser::{Serialize, SerializeTuple, Serializer};
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -57,15 +59,30 @@ impl PlayOptions {
                 Err(format!("--{name} = {v}: valid range is {range}"))
             }
         };
-        check("rate", self.rate, self.rate > 0.0 && self.rate <= 100.0, "0 < value <= 100")?;
-        check("lead", self.lead, (0.0..=1.0).contains(&self.lead), "0 <= value <= 1 s")?;
+        check(
+            "rate",
+            self.rate,
+            self.rate > 0.0 && self.rate <= 100.0,
+            "0 < value <= 100",
+        )?;
+        check(
+            "lead",
+            self.lead,
+            (0.0..=1.0).contains(&self.lead),
+            "0 <= value <= 1 s",
+        )?;
         check(
             "clock-rate",
             self.clock_rate,
             (1.0..=10_000.0).contains(&self.clock_rate),
             "1 <= value <= 10000 Hz",
         )?;
-        check("wait", self.wait, (0.0..=60.0).contains(&self.wait), "0 <= value <= 60 s")
+        check(
+            "wait",
+            self.wait,
+            (0.0..=60.0).contains(&self.wait),
+            "0 <= value <= 60 s",
+        )
     }
 }
 
@@ -143,7 +160,10 @@ pub fn play(bag: &BagReader, opts: &PlayOptions, stop: &AtomicBool) -> Result<St
             continue;
         }
         let Some(ty) = type_name(&info.type_name) else {
-            notes.push(format!("{}: type `{}` is not pkg/msg/Type, not played", info.name, info.type_name));
+            notes.push(format!(
+                "{}: type `{}` is not pkg/msg/Type, not played",
+                info.name, info.type_name
+            ));
             continue;
         };
         let (ns, base) = info.name.rsplit_once('/').unwrap_or(("", &info.name));
@@ -162,7 +182,8 @@ pub fn play(bag: &BagReader, opts: &PlayOptions, stop: &AtomicBool) -> Result<St
     }
     let clock_topic = node
         .create_topic(
-            &Name::new("/", "clock").map_err(|e| NodeError::Name("/clock".into(), format!("{e:?}")))?,
+            &Name::new("/", "clock")
+                .map_err(|e| NodeError::Name("/clock".into(), format!("{e:?}")))?,
             rosgraph_msgs::Clock::INFO.type_name(),
             &qos(),
         )
@@ -194,7 +215,10 @@ pub fn play(bag: &BagReader, opts: &PlayOptions, stop: &AtomicBool) -> Result<St
         .map(|(n, _)| n.as_str())
         .collect();
     if !unmatched.is_empty() {
-        notes.push(format!("no subscriber when playing started: {}", unmatched.join(", ")));
+        notes.push(format!(
+            "no subscriber when playing started: {}",
+            unmatched.join(", ")
+        ));
     }
 
     let messages: Vec<&BagMessage> = bag
@@ -205,14 +229,19 @@ pub fn play(bag: &BagReader, opts: &PlayOptions, stop: &AtomicBool) -> Result<St
     let (Some(first), Some(last)) = (messages.first(), messages.last()) else {
         node.stop_spinner();
         let _ = spin.join();
-        return Ok(format!("nothing to play in {}\n{}", bag.path().display(), notes.join("\n")));
+        return Ok(format!(
+            "nothing to play in {}\n{}",
+            bag.path().display(),
+            notes.join("\n")
+        ));
     };
     let (t0, t_end) = (first.log_time as i64, last.log_time as i64);
     let lead = (opts.lead * 1e9) as i64;
     let clock_step = (1e9 / opts.clock_rate).max(1.0) as i64;
     // Bag time → wall time since `start`.
     let start = Instant::now();
-    let wall = |bag_ns: i64| Duration::from_secs_f64(((bag_ns - t0).max(0) as f64 * 1e-9) / opts.rate);
+    let wall =
+        |bag_ns: i64| Duration::from_secs_f64(((bag_ns - t0).max(0) as f64 * 1e-9) / opts.rate);
     let publish_clock = |t: i64| {
         clock.publish(rosgraph_msgs::Clock {
             clock: msgs::builtin_interfaces::Time::from_nanos(t),
@@ -274,12 +303,19 @@ pub fn play(bag: &BagReader, opts: &PlayOptions, stop: &AtomicBool) -> Result<St
         (t_end - t0) as f64 * 1e-9,
         opts.rate,
         opts.lead,
-        if stop.load(Ordering::SeqCst) { ", interrupted" } else { "" }
+        if stop.load(Ordering::SeqCst) {
+            ", interrupted"
+        } else {
+            ""
+        }
     );
     for (name, p) in &played {
         s.push_str(&format!("  {name}: {} published", p.published));
         if p.skipped > 0 {
-            s.push_str(&format!(", {} skipped (not little-endian CDR, or refused)", p.skipped));
+            s.push_str(&format!(
+                ", {} skipped (not little-endian CDR, or refused)",
+                p.skipped
+            ));
         }
         s.push('\n');
     }

@@ -144,7 +144,8 @@ impl TwinRecorder {
         let t = log_time(now);
         let m = &w.messages;
         self.bag.write(&self.bearing_loads, t, &m.bearing_loads)?;
-        self.bag.write(&self.critical_stress, t, &m.critical_stress)?;
+        self.bag
+            .write(&self.critical_stress, t, &m.critical_stress)?;
         self.bag.write(&self.waveform, t, &m.waveform)?;
         if let Some(s) = &self.status {
             self.bag.write(s, t, &w.status)?;

@@ -90,7 +90,7 @@ pub fn validate_operating_point(
 /// How the operating point in force at a step is found from the messages.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum InputMode {
-    /// The latest accepted message holds until the next one.
+    /// Each message holds from its stamp until the next message's stamp.
     Hold,
     /// Linear in the message stamps between the two messages around the step's time; the
     /// latest one holds after it.
@@ -137,19 +137,25 @@ impl OperatingTrack {
         self.samples.back()
     }
 
-    /// Speed and torque in force at time `t` [ns]: `None` before the first sample.
+    /// Speed and torque in force at time `t` [ns], from the samples' stamps (never from
+    /// when they arrived, so a sample received ahead of its stamp waits for it): held from the
+    /// last sample stamped at or before `t`, or linear between it and the next; before the
+    /// first sample the first holds, after the last the last. `None` without samples.
     pub fn at(&self, t: i64, mode: InputMode) -> Option<(f64, f64)> {
-        let last = self.samples.back()?;
-        if mode == InputMode::Hold || t >= last.stamp {
-            return Some((last.speed, last.torque));
-        }
-        // First sample stamped after t; before the first sample, the first holds.
+        let first = self.samples.front()?;
+        // Samples stamped at or before t.
         let k = self.samples.partition_point(|s| s.stamp <= t);
         if k == 0 {
-            let first = self.samples.front()?;
             return Some((first.speed, first.torque));
         }
-        let (a, b) = (&self.samples[k - 1], &self.samples[k]);
+        let a = &self.samples[k - 1];
+        let Some(b) = self
+            .samples
+            .get(k)
+            .filter(|_| mode == InputMode::Interpolate)
+        else {
+            return Some((a.speed, a.torque));
+        };
         let f = (t - a.stamp) as f64 / (b.stamp - a.stamp).max(1) as f64;
         Some((
             a.speed + f * (b.speed - a.speed),
@@ -364,7 +370,10 @@ mod tests {
         assert_eq!(t.at(0, InputMode::Hold), None);
         t.push(sample(1_000, 10.0));
         t.push(sample(2_000, 20.0));
-        assert_eq!(t.at(1_500, InputMode::Hold), Some((20.0, 40.0)));
+        // Zero-order hold on the stamps: the 1000 ns sample until 2000 ns.
+        assert_eq!(t.at(1_500, InputMode::Hold), Some((10.0, 20.0)));
+        assert_eq!(t.at(2_000, InputMode::Hold), Some((20.0, 40.0)));
+        assert_eq!(t.at(500, InputMode::Hold), Some((10.0, 20.0)));
         assert_eq!(t.at(1_500, InputMode::Interpolate), Some((15.0, 30.0)));
         assert_eq!(t.at(1_250, InputMode::Interpolate), Some((12.5, 25.0)));
         assert_eq!(t.at(500, InputMode::Interpolate), Some((10.0, 20.0)));

@@ -425,10 +425,14 @@ impl Engine {
             .pending_errors
             .pop_front_if(|(stamp, _)| *stamp < stamp_end)
         {
+            // The same set again (e.g. the parameters declared at start) changes nothing.
+            let changed = !self.model.errors().equivalent(&e);
             match self.model.set_errors(&e) {
                 Ok(()) => {
                     self.errors_msg = input::errors_to_msg(&e);
-                    self.window_flags |= W::FLAG_ERRORS_CHANGED;
+                    if changed {
+                        self.window_flags |= W::FLAG_ERRORS_CHANGED;
+                    }
                 }
                 Err(err) => self.last_model_error = Some(err.to_string()),
             }

@@ -146,7 +146,11 @@ pub fn assert_independent_readers_agree(bag: &Path) -> usize {
         for (m, (topic, log_time, value)) in messages.iter().zip(&ours) {
             assert_eq!(m["topic"], *topic, "{reader}");
             assert_eq!(m["log_time"], *log_time, "{reader} {topic}");
-            failures.extend(differences(value, &m["value"], &format!("{reader} {topic}")));
+            failures.extend(differences(
+                value,
+                &m["value"],
+                &format!("{reader} {topic}"),
+            ));
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
