@@ -88,6 +88,8 @@ pub fn differences(ours: &Value, theirs: &Value, at: &str) -> Vec<String> {
             }
         }
         (a, b) if a == b => vec![],
+        // serde_json writes a non-finite f64 as null; check_bag.py as its repr.
+        (Value::Null, Value::String(s)) if ["nan", "inf", "-inf"].contains(&s.as_str()) => vec![],
         (a, b) => vec![format!("{at}: {a} != {b}")],
     }
 }

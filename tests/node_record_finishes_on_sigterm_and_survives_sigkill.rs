@@ -1,0 +1,155 @@
+//! TEST GOAL (issues 7 and 8, point 1): `run --record DIR` records the inputs and every
+//! output; SIGTERM finishes the bag (summary, index, metadata.yaml) and the node exits 0;
+//! after SIGKILL at most the last chunk is lost: our reader reads the file without summary up
+//! to the cut, and `bag recover` rewrites it into a finished bag. A --record directory that
+//! exists is refused at start, naming the flag.
+//!
+//! References: the node's own publish rates (100 Hz windows: the three window topics and the
+//! status have the same count, ±1 for the window in flight at the signal); the recorder's
+//! flush period (0.5 s, src/node/recording.rs) and chunk duration (1 s of log time) bound the
+//! loss after SIGKILL to the last ≤ 1 s: at least 100 windows of the ≥ 3 s run survive.
+//! Inside scripts/isolated (scripts/test), domains 27 and 28.
+
+mod bag_common;
+
+use gearbox_twin::bag::{BagReader, BagWarning};
+use gearbox_twin::msgs::{BearingLoads, OperatingPoint};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn start(dir: &Path, domain: &str) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_gearbox-twin"))
+        .args(["run", "--demo", "--record"])
+        .arg(dir)
+        .arg("--cache-dir")
+        .arg(env!("CARGO_TARGET_TMPDIR"))
+        .env("ROS_DOMAIN_ID", domain)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Waits until the bag's MCAP file holds `bytes`, at most 60 s.
+fn wait_for_bytes(dir: &Path, bytes: u64) {
+    let file = dir.join(format!(
+        "{}_0.mcap",
+        dir.file_name().unwrap().to_string_lossy()
+    ));
+    let t = Instant::now();
+    while std::fs::metadata(&file).map(|m| m.len()).unwrap_or(0) < bytes {
+        assert!(
+            t.elapsed() < Duration::from_secs(60),
+            "the node never recorded"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+fn count<T: gearbox_twin::msgs::RosMessage>(r: &BagReader, topic: &str) -> usize {
+    r.decode_topic::<T>(topic).unwrap().len()
+}
+
+#[test]
+fn sigterm_finishes_the_bag_and_sigkill_loses_at_most_the_last_chunk() {
+    assert_eq!(
+        std::env::var("GEARBOX_TWIN_ISOLATED").as_deref(),
+        Ok("1"),
+        "opens DDS participants: run inside scripts/isolated (scripts/test does)"
+    );
+    let tmp = tempfile::tempdir().unwrap();
+
+    // SIGTERM: a finished bag.
+    let finished = tmp.path().join("finished");
+    let mut node = start(&finished, "27");
+    wait_for_bytes(&finished, 200_000);
+    std::thread::sleep(Duration::from_secs(2));
+    // SAFETY: kill(2) on our own child's pid.
+    unsafe { libc::kill(node.id() as i32, libc::SIGTERM) };
+    let out = node.wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r = BagReader::open(&finished).unwrap();
+    assert!(r.warnings().is_empty(), "{:?}", r.warnings());
+    assert!(finished.join("metadata.yaml").exists());
+    let windows = count::<BearingLoads>(&r, "/bearing_loads");
+    assert!(windows >= 100, "{windows} windows");
+    for (topic, n) in [
+        (
+            "/critical_stress",
+            count::<gearbox_twin::msgs::CriticalStress>(&r, "/critical_stress"),
+        ),
+        (
+            "/bearing_load_waveform",
+            count::<gearbox_twin::msgs::BearingLoadWaveform>(&r, "/bearing_load_waveform"),
+        ),
+        (
+            "/status",
+            count::<gearbox_twin::msgs::TwinStatus>(&r, "/status"),
+        ),
+    ] {
+        assert!(
+            n.abs_diff(windows) <= 1,
+            "{topic}: {n} vs {windows} windows"
+        );
+    }
+    // The demo's operating points (50 Hz) are recorded as inputs.
+    assert!(count::<OperatingPoint>(&r, "/operating_point") >= 100);
+    // /diagnostics carries the recording's own status.
+    let diags = r
+        .decode_topic::<gearbox_twin::msgs::diagnostic_msgs::DiagnosticArray>("/diagnostics")
+        .unwrap();
+    assert!(
+        diags.iter().any(|(_, d)| d
+            .status
+            .iter()
+            .any(|s| s.name == "gearbox_twin: recording" && s.level == 0)),
+        "no recording status on /diagnostics"
+    );
+    bag_common::assert_independent_readers_agree(&finished);
+
+    // SIGKILL: the file has no summary; what was flushed is read and recovered.
+    let killed = tmp.path().join("killed");
+    let mut node = start(&killed, "28");
+    wait_for_bytes(&killed, 200_000);
+    std::thread::sleep(Duration::from_secs(2));
+    node.kill().unwrap();
+    let _ = node.wait();
+    let r = BagReader::open(&killed).unwrap();
+    assert!(
+        r.warnings().iter().any(|w| matches!(
+            w,
+            BagWarning::NoSummary { .. } | BagWarning::Truncated { .. }
+        )),
+        "{:?}",
+        r.warnings()
+    );
+    let read = count::<BearingLoads>(&r, "/bearing_loads");
+    assert!(read >= 100, "{read} windows survived SIGKILL");
+    let o = Command::new(env!("CARGO_BIN_EXE_gearbox-twin"))
+        .args(["bag", "recover", "--json"])
+        .arg(&killed)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rec = BagReader::open(&killed).unwrap();
+    assert!(rec.warnings().is_empty(), "{:?}", rec.warnings());
+    assert_eq!(count::<BearingLoads>(&rec, "/bearing_loads"), read);
+
+    // An existing --record directory is refused at once.
+    let o = Command::new(env!("CARGO_BIN_EXE_gearbox-twin"))
+        .args(["run", "--record"])
+        .arg(&finished)
+        .arg("--cache-dir")
+        .arg(env!("CARGO_TARGET_TMPDIR"))
+        .env("ROS_DOMAIN_ID", "27")
+        .output()
+        .unwrap();
+    let t = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(t.contains("--record"), "{t}");
+}
