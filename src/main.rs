@@ -42,6 +42,9 @@ enum Command {
     Replay(ReplayArgs),
     /// Publish a bag's topics over DDS at the recorded rate (or ×k), with /clock.
     Play(PlayArgs),
+    /// Make SYNTHETIC measured bearing loads from a reference run's bag (a load-sensor model:
+    /// bandwidth and noise), with its operating points, for testing replay and compare.
+    Measure(MeasureArgs),
     /// Inspect and repair rosbag2 MCAP bags (`info`, `recover`).
     #[command(subcommand)]
     Bag(gearbox_twin::bag::cli::BagCommand),
@@ -81,6 +84,31 @@ struct ReplayArgs {
     /// FE table cache directory (default as for `fe`).
     #[arg(long, value_name = "DIR")]
     cache_dir: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct MeasureArgs {
+    /// The reference run's bag (from `simulate --out`, `replay` or `run --record`): its
+    /// bearing_load_waveform and operating_point topics.
+    reference: PathBuf,
+    /// Namespace of the reference's topics (found when it has one twin).
+    #[arg(long, value_name = "NS")]
+    namespace: Option<String>,
+    /// Sensor bandwidth (-3 dB, first order) [Hz].
+    #[arg(long, default_value_t = 500.0, value_name = "HZ")]
+    bandwidth: f64,
+    /// Noise standard deviation per force component, as a fraction of the mean planet load.
+    #[arg(long, default_value_t = 0.01)]
+    noise: f64,
+    /// Seed of the noise (the same seed gives the same bag).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Operating points kept per second [Hz].
+    #[arg(long, default_value_t = 1000.0, value_name = "HZ")]
+    input_rate: f64,
+    /// The bag to write (a new rosbag2 directory).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
 }
 
 #[derive(Args)]
@@ -553,6 +581,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Run(args) => run_node(args),
         Command::Replay(args) => replay(args),
         Command::Play(args) => play(args),
+        Command::Measure(args) => measure(args),
         Command::Bag(command) => run_bag(&command),
         Command::Geometry(args) => {
             let cfg = load(&args.config)?;
@@ -631,6 +660,36 @@ fn replay(args: ReplayArgs) -> Result<(), Failure> {
         "wrote {} and {}\n",
         predictions.display(),
         json.display()
+    ));
+    Ok(())
+}
+
+fn measure(args: MeasureArgs) -> Result<(), Failure> {
+    use gearbox_twin::record::sensor;
+    let model = sensor::SensorModel {
+        bandwidth: args.bandwidth,
+        noise: args.noise,
+        seed: args.seed,
+        input_rate: args.input_rate,
+    };
+    model
+        .validate()
+        .map_err(|e| Failure(format!("error: {e}")))?;
+    let bag = gearbox_twin::bag::BagReader::open(&args.reference)
+        .map_err(|e| Failure(format!("error: {e}")))?;
+    let r = sensor::measure(&bag, args.namespace.as_deref(), &model, &args.out)
+        .map_err(|e| Failure(format!("error: {e}")))?;
+    emit(&format!(
+        "wrote {}: {} windows of SYNTHETIC measured loads (bandwidth {} Hz, noise σ = {:.1} N = {} × mean planet load {:.1} N, seed {}), {} operating points, namespace {}\n",
+        args.out.display(),
+        r.windows,
+        model.bandwidth,
+        r.noise_sigma,
+        model.noise,
+        r.mean_planet_load,
+        model.seed,
+        r.operating_points,
+        r.namespace
     ));
     Ok(())
 }

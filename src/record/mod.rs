@@ -3,7 +3,9 @@
 //! - [`recorder`]: the twin's topic set written into a bag (inputs as received, every window's
 //!   outputs), shared by `run --record`, `simulate --out` and `replay`;
 //! - [`replay`]: a bag's inputs fed through the same engine and model as fast as possible,
-//!   deterministically, predictions written as a bag.
+//!   deterministically, predictions written as a bag;
+//! - [`sensor`]: synthetic measured bearing loads from a reference run (a load-sensor model).
 
 pub mod recorder;
 pub mod replay;
+pub mod sensor;

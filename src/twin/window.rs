@@ -295,6 +295,48 @@ impl WindowAccumulator {
     }
 }
 
+/// The `BearingLoads` of a window from sampled force vectors, e.g. of a sensor (sun and
+/// carrier in the global frame, planets in their pin frames; one sample per step, the same
+/// number for every bearing), with the statistics and load sharing the twin computes.
+pub fn bearing_loads_of_samples(
+    header: msgs::std_msgs::Header,
+    window: msgs::PublishWindow,
+    sun: &[[f64; 2]],
+    carrier: &[[f64; 2]],
+    planets: &[Vec<[f64; 2]>],
+) -> msgs::BearingLoads {
+    let stats = |v: &[[f64; 2]]| {
+        let mut s = LoadStats::with_capacity(v.len());
+        v.iter().for_each(|&f| s.add(f));
+        s
+    };
+    let n = planets.len();
+    let steps = sun.len();
+    let (mut ls_sum, mut ls_peak) = (vec![0.0; n], vec![0.0f64; n]);
+    for k in 0..steps {
+        let total: f64 = planets.iter().map(|p| p[k][0].hypot(p[k][1])).sum();
+        for (i, p) in planets.iter().enumerate() {
+            let ls = if total > 0.0 { p[k][0].hypot(p[k][1]) / total } else { 0.0 };
+            ls_sum[i] += ls;
+            ls_peak[i] = ls_peak[i].max(ls);
+        }
+    }
+    let overload = n as f64 * ls_peak.iter().copied().fold(0.0, f64::max);
+    msgs::BearingLoads {
+        header,
+        window,
+        sun: stats(sun).message(msgs::BearingLoad::FRAME_GLOBAL),
+        carrier: stats(carrier).message(msgs::BearingLoad::FRAME_GLOBAL),
+        planets: planets
+            .iter()
+            .map(|p| stats(p).message(msgs::BearingLoad::FRAME_PLANET_PIN))
+            .collect(),
+        load_sharing: ls_sum.iter().map(|s| s / steps.max(1) as f64).collect(),
+        load_sharing_peak: ls_peak,
+        overload_sharing: overload,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -402,6 +444,19 @@ mod tests {
         // Waveform: every step.
         assert_eq!(m.waveform.time_offset, vec![0.0, 1e-4]);
         assert_eq!(m.waveform.planets[0].x, vec![3.0, 5.0]);
+        // The same samples as a sensor would give them: the same loads.
+        let series = |f: &msgs::BearingForceSeries| -> Vec<[f64; 2]> {
+            f.x.iter().zip(&f.y).map(|(&x, &y)| [x, y]).collect()
+        };
+        let w = &m.waveform;
+        let sampled = bearing_loads_of_samples(
+            b.header.clone(),
+            b.window.clone(),
+            &series(&w.sun),
+            &series(&w.carrier),
+            &w.planets.iter().map(series).collect::<Vec<_>>(),
+        );
+        assert_eq!(&sampled, b);
         acc.clear();
         assert!(acc.is_empty());
     }
