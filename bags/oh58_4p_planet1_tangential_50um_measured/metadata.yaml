@@ -1,0 +1,66 @@
+rosbag2_bagfile_information:
+  version: 9
+  storage_identifier: mcap
+  duration:
+    nanoseconds: 400000000
+  starting_time:
+    nanoseconds_since_epoch: 0
+  message_count: 441
+  topics_with_message_count:
+  - topic_metadata:
+      name: /operating_point
+      type: gearbox_twin_msgs/msg/OperatingPoint
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 10
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_52e6acab4008824aa37c5c94a554736d80e53c824f249d1297acfb962661c761
+    message_count: 401
+  - topic_metadata:
+      name: /measured/bearing_loads
+      type: gearbox_twin_msgs/msg/BearingLoads
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 10
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_7ee649ffd35dbfb610830ecf410e4384b883588fe26224daabddcb3a34ad999e
+    message_count: 40
+  compression_format: ''
+  compression_mode: ''
+  relative_file_paths:
+  - oh58_4p_planet1_tangential_50um_measured_0.mcap
+  files:
+  - path: oh58_4p_planet1_tangential_50um_measured_0.mcap
+    starting_time:
+      nanoseconds_since_epoch: 0
+    duration:
+      nanoseconds: 400000000
+    message_count: 441
+  custom_data: null
+  ros_distro: ''
