@@ -62,7 +62,7 @@ fn sigterm_finishes_the_bag_and_sigkill_loses_at_most_the_last_chunk() {
 
     // SIGTERM: a finished bag.
     let finished = tmp.path().join("finished");
-    let mut node = start(&finished, "27");
+    let node = start(&finished, "27");
     wait_for_bytes(&finished, 200_000);
     std::thread::sleep(Duration::from_secs(2));
     // SAFETY: kill(2) on our own child's pid.

@@ -178,7 +178,8 @@ pub fn measure(
 
     let mut bag = BagWriter::create(out)?;
     let qos = QosProfile::reliable(10);
-    let op_topic = bag.add_topic::<OperatingPoint>(&qualified(&ns, topics::OPERATING_POINT), &qos)?;
+    let op_topic =
+        bag.add_topic::<OperatingPoint>(&qualified(&ns, topics::OPERATING_POINT), &qos)?;
     let measured_topic =
         bag.add_topic::<msgs::BearingLoads>(&qualified(&ns, topics::MEASURED), &qos)?;
     // Operating points, decimated: the first, then the first at or after each period.
@@ -212,7 +213,11 @@ pub fn measure(
             .planets
             .iter()
             .zip(&mut planet)
-            .map(|(s, c)| samples(s).map(|f| c.sample(f, a, sigma, &mut noise)).collect())
+            .map(|(s, c)| {
+                samples(s)
+                    .map(|f| c.sample(f, a, sigma, &mut noise))
+                    .collect()
+            })
             .collect();
         let mut window = w.window.clone();
         window.flags = 0;

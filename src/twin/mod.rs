@@ -421,10 +421,14 @@ impl Engine {
     fn step(&mut self) {
         let end = self.model_ns + self.dt_ns;
         let stamp_end = self.epoch + end;
-        while let Some((_, e)) = self
+        while self
             .pending_errors
-            .pop_front_if(|(stamp, _)| *stamp < stamp_end)
+            .front()
+            .is_some_and(|(stamp, _)| *stamp < stamp_end)
         {
+            let Some((_, e)) = self.pending_errors.pop_front() else {
+                break;
+            };
             // The same set again (e.g. the parameters declared at start) changes nothing.
             let changed = !self.model.errors().equivalent(&e);
             match self.model.set_errors(&e) {

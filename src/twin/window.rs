@@ -316,7 +316,11 @@ pub fn bearing_loads_of_samples(
     for k in 0..steps {
         let total: f64 = planets.iter().map(|p| p[k][0].hypot(p[k][1])).sum();
         for (i, p) in planets.iter().enumerate() {
-            let ls = if total > 0.0 { p[k][0].hypot(p[k][1]) / total } else { 0.0 };
+            let ls = if total > 0.0 {
+                p[k][0].hypot(p[k][1]) / total
+            } else {
+                0.0
+            };
             ls_sum[i] += ls;
             ls_peak[i] = ls_peak[i].max(ls);
         }
