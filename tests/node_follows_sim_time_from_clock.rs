@@ -8,6 +8,8 @@
 //! operating point keeps coming); when it resumes, windows resume on the clock.
 //! Inside scripts/isolated (scripts/test), domain 25.
 
+mod common;
+
 use gearbox_twin::msgs::{self, RosMessage};
 use ros2_client::{Context, ContextOptions, Name, NodeName, NodeOptions};
 use std::process::{Child, Command};
@@ -42,11 +44,7 @@ fn stamp(ns: i64) -> msgs::builtin_interfaces::Time {
 
 #[test]
 fn model_time_follows_clock_and_stops_when_clock_stops() {
-    assert_eq!(
-        std::env::var("GEARBOX_TWIN_ISOLATED").as_deref(),
-        Ok("1"),
-        "opens a DDS participant: run inside scripts/isolated (scripts/test does)"
-    );
+    common::require_isolated();
     let dir = tempfile::tempdir().unwrap();
     let params = dir.path().join("params.yaml");
     std::fs::write(

@@ -9,6 +9,8 @@
 //! get_parameter_types agree with them, and the read-only frame_id is refused.
 //! Inside scripts/isolated (scripts/test), domain 23.
 
+mod common;
+
 use gearbox_twin::msgs::{self, RosMessage};
 use ros2_client::parameters::raw::ParameterType;
 use ros2_client::rcl_interfaces::{
@@ -119,11 +121,7 @@ fn set(
 
 #[test]
 fn parameters_get_and_set_through_the_services_from_a_second_node() {
-    assert_eq!(
-        std::env::var("GEARBOX_TWIN_ISOLATED").as_deref(),
-        Ok("1"),
-        "opens a DDS participant: run inside scripts/isolated (scripts/test does)"
-    );
+    common::require_isolated();
     let dir = tempfile::tempdir().unwrap();
     let params = dir.path().join("params.yaml");
     std::fs::write(

@@ -11,6 +11,7 @@
 //! Inside scripts/isolated (scripts/test), domains 27 and 28.
 
 mod bag_common;
+mod common;
 
 use gearbox_twin::bag::{BagReader, BagWarning};
 use gearbox_twin::msgs::{BearingLoads, OperatingPoint};
@@ -53,11 +54,7 @@ fn count<T: gearbox_twin::msgs::RosMessage>(r: &BagReader, topic: &str) -> usize
 
 #[test]
 fn sigterm_finishes_the_bag_and_sigkill_loses_at_most_the_last_chunk() {
-    assert_eq!(
-        std::env::var("GEARBOX_TWIN_ISOLATED").as_deref(),
-        Ok("1"),
-        "opens DDS participants: run inside scripts/isolated (scripts/test does)"
-    );
+    common::require_isolated();
     let tmp = tempfile::tempdir().unwrap();
 
     // SIGTERM: a finished bag.

@@ -113,11 +113,7 @@ fn stress_close(a: &CriticalStress, b: &CriticalStress) -> bool {
 
 #[test]
 fn a_bag_played_into_a_live_node_gives_the_offline_replay_predictions() {
-    assert_eq!(
-        std::env::var("GEARBOX_TWIN_ISOLATED").as_deref(),
-        Ok("1"),
-        "opens DDS participants: run inside scripts/isolated (scripts/test does)"
-    );
+    common::require_isolated();
     let tmp = tempfile::tempdir().unwrap();
     let input = tmp.path().join("input");
     write_input_bag(&input);

@@ -52,13 +52,7 @@ impl Default for PlayOptions {
 impl PlayOptions {
     /// Checks every option against its range; the message names the option.
     pub fn validate(&self) -> Result<(), String> {
-        let check = |name: &str, v: f64, ok: bool, range: &str| {
-            if v.is_finite() && ok {
-                Ok(())
-            } else {
-                Err(format!("--{name} = {v}: valid range is {range}"))
-            }
-        };
+        let check = crate::record::check_option;
         check(
             "rate",
             self.rate,

@@ -9,3 +9,13 @@
 pub mod recorder;
 pub mod replay;
 pub mod sensor;
+
+/// Checks an option of a command: `Ok` when `value` is finite and `ok`; else the message
+/// `--name = value: valid range is range`.
+pub fn check_option(name: &str, value: f64, ok: bool, range: &str) -> Result<(), String> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(format!("--{name} = {value}: valid range is {range}"))
+    }
+}

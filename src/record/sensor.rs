@@ -49,13 +49,7 @@ impl Default for SensorModel {
 impl SensorModel {
     /// Checks every field against its range; the message names the field.
     pub fn validate(&self) -> Result<(), String> {
-        let check = |name: &str, v: f64, ok: bool, range: &str| {
-            if v.is_finite() && ok {
-                Ok(())
-            } else {
-                Err(format!("--{name} = {v}: valid range is {range}"))
-            }
-        };
+        let check = crate::record::check_option;
         check(
             "bandwidth",
             self.bandwidth,

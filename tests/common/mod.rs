@@ -84,3 +84,13 @@ pub fn signed_distance(p: [f64; 2], edges: &[([f64; 2], [f64; 2])], material_lef
     }
     sign * best
 }
+
+/// Fails unless the test runs inside scripts/isolated: it opens DDS participants, which must
+/// stay on loopback in a private network namespace.
+pub fn require_isolated() {
+    assert_eq!(
+        std::env::var("GEARBOX_TWIN_ISOLATED").as_deref(),
+        Ok("1"),
+        "opens DDS participants: run inside scripts/isolated (scripts/test does)"
+    );
+}
