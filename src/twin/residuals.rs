@@ -41,9 +41,20 @@ pub struct ResidualAligner {
     pub unmatched: u64,
 }
 
-fn span(p: &msgs::BearingLoads) -> (i64, i64) {
+/// The span `[start, end)` of a predicted window in ns: `[header.stamp, header.stamp +
+/// window.duration)` (msg/PublishWindow.msg).
+pub fn window_span(p: &msgs::BearingLoads) -> (i64, i64) {
     let start = p.header.stamp.to_nanos();
     (start, start + p.window.duration.to_nanos())
+}
+
+/// The alignment rule of measured with predicted loads, shared by the live residuals and the
+/// offline comparison (`record::compare`): a measurement stamped `stamp_ns` belongs to the
+/// predicted window whose span contains it, start included, end excluded (windows tile model
+/// time, so at most one does).
+pub fn window_contains(p: &msgs::BearingLoads, stamp_ns: i64) -> bool {
+    let (start, end) = window_span(p);
+    stamp_ns >= start && stamp_ns < end
 }
 
 impl ResidualAligner {
@@ -57,12 +68,12 @@ impl ResidualAligner {
             self.predicted.pop_front();
         }
         self.predicted.push_back(predicted.clone());
-        let (start, end) = span(predicted);
+        let (_, end) = window_span(predicted);
         let mut out = Vec::new();
         let mut keep = VecDeque::with_capacity(self.pending.len());
         for m in self.pending.drain(..) {
             let t = m.header.stamp.to_nanos();
-            if t >= start && t < end {
+            if window_contains(predicted, t) {
                 out.push(residual(&m, predicted, settings));
             } else if t >= end {
                 keep.push_back(m);
@@ -82,13 +93,10 @@ impl ResidualAligner {
         settings: &ResidualSettings,
     ) -> Option<msgs::LoadResiduals> {
         let t = measured.header.stamp.to_nanos();
-        if let Some(p) = self.predicted.iter().rev().find(|p| {
-            let (s, e) = span(p);
-            t >= s && t < e
-        }) {
+        if let Some(p) = self.predicted.iter().rev().find(|p| window_contains(p, t)) {
             return Some(residual(&measured, p, settings));
         }
-        let newest_end = self.predicted.back().map(|p| span(p).1);
+        let newest_end = self.predicted.back().map(|p| window_span(p).1);
         if newest_end.is_none_or(|e| t >= e) {
             if self.pending.len() == PENDING {
                 self.pending.pop_front();
