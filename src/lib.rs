@@ -13,6 +13,7 @@ pub mod model;
 pub mod msgs;
 pub mod node;
 pub mod plot;
+pub mod record;
 pub mod simulate;
 pub mod study;
 pub mod twin;

@@ -1,0 +1,3 @@
+//! Recording, replay and predicted-vs-measured comparison (DESIGN.md §5, issue 8).
+
+pub mod compare;
