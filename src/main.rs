@@ -40,6 +40,10 @@ enum Command {
     /// Inspect and repair rosbag2 MCAP bags (`info`, `recover`).
     #[command(subcommand)]
     Bag(gearbox_twin::bag::cli::BagCommand),
+    /// Compare predicted with measured bearing loads (two bags, or one twice): per bearing
+    /// RMSE, normalised RMSE, peak error, correlation and lag; report.md, report.json and
+    /// plots; exit 0 pass, 1 input error, 2 usage error, 3 threshold breached (docs/compare.md).
+    Compare(Box<gearbox_twin::record::compare::cli::CompareArgs>),
 }
 
 #[derive(Args)]
@@ -460,8 +464,11 @@ fn study(args: StudyArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-fn run(cli: Cli) -> Result<(), Failure> {
-    match cli.command {
+/// Runs a command; the exit code of one that finished (0, or a verdict such as compare's 3).
+fn run(cli: Cli) -> Result<ExitCode, Failure> {
+    let done = match cli.command {
+        // Its own exit codes: a breached threshold (3) is not a failure to run.
+        Command::Compare(args) => return Ok(compare(&args)),
         Command::Simulate(args) => simulate(args),
         Command::Config(ConfigCommand::Check { file, json }) => {
             let cfg = load(&ConfigArg {
@@ -513,6 +520,25 @@ fn run(cli: Cli) -> Result<(), Failure> {
             );
             Ok(())
         }
+    };
+    done.map(|()| ExitCode::SUCCESS)
+}
+
+/// `gearbox-twin compare …` (src/record/compare/cli.rs): prints the table, the bag and plot
+/// warnings on stderr, and returns 0 pass, 1 input error, 2 usage error, 3 breach.
+fn compare(args: &gearbox_twin::record::compare::cli::CompareArgs) -> ExitCode {
+    match gearbox_twin::record::compare::cli::run(args) {
+        Ok(outcome) => {
+            for w in &outcome.warnings {
+                eprintln!("warning: {w}");
+            }
+            emit(&outcome.text);
+            ExitCode::from(outcome.exit_code())
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
+        }
     }
 }
 
@@ -524,7 +550,7 @@ fn run_bag(command: &gearbox_twin::bag::cli::BagCommand) -> Result<(), Failure> 
 
 fn main() -> ExitCode {
     match run(Cli::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(Failure(message)) => {
             eprintln!("{message}");
             ExitCode::FAILURE
