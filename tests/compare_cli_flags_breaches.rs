@@ -256,6 +256,32 @@ fn one_bag_with_both_topics_is_compared_with_itself() {
         "plant1".as_ref(),
     ]);
     assert_eq!(r.code, 0, "{}\n{}", r.stdout, r.stderr);
+
+    // Two measured topics: the one in the predicted topic's namespace is taken.
+    let three = tmp.path().join("three");
+    let high = compare_common::measured(100, planet1_high);
+    write_bag(
+        &three,
+        &[
+            ("/a/measured/bearing_loads", &high),
+            ("/b/bearing_loads", &p),
+            ("/b/measured/bearing_loads", &m),
+        ],
+    );
+    let r = twin(&[three.as_os_str(), three.as_os_str()]);
+    assert_eq!(r.code, 0, "{}\n{}", r.stdout, r.stderr);
+    assert!(
+        r.stdout.contains("topic /b/measured/bearing_loads"),
+        "{}",
+        r.stdout
+    );
+    let r = twin(&[
+        three.as_os_str(),
+        three.as_os_str(),
+        "--measured-topic".as_ref(),
+        "/a/measured/bearing_loads".as_ref(),
+    ]);
+    assert_eq!(r.code, 3, "{}\n{}", r.stdout, r.stderr);
 }
 
 #[test]
@@ -374,7 +400,19 @@ fn a_wrong_type_or_unreadable_bag_exits_1_and_bad_flags_exit_2() {
     assert_eq!(r.code, 2, "{}", r.stderr);
     assert!(
         r.stderr
-            .contains("--max-planet-nrmse (or --max-nrmse) = -1: valid range is finite and > 0"),
+            .contains("--max-nrmse = -1: valid range is finite and > 0"),
+        "{}",
+        r.stderr
+    );
+    let r = twin(&[
+        b.predicted.as_os_str(),
+        b.measured.as_os_str(),
+        "--max-carrier-nrmse=NaN".as_ref(),
+    ]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .contains("--max-carrier-nrmse = NaN: valid range is finite and > 0"),
         "{}",
         r.stderr
     );

@@ -1223,3 +1223,62 @@ pub fn run_compare(
     }
     Ok(report)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pearson_is_one_for_a_linear_relation_and_undefined_for_a_constant() {
+        let x = [1.0, 2.0, 4.0, 8.0];
+        let r = pearson(x.iter().map(|&v| (v, 3.0 * v - 7.0))).unwrap();
+        assert!((r - 1.0).abs() < 1e-15, "{r}");
+        let r = pearson(x.iter().map(|&v| (v, -v))).unwrap();
+        assert!((r + 1.0).abs() < 1e-15, "{r}");
+        assert_eq!(pearson(x.iter().map(|&v| (v, 3000.0))), None);
+        assert_eq!(
+            pearson([(1.0, 2.0), (2.0, 3.0)].into_iter()),
+            None,
+            "< 3 pairs"
+        );
+    }
+
+    #[test]
+    fn bearings_are_listed_sun_carrier_planets_then_load_sharing() {
+        let ids: Vec<String> = Bearing::all(2).into_iter().map(Bearing::id).collect();
+        assert_eq!(
+            ids,
+            [
+                "sun",
+                "carrier",
+                "planet_1",
+                "planet_2",
+                "load_sharing_1",
+                "load_sharing_2"
+            ]
+        );
+        assert_eq!(Bearing::LoadSharing(2).name(), "planet 2 load sharing");
+        assert_eq!(Bearing::LoadSharing(2).unit(), "-");
+        let m = BearingLoads {
+            load_sharing: vec![0.4],
+            ..Default::default()
+        };
+        assert_eq!(Bearing::LoadSharing(1).value(&m), 0.4);
+        assert!(Bearing::LoadSharing(2).value(&m).is_nan(), "missing → NaN");
+        assert!(Bearing::Planet(1).value(&m).is_nan());
+    }
+
+    #[test]
+    fn exit_codes_separate_usage_from_input_errors() {
+        let setting = CompareError::Setting {
+            field: "max_lag",
+            value: "0 s".into(),
+            valid: "> 0",
+        };
+        assert_eq!(setting.exit_code(), EXIT_USAGE);
+        let empty = CompareError::Empty {
+            series: SeriesKind::Measured,
+        };
+        assert_eq!(empty.exit_code(), EXIT_INPUT);
+    }
+}

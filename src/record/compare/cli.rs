@@ -327,6 +327,13 @@ pub fn thresholds(args: &CompareArgs) -> Result<CompareThresholds, CompareCliErr
         })?;
     }
     if let Some(x) = args.max_nrmse {
+        if !(x.is_finite() && x > 0.0) {
+            return Err(CompareCliError::Flag {
+                flag: "max-nrmse",
+                value: x.to_string(),
+                what: "valid range is finite and > 0".into(),
+            });
+        }
         t.planet_nrmse = x;
         t.sun_nrmse = x;
         t.carrier_nrmse = x;
@@ -360,9 +367,9 @@ pub fn thresholds(args: &CompareArgs) -> Result<CompareThresholds, CompareCliErr
 /// The flag that sets a thresholds field.
 fn flag_of(field: &str) -> &'static str {
     match field {
-        "planet_nrmse" => "max-planet-nrmse (or --max-nrmse)",
-        "sun_nrmse" => "max-sun-nrmse (or --max-nrmse)",
-        "carrier_nrmse" => "max-carrier-nrmse (or --max-nrmse)",
+        "planet_nrmse" => "max-planet-nrmse",
+        "sun_nrmse" => "max-sun-nrmse",
+        "carrier_nrmse" => "max-carrier-nrmse",
         "load_sharing_rmse" => "max-ls-rmse",
         "min_correlation" => "min-correlation",
         "max_abs_lag" => "max-abs-lag",
@@ -473,4 +480,23 @@ pub fn run(args: &CompareArgs) -> Result<CompareOutcome, CompareCliError> {
         text,
         warnings,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn namespaces_are_normalised_and_recovered_from_topics() {
+        assert_eq!(namespace_prefix("plant1"), "/plant1");
+        assert_eq!(namespace_prefix("/plant1/"), "/plant1");
+        assert_eq!(namespace_prefix("/"), "");
+        assert_eq!(namespace_prefix(""), "");
+        assert_eq!(
+            namespace_of("/a/b/measured/bearing_loads", MEASURED_SUFFIX),
+            "/a/b"
+        );
+        assert_eq!(namespace_of("/bearing_loads", PREDICTED_SUFFIX), "");
+        assert_eq!(namespace_of("/x/bearing_loads", PREDICTED_SUFFIX), "/x");
+    }
 }
