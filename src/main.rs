@@ -48,6 +48,10 @@ enum Command {
     /// Inspect and repair rosbag2 MCAP bags (`info`, `recover`).
     #[command(subcommand)]
     Bag(gearbox_twin::bag::cli::BagCommand),
+    /// Compare predicted with measured bearing loads (two bags, or one twice): per bearing
+    /// RMSE, normalised RMSE, peak error, correlation and lag; report.md, report.json and
+    /// plots; exit 0 pass, 1 input error, 2 usage error, 3 threshold breached (docs/compare.md).
+    Compare(Box<gearbox_twin::record::compare::cli::CompareArgs>),
 }
 
 #[derive(Args)]
@@ -84,6 +88,15 @@ struct ReplayArgs {
     /// FE table cache directory (default as for `fe`).
     #[arg(long, value_name = "DIR")]
     cache_dir: Option<PathBuf>,
+    /// With measured loads in the bag: thresholds YAML file for the comparison (as `compare`).
+    #[arg(long, value_name = "FILE")]
+    thresholds: Option<PathBuf>,
+    /// With measured loads in the bag: largest normalised RMSE of every bearing [-] (0.05).
+    #[arg(long, value_name = "X")]
+    max_nrmse: Option<f64>,
+    /// With measured loads in the bag: largest RMSE of each planet's load sharing [-] (0.02).
+    #[arg(long, value_name = "X")]
+    max_ls_rmse: Option<f64>,
 }
 
 #[derive(Args)]
@@ -550,8 +563,11 @@ fn study(args: StudyArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-fn run(cli: Cli) -> Result<(), Failure> {
-    match cli.command {
+/// Runs a command; the exit code of one that finished (0, or a verdict such as compare's 3).
+fn run(cli: Cli) -> Result<ExitCode, Failure> {
+    let done = match cli.command {
+        // Its own exit codes: a breached threshold (3) is not a failure to run.
+        Command::Compare(args) => return Ok(compare(&args)),
         Command::Simulate(args) => simulate(args),
         Command::Config(ConfigCommand::Check { file, json }) => {
             let cfg = load(&ConfigArg {
@@ -579,7 +595,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Fe(args) => run_fe(args),
         Command::Study(args) => study(args),
         Command::Run(args) => run_node(args),
-        Command::Replay(args) => replay(args),
+        Command::Replay(args) => return replay(args),
         Command::Play(args) => play(args),
         Command::Measure(args) => measure(args),
         Command::Bag(command) => run_bag(&command),
@@ -606,13 +622,57 @@ fn run(cli: Cli) -> Result<(), Failure> {
             );
             Ok(())
         }
+    };
+    done.map(|()| ExitCode::SUCCESS)
+}
+
+/// `gearbox-twin compare …` (src/record/compare/cli.rs): prints the table, the bag and plot
+/// warnings on stderr, and returns 0 pass, 1 input error, 2 usage error, 3 breach.
+fn compare(args: &gearbox_twin::record::compare::cli::CompareArgs) -> ExitCode {
+    match gearbox_twin::record::compare::cli::run(args) {
+        Ok(outcome) => {
+            for w in &outcome.warnings {
+                eprintln!("warning: {w}");
+            }
+            emit(&outcome.text);
+            ExitCode::from(outcome.exit_code())
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
+        }
     }
 }
 
-fn replay(args: ReplayArgs) -> Result<(), Failure> {
+/// `gearbox-twin replay`: exits 0, or 3 when the bag had measured loads and a comparison
+/// threshold is breached (as `compare`).
+fn replay(args: ReplayArgs) -> Result<ExitCode, Failure> {
     use gearbox_twin::bag::BagReader;
     use gearbox_twin::record::replay;
     use gearbox_twin::twin::params::ParamSet;
+    // The comparison's flags, checked before the replay runs.
+    let mut compare = gearbox_twin::record::compare::cli::CompareArgs {
+        predicted: PathBuf::new(),
+        measured: PathBuf::new(),
+        out: Some(args.out.clone()),
+        namespace: None,
+        predicted_topic: None,
+        measured_topic: None,
+        thresholds: args.thresholds.clone(),
+        max_nrmse: args.max_nrmse,
+        max_planet_nrmse: None,
+        max_sun_nrmse: None,
+        max_carrier_nrmse: None,
+        max_ls_rmse: args.max_ls_rmse,
+        min_correlation: None,
+        max_abs_lag: None,
+        lag_range: gearbox_twin::record::compare::CompareOptions::default().max_lag,
+        min_samples: gearbox_twin::record::compare::CompareOptions::default().min_samples,
+        reference_load: None,
+        include_flagged: false,
+    };
+    gearbox_twin::record::compare::cli::thresholds(&compare)
+        .map_err(|e| Failure(format!("error: {e}")))?;
     let cfg = load(&args.config)?;
     let set = GearSet::new(&cfg).map_err(|e| Failure(format!("error: {e}")))?;
     let mut params = ParamSet::new(&cfg, set.planets.len(), set.sun.teeth, set.ring.teeth);
@@ -661,7 +721,18 @@ fn replay(args: ReplayArgs) -> Result<(), Failure> {
         predictions.display(),
         json.display()
     ));
-    Ok(())
+    if report.measured == 0 {
+        return Ok(ExitCode::SUCCESS);
+    }
+    // Measured loads: compare them with the predictions (both are in the predictions bag).
+    compare.predicted = predictions.clone();
+    compare.measured = predictions;
+    compare.namespace = Some(report.namespace.clone());
+    emit(&format!(
+        "comparison of the predictions with the bag's measured loads (report in {}):\n",
+        args.out.display()
+    ));
+    Ok(self::compare(&compare))
 }
 
 fn measure(args: MeasureArgs) -> Result<(), Failure> {
@@ -722,7 +793,7 @@ fn run_bag(command: &gearbox_twin::bag::cli::BagCommand) -> Result<(), Failure> 
 
 fn main() -> ExitCode {
     match run(Cli::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(Failure(message)) => {
             eprintln!("{message}");
             ExitCode::FAILURE

@@ -4,8 +4,11 @@
 //!   outputs), shared by `run --record`, `simulate --out` and `replay`;
 //! - [`replay`]: a bag's inputs fed through the same engine and model as fast as possible,
 //!   deterministically, predictions written as a bag;
-//! - [`sensor`]: synthetic measured bearing loads from a reference run (a load-sensor model).
+//! - [`sensor`]: synthetic measured bearing loads from a reference run (a load-sensor model);
+//! - [`compare`]: predicted against measured bearing loads (RMSE, normalised RMSE, peak error,
+//!   correlation, lag), thresholds, reports.
 
+pub mod compare;
 pub mod recorder;
 pub mod replay;
 pub mod sensor;
