@@ -228,6 +228,44 @@ fn planet_dof(i: usize) -> usize {
     5 + 3 * i
 }
 
+/// Mass [kg] and polar moment of inertia about the body's own axis [kg·m²].
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct MassProperties {
+    pub mass: f64,
+    pub polar_moment_of_inertia: f64,
+}
+
+/// The bodies' mass properties as the model uses them.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct BodyMasses {
+    pub sun: MassProperties,
+    /// Each planet.
+    pub planet: MassProperties,
+    /// From the configuration (not derivable from gear data); the model uses only its mass.
+    pub carrier: MassProperties,
+    /// The ring is held in the model; `modes` uses these when it floats the ring.
+    pub ring: MassProperties,
+}
+
+/// Masses and inertias of the meshed bodies from the FE geometry and the density (DESIGN.md
+/// §3); the carrier's from the configuration. One source for `Model::new` and `modes`.
+pub fn body_masses(cfg: &GearboxConfig, tables: &Tables) -> BodyMasses {
+    let rho = cfg.material.density.si();
+    let of = |t: &crate::fe::tables::GearTables| MassProperties {
+        mass: t.mass(rho),
+        polar_moment_of_inertia: t.polar_moment_of_inertia(rho),
+    };
+    BodyMasses {
+        sun: of(&tables.sun),
+        planet: of(&tables.planet),
+        carrier: MassProperties {
+            mass: cfg.carrier.mass.si(),
+            polar_moment_of_inertia: cfg.carrier.polar_moment_of_inertia.si(),
+        },
+        ring: of(&tables.ring),
+    }
+}
+
 /// The dynamic model of one gear set.
 pub struct Model {
     set: GearSet,
@@ -312,18 +350,11 @@ impl Model {
         }
         let planets = set.planets.len();
         let n = 5 + 3 * planets;
-        let rho = cfg.material.density.si();
         let b = set.face_width;
-        // Masses and inertias of the meshed bodies (the FE geometry, DESIGN.md §3).
-        let (ms, js) = (
-            tables.sun.mass(rho),
-            tables.sun.polar_moment_of_inertia(rho),
-        );
-        let (mp, jp) = (
-            tables.planet.mass(rho),
-            tables.planet.polar_moment_of_inertia(rho),
-        );
-        let mc = cfg.carrier.mass.si();
+        let bodies = body_masses(cfg, tables);
+        let (ms, js) = (bodies.sun.mass, bodies.sun.polar_moment_of_inertia);
+        let (mp, jp) = (bodies.planet.mass, bodies.planet.polar_moment_of_inertia);
+        let mc = bodies.carrier.mass;
         let mut mass = vec![0.0; n];
         mass[..3].copy_from_slice(&[ms, ms, js]);
         mass[3..5].copy_from_slice(&[mc, mc]);
