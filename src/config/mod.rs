@@ -17,6 +17,9 @@ use crate::units::{
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+pub mod modes;
+pub use modes::ModesSettings;
+
 /// The default preset: the OH-58 Kiowa planetary with four planets (paper Table 1).
 pub const OH58_4PLANET_YAML: &str = include_str!("../../config/oh58-4planet.yaml");
 /// The OH-58 planetary with three equally spaced planets.
@@ -59,6 +62,10 @@ pub struct GearboxConfig {
     /// Finite-element settings of the gear bodies (optional; defaults below).
     #[serde(default)]
     pub fe: FeSettings,
+    /// Overrides of the lumped modal model of `gearbox-twin modes` (optional; see
+    /// [`modes`]). The dynamic model ignores it.
+    #[serde(default, skip_serializing_if = "ModesSettings::is_empty")]
+    pub modes: ModesSettings,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -556,6 +563,7 @@ impl GearboxConfig {
                 range: "0 m < contact_depth ≤ 0.003 m".into(),
             });
         }
+        self.modes.check(&mut c);
         c.finish()
     }
 }
