@@ -10,6 +10,7 @@ pub mod errors;
 pub mod fe;
 pub mod geometry;
 pub mod model;
+pub mod modes;
 pub mod msgs;
 pub mod node;
 pub mod plot;
