@@ -40,6 +40,45 @@ enum Command {
     /// Inspect and repair rosbag2 MCAP bags (`info`, `recover`).
     #[command(subcommand)]
     Bag(gearbox_twin::bag::cli::BagCommand),
+    /// Natural frequencies and mode shapes of the model linearised about its mean operating
+    /// state (Lin & Parker's lumped model), classified as rotational, translational or planet
+    /// modes with their multiplicity; the config's `modes:` section overrides its parameters.
+    Modes(ModesArgs),
+}
+
+#[derive(Args)]
+struct ModesArgs {
+    #[command(flatten)]
+    config: ConfigArg,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// FE table cache directory (default as for `fe`); used only when the FE supplies a value.
+    #[arg(long, value_name = "DIR")]
+    cache_dir: Option<PathBuf>,
+}
+
+/// `gearbox-twin modes` (src/modes).
+fn run_modes(args: ModesArgs) -> Result<(), Failure> {
+    use gearbox_twin::{fe::cache, modes};
+    let cfg = load(&args.config)?;
+    let set = GearSet::new(&cfg).map_err(|e| Failure(format!("error: {e}")))?;
+    // The FE tables only when the modal model takes a default from them.
+    let tables = if modes::needs_tables(&cfg, &set) {
+        let dir = args.cache_dir.unwrap_or_else(cache::default_dir);
+        let (tables, _) =
+            cache::load_or_compute(&cfg, &set, &dir).map_err(|e| Failure(format!("error: {e}")))?;
+        Some(tables)
+    } else {
+        None
+    };
+    let analysis = modes::run(&cfg, tables.as_ref()).map_err(|e| Failure(format!("error: {e}")))?;
+    if args.json {
+        emit(&format!("{}\n", serde_json::to_string_pretty(&analysis)?));
+    } else {
+        emit(&modes::report::table(&analysis));
+    }
+    Ok(())
 }
 
 #[derive(Args)]
@@ -490,6 +529,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Study(args) => study(args),
         Command::Run(args) => run_node(args),
         Command::Bag(command) => run_bag(&command),
+        Command::Modes(args) => run_modes(args),
         Command::Geometry(args) => {
             let cfg = load(&args.config)?;
             let set = GearSet::new(&cfg).map_err(|e| Failure(format!("error: {e}")))?;
