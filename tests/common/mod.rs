@@ -84,3 +84,17 @@ pub fn signed_distance(p: [f64; 2], edges: &[([f64; 2], [f64; 2])], material_lef
     }
     sign * best
 }
+
+/// The 4-planet preset with a `modes:` section (YAML text, indented under `modes:`).
+pub fn with_modes(section: &str) -> GearboxConfig {
+    let text = format!("{OH58_4PLANET_YAML}\nmodes:\n{section}");
+    GearboxConfig::from_yaml_str(&text).unwrap_or_else(|e| panic!("{e:?}\n{section}"))
+}
+
+/// Angles of `n` equally spaced planets as a YAML list.
+pub fn equally_spaced_yaml(n: usize) -> String {
+    let angles: Vec<String> = (0..n)
+        .map(|i| format!("{} deg", 360.0 * i as f64 / n as f64))
+        .collect();
+    format!("[{}]", angles.join(", "))
+}
