@@ -7,8 +7,8 @@
 //! u), coupled by the mean mesh stiffnesses along the lines of action and by the bearings
 //! (`assembly` has the equations). As in Lin & Parker's basic model the gyroscopic and
 //! centripetal terms of the carrier rotation are left out: the frequencies are those of the
-//! non-rotating set, which is what the dynamic model's linearisation gives too (its nominal
-//! motion enters as loads, not as stiffness).
+//! non-rotating set. (The dynamic model, in the fixed frame with lines of action that turn with
+//! the carrier, has them implicitly; at 1620 rpm they are of order 2Ω/ω ≤ 1.3%, docs/modes.md.)
 //!
 //! Defaults are the dynamic model (`crate::model`): the FE mean mesh stiffness of each mesh
 //! (`fe::report::mesh_stiffness`), the FE masses and inertias (`model::body_masses`), the

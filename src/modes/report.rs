@@ -34,6 +34,41 @@ fn indices(g: &ModeGroup) -> String {
     }
 }
 
+/// The members that carry at least [`DOMINANT_SHARE`] of a group's kinetic energy, largest
+/// first; planets that share alike (within 2 points) are one entry.
+fn dominant(g: &ModeGroup) -> Vec<String> {
+    let planets: Vec<f64> = g
+        .members
+        .iter()
+        .filter(|m| m.member.starts_with("planet"))
+        .map(|m| m.share)
+        .collect();
+    let (lo, hi) = planets
+        .iter()
+        .fold((f64::INFINITY, 0.0_f64), |(a, b), &s| (a.min(s), b.max(s)));
+    let alike = planets.len() > 1 && hi - lo < 0.02;
+    let mut items: Vec<(f64, String)> = g
+        .members
+        .iter()
+        .filter(|m| !(alike && m.member.starts_with("planet")) && m.share >= DOMINANT_SHARE)
+        .map(|m| (m.share, format!("{} {:.0}%", m.member, m.share * 100.0)))
+        .collect();
+    let total: f64 = planets.iter().sum();
+    if alike && total >= DOMINANT_SHARE {
+        items.push((
+            total,
+            format!(
+                "planets {:.0}% ({} × {:.0}%)",
+                total * 100.0,
+                planets.len(),
+                total * 100.0 / planets.len() as f64
+            ),
+        ));
+    }
+    items.sort_by(|a, b| b.0.total_cmp(&a.0));
+    items.into_iter().map(|(_, s)| s).collect()
+}
+
 /// Table of the parameters and of the modes, one line per (repeated) frequency.
 pub fn table(a: &ModalAnalysis) -> String {
     let p = &a.parameters;
@@ -106,12 +141,7 @@ pub fn table(a: &ModalAnalysis) -> String {
         "\n  modes  frequency [Hz]  class                          mult  dominant members (share of kinetic energy)"
     );
     for g in &a.groups {
-        let dominant: Vec<String> = g
-            .members
-            .iter()
-            .filter(|m| m.share >= DOMINANT_SHARE)
-            .map(|m| format!("{} {:.0}%", m.member, m.share * 100.0))
-            .collect();
+        let dominant = dominant(g).join(", ");
         let _ = writeln!(
             o,
             "  {:<6} {:>14.3}  {:<30} {:>4}  {}{}",
@@ -120,7 +150,7 @@ pub fn table(a: &ModalAnalysis) -> String {
             class(g),
             g.multiplicity,
             if g.rigid_body { "rigid body; " } else { "" },
-            dominant.join(", ")
+            dominant
         );
     }
     let count = |c: ModeClass| a.groups.iter().filter(|g| g.class == c).count();
