@@ -87,6 +87,29 @@ pub fn validate_operating_point(
     Ok(())
 }
 
+/// Checks that a message stamped `stamp` [ns] (0: unstamped) received at clock time `now` is on
+/// the clock's time line: at most `max_lead` ns ahead of it.
+pub fn check_stamp(
+    topic: &'static str,
+    stamp: i64,
+    now: i64,
+    max_lead: i64,
+) -> Result<(), InputError> {
+    if stamp == 0 || stamp - now <= max_lead {
+        return Ok(());
+    }
+    Err(InputError {
+        topic,
+        field: "header.stamp".into(),
+        value: format!("{:.3} s", stamp as f64 * 1e-9),
+        range: format!(
+            "at most {} s ahead of the twin's clock, now {:.3} s (stamp on the clock's time line: check use_sim_time)",
+            max_lead as f64 * 1e-9,
+            now as f64 * 1e-9
+        ),
+    })
+}
+
 /// How the operating point in force at a step is found from the messages.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum InputMode {
@@ -362,6 +385,38 @@ mod tests {
             speed,
             torque: 2.0 * speed,
         }
+    }
+
+    #[test]
+    fn a_stamp_far_ahead_of_the_clock_is_rejected_naming_the_field() {
+        assert!(check_stamp("operating_point", 0, 5_000_000_000, 2_000_000_000).is_ok());
+        assert!(
+            check_stamp(
+                "operating_point",
+                7_000_000_000,
+                5_000_000_000,
+                2_000_000_000
+            )
+            .is_ok()
+        );
+        assert!(
+            check_stamp(
+                "operating_point",
+                1_000_000_000,
+                5_000_000_000,
+                2_000_000_000
+            )
+            .is_ok()
+        );
+        let e = check_stamp(
+            "operating_point",
+            7_000_000_001,
+            5_000_000_000,
+            2_000_000_000,
+        )
+        .unwrap_err();
+        assert_eq!(e.field, "header.stamp");
+        assert!(e.to_string().contains("at most 2 s ahead"), "{e}");
     }
 
     #[test]

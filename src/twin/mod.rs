@@ -6,8 +6,10 @@
 //! The engine never reads a clock and never touches DDS: its owner passes the pacing clock's
 //! time (wall clock, or `/clock` under `use_sim_time`) to [`Engine::advance`], which steps the
 //! model up to that time, at most one window per call. Model time `t` is mapped onto ROS time
-//! as `epoch + t`, where the epoch is the clock's time at the engine's creation, so stamps are
-//! in model time and on the clock's time line.
+//! as `epoch + t`, where the epoch is the first operating point's stamp, so stamps are in
+//! model time and on the clock's time line. Input stamps must be on that time line: one more
+//! than [`MAX_STAMP_LEAD`] ahead of the clock is rejected (naming `header.stamp`), since the
+//! model would wait for it.
 //!
 //! Determinism: what the model computes depends only on the inputs' stamps, never on when
 //! they arrived. Model time 0 is the first operating point's stamp (the step grid and the
@@ -43,6 +45,10 @@ use window::{WindowAccumulator, WindowMessages, WindowMeta};
 
 /// Nanoseconds per second.
 const NS: f64 = 1e9;
+/// How far ahead of the clock an input's stamp may be [ns]: `play` sends inputs up to 1 s
+/// early; a larger lead means the publisher stamps on another time line (wall clock against
+/// `use_sim_time`, or the reverse).
+pub const MAX_STAMP_LEAD: i64 = 2_000_000_000;
 /// Clock span over which the real-time factor is measured [ns].
 const RTF_SPAN: i64 = 500_000_000;
 
@@ -284,9 +290,10 @@ impl Engine {
         msg: &msgs::OperatingPoint,
         now: i64,
     ) -> Result<(), InputError> {
-        let r = input::validate_operating_point(msg, &self.settings.limits);
-        self.checked("operating_point", r)?;
         let stamp = msg.header.stamp.to_nanos();
+        let r = input::validate_operating_point(msg, &self.settings.limits)
+            .and_then(|()| input::check_stamp("operating_point", stamp, now, MAX_STAMP_LEAD));
+        self.checked("operating_point", r)?;
         self.track.push(OperatingSample {
             stamp: if stamp == 0 { now } else { stamp },
             received: now,
@@ -301,6 +308,8 @@ impl Engine {
     pub fn push_errors(&mut self, msg: &msgs::ManufacturingErrors) -> Result<(), InputError> {
         let r = input::errors_from_msg(msg, self.planets, self.sun_teeth, self.ring_teeth);
         let set = self.checked("manufacturing_errors", r)?;
+        // Unlike an operating point, a set is not checked against the clock here: it may be
+        // given as a parameter (stamp 0), and one stamped far ahead only waits.
         self.pending_errors
             .push_back((msg.header.stamp.to_nanos(), set));
         Ok(())
