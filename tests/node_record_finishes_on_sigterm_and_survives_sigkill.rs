@@ -61,7 +61,8 @@ fn sigterm_finishes_the_bag_and_sigkill_loses_at_most_the_last_chunk() {
     let finished = tmp.path().join("finished");
     let node = start(&finished, "27");
     wait_for_bytes(&finished, 200_000);
-    std::thread::sleep(Duration::from_secs(2));
+    // 3 s at real time: ~300 windows (100 Hz) after the first 200 kB.
+    std::thread::sleep(Duration::from_secs(3));
     // SAFETY: kill(2) on our own child's pid.
     unsafe { libc::kill(node.id() as i32, libc::SIGTERM) };
     let out = node.wait_with_output().unwrap();
@@ -113,7 +114,8 @@ fn sigterm_finishes_the_bag_and_sigkill_loses_at_most_the_last_chunk() {
     let killed = tmp.path().join("killed");
     let mut node = start(&killed, "28");
     wait_for_bytes(&killed, 200_000);
-    std::thread::sleep(Duration::from_secs(2));
+    // 3 s at real time: ~300 windows (100 Hz) after the first 200 kB.
+    std::thread::sleep(Duration::from_secs(3));
     node.kill().unwrap();
     let _ = node.wait();
     let r = BagReader::open(&killed).unwrap();

@@ -486,70 +486,76 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                 .map_err(|_| NodeError::Params("poisoned".into()))?;
             let _ = engine.set_errors(&p);
         }
-        // Inputs, recorded as received (a rejected one too: a replay meets it again).
-        loop {
-            match l.inputs.operating_point.take() {
-                Ok(Some((m, _))) => {
-                    record(&mut l, |r| r.operating_point(now, &m));
-                    if engine.push_operating_point(&m, now).is_err() {
-                        report(&mut l, &engine, now, &mut failures);
-                    }
-                }
-                Ok(None) => break,
-                Err(e) => {
-                    engine.reject(undecodable(
-                        "operating_point",
-                        msgs::OperatingPoint::INFO.ros_name,
-                        e,
-                    ));
-                    report(&mut l, &engine, now, &mut failures);
-                }
-            }
-        }
-        loop {
-            match l.inputs.errors.take() {
-                Ok(Some((m, _))) => {
-                    record(&mut l, |r| r.errors(now, &m));
-                    if engine.push_errors(&m).is_err() {
-                        report(&mut l, &engine, now, &mut failures);
-                    }
-                }
-                Ok(None) => break,
-                Err(e) => {
-                    engine.reject(undecodable(
-                        "manufacturing_errors",
-                        msgs::ManufacturingErrors::INFO.ros_name,
-                        e,
-                    ));
-                    report(&mut l, &engine, now, &mut failures);
-                }
-            }
-        }
-        loop {
-            match l.inputs.measured.take() {
-                Ok(Some((m, _))) => {
-                    record(&mut l, |r| r.measured(now, &m));
-                    match engine.push_measured(m) {
-                        Ok(Some(r)) => {
-                            record(&mut l, |rec| rec.residual(now, &r));
-                            publish(&l.outputs.residuals, r, &mut failures);
+        // Inputs, recorded as received (a rejected one too: a replay meets it again). Under
+        // use_sim_time the clock starts with the first /clock (ROS time 0 before it): until
+        // then inputs wait in their queues, so that each is taken on the time line it is
+        // stamped on.
+        let clock_started = now > 0;
+        if clock_started {
+            loop {
+                match l.inputs.operating_point.take() {
+                    Ok(Some((m, _))) => {
+                        record(&mut l, |r| r.operating_point(now, &m));
+                        if engine.push_operating_point(&m, now).is_err() {
+                            report(&mut l, &engine, now, &mut failures);
                         }
-                        Ok(None) => {}
-                        Err(_) => report(&mut l, &engine, now, &mut failures),
+                    }
+                    Ok(None) => break,
+                    Err(e) => {
+                        engine.reject(undecodable(
+                            "operating_point",
+                            msgs::OperatingPoint::INFO.ros_name,
+                            e,
+                        ));
+                        report(&mut l, &engine, now, &mut failures);
                     }
                 }
-                Ok(None) => break,
-                Err(e) => {
-                    engine.reject(undecodable(
-                        "measured/bearing_loads",
-                        msgs::BearingLoads::INFO.ros_name,
-                        e,
-                    ));
-                    report(&mut l, &engine, now, &mut failures);
+            }
+            loop {
+                match l.inputs.errors.take() {
+                    Ok(Some((m, _))) => {
+                        record(&mut l, |r| r.errors(now, &m));
+                        if engine.push_errors(&m).is_err() {
+                            report(&mut l, &engine, now, &mut failures);
+                        }
+                    }
+                    Ok(None) => break,
+                    Err(e) => {
+                        engine.reject(undecodable(
+                            "manufacturing_errors",
+                            msgs::ManufacturingErrors::INFO.ros_name,
+                            e,
+                        ));
+                        report(&mut l, &engine, now, &mut failures);
+                    }
+                }
+            }
+            loop {
+                match l.inputs.measured.take() {
+                    Ok(Some((m, _))) => {
+                        record(&mut l, |r| r.measured(now, &m));
+                        match engine.push_measured(m) {
+                            Ok(Some(r)) => {
+                                record(&mut l, |rec| rec.residual(now, &r));
+                                publish(&l.outputs.residuals, r, &mut failures);
+                            }
+                            Ok(None) => {}
+                            Err(_) => report(&mut l, &engine, now, &mut failures),
+                        }
+                    }
+                    Ok(None) => break,
+                    Err(e) => {
+                        engine.reject(undecodable(
+                            "measured/bearing_loads",
+                            msgs::BearingLoads::INFO.ros_name,
+                            e,
+                        ));
+                        report(&mut l, &engine, now, &mut failures);
+                    }
                 }
             }
         }
-        if l.demo && Instant::now() >= next_demo {
+        if l.demo && clock_started && Instant::now() >= next_demo {
             let (w, m) = demo::operating_point(demo_start.elapsed().as_secs_f64());
             let op = msgs::OperatingPoint {
                 header: msgs::std_msgs::Header {
