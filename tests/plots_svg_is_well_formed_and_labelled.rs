@@ -260,3 +260,27 @@ fn markers_outside_a_fixed_range_are_dropped() {
     // (0, 0) sits on the frame corner and is kept whole; (1.5, 0.5) and (1, 2) are outside.
     assert_eq!(g.children().filter(|c| c.has_tag_name("circle")).count(), 2);
 }
+
+#[test]
+fn a_categorical_axis_labels_each_category_at_its_index() {
+    // Reference: category k at x = k on an axis from -0.5 to n - 0.5 (closed form), every
+    // category name drawn as a tick label, no numeric x tick labels.
+    let names = ["sun position", "ring position", "planet radial"];
+    let fig = Figure::single(
+        Chart::new("categories", "Error", "Relative [-]")
+            .x_categories(&names)
+            .with(Series::line_markers(
+                "q",
+                &[0.0, 1.0, 2.0],
+                &[1.0, 2.0, 1.5],
+            )),
+    );
+    let layout = fig.layout().expect("layout");
+    assert_eq!((layout[0].x.lo, layout[0].x.hi), (-0.5, 2.5));
+    let svg = fig.to_svg().expect("svg");
+    let t = texts(&parse(&svg));
+    for n in names {
+        assert!(t.iter().any(|s| s == n), "{n} missing from {t:?}");
+    }
+    assert!(!t.iter().any(|s| s == "0.5"), "numeric x ticks: {t:?}");
+}

@@ -67,4 +67,22 @@ fn the_papers_findings_hold_or_are_explained() {
         assert!(report.contains(f.id), "{}", f.id);
     }
     assert!(!report.contains("not analysed yet"), "{report}");
+    // Every figure of the paper's list is drawn: Figs 2–8, 11–13, 16, 17 and the trend charts
+    // of Figs 9, 14, 18 (4 planets, against the error size) and 10, 15, 19 (3 planets, across
+    // the error kinds).
+    let dir = tempfile::tempdir().unwrap();
+    let (written, _) = study::figures::write_all(&results, dir.path()).unwrap();
+    let names: Vec<&str> = written.iter().map(|(f, _)| f.as_str()).collect();
+    for fig in [
+        "fig02", "fig03", "fig04", "fig05", "fig06", "fig07", "fig08", "fig09", "fig10", "fig11",
+        "fig12", "fig13", "fig14", "fig15", "fig16", "fig17", "fig18", "fig19",
+    ] {
+        assert!(
+            names.iter().any(|n| n.starts_with(fig)),
+            "{fig} missing from {names:?}"
+        );
+    }
+    for name in &names {
+        assert!(dir.path().join(name).exists(), "{name}");
+    }
 }

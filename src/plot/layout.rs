@@ -235,6 +235,17 @@ fn axis_ticks(
     }
 }
 
+/// Ticks of a categorical axis of `n` categories: one at each of 0 … n − 1, half a step of
+/// room at both ends.
+fn category_ticks(n: usize) -> Ticks {
+    Ticks {
+        lo: -0.5,
+        hi: n as f64 - 0.5,
+        step: 1.0,
+        values: (0..n).map(|k| k as f64).collect(),
+    }
+}
+
 fn text(x: f64, y: f64, s: &str, size: f64, anchor: Anchor) -> Prim {
     Prim::Text {
         x,
@@ -275,7 +286,9 @@ pub(crate) fn build(fig: &Figure) -> Result<Scene, PlotError> {
         .panels
         .iter()
         .map(|c| {
-            if share_x {
+            if !c.x.categories.is_empty() {
+                category_ticks(c.x.categories.len())
+            } else if share_x {
                 axis_ticks(shared_fixed, shared_data, x_intervals, false)
             } else {
                 let pad = c.equal_aspect && !has_markers(c);
@@ -396,7 +409,10 @@ pub(crate) fn build(fig: &Figure) -> Result<Scene, PlotError> {
             stroke: None,
         });
         // Grid and ticks.
-        let (xl, xe) = ticks::labels(&xt[k]);
+        let (xl, xe) = match &fig.panels[k].x.categories {
+            names if !names.is_empty() => (names.clone(), None),
+            _ => ticks::labels(&xt[k]),
+        };
         for (v, label) in xt[k].values.iter().zip(&xl) {
             let px = snap(xm.px(*v) - 0.5);
             prims.push(grid_line([px, plot.y], [px, plot.bottom()]));

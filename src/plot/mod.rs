@@ -201,11 +201,13 @@ impl Series {
 }
 
 /// A linear axis: its label (with the SI unit, e.g. `"Bearing force [N]"`) and an optional
-/// fixed range (otherwise the data range widened to the enclosing nice ticks).
+/// fixed range (otherwise the data range widened to the enclosing nice ticks); or, with
+/// `categories`, a categorical x axis: category k sits at x = k with its name as tick label.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Axis {
     pub label: String,
     pub range: Option<(f64, f64)>,
+    pub categories: Vec<String>,
 }
 
 impl Axis {
@@ -213,6 +215,7 @@ impl Axis {
         Self {
             label: label.into(),
             range: None,
+            categories: Vec::new(),
         }
     }
 }
@@ -265,6 +268,12 @@ impl Chart {
 
     pub fn equal_aspect(mut self) -> Self {
         self.equal_aspect = true;
+        self
+    }
+
+    /// A categorical x axis: series give category k at x = k (0-based).
+    pub fn x_categories(mut self, names: &[&str]) -> Self {
+        self.x.categories = names.iter().map(|n| n.to_string()).collect();
         self
     }
 }

@@ -1,11 +1,12 @@
 //! The study's figures in the style of the paper's (Figs 2–8, 11–13, 16–17: bearing forces and
 //! load sharing against tooth-mesh cycles, the locus of planet 1's centre; Figs 9, 10, 14, 15,
 //! 18, 19: trends of the maximum bearing forces, overload sharing and critical stresses against
-//! the error size, normalised by the normal case).
+//! the error size with 4 planets, normalised by the normal case, and across the error kinds at
+//! 25 µm with 3 planets).
 
 use super::{CaseResult, ErrorKind, StudyResults};
 use crate::plot::paper::{self, Locus, TimeAxis};
-use crate::plot::{Figure, PlotError};
+use crate::plot::{Chart, Figure, PlotError, Series};
 use std::path::Path;
 
 /// The paper's case figures: (file stem, planets, error kind, caption).
@@ -197,6 +198,70 @@ fn trend_figures(s: &StudyResults) -> Vec<(String, Figure, String)> {
     out
 }
 
+/// Trend figures with 3 planets (Figs 10, 15, 19: the paper ran them at 25 µm only): for each
+/// error family, the maximum bearing forces, overload sharing and critical stresses of each
+/// error kind. Normalised as the paper does with 3 planets: sun and carrier forces by the sun
+/// position error case (they vanish in the normal case), the rest by the normal case.
+fn trend_figures_3p(s: &StudyResults) -> Vec<(String, Figure, String)> {
+    let (Some(normal), Some(sun_error)) = (s.normal(3), s.get(3, ErrorKind::SunPosition, 25e-6))
+    else {
+        return vec![];
+    };
+    let mut out = Vec::new();
+    for (family, fig) in [
+        ("position", "fig10"),
+        ("runout", "fig15"),
+        ("thickness", "fig19"),
+    ] {
+        let runs: Vec<(ErrorKind, &CaseResult)> = ErrorKind::ERRORS
+            .iter()
+            .filter(|k| k.family() == family)
+            .filter_map(|&k| s.get(3, k, 25e-6).map(|r| (k, r)))
+            .collect();
+        if runs.is_empty() {
+            continue;
+        }
+        let x: Vec<f64> = (0..runs.len()).map(|k| k as f64).collect();
+        let q = |base: &CaseResult, f: &dyn Fn(&CaseResult) -> f64| -> Vec<f64> {
+            runs.iter().map(|(_, r)| f(r) / f(base)).collect()
+        };
+        let sun = q(sun_error, &|r| r.metrics.sun.max);
+        let carrier = q(sun_error, &|r| r.metrics.carrier.max);
+        let planet = q(normal, &|r| {
+            r.metrics.planets.iter().map(|p| p.max).fold(0.0, f64::max)
+        });
+        let overload = q(normal, &|r| r.metrics.overload_sharing);
+        let smax = q(normal, &|r| r.metrics.max_critical_stress);
+        let smin = q(normal, &|r| r.metrics.min_critical_stress);
+        let names: Vec<&str> = runs.iter().map(|(k, _)| k.label()).collect();
+        let mut chart = Chart::new(
+            format!("{family} errors of 25 µm, 3 planets"),
+            "Error",
+            "Relative [-]",
+        )
+        .x_categories(&names);
+        for (name, y) in [
+            ("max sun force / sun position case", &sun),
+            ("max carrier force / sun position case", &carrier),
+            ("max planet force / normal", &planet),
+            ("overload sharing / normal", &overload),
+            ("max critical stress / normal", &smax),
+            ("min critical stress / normal", &smin),
+        ] {
+            chart.push(Series::line_markers(name, &x, y));
+        }
+        let caption = format!(
+            "Trends with the {family} errors, 3 planets, 25 µm (sun and carrier forces normalised by the sun position error case, the rest by the normal case)"
+        );
+        out.push((
+            format!("{fig}_{family}_trends_3p"),
+            Figure::single(chart).with_size(1400, 620),
+            caption,
+        ));
+    }
+    out
+}
+
 /// (PNG file name, caption) of each figure written, and a warning when the PNGs lack text.
 pub type Written = (Vec<(String, String)>, Option<String>);
 
@@ -221,6 +286,7 @@ pub fn write_all(s: &StudyResults, dir: &Path) -> Result<Written, PlotError> {
         }
     }
     figures.extend(trend_figures(s));
+    figures.extend(trend_figures_3p(s));
     for (stem, figure, caption) in figures {
         let w = figure.write(&dir.join(&stem))?;
         if let Err(why) = w.png_text {
