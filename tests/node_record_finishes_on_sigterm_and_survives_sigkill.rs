@@ -2,7 +2,7 @@
 //! output; SIGTERM finishes the bag (summary, index, metadata.yaml) and the node exits 0;
 //! after SIGKILL at most the last chunk is lost: our reader reads the file without summary up
 //! to the cut, and `bag recover` rewrites it into a finished bag. A --record directory that
-//! exists is refused at start, naming the flag.
+//! exists is refused at start, naming the flag. The recording replays to the node's windows.
 //!
 //! References: the node's own publish rates (100 Hz windows: the three window topics and the
 //! status have the same count, ±1 for the window in flight at the signal); the recorder's
@@ -95,7 +95,7 @@ fn sigterm_finishes_the_bag_and_sigkill_loses_at_most_the_last_chunk() {
             "{topic}: {n} vs {windows} windows"
         );
     }
-    // The demo's operating points (50 Hz) are recorded as inputs.
+    // The demo's operating points (200 Hz) are recorded as inputs.
     assert!(count::<OperatingPoint>(&r, "/operating_point") >= 100);
     // /diagnostics carries the recording's own status.
     let diags = r
@@ -109,6 +109,45 @@ fn sigterm_finishes_the_bag_and_sigkill_loses_at_most_the_last_chunk() {
         "no recording status on /diagnostics"
     );
     bag_common::assert_independent_readers_agree(&finished);
+
+    // The recording replays to the node's windows (docs/record.md: in hold mode, the default
+    // and the demo's, a live run and its replay compute the same steps). Tolerance: exact,
+    // flags included, on every window both have (the live bag may end one window later).
+    let cfg = common::four_planet();
+    let set = common::gear_set(&cfg);
+    let (tables, _) = gearbox_twin::fe::cache::load_or_compute(
+        &cfg,
+        &set,
+        Path::new(env!("CARGO_TARGET_TMPDIR")),
+    )
+    .unwrap();
+    let params = gearbox_twin::twin::params::ParamSet::new(
+        &cfg,
+        set.planets.len(),
+        set.sun.teeth,
+        set.ring.teeth,
+    );
+    let replayed = tmp.path().join("replayed");
+    gearbox_twin::record::replay::replay(
+        &r,
+        None,
+        &cfg,
+        &tables,
+        &params,
+        &replayed,
+        |_| {},
+        |_| {},
+    )
+    .unwrap();
+    let live = r.decode_topic::<BearingLoads>("/bearing_loads").unwrap();
+    let offline = BagReader::open(&replayed)
+        .unwrap()
+        .decode_topic::<BearingLoads>("/bearing_loads")
+        .unwrap();
+    assert!(offline.len() + 1 >= live.len() && offline.len() <= live.len());
+    for ((_, a), (_, b)) in live.iter().zip(&offline) {
+        assert_eq!(a, b, "live and replayed window differ");
+    }
 
     // SIGKILL: the file has no summary; what was flushed is read and recovered.
     let killed = tmp.path().join("killed");

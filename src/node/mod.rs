@@ -186,11 +186,6 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         set.sun.teeth,
         set.ring.teeth,
     );
-    if opts.demo {
-        // The profile's points arrive at 50 Hz: interpolate between them (a params file may
-        // still say otherwise).
-        params.settings.input_mode = crate::twin::input::InputMode::Interpolate;
-    }
     let use_sim_time = match &opts.params_file {
         Some(path) => params
             .apply_file(path, &opts.node_name, &opts.namespace)

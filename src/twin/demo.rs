@@ -9,8 +9,10 @@ pub const RATED_SPEED: f64 = 1620.0 * std::f64::consts::PI / 30.0;
 pub const RATED_TORQUE: f64 = 1412.0;
 /// Duration of the ramp from rest to the rated point [s].
 pub const RAMP_TIME: f64 = 2.0;
-/// Interval between the profile's operating points [s] (50 Hz, like a typical sensor feed).
-pub const PERIOD: f64 = 0.02;
+/// Interval between the profile's operating points [s] (200 Hz). The node holds each point
+/// until the next (its default `input_mode`), so that a recording of the demo replays to the
+/// same windows (docs/record.md); at 200 Hz the ramp's steps are 0.4 rad/s and 3.5 N·m.
+pub const PERIOD: f64 = 0.005;
 
 /// Torque at the start of the ramp [N·m].
 pub const START_TORQUE: f64 = 0.0;
