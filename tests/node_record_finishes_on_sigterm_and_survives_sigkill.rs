@@ -191,3 +191,60 @@ fn sigterm_finishes_the_bag_and_sigkill_loses_at_most_the_last_chunk() {
     assert!(!o.status.success());
     assert!(t.contains("--record"), "{t}");
 }
+
+/// A recording that cannot be written any more (here: the file-size limit RLIMIT_FSIZE of the
+/// node's process, 400 kB, so that a write fails with EFBIG as on a full disk) stops the
+/// recording, not the twin: the node keeps running, exits 0 on SIGTERM, says so on stderr
+/// (and rosout, /diagnostics), and what was written before the failure is still read (reference: the
+/// "loses nothing already recorded" rule; at least the 200 kB written before are read back,
+/// i.e. ≥ 10 windows). Domain 29.
+#[test]
+fn a_failing_write_stops_the_recording_not_the_twin() {
+    use std::os::unix::process::CommandExt;
+    common::require_isolated();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("limited");
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_gearbox-twin"));
+    cmd.args(["run", "--demo", "--record"])
+        .arg(&dir)
+        .arg("--cache-dir")
+        .arg(env!("CARGO_TARGET_TMPDIR"))
+        .env("ROS_DOMAIN_ID", "29")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped());
+    // SAFETY: only async-signal-safe calls (signal, setrlimit) between fork and exec.
+    unsafe {
+        cmd.pre_exec(|| {
+            libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+            let limit = libc::rlimit {
+                rlim_cur: 400_000,
+                rlim_max: 400_000,
+            };
+            if libc::setrlimit(libc::RLIMIT_FSIZE, &limit) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    let node = cmd.spawn().unwrap();
+    wait_for_bytes(&dir, 200_000);
+    // Well past the limit: about 3 s of 100 Hz windows.
+    std::thread::sleep(Duration::from_secs(4));
+    let mut node = node;
+    assert!(
+        node.try_wait().unwrap().is_none(),
+        "the node must keep running after the recording failed"
+    );
+    // SAFETY: kill(2) on our own child's pid.
+    unsafe { libc::kill(node.id() as i32, libc::SIGTERM) };
+    let out = node.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("recording to") && stderr.contains("stopped"),
+        "the failure is reported: {stderr}"
+    );
+    let r = BagReader::open(&dir).expect("what was written is read");
+    let windows = count::<BearingLoads>(&r, "/bearing_loads");
+    assert!(windows >= 10, "{windows} windows survived");
+}

@@ -379,7 +379,7 @@ fn publish_diagnostics(
     d.status.extend(l.recording.status(hardware_id));
     let logger = l.node.logging_handle();
     if let Some(e) = l.recording.write(|r| r.diagnostics(now, &d)) {
-        rosout!(logger, LogLevel::Error, "gearbox_twin: {e}");
+        recording_failed(&logger, &e);
     }
     publish(&l.outputs.diagnostics, d, failures);
 }
@@ -387,12 +387,15 @@ fn publish_diagnostics(
 /// Records with `write`; a failure is logged once (recording stops, the twin goes on).
 fn record(l: &mut TwinLoop<'_>, write: impl FnOnce(&mut TwinRecorder) -> Result<(), BagError>) {
     if let Some(e) = l.recording.write(write) {
-        rosout!(
-            l.node.logging_handle(),
-            LogLevel::Error,
-            "gearbox_twin: {e}"
-        );
+        recording_failed(&l.node.logging_handle(), &e);
     }
+}
+
+/// A recording that stopped: on rosout and, for whoever started the node in a terminal, on
+/// stderr (once; /diagnostics keeps saying it).
+fn recording_failed(logger: &ros2_client::rosout::NodeLoggingHandle, e: &str) {
+    rosout!(*logger, LogLevel::Error, "gearbox_twin: {e}");
+    eprintln!("gearbox_twin: error: {e}");
 }
 
 fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
