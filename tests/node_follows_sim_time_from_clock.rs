@@ -12,22 +12,12 @@ mod common;
 
 use gearbox_twin::msgs::{self, RosMessage};
 use ros2_client::{Context, ContextOptions, Name, NodeName, NodeOptions};
-use std::process::{Child, Command};
 use std::time::{Duration, Instant};
 
 const DOMAIN: u16 = 25;
 const T0: i64 = 1_000_000_000_000; // /clock starts at 1000 s
 const TICK: Duration = Duration::from_millis(10); // wall time between /clock messages
 const CLOCK_STEP: i64 = 5_000_000; // /clock advance per message: half the wall rate
-
-struct Killed(Child);
-impl Drop for Killed {
-    fn drop(&mut self) {
-        // SAFETY: kill(2) on our own child's pid.
-        unsafe { libc::kill(self.0.id() as i32, libc::SIGTERM) };
-        let _ = self.0.wait();
-    }
-}
 
 /// A received window: start stamp and end [ns on the node's clock].
 #[derive(Debug, Clone, Copy)]
@@ -52,13 +42,10 @@ fn model_time_follows_clock_and_stops_when_clock_stops() {
         "/**:\n  ros__parameters:\n    use_sim_time: true\n    input_timeout: 60.0\n",
     )
     .unwrap();
-    let _node = Killed(
-        Command::new(env!("CARGO_BIN_EXE_gearbox-twin"))
-            .args(["run", "--params-file"])
+    let _node = common::Terminated(
+        common::twin_run(&DOMAIN.to_string())
+            .arg("--params-file")
             .arg(&params)
-            .arg("--cache-dir")
-            .arg(env!("CARGO_TARGET_TMPDIR"))
-            .env("ROS_DOMAIN_ID", DOMAIN.to_string())
             .spawn()
             .unwrap(),
     );

@@ -22,20 +22,9 @@ use ros2_client::{
     Context, ContextOptions, Message, Name, Node, NodeName, NodeOptions, Parameter, ParameterValue,
     ServiceMapping, ServiceTypeName, service::Client,
 };
-use std::process::{Child, Command};
 use std::time::{Duration, Instant};
 
 const DOMAIN: u16 = 23;
-
-struct Killed(Child);
-impl Drop for Killed {
-    fn drop(&mut self) {
-        // SIGTERM: the node shuts down cleanly.
-        // SAFETY: kill(2) on our own child's pid.
-        unsafe { libc::kill(self.0.id() as i32, libc::SIGTERM) };
-        let _ = self.0.wait();
-    }
-}
 
 fn call<Req: Message + Clone + 'static, Resp: Message + 'static>(
     client: &Client<Req, Resp>,
@@ -129,13 +118,10 @@ fn parameters_get_and_set_through_the_services_from_a_second_node() {
         "/**:\n  ros__parameters:\n    residuals:\n      threshold: 0.25\n",
     )
     .unwrap();
-    let _node = Killed(
-        Command::new(env!("CARGO_BIN_EXE_gearbox-twin"))
-            .args(["run", "--demo", "--params-file"])
+    let _node = common::Terminated(
+        common::twin_run(&DOMAIN.to_string())
+            .args(["--demo", "--params-file"])
             .arg(&params)
-            .arg("--cache-dir")
-            .arg(env!("CARGO_TARGET_TMPDIR"))
-            .env("ROS_DOMAIN_ID", DOMAIN.to_string())
             .spawn()
             .unwrap(),
     );

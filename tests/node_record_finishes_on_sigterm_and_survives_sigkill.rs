@@ -20,12 +20,10 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 fn start(dir: &Path, domain: &str) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_gearbox-twin"))
-        .args(["run", "--demo", "--record"])
+    common::twin_run(domain)
+        .arg("--demo")
+        .arg("--record")
         .arg(dir)
-        .arg("--cache-dir")
-        .arg(env!("CARGO_TARGET_TMPDIR"))
-        .env("ROS_DOMAIN_ID", domain)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -179,12 +177,9 @@ fn sigterm_finishes_the_bag_and_sigkill_loses_at_most_the_last_chunk() {
     assert_eq!(count::<BearingLoads>(&rec, "/bearing_loads"), read);
 
     // An existing --record directory is refused at once.
-    let o = Command::new(env!("CARGO_BIN_EXE_gearbox-twin"))
-        .args(["run", "--record"])
+    let o = common::twin_run("27")
+        .arg("--record")
         .arg(&finished)
-        .arg("--cache-dir")
-        .arg(env!("CARGO_TARGET_TMPDIR"))
-        .env("ROS_DOMAIN_ID", "27")
         .output()
         .unwrap();
     let t = String::from_utf8_lossy(&o.stderr);
@@ -204,12 +199,9 @@ fn a_failing_write_stops_the_recording_not_the_twin() {
     common::require_isolated();
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("limited");
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_gearbox-twin"));
-    cmd.args(["run", "--demo", "--record"])
+    let mut cmd = common::twin_run("29");
+    cmd.args(["--demo", "--record"])
         .arg(&dir)
-        .arg("--cache-dir")
-        .arg(env!("CARGO_TARGET_TMPDIR"))
-        .env("ROS_DOMAIN_ID", "29")
         .stdout(Stdio::null())
         .stderr(Stdio::piped());
     // SAFETY: only async-signal-safe calls (signal, setrlimit) between fork and exec.

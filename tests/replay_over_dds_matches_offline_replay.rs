@@ -22,21 +22,12 @@ use gearbox_twin::record::replay;
 use gearbox_twin::twin::input::errors_to_msg;
 use gearbox_twin::twin::params::ParamSet;
 use std::path::Path;
-use std::process::{Child, Command};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 const DOMAIN: &str = "26";
 const T0: u64 = 1_000_000_000_000; // 1000 s
 const MS: u64 = 1_000_000;
-
-struct Stopped(Child);
-impl Drop for Stopped {
-    fn drop(&mut self) {
-        // SAFETY: kill(2) on our own child's pid.
-        unsafe { libc::kill(self.0.id() as i32, libc::SIGKILL) };
-        let _ = self.0.wait();
-    }
-}
 
 fn write_input_bag(dir: &Path) {
     let mut bag = BagWriter::create(dir).unwrap();
@@ -157,15 +148,12 @@ fn a_bag_played_into_a_live_node_gives_the_offline_replay_predictions() {
     .unwrap();
     let recorded = tmp.path().join("live");
     let exe = env!("CARGO_BIN_EXE_gearbox-twin");
-    let mut node = Stopped(
-        Command::new(exe)
-            .args(["run", "--namespace", "/plant1", "--params-file"])
+    let mut node = common::Terminated(
+        common::twin_run(DOMAIN)
+            .args(["--namespace", "/plant1", "--params-file"])
             .arg(&params_file)
             .arg("--record")
             .arg(&recorded)
-            .arg("--cache-dir")
-            .arg(cache_dir)
-            .env("ROS_DOMAIN_ID", DOMAIN)
             .spawn()
             .unwrap(),
     );

@@ -108,3 +108,27 @@ pub fn equally_spaced_yaml(n: usize) -> String {
         .collect();
     format!("[{}]", angles.join(", "))
 }
+
+/// `gearbox-twin run` on DDS domain `domain`, with the tests' FE table cache; add the flags.
+pub fn twin_run(domain: &str) -> std::process::Command {
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_gearbox-twin"));
+    cmd.arg("run")
+        .arg("--cache-dir")
+        .arg(env!("CARGO_TARGET_TMPDIR"))
+        .env("ROS_DOMAIN_ID", domain);
+    cmd
+}
+
+/// A child process (a node) that is sent SIGTERM and reaped when dropped, unless it has
+/// exited already, so that a failing test leaves no node behind.
+pub struct Terminated(pub std::process::Child);
+
+impl Drop for Terminated {
+    fn drop(&mut self) {
+        if let Ok(None) = self.0.try_wait() {
+            // SAFETY: kill(2) on our own child, which has not been reaped.
+            unsafe { libc::kill(self.0.id() as i32, libc::SIGTERM) };
+            let _ = self.0.wait();
+        }
+    }
+}
