@@ -669,7 +669,17 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
 /// `gearbox-twin compare …` (src/record/compare/cli.rs): prints the table, the bag and plot
 /// warnings on stderr, and returns 0 pass, 1 input error, 2 usage error, 3 breach.
 fn compare(args: &gearbox_twin::record::compare::cli::CompareArgs) -> ExitCode {
-    match gearbox_twin::record::compare::cli::run(args) {
+    compare_outcome(gearbox_twin::record::compare::cli::run(args))
+}
+
+/// Prints a comparison's table (warnings on stderr); its exit code.
+fn compare_outcome(
+    outcome: Result<
+        gearbox_twin::record::compare::cli::CompareOutcome,
+        gearbox_twin::record::compare::cli::CompareCliError,
+    >,
+) -> ExitCode {
+    match outcome {
         Ok(outcome) => {
             for w in &outcome.warnings {
                 eprintln!("warning: {w}");
@@ -691,7 +701,7 @@ fn replay(args: ReplayArgs) -> Result<ExitCode, Failure> {
     use gearbox_twin::record::replay;
     use gearbox_twin::twin::params::ParamSet;
     // The comparison's flags, checked before the replay runs.
-    let mut compare = gearbox_twin::record::compare::cli::CompareArgs {
+    let compare = gearbox_twin::record::compare::cli::CompareArgs {
         predicted: PathBuf::new(),
         measured: PathBuf::new(),
         out: Some(args.out.clone()),
@@ -738,6 +748,8 @@ fn replay(args: ReplayArgs) -> Result<ExitCode, Failure> {
     std::fs::create_dir_all(&args.out)
         .map_err(|e| Failure(format!("error: --out {}: {e}", args.out.display())))?;
     let predictions = args.out.join("predictions");
+    // The predicted loads, for the comparison when the bag has measured ones.
+    let mut predicted = Vec::new();
     let report = replay::replay(
         &bag,
         Some(&namespace),
@@ -745,7 +757,7 @@ fn replay(args: ReplayArgs) -> Result<ExitCode, Failure> {
         &tables,
         &params,
         &predictions,
-        |_| {},
+        |w| predicted.push(w.messages.bearing_loads.clone()),
         progress_bar(),
     )
     .map_err(|e| Failure(format!("error: {e}")))?;
@@ -764,15 +776,29 @@ fn replay(args: ReplayArgs) -> Result<ExitCode, Failure> {
     if report.measured == 0 {
         return Ok(ExitCode::SUCCESS);
     }
-    // Measured loads: compare them with the predictions (both are in the predictions bag).
-    compare.predicted = predictions.clone();
-    compare.measured = predictions;
-    compare.namespace = Some(report.namespace.clone());
+    // Measured loads: compare them with the predictions, both already in memory (the
+    // undecodable ones were reported as rejected inputs).
+    let measured_topic = gearbox_twin::record::recorder::qualified(
+        &report.namespace,
+        gearbox_twin::record::recorder::topics::MEASURED,
+    );
+    let measured: Vec<gearbox_twin::msgs::BearingLoads> = bag
+        .messages()
+        .iter()
+        .filter(|m| m.topic.name == measured_topic)
+        .filter_map(|m| m.decode().ok())
+        .collect();
     emit(&format!(
         "comparison of the predictions with the bag's measured loads (report in {}):\n",
         args.out.display()
     ));
-    Ok(self::compare(&compare))
+    let sources = (
+        format!("replay of {}", args.bag.display()),
+        format!("{} topic {measured_topic}", args.bag.display()),
+    );
+    Ok(compare_outcome(gearbox_twin::record::compare::cli::run_on(
+        &compare, &predicted, &measured, sources,
+    )))
 }
 
 fn measure(args: MeasureArgs) -> Result<(), Failure> {

@@ -423,9 +423,9 @@ fn same_file(a: &Path, b: &Path) -> bool {
 
 /// Runs `gearbox-twin compare`.
 pub fn run(args: &CompareArgs) -> Result<CompareOutcome, CompareCliError> {
-    // Flags first: a usage error should not wait for the bags.
-    let thresholds = thresholds(args)?;
-    let options = options(args)?;
+    // Flags first: a usage error should not wait for the bags (`run_on` applies them).
+    thresholds(args)?;
+    options(args)?;
     let predicted_bag = BagReader::open(&args.predicted)?;
     let measured_owned;
     let measured_bag = if same_file(&args.predicted, &args.measured) {
@@ -459,14 +459,37 @@ pub fn run(args: &CompareArgs) -> Result<CompareOutcome, CompareCliError> {
     }
     let predicted = series(&predicted_bag, &predicted_topic)?;
     let measured = series(measured_bag, &measured_topic)?;
+    let mut outcome = run_on(
+        args,
+        &predicted,
+        &measured,
+        (
+            format!("{} topic {predicted_topic}", args.predicted.display()),
+            format!("{} topic {measured_topic}", args.measured.display()),
+        ),
+    )?;
+    warnings.append(&mut outcome.warnings);
+    outcome.warnings = warnings;
+    Ok(outcome)
+}
+
+/// The comparison of series already in memory (e.g. `replay`'s predictions), with the flags
+/// of `args` (its bag paths and topics are not read); `sources` names (predicted, measured)
+/// in the report.
+pub fn run_on(
+    args: &CompareArgs,
+    predicted: &[BearingLoads],
+    measured: &[BearingLoads],
+    sources: (String, String),
+) -> Result<CompareOutcome, CompareCliError> {
     let setup = CompareSetup {
-        options,
-        thresholds,
-        predicted_source: format!("{} topic {predicted_topic}", args.predicted.display()),
-        measured_source: format!("{} topic {measured_topic}", args.measured.display()),
+        options: options(args)?,
+        thresholds: thresholds(args)?,
+        predicted_source: sources.0,
+        measured_source: sources.1,
     };
-    let report = super::run_compare(&predicted, &measured, &setup, args.out.as_deref())?;
-    warnings.extend(report.warnings.iter().cloned());
+    let report = super::run_compare(predicted, measured, &setup, args.out.as_deref())?;
+    let warnings = report.warnings.clone();
     let mut text = report.table();
     if let Some(out) = &args.out {
         text.push_str(&format!(
