@@ -38,9 +38,6 @@ struct SimulateBag {
     first_step: u64,
 }
 
-/// The node's default publish rate [Hz].
-const WINDOW_RATE: f64 = 100.0;
-
 impl SimulateBag {
     fn create(
         dir: &Path,
@@ -65,13 +62,16 @@ impl SimulateBag {
         errors_msg.header.frame_id = FRAME_ID.into();
         recorder.errors(0, &errors_msg).map_err(bag_err)?;
         let dt = model.time_step();
+        // The node's default windows.
+        let rate = crate::twin::params::TwinSettings::default().publish_rate;
+        let steps_per_window = crate::twin::steps_per_window(rate, dt);
         let mut bag = SimulateBag {
             recorder,
             window: crate::twin::window::WindowAccumulator::new(
                 model.gear_set().planets.iter().map(|p| p.angle).collect(),
-                (1.0 / (WINDOW_RATE * dt)).round() as usize,
+                steps_per_window,
             ),
-            steps_per_window: ((1.0 / (WINDOW_RATE * dt)).round() as usize).max(1),
+            steps_per_window,
             dt_ns: (dt * 1e9).round() as i64,
             dt,
             settle_ns: (settle * 1e9).round() as i64,

@@ -134,7 +134,7 @@ pub struct Engine {
 }
 
 /// Steps per window at `rate` [Hz] with steps of `dt` [s]: the nearest whole number, ≥ 1.
-fn steps_per_window(rate: f64, dt: f64) -> usize {
+pub(crate) fn steps_per_window(rate: f64, dt: f64) -> usize {
     ((1.0 / (rate * dt)).round() as usize).max(1)
 }
 
