@@ -98,7 +98,8 @@ struct StudyArgs {
     /// Which planet counts: 3, 4 or all.
     #[arg(long, default_value = "all", value_parser = ["3", "4", "all"])]
     planets: String,
-    /// Model tier: realtime (the reference tier is not built yet).
+    /// Contact model: realtime, or reference (several contact strips per tooth pair;
+    /// offline, about 100× slower).
     #[arg(long, default_value = "realtime", value_parser = ["realtime", "reference"])]
     tier: String,
     /// Worker threads (default: the available cores).
@@ -254,6 +255,10 @@ struct SimulateArgs {
     /// Settling time before recording [s].
     #[arg(long, value_name = "S", default_value_t = 0.03)]
     settle: f64,
+    /// Contact model: realtime, or reference (several contact strips per tooth pair;
+    /// offline, about 100× slower). Default: the configuration's `solver.tier`.
+    #[arg(long, value_parser = ["realtime", "reference"])]
+    tier: Option<String>,
     /// Output directory.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
@@ -475,7 +480,12 @@ fn duration_flag(name: &str, value: f64, allow_zero: bool) -> Result<f64, Failur
 fn simulate(args: SimulateArgs) -> Result<(), Failure> {
     use gearbox_twin::errors::ErrorsFile;
     use gearbox_twin::fe::cache;
-    let cfg = load(&args.config)?;
+    let mut cfg = load(&args.config)?;
+    if let Some(tier) = &args.tier {
+        cfg.solver.tier = tier
+            .parse()
+            .map_err(|e| Failure(format!("error: --tier {e}")))?;
+    }
     let set = GearSet::new(&cfg).map_err(|e| Failure(format!("error: {e}")))?;
     let errors = match &args.errors {
         Some(path) => ErrorsFile::from_file(path)
@@ -526,11 +536,10 @@ fn study(args: StudyArgs) -> Result<(), Failure> {
     use gearbox_twin::config::OH58_3PLANET_YAML;
     use gearbox_twin::fe::cache;
     use gearbox_twin::study;
-    if args.tier == "reference" {
-        return Err(Failure(
-            "error: --tier reference: the reference tier is not built yet (issue 5); valid today is `realtime`".into(),
-        ));
-    }
+    let tier: gearbox_twin::config::Tier = args
+        .tier
+        .parse()
+        .map_err(|e| Failure(format!("error: --tier {e}")))?;
     let counts: Vec<usize> = match args.planets.as_str() {
         "3" => vec![3],
         "4" => vec![4],
@@ -543,8 +552,9 @@ fn study(args: StudyArgs) -> Result<(), Failure> {
         } else {
             OH58_4PLANET_YAML
         };
-        let cfg = GearboxConfig::from_yaml_str(yaml)
+        let mut cfg = GearboxConfig::from_yaml_str(yaml)
             .map_err(|e| Failure(format!("error: the embedded preset: {e:?}")))?;
+        cfg.solver.tier = tier;
         let set = GearSet::new(&cfg).map_err(|e| Failure(format!("error: {e}")))?;
         let (tables, _) = cache::load_or_compute(&cfg, &set, &cache::default_dir())
             .map_err(|e| Failure(format!("error: {e}")))?;

@@ -7,7 +7,7 @@
 
 use gearbox_twin::config::{FeSettings, GearboxConfig};
 use gearbox_twin::fe::report::max_fillet_stress;
-use gearbox_twin::fe::tables::{Flank, FlankPoint, GearModel, plane_material};
+use gearbox_twin::fe::tables::{Flank, FlankPoint, GearModel, LoadSpread, plane_material};
 use gearbox_twin::geometry::GearSet;
 
 fn scaled(s: &FeSettings, f: f64) -> FeSettings {
@@ -44,7 +44,7 @@ fn sun_compliance_and_fillet_stress_converge_with_the_mesh() {
             .unwrap()
             .tables(set.face_width)
             .unwrap();
-        let c = t.flank_compliance(p(pitch), p(pitch), 0, a);
+        let c = t.flank_compliance(p(pitch), p(pitch), 0, LoadSpread::Hertz { half_width: a });
         let (sigma, _) = max_fillet_stress(&t, hpstc);
         println!(
             "level ×{f}: {} equations, compliance {c:.5e} m/N, fillet stress {sigma:.5e} Pa/N",
@@ -85,7 +85,12 @@ fn sun_compliance_does_not_depend_on_the_fe_depth() {
         model.settings.contact_depth = gearbox_twin::units::Length(h);
         let t = model.tables(set.face_width).unwrap();
         let (c, s) = (
-            t.flank_compliance(p(pitch), p(pitch), 0, 2.0e-4),
+            t.flank_compliance(
+                p(pitch),
+                p(pitch),
+                0,
+                LoadSpread::Hertz { half_width: 2.0e-4 },
+            ),
             t.structural_compliance(p(pitch), p(pitch), 0),
         );
         println!(

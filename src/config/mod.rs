@@ -235,6 +235,67 @@ pub struct Solver {
     /// HHT-α parameter of the time integration, in [−1/3, 0]; 0 is Newmark's average
     /// acceleration (the paper's Newmark method), negative values damp high frequencies.
     pub hht_alpha: f64,
+    /// Contact model (DESIGN.md §3): `realtime` (default) or `reference`.
+    #[serde(default)]
+    pub tier: Tier,
+    /// Settings of the reference tier (ignored by the real-time tier).
+    #[serde(default)]
+    pub reference: ReferenceTier,
+}
+
+/// How a tooth pair's contact is modelled.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Tier {
+    /// One contact point per tooth pair on the line of action, with the analytical near field
+    /// of a Hertz strip at the mesh's nominal load (Weber–Banaschek). Fast; the default.
+    #[default]
+    Realtime,
+    /// Several contact points across each pair's contact band, each a pressure strip, with the
+    /// half-plane (Flamant) near field between them, so that the pressure distribution and
+    /// contact width come out of the contact problem (Calyx-style). Offline; validates the
+    /// real-time tier.
+    Reference,
+}
+
+impl Tier {
+    pub fn name(self) -> &'static str {
+        match self {
+            Tier::Realtime => "realtime",
+            Tier::Reference => "reference",
+        }
+    }
+}
+
+impl std::str::FromStr for Tier {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Tier, String> {
+        match s {
+            "realtime" => Ok(Tier::Realtime),
+            "reference" => Ok(Tier::Reference),
+            _ => Err(format!("tier `{s}`: valid are `realtime` and `reference`")),
+        }
+    }
+}
+
+/// Discretisation of the reference tier's contact band.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReferenceTier {
+    /// Contact points (pressure strips) across each tooth pair's band, odd, in [3, 41].
+    pub contact_points: i64,
+    /// Half-width of the band in units of the Hertz half-width at the mesh's nominal load,
+    /// in [1, 6]: wide enough for a pair carrying a few times its nominal share.
+    pub band: f64,
+}
+
+impl Default for ReferenceTier {
+    fn default() -> Self {
+        ReferenceTier {
+            contact_points: 15,
+            band: 2.0,
+        }
+    }
 }
 
 /// 2D idealisation of the gear bodies.
@@ -526,6 +587,22 @@ impl GearboxConfig {
             -1.0 / 3.0,
             0.0,
             "[-1/3, 0]",
+            false,
+        );
+        let points = self.solver.reference.contact_points;
+        if !((3..=41).contains(&points) && points % 2 == 1) {
+            c.push(ConfigError::OutOfRange {
+                field: "solver.reference.contact_points".into(),
+                value: points.to_string(),
+                range: "an odd integer in [3, 41]".into(),
+            });
+        }
+        c.within(
+            "solver.reference.band",
+            self.solver.reference.band,
+            1.0,
+            6.0,
+            "[1, 6] Hertz half-widths",
             false,
         );
         let dt = self.solver.time_step.si();

@@ -77,4 +77,37 @@ mod tests {
         let x2 = -2.0 * w / (4.0 * PI * m.shear_modulus()) * (1.0 - x * x / (x * x + h * h));
         assert!((approach - (exact + x2)).abs() < 1e-9 * exact.abs().max(1e-15));
     }
+
+    /// TEST GOAL: the reference tier's near field (uniform strips, each less the line load's
+    /// displacement at depth h) adds up, over a Hertz pressure, to Weber–Banaschek's closed
+    /// form, which the real-time tier uses. Reference: `weber_approach`; tolerance 0.5% (the
+    /// depth point sees the pressure as a line load: error O(a²/h²) ≈ 0.1% at a = h/20, and
+    /// 201 strips resolve the ellipse's √ edge to about 0.1%).
+    #[test]
+    fn strips_over_a_hertz_pressure_add_up_to_weber() {
+        let m = PlaneMaterial {
+            youngs_modulus: 207e9,
+            poissons_ratio: 0.3,
+            plane: Plane::Strain,
+        };
+        let (w, a, h) = (5e5, 4e-5, 8e-4);
+        let strips = 201;
+        let width = 2.0 * a / strips as f64;
+        // Approach of the surface centre to depth h: every strip's share, its load from the
+        // elliptic pressure p₀√(1 − s²/a²) at its centre, p₀ = 2w/(πa).
+        let p0 = 2.0 * w / (PI * a);
+        let approach: f64 = (0..strips)
+            .map(|j| {
+                let s = -a + (j as f64 + 0.5) * width;
+                let load = p0 * (1.0 - (s / a).powi(2)).sqrt() * width;
+                strip_surface_displacement(&m, load / width, 0.5 * width, -s)
+                    - flamant_normal(&m, load, -s, h)
+            })
+            .sum();
+        let weber = weber_approach(&m, w, a, h);
+        assert!(
+            (approach / weber - 1.0).abs() < 5e-3,
+            "strips {approach:e} m, Weber {weber:e} m"
+        );
+    }
 }

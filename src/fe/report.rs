@@ -5,7 +5,7 @@
 use super::element::PlaneMaterial;
 use super::halfplane;
 use super::iso6336;
-use super::tables::{Flank, FlankPoint, GearTables, Tables};
+use super::tables::{Flank, FlankPoint, GearTables, LoadSpread, Tables};
 use crate::config::GearboxConfig;
 use crate::geometry::GearSet;
 use serde::Serialize;
@@ -147,8 +147,14 @@ fn mesh_stiffness_at(
             let k = j as i64 - i as i64;
             // The mate tooth further along the path is the next one in its rotation (+1);
             // the planet's is the previous one (−1). The neighbour coupling is nearly symmetric.
-            w[(j, i)] = mate.flank_compliance(pt(mi), pt(mj), k, a)
-                + planet.flank_compliance(pt(pi), pt(pj), -k, a);
+            w[(j, i)] =
+                mate.flank_compliance(pt(mi), pt(mj), k, LoadSpread::Hertz { half_width: a })
+                    + planet.flank_compliance(
+                        pt(pi),
+                        pt(pj),
+                        -k,
+                        LoadSpread::Hertz { half_width: a },
+                    );
         }
     }
     let ones = nalgebra::DVector::<f64>::from_element(n, 1.0);
@@ -178,8 +184,8 @@ pub fn mesh_stiffness(
     let mate_pitch = mate_gear.base_radius * mesh.pressure_angle.tan();
     let (mr, pr) = loa.rolls(loa.pitch_s(mate_pitch));
     let a = halfplane::hertz_half_width(w, relative_radius(loa.internal, mr, pr), e_star);
-    let cm = mate.flank_compliance(pt(mr), pt(mr), 0, a);
-    let cp = planet.flank_compliance(pt(pr), pt(pr), 0, a);
+    let cm = mate.flank_compliance(pt(mr), pt(mr), 0, LoadSpread::Hertz { half_width: a });
+    let cp = planet.flank_compliance(pt(pr), pt(pr), 0, LoadSpread::Hertz { half_width: a });
     // Stiffness per unit face width: 1/((c_m + c_p)·b) [N/m²] → N/(mm·µm).
     let fe_single = 1.0 / ((cm + cp) * set.face_width) / iso6336::STIFFNESS_UNIT;
     let zn2 = if loa.internal {

@@ -33,6 +33,18 @@ use crate::geometry::{Gear, GearKind, GearSet};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
+/// How a contact force is spread over the flank, for the near-contact part of the compliance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LoadSpread {
+    /// A Hertz (elliptic) pressure of this half-width [m] (real-time tier): Weber–Banaschek
+    /// within the strip, Flamant's line load outside.
+    Hertz { half_width: f64 },
+    /// A uniform pressure on a strip of this width [m] centred on the load point (reference
+    /// tier: one of several strips across the contact band). Over a Hertz pressure the strips
+    /// add up to Weber–Banaschek's approach.
+    Strip { width: f64 },
+}
+
 /// Which flank of a tooth.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -228,28 +240,32 @@ impl GearTables {
     }
 
     /// Half-plane approach between the surface and depth h [m/N] at flank distance `d` [m]
-    /// from a load spread as a Hertz strip of half-width `half_width` [m]: Weber–Banaschek
-    /// within the strip (d ≤ a), Flamant's line load outside.
-    pub fn near_field(&self, d: f64, half_width: f64) -> f64 {
+    /// from a unit total force spread as `spread` (see [`LoadSpread`]).
+    pub fn near_field(&self, d: f64, spread: LoadSpread) -> f64 {
         let m = self.material();
         let w = 1.0 / self.face_width;
-        if d <= half_width {
-            halfplane::weber_approach(&m, w, half_width, self.depth)
-        } else {
-            halfplane::flamant_approach(&m, w, d, self.depth)
+        match spread {
+            LoadSpread::Hertz { half_width } if d <= half_width => {
+                halfplane::weber_approach(&m, w, half_width, self.depth)
+            }
+            LoadSpread::Hertz { .. } => halfplane::flamant_approach(&m, w, d, self.depth),
+            // The depth point is ≫ a strip width away, so the strip acts there as a line load.
+            LoadSpread::Strip { width } => {
+                halfplane::strip_surface_displacement(&m, w / width, 0.5 * width, d)
+                    - halfplane::flamant_normal(&m, w, d, self.depth)
+            }
         }
     }
 
     /// Flank compliance [m/N]: normal displacement of `at` on tooth `tooth_offset` per unit
     /// total normal force at `load` on tooth 0, structural part plus, on the loaded flank of
-    /// the loaded tooth, the near-contact half-plane part for a Hertz half-width `half_width`
-    /// [m] of the contact at `load` (see [`halfplane::hertz_half_width`]).
+    /// the loaded tooth, the near-contact half-plane part of the load spread as `spread`.
     pub fn flank_compliance(
         &self,
         load: FlankPoint,
         at: FlankPoint,
         tooth_offset: i64,
-        half_width: f64,
+        spread: LoadSpread,
     ) -> f64 {
         let mut c = self.structural_compliance(load, at, tooth_offset);
         if tooth_offset == 0 && load.flank == at.flank {
@@ -260,7 +276,7 @@ impl GearTables {
                 let (a, b) = (self.flank_position(load), self.flank_position(at));
                 (a[0] - b[0]).hypot(a[1] - b[1])
             };
-            c += self.near_field(d, half_width);
+            c += self.near_field(d, spread);
         }
         c
     }
@@ -690,10 +706,10 @@ impl Tables {
         load: FlankPoint,
         at: FlankPoint,
         tooth_offset: i64,
-        half_width: f64,
+        spread: LoadSpread,
     ) -> f64 {
         self.gear(gear)
-            .flank_compliance(load, at, tooth_offset, half_width)
+            .flank_compliance(load, at, tooth_offset, spread)
     }
 
     /// See [`GearTables::fillet_stress`] [Pa/N].

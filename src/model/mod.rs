@@ -1,4 +1,4 @@
-//! The dynamic model (real-time tier, DESIGN.md §3): rigid-body degrees of freedom of sun,
+//! The dynamic model (DESIGN.md §3): rigid-body degrees of freedom of sun,
 //! carrier and planets relative to their nominal motion, linear bearings, Rayleigh damping,
 //! HHT-α / Newmark time integration with one contact LCP per step, elastic teeth through the FE
 //! influence tables, and per-step outputs (bearing forces, load sharing, fillet stresses).
@@ -15,14 +15,24 @@
 //! about the predicted state, q = q_free + K_eff⁻¹ G μ, μ = c λ, and the LCP
 //! w = g(q̃) + Gᵀ(q_free − q̃) + (Gᵀ K_eff⁻¹ G + C_el/c) μ ≥ 0, μ ≥ 0, μᵀw = 0.
 //! K_eff is constant, so its inverse is computed once; `step` does not allocate.
+//!
+//! Tiers (`solver.tier`): the real-time tier has one unknown per tooth pair, at its point on
+//! the line of action, with the near field of a Hertz strip at the mesh's nominal load. The
+//! reference tier replaces each pair by `solver.reference.contact_points` pressure strips
+//! across its contact band (± `band` nominal Hertz half-widths along the common tangent): each
+//! strip's rigid gap adds the separation of the two flanks' osculating circles at its offset,
+//! its roll positions move along the involutes, and strips couple through the FE tables and
+//! the half-plane solution between them, so that pressure distribution and contact width are
+//! solved for, not assumed. The strips of a pair share its gradient (the normals turn by
+//! offset / radius of curvature, a few degrees at most: Hertz's own approximation).
 
-use crate::config::GearboxConfig;
+use crate::config::{GearboxConfig, Tier};
 use crate::contact::{
     Flanks, LcpReport, LcpSolver, LcpStatus, MeshPose, PairSeparation, Side, mesh_pairs,
 };
 use crate::errors::{ErrorSetError, ManufacturingErrors};
 use crate::fe::halfplane;
-use crate::fe::tables::{Flank, FlankPoint, GearId, Tables, plane_material};
+use crate::fe::tables::{Flank, FlankPoint, GearId, LoadSpread, Tables, plane_material};
 use crate::geometry::{GearSet, GeometryError};
 use std::f64::consts::PI;
 use std::time::{Duration, Instant};
@@ -117,6 +127,11 @@ pub struct ContactState {
     /// Roll lengths of the contact point on A's and B's flank [m].
     pub a_roll: f64,
     pub b_roll: f64,
+    /// Reference tier: offset of the strip from the pair's point on the line of action, along
+    /// the common tangent toward A's larger radii [m], and the strip's width [m]. The real-time
+    /// tier's single point has offset 0 and width 0.
+    pub offset: f64,
+    pub strip_width: f64,
 }
 
 /// Wall time of each stage of the last step.
@@ -146,6 +161,9 @@ pub struct StepOutput {
     pub ring_mesh_pairs: Vec<usize>,
     /// Tooth pairs carrying load.
     pub pairs_in_contact: usize,
+    /// Reference tier: loaded strips at either edge of their pair's band (0 when the band is
+    /// wide enough for the contact; the real-time tier has none).
+    pub band_edge_loads: usize,
     /// Coast-side pairs carrying load (back-side contact).
     pub coast_pairs_in_contact: usize,
     /// Candidate tooth pairs (both sides, every mesh), the LCP's unknowns among them, and
@@ -165,12 +183,23 @@ pub struct StepOutput {
     pub sun_twist: f64,
 }
 
-/// Which gears a contact pair touches.
+/// One unknown of the contact problem: a tooth pair (real-time tier) or one pressure strip of
+/// a tooth pair (reference tier). `sep` is the pair's, with the gap and roll lengths of the
+/// strip; `sep.point` stays the pair's point on the line of action.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct ContactPair {
     planet: usize,
     ring: bool,
     sep: PairSeparation,
+    /// How its load spreads over the flanks (the near field): a strip of the reference
+    /// tier, or (real-time tier) a Hertz strip at the load the pair carried last step.
+    spread: LoadSpread,
+    /// Index of the strip across its band (0 in the real-time tier).
+    point: u8,
+    /// Whether the strip is the first or last of a full band.
+    band_edge: bool,
+    /// The strip's offset along the common tangent [m] (0 in the real-time tier).
+    offset: f64,
 }
 
 impl ContactPair {
@@ -203,18 +232,106 @@ impl ContactPair {
         }
     }
 
-    /// What identifies a pair from one step to the next.
+    /// What identifies a contact point from one step to the next.
     fn key(&self) -> PairKey {
-        (self.planet, self.ring, self.sep.side, self.sep.a_tooth)
+        (
+            self.planet,
+            self.ring,
+            self.sep.side,
+            self.sep.a_tooth,
+            self.point,
+        )
+    }
+
+    /// Whether two contact points belong to the same tooth pair.
+    fn same_pair(&self, other: &ContactPair) -> bool {
+        self.planet == other.planet
+            && self.ring == other.ring
+            && self.sep.side == other.sep.side
+            && self.sep.a_tooth == other.sep.a_tooth
+            && self.sep.b_tooth == other.sep.b_tooth
+    }
+
+    /// Whether the point is one strip of several (reference tier).
+    fn is_strip(&self) -> bool {
+        matches!(self.spread, LoadSpread::Strip { .. })
     }
 }
 
-type PairKey = (usize, bool, Side, usize);
+type PairKey = (usize, bool, Side, usize, u8);
+
+/// Appends the contact points of one tooth pair to `out` (up to its capacity; false if some
+/// did not fit): the pair itself, or (`band` = Some((strips, half-band [m]))) its strips,
+/// those whose roll positions stay on both active flanks.
+fn push_contact_points(
+    out: &mut Vec<ContactPair>,
+    pair: ContactPair,
+    band: Option<(usize, f64)>,
+    a: &Flanks,
+    b: &Flanks,
+) -> bool {
+    let Some((strips, half)) = band else {
+        if out.len() == out.capacity() {
+            return false;
+        }
+        out.push(pair);
+        return true;
+    };
+    let internal = pair.ring;
+    let width = 2.0 * half / strips as f64;
+    let (la, lb) = (pair.sep.a_roll, pair.sep.b_roll);
+    // Sag of a circle of radius r at offset s from its apex.
+    let sag = |r: f64, s: f64| r - (r * r - s * s).max(0.0).sqrt();
+    let on = |l: f64, range: (f64, f64)| l >= range.0 && l <= range.1;
+    for j in 0..strips {
+        // Offset along the common tangent, positive toward A's larger radii. An involute's arc
+        // from its base is L²/(2 r_b), so the strip's roll is √(L² ± 2 r_b s); the planet's
+        // roll falls on an external mesh and rises on the internal one.
+        let s = -half + (j as f64 + 0.5) * width;
+        let b_sign = if internal { 1.0 } else { -1.0 };
+        let la2 = la * la + 2.0 * a.base_radius * s;
+        let lb2 = lb * lb + b_sign * 2.0 * b.base_radius * s;
+        if la2 <= 0.0 || lb2 <= 0.0 || s.abs() >= la.min(lb) {
+            continue;
+        }
+        let (a_roll, b_roll) = (la2.sqrt(), lb2.sqrt());
+        if !on(a_roll, a.roll_range) || !on(b_roll, b.roll_range) {
+            continue;
+        }
+        // Rigid gap: the flanks' osculating circles (radii L_A, L_B) part as the sum of their
+        // sags (external), or the planet's sag less the concave ring's (internal).
+        let separation = if internal {
+            sag(lb, s) - sag(la, s)
+        } else {
+            sag(la, s) + sag(lb, s)
+        };
+        if out.len() == out.capacity() {
+            return false;
+        }
+        let mut sep = pair.sep;
+        sep.gap += separation;
+        sep.a_roll = a_roll;
+        sep.b_roll = b_roll;
+        out.push(ContactPair {
+            sep,
+            spread: LoadSpread::Strip { width },
+            point: j as u8,
+            band_edge: j == 0 || j + 1 == strips,
+            offset: s,
+            ..pair
+        });
+    }
+    true
+}
 
 /// Candidates whose estimated gap is below this enter the LCP at once [m]; the rest are
 /// checked exactly after the solve. A margin over zero saves re-solves when the estimate
 /// (the last step's contact displacement) misses a pair that comes into contact.
 const SCREEN_GAP: f64 = 5e-6;
+
+/// Lightest load, as a fraction of the mesh's nominal load, whose Hertz half-width the
+/// real-time tier's near field assumes (see `Model::with_spread`).
+const LIGHTEST_SPREAD: f64 = 0.1;
 
 /// Offset of tooth `a` from tooth `b` on a gear of `z` teeth, in (−z/2, z/2].
 fn tooth_offset(a: usize, b: usize, z: usize) -> i64 {
@@ -316,10 +433,14 @@ pub struct Model {
     active: Vec<ContactPair>,
     active_gap: Vec<f64>,
     /// Pairs that carried load last step (warm start) and the displacement K_eff⁻¹ G μ.
-    loaded_prev: Vec<PairKey>,
+    loaded_prev: Vec<(PairKey, f64)>,
     contact_disp: Vec<f64>,
     /// [`SCREEN_GAP`]; a test sets it to infinity (every candidate in the LCP).
     screen_gap: f64,
+    /// Reference tier: strips per pair and the band's half-width in nominal Hertz half-widths.
+    band: Option<(usize, f64)>,
+    /// Tooth pairs counted in the outputs (the reference tier has several points per pair).
+    counted: Vec<ContactPair>,
     separations: Vec<PairSeparation>,
     kg: Vec<f64>,
     w: Vec<f64>,
@@ -410,7 +531,14 @@ impl Model {
         let contact_modulus = halfplane::contact_modulus(&material, &material);
         let torque = cfg.operating_point.input_torque.si().max(1.0);
         let nominal_line_load = torque / (set.sun.base_radius * planets as f64 * b);
-        let capacity = 12 * planets;
+        let band = match cfg.solver.tier {
+            Tier::Realtime => None,
+            Tier::Reference => Some((
+                cfg.solver.reference.contact_points.clamp(1, 255) as usize,
+                cfg.solver.reference.band,
+            )),
+        };
+        let capacity = 12 * planets * band.map_or(1, |(m, _)| m);
         let nf = tables.sun.fillet_t.len();
         let output = StepOutput {
             time: 0.0,
@@ -423,6 +551,7 @@ impl Model {
             sun_mesh_pairs: vec![0; planets],
             ring_mesh_pairs: vec![0; planets],
             pairs_in_contact: 0,
+            band_edge_loads: 0,
             coast_pairs_in_contact: 0,
             contact_candidates: 0,
             lcp_unknowns: 0,
@@ -493,6 +622,8 @@ impl Model {
             loaded_prev: Vec::with_capacity(capacity),
             contact_disp: vec![0.0; n],
             screen_gap: SCREEN_GAP,
+            band,
+            counted: Vec::with_capacity(12 * planets),
             separations: Vec::with_capacity(16),
             kg: vec![0.0; n * capacity],
             w: vec![0.0; capacity * capacity],
@@ -544,6 +675,11 @@ impl Model {
                 rigid_gap,
                 a_roll: pair.sep.a_roll,
                 b_roll: pair.sep.b_roll,
+                offset: pair.offset,
+                strip_width: match pair.spread {
+                    LoadSpread::Strip { width } => width,
+                    LoadSpread::Hertz { .. } => 0.0,
+                },
             }
         })
     }
@@ -712,22 +848,35 @@ impl Model {
                     &mut self.separations,
                 );
                 for sep in &self.separations {
-                    if self.pairs.len() < self.pairs.capacity() {
-                        let mut sep = *sep;
-                        // Runout: the centre of the teeth turns with the gear.
-                        let (ra, rb) = (if ring { e.ring_runout } else { e.sun_runout }, ro);
-                        sep.gradient[2] += sep.gradient[0] * (-ra * a_angle.sin())
-                            + sep.gradient[1] * (ra * a_angle.cos());
-                        sep.gradient[5] += sep.gradient[3] * (-rb * b_angle.sin())
-                            + sep.gradient[4] * (rb * b_angle.cos());
-                        self.pairs.push(ContactPair {
-                            planet: i,
-                            ring,
-                            sep,
-                        });
-                    } else {
-                        complete = false;
-                    }
+                    let mut sep = *sep;
+                    // Runout: the centre of the teeth turns with the gear.
+                    let (ra, rb) = (if ring { e.ring_runout } else { e.sun_runout }, ro);
+                    sep.gradient[2] += sep.gradient[0] * (-ra * a_angle.sin())
+                        + sep.gradient[1] * (ra * a_angle.cos());
+                    sep.gradient[5] += sep.gradient[3] * (-rb * b_angle.sin())
+                        + sep.gradient[4] * (rb * b_angle.cos());
+                    let pair = ContactPair {
+                        planet: i,
+                        ring,
+                        sep,
+                        // Set when the pair enters the LCP (it needs last step's load).
+                        spread: LoadSpread::Hertz { half_width: 0.0 },
+                        point: 0,
+                        band_edge: false,
+                        offset: 0.0,
+                    };
+                    let band = self.band.map(|(strips, band)| {
+                        let hertz =
+                            hertz_half_width(&pair, self.nominal_line_load, self.contact_modulus);
+                        (strips, band * hertz)
+                    });
+                    complete &= push_contact_points(
+                        &mut self.pairs,
+                        pair,
+                        band,
+                        a_flanks,
+                        &self.planet_flanks,
+                    );
                 }
             }
         }
@@ -751,10 +900,12 @@ impl Model {
             }
             self.free_gap[k] = free_gap;
             let key = pair.key();
-            let loaded_before = self.loaded_prev.contains(&key);
+            let prev = self.loaded_prev.iter().find(|(k, _)| *k == key);
+            let loaded_before = prev.is_some();
             self.selected[k] = loaded_before || free_gap + estimate < self.screen_gap;
             if self.selected[k] {
                 self.lcp.set_warm_start(self.active.len(), loaded_before);
+                let pair = self.with_spread(pair, prev.map_or(0.0, |p| p.1));
                 self.active.push(pair);
                 self.active_gap[self.active.len() - 1] = free_gap;
             }
@@ -792,6 +943,7 @@ impl Model {
                 }
                 if w < -tolerance && self.active.len() < self.active.capacity() {
                     self.selected[k] = true;
+                    let pair = self.with_spread(pair, 0.0);
                     self.active.push(pair);
                     self.active_gap[self.active.len() - 1] = self.free_gap[k];
                 }
@@ -840,7 +992,8 @@ impl Model {
                 self.contact_force_prev[dofs[d]] += gr[d] * mu[c] / self.contact_weight;
             }
             if mu[c] > 0.0 {
-                self.loaded_prev.push(pair.key());
+                self.loaded_prev
+                    .push((pair.key(), mu[c] / self.contact_weight));
             }
         }
         self.force_prev.copy_from_slice(&self.force);
@@ -896,6 +1049,21 @@ impl Model {
         }
     }
 
+    /// The pair with its load spread for the LCP. Real-time tier: a Hertz strip at the load
+    /// `prev_load` [N] it carried last step, at least [`LIGHTEST_SPREAD`] of the mesh's nominal
+    /// load (a pair coming into contact), so that the near field follows the load (Hertz's
+    /// approach grows as P·ln(1/a(P))) one step behind. The reference tier's strips keep theirs.
+    fn with_spread(&self, mut pair: ContactPair, prev_load: f64) -> ContactPair {
+        if !pair.is_strip() {
+            let line_load =
+                (prev_load / self.set.face_width).max(LIGHTEST_SPREAD * self.nominal_line_load);
+            pair.spread = LoadSpread::Hertz {
+                half_width: hertz_half_width(&pair, line_load, self.contact_modulus),
+            };
+        }
+        pair
+    }
+
     /// Elastic compliance [m/N] of pair `at` under a unit load on pair `load`: the sum over
     /// the gears the two pairs share.
     fn pair_compliance(&self, at: &ContactPair, load: &ContactPair) -> f64 {
@@ -919,12 +1087,7 @@ impl Model {
         }
         let (at_a, at_b) = at.flanks();
         let (load_a, load_b) = load.flanks();
-        // The near field (and so the half-width) only enters on the loaded tooth.
-        let half_width = if a_offset == Some(0) || b_offset == Some(0) {
-            self.half_width(load)
-        } else {
-            0.0
-        };
+        let spread = load.spread;
         let mut c = 0.0;
         if let Some(offset) = a_offset {
             c += self.tables.flank_compliance(
@@ -938,7 +1101,7 @@ impl Model {
                     roll: at.sep.a_roll,
                 },
                 offset,
-                half_width,
+                spread,
             );
         }
         if let Some(offset) = b_offset {
@@ -953,26 +1116,10 @@ impl Model {
                     roll: at.sep.b_roll,
                 },
                 offset,
-                half_width,
+                spread,
             );
         }
         c
-    }
-
-    /// Hertz half-width [m] of a pair's contact at the load it is likely to carry: the mesh's
-    /// nominal line load (the near-field term depends on it only logarithmically).
-    fn half_width(&self, pair: &ContactPair) -> f64 {
-        let (la, lb) = (pair.sep.a_roll.max(1e-4), pair.sep.b_roll.max(1e-4));
-        let inv_r = if pair.ring {
-            1.0 / lb - 1.0 / la
-        } else {
-            1.0 / la + 1.0 / lb
-        };
-        halfplane::hertz_half_width(
-            self.nominal_line_load,
-            1.0 / inv_r.max(1e-9),
-            self.contact_modulus,
-        )
     }
 
     fn fill_outputs(&mut self, report: LcpReport, carrier_angle: f64) {
@@ -1010,7 +1157,9 @@ impl Model {
         let scale = 1.0 / self.contact_weight;
         let lambda = self.lcp.lambda(m);
         out.pairs_in_contact = 0;
+        out.band_edge_loads = 0;
         out.coast_pairs_in_contact = 0;
+        self.counted.clear();
         self.stress_sun.clear();
         self.stress_ring.clear();
         self.stress_planet.iter_mut().for_each(FilletField::clear);
@@ -1019,16 +1168,27 @@ impl Model {
             if load <= 0.0 {
                 continue;
             }
-            out.pairs_in_contact += 1;
-            if pair.sep.side == Side::Coast {
-                out.coast_pairs_in_contact += 1;
+            if pair.band_edge {
+                out.band_edge_loads += 1;
             }
+            // A tooth pair counts once, however many of its strips carry load.
+            let new_pair = !pair.is_strip() || !self.counted.iter().any(|c| c.same_pair(pair));
+            if new_pair {
+                if self.counted.len() < self.counted.capacity() {
+                    self.counted.push(*pair);
+                }
+                out.pairs_in_contact += 1;
+                if pair.sep.side == Side::Coast {
+                    out.coast_pairs_in_contact += 1;
+                }
+            }
+            let count = usize::from(new_pair);
             if pair.ring {
                 out.ring_mesh_load[pair.planet] += load;
-                out.ring_mesh_pairs[pair.planet] += 1;
+                out.ring_mesh_pairs[pair.planet] += count;
             } else {
                 out.sun_mesh_load[pair.planet] += load;
-                out.sun_mesh_pairs[pair.planet] += 1;
+                out.sun_mesh_pairs[pair.planet] += count;
             }
             let (fa, fb) = pair.flanks();
             let a_field = if pair.ring {
@@ -1065,6 +1225,19 @@ impl Model {
         out.carrier_angle = self.carrier_angle;
         out.sun_twist = q[SUN + 2];
     }
+}
+
+/// Hertz half-width [m] of a pair's contact at the load it is likely to carry: the mesh's
+/// nominal line load `line_load` [N/m] (the near-field term depends on it only
+/// logarithmically; the reference tier sizes its band with it).
+fn hertz_half_width(pair: &ContactPair, line_load: f64, contact_modulus: f64) -> f64 {
+    let (la, lb) = (pair.sep.a_roll.max(1e-4), pair.sep.b_roll.max(1e-4));
+    let inv_r = if pair.ring {
+        1.0 / lb - 1.0 / la
+    } else {
+        1.0 / la + 1.0 / lb
+    };
+    halfplane::hertz_half_width(line_load, 1.0 / inv_r.max(1e-9), contact_modulus)
 }
 
 /// Displacement of planet `i`'s pin from its nominal position [m], global frame, for a pin at

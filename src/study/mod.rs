@@ -342,6 +342,8 @@ pub fn run_case(
 #[derive(Debug, Clone)]
 pub struct StudyResults {
     pub results: Vec<CaseResult>,
+    /// The contact model the cases ran on.
+    pub tier: crate::config::Tier,
     /// Wall time of the whole study [s] and the worker threads used.
     pub wall: f64,
     pub threads: usize,
@@ -402,6 +404,7 @@ pub fn run_study(
     }
     Ok(StudyResults {
         results,
+        tier: configs.first().map(|c| c.1.solver.tier).unwrap_or_default(),
         wall: started.elapsed().as_secs_f64(),
         threads,
     })

@@ -378,6 +378,7 @@ mod tests {
             sun_mesh_pairs: vec![],
             ring_mesh_pairs: vec![],
             pairs_in_contact: 0,
+            band_edge_loads: 0,
             coast_pairs_in_contact: 0,
             contact_candidates: 0,
             lcp_unknowns: 0,
