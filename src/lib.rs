@@ -19,3 +19,4 @@ pub mod simulate;
 pub mod study;
 pub mod twin;
 pub mod units;
+pub mod verify;

@@ -35,6 +35,10 @@ enum Command {
     /// Reproduce the paper's parametric study: every error case at 25 and 50 µm (4 planets)
     /// and 25 µm (3 planets); writes results.csv and report.md with every finding checked.
     Study(StudyArgs),
+    /// The real-time tier's accuracy budget: nominal, planet tangential and planet runout
+    /// cases against the reference tier, smaller time steps and a finer FE mesh; writes
+    /// report.md, report.json and figures. Exit 3 when a real-time-vs-reference check fails.
+    Verify(VerifyArgs),
     /// Run the twin as a ROS 2 node (topics under its namespace; see README "Run the node").
     Run(RunArgs),
     /// Feed a bag's inputs through the twin as fast as possible (deterministic) and write the
@@ -91,6 +95,24 @@ fn run_modes(args: ModesArgs) -> Result<(), Failure> {
         emit(&modes::report::table(&analysis));
     }
     Ok(())
+}
+
+#[derive(Args)]
+struct VerifyArgs {
+    #[command(flatten)]
+    config: ConfigArg,
+    /// Recorded carrier revolutions per run (after the study's settling time), > 0.
+    #[arg(long, value_name = "R", default_value_t = 1.0)]
+    revolutions: f64,
+    /// Skip the finer FE mesh (its tables take about a minute to compute the first time).
+    #[arg(long)]
+    no_mesh: bool,
+    /// Worker threads (default: the available cores).
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// Output directory.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
 }
 
 #[derive(Args)]
@@ -612,6 +634,72 @@ fn study(args: StudyArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+fn verify(args: VerifyArgs) -> Result<ExitCode, Failure> {
+    use gearbox_twin::verify;
+    let cfg = load(&args.config)?;
+    if !(args.revolutions.is_finite() && args.revolutions > 0.0) {
+        return Err(Failure(format!(
+            "error: --revolutions = {}: valid range is a number > 0",
+            args.revolutions
+        )));
+    }
+    let mut options = verify::VerifyOptions::default();
+    options.study.revolutions = args.revolutions;
+    if args.no_mesh {
+        options.mesh_refinement = None;
+    }
+    match args.threads {
+        Some(0) => return Err(Failure("error: --threads = 0: valid range is ≥ 1".into())),
+        Some(t) => options.threads = t,
+        None => {}
+    }
+    let bar = progress_bar();
+    let v = verify::run(
+        &cfg,
+        &gearbox_twin::fe::cache::default_dir(),
+        &options,
+        |done, total| bar(done as f64 / total as f64),
+    )
+    .map_err(|e| Failure(format!("error: {e}")))?;
+    let out = &args.out;
+    std::fs::create_dir_all(out).map_err(|e| Failure(format!("error: {}: {e}", out.display())))?;
+    let write = |name: &str, text: &str| {
+        let path = out.join(name);
+        std::fs::write(&path, text).map_err(|e| Failure(format!("error: {}: {e}", path.display())))
+    };
+    let (figures, warning) =
+        verify::report::write_figures(&v, out).map_err(|e| Failure(format!("error: {e}")))?;
+    if let Some(w) = warning {
+        eprintln!("warning: {w}");
+    }
+    write("report.md", &verify::report::markdown(&v, &figures))?;
+    write("report.json", &verify::report::json(&v))?;
+    let checks = verify::report::checks(&v);
+    for c in &checks {
+        emit(&format!(
+            "{} {:<28} {:<26} {:>7.2}% (limit {:.0}%)\n",
+            if c.holds { "✓" } else { "✗" },
+            c.case,
+            c.quantity,
+            100.0 * c.relative,
+            100.0 * c.limit
+        ));
+    }
+    let held = checks.iter().filter(|c| c.holds).count();
+    emit(&format!(
+        "{held} of {} real-time-vs-reference checks hold; {} runs in {:.1} s; wrote {}/report.md\n",
+        checks.len(),
+        v.cases.len() * v.variants.len(),
+        v.wall,
+        out.display()
+    ));
+    Ok(if held == checks.len() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    })
+}
+
 /// Runs a command; the exit code of one that finished (0, or a verdict such as compare's 3).
 fn run(cli: Cli) -> Result<ExitCode, Failure> {
     let done = match cli.command {
@@ -643,6 +731,7 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
         }
         Command::Fe(args) => run_fe(args),
         Command::Study(args) => study(args),
+        Command::Verify(args) => return verify(args),
         Command::Run(args) => run_node(args),
         Command::Replay(args) => return replay(args),
         Command::Play(args) => play(args),

@@ -194,6 +194,9 @@ struct ContactPair {
     /// How its load spreads over the flanks (the near field): a strip of the reference
     /// tier, or (real-time tier) a Hertz strip at the load the pair carried last step.
     spread: LoadSpread,
+    /// Real-time tier: the load [N] the Hertz near field is linearised about (see
+    /// `Model::with_spread`); 0 for the reference tier's strips.
+    load_guess: f64,
     /// Index of the strip across its band (0 in the real-time tier).
     point: u8,
     /// Whether the strip is the first or last of a full band.
@@ -315,6 +318,7 @@ fn push_contact_points(
         out.push(ContactPair {
             sep,
             spread: LoadSpread::Strip { width },
+            load_guess: 0.0,
             point: j as u8,
             band_edge: j == 0 || j + 1 == strips,
             offset: s,
@@ -861,6 +865,7 @@ impl Model {
                         sep,
                         // Set when the pair enters the LCP (it needs last step's load).
                         spread: LoadSpread::Hertz { half_width: 0.0 },
+                        load_guess: 0.0,
                         point: 0,
                         band_edge: false,
                         offset: 0.0,
@@ -1036,7 +1041,9 @@ impl Model {
             for c in 0..=r {
                 let rigid: f64 = (0..nd).map(|d| gr[d] * self.kg[dofs[d] * s + c]).sum();
                 let (pr, pc) = (&self.active[r], &self.active[c]);
-                let elastic = if r == c {
+                let elastic = if r == c && !pr.is_strip() {
+                    self.pair_compliance(pr, pc) - self.hertz_tangent()
+                } else if r == c {
                     self.pair_compliance(pr, pc)
                 } else {
                     0.5 * (self.pair_compliance(pr, pc) + self.pair_compliance(pc, pr))
@@ -1045,14 +1052,18 @@ impl Model {
                 self.w[r * s + c] = v;
                 self.w[c * s + r] = v;
             }
-            self.rhs_lcp[r] = self.active_gap[r];
+            // The tangent's offset δ(P₀) − δ'(P₀)P₀ (real-time tier).
+            self.rhs_lcp[r] = self.active_gap[r] + self.active[r].load_guess * self.hertz_tangent();
         }
     }
 
-    /// The pair with its load spread for the LCP. Real-time tier: a Hertz strip at the load
-    /// `prev_load` [N] it carried last step, at least [`LIGHTEST_SPREAD`] of the mesh's nominal
-    /// load (a pair coming into contact), so that the near field follows the load (Hertz's
-    /// approach grows as P·ln(1/a(P))) one step behind. The reference tier's strips keep theirs.
+    /// The pair with its load spread for the LCP. Real-time tier: Hertz's approach
+    /// δ(P) = 2P/(π E' b)·[ln(2h/a(P)) − ν/(2(1 − ν))] per body, a ∝ √P, is not linear in the
+    /// load, so the LCP takes its tangent about the load P₀ the pair carried last step (at
+    /// least [`LIGHTEST_SPREAD`] of the mesh's nominal load, for a pair coming into contact):
+    /// δ ≈ δ(P₀) + δ'(P₀)(P − P₀) with δ' = δ(P₀)/P₀ − 1/(π E* b) for both bodies. The secant
+    /// δ(P₀)/P₀ alone would lag the load by a step; the tangent's error is second order in the
+    /// step's load change. The reference tier's strips are linear and keep theirs.
     fn with_spread(&self, mut pair: ContactPair, prev_load: f64) -> ContactPair {
         if !pair.is_strip() {
             let line_load =
@@ -1060,8 +1071,15 @@ impl Model {
             pair.spread = LoadSpread::Hertz {
                 half_width: hertz_half_width(&pair, line_load, self.contact_modulus),
             };
+            pair.load_guess = line_load * self.set.face_width;
         }
         pair
+    }
+
+    /// The tangent's correction of a real-time pair's own compliance, 1/(π E* b) [m/N]
+    /// (see [`Model::with_spread`]).
+    fn hertz_tangent(&self) -> f64 {
+        1.0 / (PI * self.contact_modulus * self.set.face_width)
     }
 
     /// Elastic compliance [m/N] of pair `at` under a unit load on pair `load`: the sum over

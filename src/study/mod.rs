@@ -372,35 +372,21 @@ pub fn run_study(
     progress: impl Fn(usize, usize) + Sync,
 ) -> Result<StudyResults, String> {
     let started = std::time::Instant::now();
-    let next = AtomicUsize::new(0);
-    let done = AtomicUsize::new(0);
-    let slots: Mutex<Vec<Option<Result<CaseResult, String>>>> = Mutex::new(vec![None; cases.len()]);
     let threads = threads.clamp(1, cases.len().max(1));
-    std::thread::scope(|scope| {
-        for _ in 0..threads {
-            scope.spawn(|| {
-                loop {
-                    let k = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(&case) = cases.get(k) else { break };
-                    let result = match configs.iter().find(|c| c.0 == case.planets) {
-                        Some((_, cfg, tables)) => run_case(cfg, tables, case, options)
-                            .map_err(|e| format!("{}: {e}", case.name())),
-                        None => Err(format!("{}: no configuration", case.name())),
-                    };
-                    if let Ok(mut slots) = slots.lock() {
-                        slots[k] = Some(result);
-                    }
-                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, cases.len());
-                }
-            });
-        }
-    });
-    let slots = slots
-        .into_inner()
-        .map_err(|_| "a worker panicked".to_string())?;
+    let slots = parallel_map(
+        cases,
+        threads,
+        |&case| match configs.iter().find(|c| c.0 == case.planets) {
+            Some((_, cfg, tables)) => {
+                run_case(cfg, tables, case, options).map_err(|e| format!("{}: {e}", case.name()))
+            }
+            None => Err(format!("{}: no configuration", case.name())),
+        },
+        progress,
+    )?;
     let mut results = Vec::with_capacity(cases.len());
     for slot in slots {
-        results.push(slot.ok_or("a case did not run")??);
+        results.push(slot?);
     }
     Ok(StudyResults {
         results,
@@ -408,4 +394,38 @@ pub fn run_study(
         wall: started.elapsed().as_secs_f64(),
         threads,
     })
+}
+
+/// `f` of every item on `threads` worker threads, in the items' order; `progress(done, total)`
+/// after each. An error only if a worker panicked.
+pub fn parallel_map<T: Sync, R: Send>(
+    items: &[T],
+    threads: usize,
+    f: impl Fn(&T) -> R + Sync,
+    progress: impl Fn(usize, usize) + Sync,
+) -> Result<Vec<R>, String> {
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let slots: Mutex<Vec<Option<R>>> = Mutex::new((0..items.len()).map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..threads.clamp(1, items.len().max(1)) {
+            scope.spawn(|| {
+                loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(item) = items.get(k) else { break };
+                    let result = f(item);
+                    if let Ok(mut slots) = slots.lock() {
+                        slots[k] = Some(result);
+                    }
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, items.len());
+                }
+            });
+        }
+    });
+    slots
+        .into_inner()
+        .map_err(|_| "a worker panicked".to_string())?
+        .into_iter()
+        .map(|r| r.ok_or_else(|| "an item was not computed (a worker panicked)".to_string()))
+        .collect()
 }
