@@ -73,8 +73,8 @@ fn explanation(v: &Verification, check: &Check) -> String {
         comparisons
             .iter()
             .filter(|c| c.source == source)
-            .filter_map(|c| c.differences.iter().find(|d| d.quantity == quantity))
-            .last()
+            .rev()
+            .find_map(|c| c.differences.iter().find(|d| d.quantity == quantity))
     };
     let (Some(tier), Some(planet)) = (
         find(Source::Tier, &check.quantity),
@@ -232,7 +232,7 @@ pub fn json(v: &Verification) -> String {
 pub fn write_figures(
     v: &Verification,
     dir: &Path,
-) -> Result<(Vec<(String, String)>, Option<String>), PlotError> {
+) -> Result<crate::study::figures::Written, PlotError> {
     let mut written = Vec::new();
     let mut warning = None;
     let shown: Vec<usize> = (0..v.variants.len())
