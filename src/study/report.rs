@@ -222,6 +222,16 @@ fn explanation(id: &str) -> &'static str {
              not the mean share. The paper's Figs 9–10 normalise 3 and 4 planets differently, so \
              its comparison may rest on another measure."
         }
+        "runout4-own-gear" => {
+            "the planet half holds (planet 1's peak-to-peak is largest under planet runout, by \
+             half); the sun half is a near tie: sun and ring runout of the same size put the \
+             same once-per-revolution offset between the sun and the ring, and the sun \
+             bearing's peak-to-peak under the two differs by a few percent. Most of that \
+             peak-to-peak is the response at the third sun–planet mesh harmonic, just below the \
+             translational modes, which dt = 1e-4 s resolves with six steps per period: the time \
+             step moves the sun force by ~60% (docs/verify/report.md), so the model cannot order \
+             two effects a few percent apart."
+        }
         _ => "not analysed yet: see the numbers above and the issue note.",
     }
 }

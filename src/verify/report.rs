@@ -277,7 +277,11 @@ pub fn write_figures(
              cycles, baseline against the reference tier and the smallest time step",
             case.name()
         );
-        let figure = Figure::stacked(caption.clone(), panels).with_size(1000, 800);
+        let title = format!(
+            "{}: real-time tier, reference tier, smallest time step",
+            case.name()
+        );
+        let figure = Figure::stacked(title, panels).with_size(1000, 800);
         let w = figure.write(&dir.join(&stem))?;
         if let Err(why) = w.png_text {
             warning = Some(format!("PNG figures drawn without text: {why}"));
