@@ -3,9 +3,10 @@
 //! µs per step and per stage. Run with `scripts/bench` (or `cargo bench --bench model_step`);
 //! under `cargo test` it only smoke-runs a few steps. Each repeat first settles the model for
 //! 0.03 s of model time (the start-up transient is not what a running twin sees), then times
-//! 0.2 s of model time. Reports medians of 5 repeats, and the mean LCP size and solves.
+//! 0.2 s of model time (the reference tier, about 180× slower: 0.02 s). Reports medians of 5
+//! repeats, and the mean LCP size and solves.
 
-use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML};
+use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML, Tier};
 use gearbox_twin::errors::{ManufacturingErrors, ToothRunError};
 use gearbox_twin::fe::cache;
 use gearbox_twin::geometry::GearSet;
@@ -45,13 +46,23 @@ fn main() {
     let full = std::env::args().any(|a| a == "--bench");
     let (timed, settle, repeats) = if full { (0.2, 0.03, 5) } else { (5e-4, 0.0, 1) };
     println!(
-        "| planets | errors | dt [s] | real-time factor | µs/step | contact | LCP+W | integrate | outputs | candidates | LCP unknowns | solves/step |"
+        "| planets | tier | errors | dt [s] | real-time factor | µs/step | contact | LCP+W | integrate | outputs | candidates | LCP unknowns | solves/step |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (name, yaml) in [("3", OH58_3PLANET_YAML), ("4", OH58_4PLANET_YAML)] {
-        for dt in ["1e-4 s", "2.5e-5 s"] {
+        for (dt, tier) in [
+            ("1e-4 s", Tier::Realtime),
+            ("2.5e-5 s", Tier::Realtime),
+            ("1e-4 s", Tier::Reference),
+        ] {
             let text = yaml.replace("time_step: 1e-4 s", &format!("time_step: {dt}"));
-            let cfg = GearboxConfig::from_yaml_str(&text).expect("preset");
+            let mut cfg = GearboxConfig::from_yaml_str(&text).expect("preset");
+            cfg.solver.tier = tier;
+            let timed = if tier == Tier::Reference {
+                timed / 10.0
+            } else {
+                timed
+            };
             let set = GearSet::new(&cfg).expect("geometry");
             let (tables, _) =
                 cache::load_or_compute(&cfg, &set, &cache::default_dir()).expect("FE tables");
@@ -107,7 +118,8 @@ fn main() {
                     (repeats * (timed / cfg.solver.time_step.si()).round() as usize).max(1) as f64;
                 let [nc, nu, nr] = sizes.map(|x| x as f64 / total_steps);
                 println!(
-                    "| {name} | {} | {dt} | {:.3} | {:.1} | {c:.1} | {l:.1} | {i:.1} | {o:.1} | {nc:.1} | {nu:.1} | {nr:.2} |",
+                    "| {name} | {} | {} | {dt} | {:.3} | {:.1} | {c:.1} | {l:.1} | {i:.1} | {o:.1} | {nc:.1} | {nu:.1} | {nr:.2} |",
+                    tier.name(),
                     if with_errors {
                         "all types, 25 µm"
                     } else {

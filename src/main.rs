@@ -124,6 +124,10 @@ struct StudyArgs {
     /// offline, about 100× slower).
     #[arg(long, default_value = "realtime", value_parser = ["realtime", "reference"])]
     tier: String,
+    /// Time step of the model [s], in (0, 1e-3]; default the presets' 1e-4 s. The sun and
+    /// carrier forces need about 2.5e-5 s to converge (docs/verify.md).
+    #[arg(long, value_name = "S")]
+    time_step: Option<f64>,
     /// Worker threads (default: the available cores).
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
@@ -577,6 +581,14 @@ fn study(args: StudyArgs) -> Result<(), Failure> {
         let mut cfg = GearboxConfig::from_yaml_str(yaml)
             .map_err(|e| Failure(format!("error: the embedded preset: {e:?}")))?;
         cfg.solver.tier = tier;
+        if let Some(dt) = args.time_step {
+            if !(dt > 0.0 && dt <= 1e-3) {
+                return Err(Failure(format!(
+                    "error: --time-step = {dt} s: valid range is 0 s < time step ≤ 1e-3 s"
+                )));
+            }
+            cfg.solver.time_step = gearbox_twin::units::Time(dt);
+        }
         let set = GearSet::new(&cfg).map_err(|e| Failure(format!("error: {e}")))?;
         let (tables, _) = cache::load_or_compute(&cfg, &set, &cache::default_dir())
             .map_err(|e| Failure(format!("error: {e}")))?;

@@ -342,8 +342,9 @@ pub fn run_case(
 #[derive(Debug, Clone)]
 pub struct StudyResults {
     pub results: Vec<CaseResult>,
-    /// The contact model the cases ran on.
+    /// The contact model and the time step [s] the cases ran on.
     pub tier: crate::config::Tier,
+    pub time_step: f64,
     /// Wall time of the whole study [s] and the worker threads used.
     pub wall: f64,
     pub threads: usize,
@@ -391,6 +392,7 @@ pub fn run_study(
     Ok(StudyResults {
         results,
         tier: configs.first().map(|c| c.1.solver.tier).unwrap_or_default(),
+        time_step: configs.first().map_or(0.0, |c| c.1.solver.time_step.si()),
         wall: started.elapsed().as_secs_f64(),
         threads,
     })
