@@ -210,8 +210,9 @@ fn explanation(id: &str) -> &'static str {
             "the error does add a sun and carrier force in proportion to its size (see \
              position-proportional and runout-proportional: ×2.0 from 25 to 50 µm), but in this \
              model the normal 4-planet sun and carrier forces are not small: the unequal spacing \
-             leaves a net mesh-force fluctuation that drives the sun–planet translational modes \
-             at 2–3 kHz (docs/model.md), and the floating sun on 87.6e6 N/m planet bearings \
+             leaves a net mesh-force fluctuation at the third sun–planet mesh harmonic, just \
+             below the sun's translational modes (1.75 kHz; docs/model.md, docs/verify.md), and \
+             the floating sun on 87.6e6 N/m planet bearings \
              follows a 25 µm offset with little bearing force. So the ratio to normal reaches ×3 \
              only at 50 µm. The paper's normal-case magnitudes are not given in its text, so the \
              size of its normal sun force cannot be compared."
