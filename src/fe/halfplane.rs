@@ -45,17 +45,29 @@ pub fn contact_modulus(a: &PlaneMaterial, b: &PlaneMaterial) -> f64 {
     1.0 / (1.0 / a.effective_modulus() + 1.0 / b.effective_modulus())
 }
 
-/// Normal displacement at surface offset `x` (from the strip centre) of a half-plane under a
-/// uniform pressure `p` [Pa] on the strip |s| ≤ `half` [m], up to the same constant as
-/// [`flamant_normal`]: the integral of Flamant's surface term
-/// −(κ+1)/(4πG)·p·∫ ln|x − s| ds (the −2x²/r² term is a constant −2 at the surface).
-pub fn strip_surface_displacement(material: &PlaneMaterial, p: f64, half: f64, x: f64) -> f64 {
+/// Normal displacement (into the material) at offset `x` from the strip centre and depth `z` of
+/// a half-plane under a uniform pressure `p` [Pa] on the strip |s| ≤ `half` [m], up to the same
+/// constant as [`flamant_normal`]: Flamant's solution integrated over the strip in closed form,
+/// with t = x − s: ∫ ½ ln(t² + z²) dt = ½[t ln(t² + z²) − 2t + 2z atan(t/z)] and
+/// ∫ t²/(t² + z²) dt = t − z atan(t/z).
+pub fn strip_normal(material: &PlaneMaterial, p: f64, half: f64, x: f64, z: f64) -> f64 {
     let g = material.shear_modulus();
     let k = material.kolosov();
-    // ∫_{x−half}^{x+half} ln|t| dt = F(x+half) − F(x−half), F(t) = t ln|t| − t.
-    let f = |t: f64| if t == 0.0 { 0.0 } else { t * t.abs().ln() - t };
-    let integral = f(x + half) - f(x - half);
-    p / (4.0 * PI * g) * (-(k + 1.0) * integral - 2.0 * 2.0 * half)
+    let atan = |t: f64| if z == 0.0 { 0.0 } else { (t / z).atan() };
+    let log_term = |t: f64| {
+        let r2 = t * t + z * z;
+        let t_log = if r2 == 0.0 { 0.0 } else { t * r2.ln() };
+        0.5 * (t_log - 2.0 * t + 2.0 * z * atan(t))
+    };
+    let square_term = |t: f64| t - z * atan(t);
+    let (lo, hi) = (x - half, x + half);
+    p / (4.0 * PI * g)
+        * (-(k + 1.0) * (log_term(hi) - log_term(lo)) - 2.0 * (square_term(hi) - square_term(lo)))
+}
+
+/// [`strip_normal`] at the surface (z = 0).
+pub fn strip_surface_displacement(material: &PlaneMaterial, p: f64, half: f64, x: f64) -> f64 {
+    strip_normal(material, p, half, x, 0.0)
 }
 
 #[cfg(test)]
@@ -101,7 +113,7 @@ mod tests {
                 let s = -a + (j as f64 + 0.5) * width;
                 let load = p0 * (1.0 - (s / a).powi(2)).sqrt() * width;
                 strip_surface_displacement(&m, load / width, 0.5 * width, -s)
-                    - flamant_normal(&m, load, -s, h)
+                    - strip_normal(&m, load / width, 0.5 * width, -s, h)
             })
             .sum();
         let weber = weber_approach(&m, w, a, h);
@@ -109,5 +121,42 @@ mod tests {
             (approach / weber - 1.0).abs() < 5e-3,
             "strips {approach:e} m, Weber {weber:e} m"
         );
+    }
+
+    /// TEST GOAL: the strip's closed form is Flamant's line load integrated over the strip.
+    /// References: far from the strip (|x| ≫ half-width) the line load of the same total,
+    /// to O((half/r)²); anywhere, a 2000-point midpoint sum of line loads, to 1e-6 relative
+    /// (of the displacement relative to the reference point, which carries the constant).
+    #[test]
+    fn strip_is_the_integrated_line_load() {
+        let m = PlaneMaterial {
+            youngs_modulus: 207e9,
+            poissons_ratio: 0.3,
+            plane: Plane::Strain,
+        };
+        let (p, half) = (1e9, 1e-4);
+        let w = 2.0 * half * p;
+        let relative = |f: &dyn Fn(f64, f64) -> f64, x: f64, z: f64| f(x, z) - f(0.0, 1e-3);
+        let strip = |x: f64, z: f64| strip_normal(&m, p, half, x, z);
+        let sum = |x: f64, z: f64| {
+            let n = 2000;
+            (0..n)
+                .map(|j| {
+                    let s = -half + (j as f64 + 0.5) * 2.0 * half / n as f64;
+                    flamant_normal(&m, w / n as f64, x - s, z)
+                })
+                .sum::<f64>()
+        };
+        for (x, z) in [(0.0, 8e-4), (5e-5, 2e-4), (3e-4, 1e-4), (2e-3, 8e-4)] {
+            let (a, b) = (relative(&strip, x, z), relative(&sum, x, z));
+            assert!(
+                (a - b).abs() < 1e-6 * b.abs(),
+                "x {x}, z {z}: {a:e} vs {b:e}"
+            );
+        }
+        let line = |x: f64, z: f64| flamant_normal(&m, w, x, z);
+        let far = |f: &dyn Fn(f64, f64) -> f64| f(0.02, 0.0) - f(0.01, 0.0);
+        let (a, b) = (far(&strip), far(&line));
+        assert!((a - b).abs() < 1e-3 * b.abs(), "far field {a:e} vs {b:e}");
     }
 }

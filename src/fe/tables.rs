@@ -249,10 +249,9 @@ impl GearTables {
                 halfplane::weber_approach(&m, w, half_width, self.depth)
             }
             LoadSpread::Hertz { .. } => halfplane::flamant_approach(&m, w, d, self.depth),
-            // The depth point is ≫ a strip width away, so the strip acts there as a line load.
             LoadSpread::Strip { width } => {
                 halfplane::strip_surface_displacement(&m, w / width, 0.5 * width, d)
-                    - halfplane::flamant_normal(&m, w, d, self.depth)
+                    - halfplane::strip_normal(&m, w / width, 0.5 * width, d, self.depth)
             }
         }
     }
