@@ -1038,13 +1038,19 @@ impl Model {
         let scale = 1.0 / self.contact_weight;
         for r in 0..s {
             let (dofs, gr, nd) = self.active[r].dofs();
+            let mut tangent_drop = 0.0;
             for c in 0..=r {
                 let rigid: f64 = (0..nd).map(|d| gr[d] * self.kg[dofs[d] * s + c]).sum();
                 let (pr, pc) = (&self.active[r], &self.active[c]);
-                let elastic = if r == c && !pr.is_strip() {
-                    self.pair_compliance(pr, pc) - self.hertz_tangent()
-                } else if r == c {
-                    self.pair_compliance(pr, pc)
+                let elastic = if r == c {
+                    let secant = self.pair_compliance(pr, pc);
+                    // Real-time pairs that carried load: the tangent (see `with_spread`), kept
+                    // to at least half the secant so that W stays positive definite whatever
+                    // the load and the read depth.
+                    if pr.load_guess > 0.0 {
+                        tangent_drop = self.hertz_tangent().min(0.5 * secant);
+                    }
+                    secant - tangent_drop
                 } else {
                     0.5 * (self.pair_compliance(pr, pc) + self.pair_compliance(pc, pr))
                 };
@@ -1052,18 +1058,23 @@ impl Model {
                 self.w[r * s + c] = v;
                 self.w[c * s + r] = v;
             }
-            // The tangent's offset δ(P₀) − δ'(P₀)P₀ (real-time tier).
-            self.rhs_lcp[r] = self.active_gap[r] + self.active[r].load_guess * self.hertz_tangent();
+            // The tangent's offset δ(P₀) − δ'(P₀)P₀.
+            self.rhs_lcp[r] = self.active_gap[r] + self.active[r].load_guess * tangent_drop;
         }
     }
 
     /// The pair with its load spread for the LCP. Real-time tier: Hertz's approach
     /// δ(P) = 2P/(π E' b)·[ln(2h/a(P)) − ν/(2(1 − ν))] per body, a ∝ √P, is not linear in the
     /// load, so the LCP takes its tangent about the load P₀ the pair carried last step (at
-    /// least [`LIGHTEST_SPREAD`] of the mesh's nominal load, for a pair coming into contact):
-    /// δ ≈ δ(P₀) + δ'(P₀)(P − P₀) with δ' = δ(P₀)/P₀ − 1/(π E* b) for both bodies. The secant
-    /// δ(P₀)/P₀ alone would lag the load by a step; the tangent's error is second order in the
-    /// step's load change. The reference tier's strips are linear and keep theirs.
+    /// least [`LIGHTEST_SPREAD`] of the mesh's nominal load): δ ≈ δ(P₀) + δ'(P₀)(P − P₀) with
+    /// δ' = δ(P₀)/P₀ − 1/(π E* b) for both bodies. The secant δ(P₀)/P₀ alone would lag the
+    /// load by a step; the tangent's error is second order in the step's load change. A pair
+    /// coming into contact takes the tangent at the lightest load too: δ(P) is concave with an
+    /// infinite slope at P = 0, and the tangent (which needs an approach of δ(P₀) − δ'P₀,
+    /// 0.15 µm for the OH-58, before the pair carries load) stays closer to it than the
+    /// secant through the origin: against the reference tier the sun bearing force differs by
+    /// 4.95% rms with it and 5.24% with the secant (4 planets, nominal, docs/verify.md). The
+    /// reference tier's strips are linear and keep theirs.
     fn with_spread(&self, mut pair: ContactPair, prev_load: f64) -> ContactPair {
         if !pair.is_strip() {
             let line_load =

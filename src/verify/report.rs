@@ -82,30 +82,105 @@ fn explanation(v: &Verification, check: &Check) -> String {
     ) else {
         return String::new();
     };
-    let mut t = format!(
-        "{}'s rms is {} of planet 1's, so the tiers' difference, {:.1} N rms, is {} of the \
-         planet force: it is a small residual of the mesh forces, which the two tiers share to \
-         {} (planet 1).",
-        check.quantity,
-        pct(tier.variant / planet.variant),
-        tier.absolute,
-        pct(tier.absolute / planet.variant),
-        pct(planet.relative),
-    );
-    if let Some(dt) = find(Source::TimeStep, &check.quantity) {
+    let mut t = if check.quantity.contains("stress") {
+        format!(
+            "the tiers' extremes differ by {:.1} MPa.",
+            tier.absolute.abs() / 1e6
+        )
+    } else if tier.variant < 0.05 * planet.variant {
+        format!(
+            "{}'s rms is {} of planet 1's, so the tiers' difference, {:.1} N rms, is {} of the \
+             planet force: it is a small residual of the mesh forces, which the two tiers share \
+             to {} (planet 1).",
+            check.quantity,
+            pct(tier.variant / planet.variant),
+            tier.absolute,
+            pct(tier.absolute / planet.variant),
+            pct(planet.relative),
+        )
+    } else {
+        format!(
+            "the tiers differ by {:.1} N rms, {} of planet 1's force.",
+            tier.absolute,
+            pct(tier.absolute / planet.variant)
+        )
+    };
+    let Some(dt) = find(Source::TimeStep, &check.quantity) else {
+        return t;
+    };
+    if dt.relative <= tier.relative {
         let _ = write!(
             t,
-            " The time step moves it {} ({:.1}× the tier's difference): its fluctuation is the \
-             response at the third sun–planet mesh harmonic, 2% below the translational modes \
-             (`gearbox-twin modes`), which dt = {:.0e} s resolves with six steps per period, so \
-             it is the time step, not the contact model, that limits this quantity \
-             (docs/verify.md).",
-            pct(dt.relative),
-            dt.relative / tier.relative.max(1e-12),
-            v.variants[0].time_step,
+            " The time step moves it less ({}), so the contact model limits it.",
+            pct(dt.relative)
         );
+        return t;
     }
+    let _ = write!(
+        t,
+        " The time step moves it {} ({:.1}× the tier's difference), so it is the time step, \
+         not the contact model, that limits this quantity",
+        pct(dt.relative),
+        dt.relative / tier.relative.max(1e-12),
+    );
+    // Where the converged run's fluctuation is, and how many baseline steps resolve it.
+    let finest = (0..v.variants.len()).rfind(|&k| v.variants[k].source == Some(Source::TimeStep));
+    let case = v.cases.iter().position(|c| c.name() == check.case);
+    if let (Some(k), Some(c)) = (finest, case) {
+        let s = &v.results[c][k].series;
+        // The force's x component: its magnitude would rectify a vector that swings through
+        // zero and show twice the frequency.
+        let x_of = |v: &[[f64; 2]]| v.iter().map(|f| f[0]).collect::<Vec<f64>>();
+        let signal = match check.quantity.as_str() {
+            "sun bearing" => Some(x_of(&s.sun_vector)),
+            "carrier bearing" => Some(x_of(&s.carrier_vector)),
+            _ => None,
+        };
+        if let Some(f) = signal.and_then(|x| dominant_frequency(&s.time, &x, s.mesh_frequency)) {
+            let _ = write!(
+                t,
+                ": at {} its x component peaks at {f:.0} Hz ({:.2} × the sun–planet mesh \
+                 frequency), which dt = {:.0e} s samples {:.1} times per period (see \
+                 `gearbox-twin modes` for the modes near it)",
+                v.variants[k].label,
+                f / s.mesh_frequency,
+                v.variants[0].time_step,
+                1.0 / (f * v.variants[0].time_step),
+            );
+        }
+    }
+    t.push('.');
     t
+}
+
+/// The frequency [Hz] of the largest spectral line of `x` (mean removed) between half and six
+/// times the mesh frequency, on a grid of a quarter of the record's resolution 1/T.
+fn dominant_frequency(time: &[f64], x: &[f64], mesh_frequency: f64) -> Option<f64> {
+    let n = x.len().min(time.len());
+    if n < 16 {
+        return None;
+    }
+    let span = time[n - 1] - time[0];
+    let mean = x[..n].iter().sum::<f64>() / n as f64;
+    let step = 0.25 / span;
+    let (lo, hi) = (0.5 * mesh_frequency, 6.0 * mesh_frequency);
+    let mut best = (0.0, None);
+    let mut f = lo;
+    while f <= hi {
+        let w = 2.0 * std::f64::consts::PI * f;
+        let (mut re, mut im) = (0.0, 0.0);
+        for (t, v) in time[..n].iter().zip(&x[..n]) {
+            let (sn, cs) = (w * t).sin_cos();
+            re += (v - mean) * cs;
+            im += (v - mean) * sn;
+        }
+        let power = re * re + im * im;
+        if power > best.0 {
+            best = (power, Some(f));
+        }
+        f += step;
+    }
+    best.1
 }
 
 /// `report.md`.
