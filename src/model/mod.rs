@@ -17,7 +17,8 @@
 //! K_eff is constant, so its inverse is computed once; `step` does not allocate.
 //!
 //! Tiers (`solver.tier`): the real-time tier has one unknown per tooth pair, at its point on
-//! the line of action, with the near field of a Hertz strip at the mesh's nominal load. The
+//! the line of action, with the near field of a Hertz strip linearised about the load the
+//! pair carried last step (`Model::with_spread`). The
 //! reference tier replaces each pair by `solver.reference.contact_points` pressure strips
 //! across its contact band (± `band` nominal Hertz half-widths along the common tangent): each
 //! strip's rigid gap adds the separation of the two flanks' osculating circles at its offset,
@@ -1044,9 +1045,9 @@ impl Model {
                 let (pr, pc) = (&self.active[r], &self.active[c]);
                 let elastic = if r == c {
                     let secant = self.pair_compliance(pr, pc);
-                    // Real-time pairs that carried load: the tangent (see `with_spread`), kept
-                    // to at least half the secant so that W stays positive definite whatever
-                    // the load and the read depth.
+                    // Real-time pairs: the tangent (see `with_spread`), kept to at least half
+                    // the secant so that W stays positive definite whatever the load and the
+                    // read depth. The reference tier's strips (no load guess) keep the secant.
                     if pr.load_guess > 0.0 {
                         tangent_drop = self.hertz_tangent().min(0.5 * secant);
                     }
