@@ -111,7 +111,7 @@ struct VerifyArgs {
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
     /// Output directory.
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, value_name = "DIR", default_value = "verify")]
     out: PathBuf,
 }
 

@@ -108,3 +108,24 @@ fn verify_writes_its_report_and_says_whether_every_check_holds() {
         assert!(dir.join(format!("verify_{case}.png")).exists(), "{case}");
     }
 }
+
+#[test]
+fn verify_rejects_bad_flags_naming_them() {
+    for (flag, value, range) in [
+        ("--revolutions", "0", "> 0"),
+        ("--revolutions", "nan", "> 0"),
+        ("--threads", "0", "≥ 1"),
+    ] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_gearbox-twin"))
+            .args(["verify", flag, value, "--out"])
+            .arg(Path::new(env!("CARGO_TARGET_TMPDIR")).join("verify_bad"))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{flag} {value} accepted");
+        assert!(
+            stderr.contains(flag) && stderr.contains(range),
+            "{flag} {value}: {stderr}"
+        );
+    }
+}
