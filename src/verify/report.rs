@@ -336,7 +336,12 @@ pub fn write_figures(
                 // The first mesh cycles of the revolution: the waveforms, not a solid band.
                 let n = x.partition_point(|&m| m <= SHOWN_MESH_CYCLES);
                 let series = Series::line(v.variants[k].label.clone(), &x[..n], &y[..n]);
-                chart.push(if k == 0 { series.width(2.0) } else { series });
+                // The tiers nearly coincide: the reference dashed over the baseline.
+                chart.push(match v.variants[k].source {
+                    None => series.width(2.0),
+                    Some(Source::Tier) => series.dashed(),
+                    Some(_) => series,
+                });
             }
             panels.push(chart);
         }
