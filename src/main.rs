@@ -121,7 +121,7 @@ struct StudyArgs {
     #[arg(long, default_value = "all", value_parser = ["3", "4", "all"])]
     planets: String,
     /// Contact model: realtime, or reference (several contact strips per tooth pair;
-    /// offline, about 100× slower).
+    /// offline, 100–200× slower).
     #[arg(long, default_value = "realtime", value_parser = ["realtime", "reference"])]
     tier: String,
     /// Time step of the model [s], in (0, 1e-3]; default the presets' 1e-4 s. The sun and
@@ -282,7 +282,7 @@ struct SimulateArgs {
     #[arg(long, value_name = "S", default_value_t = 0.03)]
     settle: f64,
     /// Contact model: realtime, or reference (several contact strips per tooth pair;
-    /// offline, about 100× slower). Default: the configuration's `solver.tier`.
+    /// offline, 100–200× slower). Default: the configuration's `solver.tier`.
     #[arg(long, value_parser = ["realtime", "reference"])]
     tier: Option<String>,
     /// Output directory.
@@ -689,7 +689,7 @@ fn verify(args: VerifyArgs) -> Result<ExitCode, Failure> {
     let checks = verify::report::checks(&v);
     for c in &checks {
         emit(&format!(
-            "{} {:<28} {:<26} {:>7.2}% (limit {:.0}%)\n",
+            "{} {:<40} {:<24} {:>7.2}% (limit {:.0}%)\n",
             if c.holds { "✓" } else { "✗" },
             c.case,
             c.quantity,
