@@ -299,6 +299,8 @@ impl Stats {
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
     pub planets: usize,
+    /// The contact model the run used.
+    pub tier: crate::config::Tier,
     pub time_step: f64,
     pub settle: f64,
     pub duration: f64,
@@ -411,6 +413,7 @@ pub fn run(
         .fold(0.0, f64::max);
     let summary = Summary {
         planets,
+        tier: cfg.solver.tier,
         time_step: dt,
         settle: settle_steps as f64 * dt,
         duration: steps as f64 * dt,
@@ -637,8 +640,13 @@ pub fn table(s: &Summary) -> String {
     let mut t = String::new();
     let _ = writeln!(
         t,
-        "{} planets, dt = {} s, {} steps recorded over {:.4} s after {:.4} s settling",
-        s.planets, s.time_step, s.steps, s.duration, s.settle
+        "{} planets, {} tier, dt = {} s, {} steps recorded over {:.4} s after {:.4} s settling",
+        s.planets,
+        s.tier.name(),
+        s.time_step,
+        s.steps,
+        s.duration,
+        s.settle
     );
     let _ = writeln!(
         t,

@@ -110,6 +110,47 @@ fn simulate_writes_steps_and_summary_and_rejects_bad_flags() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["steps"], 50);
     assert_eq!(summary["planet_bearing"].as_array().unwrap().len(), 4);
+    assert_eq!(summary["tier"], "realtime");
+
+    // `--tier reference` runs the same case on the reference tier and says so. Reference: the
+    // real-time run above; the tiers' planet forces agree within 0.1% (tests/
+    // verify_real_time_tier_against_reference.rs), so 1% here.
+    let out_ref = dir.path().join("run_ref");
+    let (ok, stdout, stderr) = run(&[
+        "simulate",
+        "--tier",
+        "reference",
+        "--settle",
+        "0.005",
+        "--duration",
+        "0.005",
+        "--errors",
+        errors.to_str().unwrap(),
+        "--no-bag",
+        "--out",
+        out_ref.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("reference tier"), "{stdout}");
+    let reference: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_ref.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(reference["tier"], "reference");
+    let mean = |s: &serde_json::Value| s["planet_bearing"][0]["mean"].as_f64().unwrap();
+    assert!(
+        (mean(&reference) / mean(&summary) - 1.0).abs() < 0.01,
+        "planet 1 mean {} (reference) vs {} N (real-time)",
+        mean(&reference),
+        mean(&summary)
+    );
+    let (ok, _, stderr) = run(&[
+        "simulate",
+        "--tier",
+        "fine",
+        "--out",
+        out_ref.to_str().unwrap(),
+    ]);
+    assert!(!ok && stderr.contains("--tier"), "{stderr}");
 
     let (ok, _, stderr) = run(&["simulate", "--duration=0", "--out", out.to_str().unwrap()]);
     assert!(!ok);
