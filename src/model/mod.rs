@@ -200,8 +200,6 @@ struct ContactPair {
     load_guess: f64,
     /// Index of the strip across its band (0 in the real-time tier).
     point: u8,
-    /// Whether the strip is the first or last of a full band.
-    band_edge: bool,
     /// The strip's offset along the common tangent [m] (0 in the real-time tier).
     offset: f64,
 }
@@ -321,7 +319,6 @@ fn push_contact_points(
             spread: LoadSpread::Strip { width },
             load_guess: 0.0,
             point: j as u8,
-            band_edge: j == 0 || j + 1 == strips,
             offset: s,
             ..pair
         });
@@ -444,7 +441,8 @@ pub struct Model {
     screen_gap: f64,
     /// Reference tier: strips per pair and the band's half-width in nominal Hertz half-widths.
     band: Option<(usize, f64)>,
-    /// Tooth pairs counted in the outputs (the reference tier has several points per pair).
+    /// Reference tier: the tooth pairs counted in this step's outputs (a pair has several
+    /// strips; a real-time pair is one point and needs no record).
     counted: Vec<ContactPair>,
     separations: Vec<PairSeparation>,
     kg: Vec<f64>,
@@ -868,7 +866,6 @@ impl Model {
                         spread: LoadSpread::Hertz { half_width: 0.0 },
                         load_guess: 0.0,
                         point: 0,
-                        band_edge: false,
                         offset: 0.0,
                     };
                     let band = self.band.map(|(strips, band)| {
@@ -1198,13 +1195,16 @@ impl Model {
             if load <= 0.0 {
                 continue;
             }
-            if pair.band_edge {
+            // A strip at either end of its band (present only when on both flanks).
+            if let Some((strips, _)) = self.band
+                && (pair.point == 0 || usize::from(pair.point) + 1 == strips)
+            {
                 out.band_edge_loads += 1;
             }
             // A tooth pair counts once, however many of its strips carry load.
             let new_pair = !pair.is_strip() || !self.counted.iter().any(|c| c.same_pair(pair));
             if new_pair {
-                if self.counted.len() < self.counted.capacity() {
+                if pair.is_strip() && self.counted.len() < self.counted.capacity() {
                     self.counted.push(*pair);
                 }
                 out.pairs_in_contact += 1;

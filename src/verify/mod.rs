@@ -251,11 +251,15 @@ pub fn run(
         .collect();
     let mut comparisons = Vec::new();
     for (c, row) in results.iter().enumerate() {
-        for (v, variant) in variants.iter().enumerate().skip(1) {
+        for (v, variant) in variants.iter().enumerate() {
+            // The baseline (no source) is what the others are compared with.
+            let Some(source) = variant.source else {
+                continue;
+            };
             comparisons.push(Comparison {
                 case: cases[c].name(),
                 variant: variant.label.clone(),
-                source: variant.source.unwrap_or(Source::Tier),
+                source,
                 differences: differences(&row[0], &row[v]),
             });
         }
