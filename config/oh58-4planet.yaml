@@ -64,17 +64,15 @@ bearings:
   sun:
     translational_stiffness: 87.6e6 N/m
     rotational_stiffness: 0 N*m/rad
-  carrier:
-    translational_stiffness: 87.6e6 N/m
-    rotational_stiffness: 0 N*m/rad    # the carrier's rotation is constrained by the model
+  # Held in translation (paper §2: the carrier's axis is the origin of the fixed frame, its
+  # rotation is constrained, and only the sun and the planets sit on bearings). Another gearbox
+  # can put the carrier on a bearing of its own, with its mass:
+  #   carrier: {translational_stiffness: 87.6e6 N/m, rotational_stiffness: 0 N*m/rad}
+  # and a top-level `carrier: {mass: 3.0 kg, polar_moment_of_inertia: 0.02 kg*m^2}`.
+  carrier: fixed
   planet:
     translational_stiffness: 87.6e6 N/m
     rotational_stiffness: 0 N*m/rad
-
-# Not in the paper: an estimate for a steel carrier plate pair of this size.
-carrier:
-  mass: 3.0 kg
-  polar_moment_of_inertia: 0.02 kg*m^2
 
 damping:                      # Rayleigh C = mu M + eta K (paper eq. 2)
   mass_coefficient: 479 1/s

@@ -322,6 +322,8 @@ pub struct Summary {
     pub planet_max_compressive_stress: Vec<Stats>,
     /// Steps whose LCP did not report `Solved`.
     pub unsolved_steps: usize,
+    /// Steps that left a contact candidate out (`StepOutput::contact_incomplete`).
+    pub contact_incomplete_steps: usize,
     /// Simulated seconds per wall-clock second.
     pub real_time_factor: f64,
 }
@@ -459,6 +461,7 @@ pub fn run(
             .iter()
             .filter(|o| o.lcp.status != crate::contact::LcpStatus::Solved)
             .count(),
+        contact_incomplete_steps: recorded.iter().filter(|o| o.contact_incomplete).count(),
         real_time_factor: (settle_steps + steps) as f64 * dt / wall,
     };
     let plot_warning = write_plots(
@@ -690,8 +693,8 @@ pub fn table(s: &Summary) -> String {
     }
     let _ = writeln!(
         t,
-        "overload sharing {:.4}; unsolved LCP steps {}; real-time factor {:.3}",
-        s.overload_sharing, s.unsolved_steps, s.real_time_factor
+        "overload sharing {:.4}; unsolved LCP steps {}; steps with a contact candidate left out {}; real-time factor {:.3}",
+        s.overload_sharing, s.unsolved_steps, s.contact_incomplete_steps, s.real_time_factor
     );
     t
 }

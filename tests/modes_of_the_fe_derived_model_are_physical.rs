@@ -44,14 +44,16 @@ fn the_presets_modes_use_the_models_parameters_and_are_positive_and_finite() {
             p.planet.polar_moment_of_inertia,
             Some(bodies.planet.polar_moment_of_inertia)
         );
-        assert_eq!(p.carrier.mass, Some(cfg.carrier.mass.si()));
+        // The presets hold the carrier: no mass, translation held.
+        assert_eq!(p.carrier.mass, None);
+        assert_eq!(p.carrier.translational, Hold::Fixed);
         assert_eq!(p.ring.translational, Hold::Fixed);
         assert_eq!(p.carrier.torsional, Hold::Fixed);
         assert_eq!(p.sun.torsional, Hold::Spring(0.0));
         assert_eq!(p.planet.translational, Hold::Spring(87.6e6));
         assert_eq!(p.sources["mesh_stiffness"], "fe (mean over a mesh cycle)");
-        assert_eq!(a.degrees_of_freedom, 3 * n + 5);
-        assert_eq!(a.modes.len(), 3 * n + 5);
+        assert_eq!(a.degrees_of_freedom, 3 * n + 3);
+        assert_eq!(a.modes.len(), 3 * n + 3);
         for m in &a.modes {
             assert!(
                 m.frequency_hz.is_finite() && m.frequency_hz > 0.0 && !m.rigid_body,

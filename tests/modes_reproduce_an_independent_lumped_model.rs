@@ -203,7 +203,8 @@ fn every_member_on_springs_with_unequal_planets_matches_lin_parkers_matrices() {
 fn the_dynamic_models_supports_match_lin_parkers_matrices_with_held_coordinates() {
     // Only the mesh stiffness and the masses are given; supports, pressure angles and planet
     // angles are the dynamic model's (bearings 87.6e6 N/m, zero rotational stiffness, ring
-    // and carrier rotation held, the preset's 0°, 91.43°, 180°, 271.43°).
+    // held, the carrier held in translation and rotation, the preset's 0°, 91.43°, 180°,
+    // 271.43°).
     let cfg = with_modes(
         "  mesh_stiffness: {sun_planet: 4.8e8 N/m, ring_planet: 5.6e8 N/m}\n\
          \x20 masses:\n\
@@ -216,13 +217,8 @@ fn the_dynamic_models_supports_match_lin_parkers_matrices_with_held_coordinates(
     assert_eq!(k_bearing, 87.6e6);
     let reference = frequencies(
         &Lumped {
-            // The ring's mass and the carrier's inertia never enter (held coordinates).
-            masses: [
-                (cfg.carrier.mass.si(), 1.0),
-                (1.0, 1.0),
-                (0.62, 6.8e-4),
-                (0.93, 1.9e-3),
-            ],
+            // The ring's and the carrier's masses never enter (held coordinates).
+            masses: [(1.0, 1.0), (1.0, 1.0), (0.62, 6.8e-4), (0.93, 1.9e-3)],
             radii: [
                 set.centre_distance,
                 set.ring.base_radius,
@@ -230,7 +226,7 @@ fn the_dynamic_models_supports_match_lin_parkers_matrices_with_held_coordinates(
                 set.planet.base_radius,
             ],
             supports: [
-                (cfg.bearings.carrier.translational_stiffness.si(), 0.0),
+                (0.0, 0.0),
                 (0.0, 0.0),
                 (cfg.bearings.sun.translational_stiffness.si(), 0.0),
             ],
@@ -242,10 +238,10 @@ fn the_dynamic_models_supports_match_lin_parkers_matrices_with_held_coordinates(
             alpha_r: set.ring_planet.pressure_angle,
             psi: set.planets.iter().map(|p| p.angle).collect(),
         },
-        // Carrier u, ring x, y, u.
-        &[2, 3, 4, 5],
+        // Carrier x, y, u, ring x, y, u.
+        &[0, 1, 2, 3, 4, 5],
     );
-    assert_eq!(a.degrees_of_freedom, 17);
+    assert_eq!(a.degrees_of_freedom, 15);
     let ours: Vec<f64> = a.modes.iter().map(|m| m.frequency_hz).collect();
     compare("model supports, preset layout", &ours, &reference);
 }

@@ -1,19 +1,20 @@
 //! TEST GOAL: the study's sensitivity variants (`study::sensitivity`) are what they say, and
 //! the report shows what they change.
-//! - "carrier held rigidly" is the rigid limit: against a support 100× stiffer still (a finer
-//!   penalty), the sun and carrier mean bearing forces agree within 1% and their peaks within
-//!   2%, in normal conditions and with a 25 µm sun position error (4 planets, dt = 5e-5 s;
-//!   measured 0.3% and 0.7%). Reference: the stiffer model.
+//! - The presets hold the carrier by a constraint (its x, y removed). That constraint is the
+//!   rigid limit of a carrier on a bearing: against a 3 kg carrier on a support 10⁵× as stiff as
+//!   the planets' bearings (a penalty model through the other code path), the sun and carrier
+//!   mean bearing forces agree within 1% and their peaks within 2%, in normal conditions and
+//!   with a 25 µm sun position error (4 planets, dt = 5e-5 s). Reference: the stiff model.
 //! - Each variant changes what its label names, and nothing else.
 //! - The variants run every case, and the report's sensitivity table lists exactly the
 //!   findings that some variant decides otherwise, cell by cell, with each column's count.
 
 mod common;
 
-use gearbox_twin::config::GearboxConfig;
+use gearbox_twin::config::{Bearing, Carrier, CarrierSupport, GearboxConfig};
 use gearbox_twin::errors::ManufacturingErrors;
 use gearbox_twin::study::{self, sensitivity};
-use gearbox_twin::units::{LinearStiffness, Time};
+use gearbox_twin::units::{LinearStiffness, Mass, Time};
 
 /// Mean and peak of the sun and carrier bearing forces over 0.04 s after 0.03 s of settling.
 fn sun_and_carrier(cfg: &GearboxConfig, errors: &ManufacturingErrors) -> [(f64, f64); 2] {
@@ -35,18 +36,23 @@ fn sun_and_carrier(cfg: &GearboxConfig, errors: &ManufacturingErrors) -> [(f64, 
     acc
 }
 
-#[test]
-fn the_rigidly_held_carrier_is_the_rigid_limit() {
-    let rigid = sensitivity::VARIANTS
+fn variant(label: &str) -> &'static sensitivity::Variant {
+    sensitivity::VARIANTS
         .iter()
-        .find(|v| v.label == "carrier held rigidly")
-        .expect("the variant");
-    let mut cfg = common::four_planet();
-    cfg.solver.time_step = Time(5e-5);
-    (rigid.apply)(&mut cfg);
-    let mut stiffer = cfg.clone();
-    stiffer.bearings.carrier.translational_stiffness =
-        LinearStiffness(cfg.bearings.carrier.translational_stiffness.si() * 100.0);
+        .find(|v| v.label == label)
+        .expect(label)
+}
+
+#[test]
+fn the_held_carrier_is_the_limit_of_a_stiff_support() {
+    let mut held = common::four_planet();
+    held.solver.time_step = Time(5e-5);
+    assert_eq!(held.bearings.carrier, CarrierSupport::Fixed);
+    let mut stiff = held.clone();
+    (variant("carrier on a bearing").apply)(&mut stiff);
+    if let CarrierSupport::Bearing(b) = &mut stiff.bearings.carrier {
+        b.translational_stiffness = LinearStiffness(b.translational_stiffness.si() * 1e5);
+    }
     let sun_position = ManufacturingErrors {
         sun_position_x: 25e-6,
         ..Default::default()
@@ -55,11 +61,11 @@ fn the_rigidly_held_carrier_is_the_rigid_limit() {
         ("normal", ManufacturingErrors::default()),
         ("sun position 25 µm", sun_position),
     ] {
-        let a = sun_and_carrier(&cfg, &errors);
-        let b = sun_and_carrier(&stiffer, &errors);
+        let a = sun_and_carrier(&held, &errors);
+        let b = sun_and_carrier(&stiff, &errors);
         for (body, (x, y)) in ["sun", "carrier"].iter().zip(a.iter().zip(&b)) {
             println!(
-                "{case}, {body}: mean {:.1} vs {:.1} N, peak {:.1} vs {:.1} N",
+                "{case}, {body}: held mean {:.1} vs stiff {:.1} N, peak {:.1} vs {:.1} N",
                 x.0, y.0, x.1, y.1
             );
             assert!((x.0 - y.0).abs() <= 0.01 * y.0, "{case}, {body} mean");
@@ -71,33 +77,46 @@ fn the_rigidly_held_carrier_is_the_rigid_limit() {
 #[test]
 fn each_variant_changes_what_it_names() {
     let preset = common::four_planet();
-    let (m, k) = (
-        preset.carrier.mass.si(),
-        preset.bearings.carrier.translational_stiffness.si(),
-    );
-    for (label, mass, stiffness) in [
-        ("carrier mass halved", m / 2.0, k),
-        ("carrier mass doubled", 2.0 * m, k),
-        ("carrier held rigidly", m, 1000.0 * k),
-    ] {
-        let v = sensitivity::VARIANTS
-            .iter()
-            .find(|v| v.label == label)
-            .expect(label);
+    let planet_bearing = preset.bearings.planet;
+    let on_bearing = |mass: f64| {
+        (
+            CarrierSupport::Bearing(planet_bearing),
+            Some(Carrier {
+                mass: Mass(mass),
+                polar_moment_of_inertia: gearbox_twin::units::Inertia(0.02),
+            }),
+        )
+    };
+    let expected: [(&str, (CarrierSupport, Option<Carrier>)); 4] = [
+        ("carrier held", (CarrierSupport::Fixed, None)),
+        ("carrier on a bearing", on_bearing(3.0)),
+        ("carrier on a bearing, mass halved", on_bearing(1.5)),
+        ("carrier on a bearing, mass doubled", on_bearing(6.0)),
+    ];
+    for (label, (support, carrier)) in expected {
         let mut cfg = preset.clone();
-        (v.apply)(&mut cfg);
-        assert_eq!(cfg.carrier.mass.si(), mass, "{label}");
-        assert_eq!(
-            cfg.bearings.carrier.translational_stiffness.si(),
-            stiffness,
-            "{label}"
-        );
+        (variant(label).apply)(&mut cfg);
+        assert_eq!(cfg.bearings.carrier, support, "{label}");
+        assert_eq!(cfg.carrier, carrier, "{label}");
         // Nothing else changes.
-        cfg.carrier.mass = preset.carrier.mass;
-        cfg.bearings.carrier.translational_stiffness =
-            preset.bearings.carrier.translational_stiffness;
+        cfg.bearings.carrier = preset.bearings.carrier;
+        cfg.carrier = preset.carrier;
         assert_eq!(cfg, preset, "{label}");
     }
+    // A gearbox with a carrier bearing of its own keeps its bearing and mass.
+    let own = Bearing {
+        translational_stiffness: LinearStiffness(2e8),
+        ..planet_bearing
+    };
+    let mut cfg = preset.clone();
+    cfg.bearings.carrier = CarrierSupport::Bearing(own);
+    cfg.carrier = Some(Carrier {
+        mass: Mass(8.0),
+        polar_moment_of_inertia: gearbox_twin::units::Inertia(0.1),
+    });
+    (variant("carrier on a bearing, mass halved").apply)(&mut cfg);
+    assert_eq!(cfg.bearings.carrier, CarrierSupport::Bearing(own));
+    assert_eq!(cfg.carrier.map(|c| c.mass.si()), Some(4.0));
 }
 
 #[test]
@@ -109,11 +128,10 @@ fn the_report_lists_what_the_variants_change() {
     let findings = study::findings::check_all(&results);
     let sensitivity = sensitivity::run(&cases, &configs, options, 2, |_, _| {}).unwrap();
     let variants = &sensitivity.variants;
-    assert_eq!(variants.len(), sensitivity::VARIANTS.len());
-    assert_eq!(
-        sensitivity.baseline,
-        "a 3 kg carrier on a bearing of 87.6 MN/m"
-    );
+    // The held carrier is the presets' own: that variant is skipped.
+    assert_eq!(variants.len(), sensitivity::VARIANTS.len() - 1);
+    assert!(variants.iter().all(|v| v.label != "carrier held"));
+    assert_eq!(sensitivity.baseline, "a carrier held in translation");
     let report = study::report::markdown(&results, &findings, Some(&sensitivity), &[]);
     let section = report
         .split("## Sensitivity to what the paper does not give")
@@ -163,7 +181,7 @@ fn the_report_lists_what_the_variants_change() {
     assert_eq!(rows, expected);
     let differing = expected.len() - 1;
     println!("{differing} findings depend on the carrier variants");
-    // The rigid carrier removes the carrier's own mode: some finding must move (if none did,
+    // A floating carrier adds the carrier's own mode: some finding must move (if none did,
     // the variants would not be doing anything the report could show).
     assert!(differing > 0);
     assert!(section.contains(&format!(

@@ -44,7 +44,7 @@ fn pairs(set: &GearSet, ring: bool, pose: &MeshPose) -> Vec<PairSeparation> {
     let a = Flanks::of(if ring { &set.ring } else { &set.sun });
     let b = Flanks::of(&set.planet);
     let mut out = Vec::with_capacity(16);
-    assert!(mesh_pairs(&a, &b, pose, &[], &[], &mut out));
+    assert!(mesh_pairs(&a, &b, pose, &[], &[], &mut out, 16));
     out
 }
 
@@ -203,14 +203,17 @@ fn thickness_error_moves_the_flank_along_the_line_of_action() {
     let a = Flanks::of(&set.sun);
     let b = Flanks::of(&set.planet);
     let mut thick = Vec::with_capacity(16);
-    mesh_pairs(
+    assert!(mesh_pairs(
         &a,
         &b,
         &pose(&set, false, 0.0),
         &[],
         &planet_thickness,
         &mut thick,
-    );
+        16,
+    ));
+    assert_eq!(thick.len(), nominal.len());
+    assert!(!thick.is_empty());
     let expected = set.planet.base_radius * 25e-6 / (2.0 * set.planet.reference_radius);
     for (n, t) in nominal.iter().zip(&thick) {
         assert!((n.gap - t.gap - expected).abs() < 1e-12, "{n:?} vs {t:?}");

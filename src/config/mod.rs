@@ -55,7 +55,10 @@ pub struct GearboxConfig {
     pub cutters: Cutters,
     pub layout: Layout,
     pub bearings: Bearings,
-    pub carrier: Carrier,
+    /// The carrier's mass properties: required when the carrier sits on a bearing, absent when
+    /// it is held (`bearings.carrier: fixed`), where they play no part.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub carrier: Option<Carrier>,
     pub damping: Damping,
     pub operating_point: OperatingPoint,
     pub solver: Solver,
@@ -183,8 +186,70 @@ pub struct Layout {
 #[serde(deny_unknown_fields)]
 pub struct Bearings {
     pub sun: Bearing,
-    pub carrier: Bearing,
+    pub carrier: CarrierSupport,
     pub planet: Bearing,
+}
+
+/// How the carrier is held in translation (its rotation is always held: it is the output).
+///
+/// `fixed` (the paper's presets): its axis is the fixed frame's origin; its x, y degrees of
+/// freedom are removed from the model (a constraint, not a stiff spring) and its "bearing force"
+/// is the support reaction, the sum of the pin forces on it. A bearing: the carrier floats on it
+/// with the mass of the `carrier` section.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CarrierSupport {
+    Fixed,
+    Bearing(Bearing),
+}
+
+impl CarrierSupport {
+    /// The bearing, if the carrier sits on one.
+    pub fn bearing(&self) -> Option<&Bearing> {
+        match self {
+            CarrierSupport::Fixed => None,
+            CarrierSupport::Bearing(b) => Some(b),
+        }
+    }
+}
+
+impl Serialize for CarrierSupport {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            CarrierSupport::Fixed => s.serialize_str("fixed"),
+            CarrierSupport::Bearing(b) => b.serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for CarrierSupport {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::{self, MapAccess, Visitor};
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = CarrierSupport;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                write!(
+                    f,
+                    "`fixed` or a bearing (`translational_stiffness`, `rotational_stiffness`)"
+                )
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<CarrierSupport, E> {
+                if v.trim() == "fixed" {
+                    Ok(CarrierSupport::Fixed)
+                } else {
+                    Err(E::custom(format!(
+                        "`{v}`: expected `fixed` or a bearing (`translational_stiffness`, `rotational_stiffness`)"
+                    )))
+                }
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<CarrierSupport, A::Error> {
+                // Through the map's own deserializer, so that the bearing's field paths survive.
+                Bearing::deserialize(de::value::MapAccessDeserializer::new(map))
+                    .map(CarrierSupport::Bearing)
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 /// An isotropic linear bearing between a rigid inner and outer race.
@@ -540,11 +605,15 @@ impl GearboxConfig {
             );
         }
 
-        for (name, b) in [
-            ("sun", &self.bearings.sun),
-            ("carrier", &self.bearings.carrier),
-            ("planet", &self.bearings.planet),
-        ] {
+        let bearings = [
+            ("sun", Some(&self.bearings.sun)),
+            ("carrier", self.bearings.carrier.bearing()),
+            ("planet", Some(&self.bearings.planet)),
+        ];
+        for (name, b) in bearings
+            .into_iter()
+            .filter_map(|(name, b)| b.map(|b| (name, b)))
+        {
             c.positive(
                 &format!("bearings.{name}.translational_stiffness"),
                 b.translational_stiffness.si(),
@@ -556,12 +625,25 @@ impl GearboxConfig {
                 "N*m/rad",
             );
         }
-        c.positive("carrier.mass", self.carrier.mass.si(), "kg");
-        c.positive(
-            "carrier.polar_moment_of_inertia",
-            self.carrier.polar_moment_of_inertia.si(),
-            "kg*m^2",
-        );
+        match (&self.bearings.carrier, &self.carrier) {
+            (CarrierSupport::Bearing(_), Some(carrier)) => {
+                c.positive("carrier.mass", carrier.mass.si(), "kg");
+                c.positive(
+                    "carrier.polar_moment_of_inertia",
+                    carrier.polar_moment_of_inertia.si(),
+                    "kg*m^2",
+                );
+            }
+            (CarrierSupport::Bearing(_), None) => c.push(ConfigError::Inconsistent {
+                field: "carrier".into(),
+                message: "required when the carrier sits on a bearing (`bearings.carrier` is a bearing): give `mass` (> 0 kg) and `polar_moment_of_inertia` (> 0 kg*m^2)".into(),
+            }),
+            (CarrierSupport::Fixed, Some(_)) => c.push(ConfigError::Inconsistent {
+                field: "carrier".into(),
+                message: "the carrier is held (`bearings.carrier: fixed`), so its mass plays no part: remove this section, or put the carrier on a bearing".into(),
+            }),
+            (CarrierSupport::Fixed, None) => {}
+        }
         c.non_negative(
             "damping.mass_coefficient",
             self.damping.mass_coefficient.si(),

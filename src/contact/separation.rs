@@ -123,9 +123,9 @@ fn e(tau: f64) -> [f64; 2] {
     [-tau.sin(), tau.cos()]
 }
 
-/// Appends every candidate pair of one mesh (both sides) to `out`, up to its capacity.
+/// Appends every candidate pair of one mesh (both sides) to `out`, until `out` holds `max`.
 /// `a_thickness[k]`, `b_thickness[k]`: thickness error of each tooth [m] (empty: none).
-/// Returns false if `out` was too small (pairs dropped), or if the centres are too close for
+/// Returns false if some pair did not fit (dropped), or if the centres are too close for
 /// the base circles to have a common tangent (the caller reports the mesh).
 pub fn mesh_pairs(
     a: &Flanks,
@@ -134,6 +134,7 @@ pub fn mesh_pairs(
     a_thickness: &[f64],
     b_thickness: &[f64],
     out: &mut Vec<PairSeparation>,
+    max: usize,
 ) -> bool {
     let internal = a.kind == GearKind::Internal;
     let d = [
@@ -225,7 +226,7 @@ pub fn mesh_pairs(
                     sigma * b.base_radius,
                 ]
             };
-            if out.len() == out.capacity() {
+            if out.len() >= max {
                 complete = false;
                 continue;
             }

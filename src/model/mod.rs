@@ -3,17 +3,19 @@
 //! HHT-α / Newmark time integration with one contact LCP per step, elastic teeth through the FE
 //! influence tables, and per-step outputs (bearing forces, load sharing, fillet stresses).
 //!
-//! Degrees of freedom (global frame, SI): sun x, y, θ; carrier x, y (rotation constrained);
+//! Degrees of freedom (global frame, SI): sun x, y, θ; carrier x, y (rotation constrained;
+//! with `bearings.carrier: fixed` its x, y are eliminated too and it reports its support's
+//! reaction);
 //! planet i x, y, θ, its translation measured from its nominal (error-free) pin position. The
 //! ring is held at its outer circle. Nominal motion follows the measured sun speed
 //! (kinematics of `geometry`); its accelerations enter as inertial loads.
 //!
 //! Step (HHT-α, α ∈ [−1/3, 0], β = (1−α)²/4, γ = 1/2 − α): bearing, damping, inertial and
 //! external forces are HHT-averaged; the contact loads λ act implicitly at the end of the step
-//! (weight c = 1 on λ_{n+1}; the averaged form c = 1 + α gains energy when tooth contacts
-//! switch within a step and diverges at light load, docs/model.md). With the gaps linearised
-//! about the predicted state, q = q_free + K_eff⁻¹ G μ, μ = c λ, and the LCP
-//! w = g(q̃) + Gᵀ(q_free − q̃) + (Gᵀ K_eff⁻¹ G + C_el/c) μ ≥ 0, μ ≥ 0, μᵀw = 0.
+//! (the averaged form, weight 1 + α on λ_{n+1}, gains energy when tooth contacts switch within a
+//! step and diverges at light load, docs/model.md). With the gaps linearised about the
+//! predicted state, q = q_free + K_eff⁻¹ G λ, and the LCP
+//! w = g(q̃) + Gᵀ(q_free − q̃) + (Gᵀ K_eff⁻¹ G + C_el) λ ≥ 0, λ ≥ 0, λᵀw = 0.
 //! K_eff is constant, so its inverse is computed once; `step` does not allocate.
 //!
 //! Tiers (`solver.tier`): the real-time tier has one unknown per tooth pair, at its point on
@@ -172,6 +174,11 @@ pub struct StepOutput {
     /// Candidate tooth pairs (both sides, every mesh), the LCP's unknowns among them, and
     /// the solves it took (more than one when a pair left out turned out to touch).
     pub contact_candidates: usize,
+    /// True when this step left a candidate pair out: the search or the LCP reached the
+    /// model's maximum of contact unknowns ([`Model::max_contact_unknowns`]), or a mesh's
+    /// centres came too close for its base circles to have a common tangent. The loads of such
+    /// a step may be wrong; the twin and `simulate` count these steps.
+    pub contact_incomplete: bool,
     pub lcp_unknowns: usize,
     pub lcp_rounds: usize,
     pub sun_stress: GearStress,
@@ -264,18 +271,19 @@ impl ContactPair {
 
 type PairKey = (usize, bool, Side, usize, u8);
 
-/// Appends the contact points of one tooth pair to `out` (up to its capacity; false if some
+/// Appends the contact points of one tooth pair to `out`, until it holds `max` (false if some
 /// did not fit): the pair itself, or (`band` = Some((strips, half-band [m]))) its strips,
 /// those whose roll positions stay on both active flanks.
 fn push_contact_points(
     out: &mut Vec<ContactPair>,
+    max: usize,
     pair: ContactPair,
     band: Option<(usize, f64)>,
     a: &Flanks,
     b: &Flanks,
 ) -> bool {
     let Some((strips, half)) = band else {
-        if out.len() == out.capacity() {
+        if out.len() >= max {
             return false;
         }
         out.push(pair);
@@ -309,7 +317,7 @@ fn push_contact_points(
         } else {
             sag(la, s) + sag(lb, s)
         };
-        if out.len() == out.capacity() {
+        if out.len() >= max {
             return false;
         }
         let mut sep = pair.sep;
@@ -348,6 +356,15 @@ fn tooth_offset(a: usize, b: usize, z: usize) -> i64 {
     if d > z / 2 { d - z } else { d }
 }
 
+/// Most candidate tooth pairs (both flanks) of one mesh the search keeps. A mesh of contact
+/// ratio ε has at most ⌈ε⌉ + 1 pairs on each flank's roll range; 16 leaves room for
+/// ε ≈ 7 on both flanks, far beyond any spur mesh.
+const MAX_PAIRS_PER_MESH: usize = 16;
+/// Most contact unknowns per planet (its two meshes, both flanks, each reference-tier strip
+/// counted): 12 holds ε ≤ 2 on both flanks of both meshes with margin (the OH-58's meshes have
+/// ε ≈ 1.5–1.9, backlash keeps the coast flanks mostly open).
+const MAX_PAIRS_PER_PLANET: usize = 12;
+
 const SUN: usize = 0;
 const CARRIER: usize = 3;
 fn planet_dof(i: usize) -> usize {
@@ -367,8 +384,9 @@ pub struct BodyMasses {
     pub sun: MassProperties,
     /// Each planet.
     pub planet: MassProperties,
-    /// From the configuration (not derivable from gear data); the model uses only its mass.
-    pub carrier: MassProperties,
+    /// From the configuration (not derivable from gear data) when the carrier sits on a
+    /// bearing; `None` when it is held (`bearings.carrier: fixed`). The model uses only its mass.
+    pub carrier: Option<MassProperties>,
     /// The ring is held in the model; `modes` uses these when it floats the ring.
     pub ring: MassProperties,
 }
@@ -384,10 +402,10 @@ pub fn body_masses(cfg: &GearboxConfig, tables: &Tables) -> BodyMasses {
     BodyMasses {
         sun: of(&tables.sun),
         planet: of(&tables.planet),
-        carrier: MassProperties {
-            mass: cfg.carrier.mass.si(),
-            polar_moment_of_inertia: cfg.carrier.polar_moment_of_inertia.si(),
-        },
+        carrier: cfg.carrier.map(|c| MassProperties {
+            mass: c.mass.si(),
+            polar_moment_of_inertia: c.polar_moment_of_inertia.si(),
+        }),
         ring: of(&tables.ring),
     }
 }
@@ -403,10 +421,6 @@ pub struct Model {
     planets: usize,
     dt: f64,
     alpha: f64,
-    /// Weight c of the contact force at the end of the step in the equation of motion, the
-    /// previous step's getting 1 − c: 1 (contact force implicit at t_{n+1}, see
-    /// the module notes) or 1 + α (HHT-averaged like the other forces).
-    contact_weight: f64,
     beta: f64,
     gamma: f64,
     mass: Vec<f64>,
@@ -414,6 +428,8 @@ pub struct Model {
     damping: SparseRows,
     k_eff_inv: Vec<f64>,
     bearing: [f64; 3],
+    /// The carrier is held in translation (`bearings.carrier: fixed`): its x, y stay zero.
+    carrier_held: bool,
     contact_modulus: f64,
     nominal_line_load: f64,
     // Errors and what they make of the geometry.
@@ -427,7 +443,6 @@ pub struct Model {
     v: Vec<f64>,
     a: Vec<f64>,
     force_prev: Vec<f64>,
-    contact_force_prev: Vec<f64>,
     sun_angle: f64,
     carrier_angle: f64,
     planet_spin: f64,
@@ -446,6 +461,10 @@ pub struct Model {
     contact_disp: Vec<f64>,
     /// [`SCREEN_GAP`]; a test sets it to infinity (every candidate in the LCP).
     screen_gap: f64,
+    /// Most contact unknowns (candidates of the search, and LCP unknowns) a step takes; the
+    /// scratch is sized for it. A step that has to leave a candidate out flags
+    /// `StepOutput::contact_incomplete`.
+    max_unknowns: usize,
     /// Reference tier: strips per pair and the band's half-width in nominal Hertz half-widths.
     band: Option<(usize, f64)>,
     /// Reference tier: the tooth pairs counted in this step's outputs (a pair has several
@@ -485,7 +504,9 @@ impl Model {
         let bodies = body_masses(cfg, tables);
         let (ms, js) = (bodies.sun.mass, bodies.sun.polar_moment_of_inertia);
         let (mp, jp) = (bodies.planet.mass, bodies.planet.polar_moment_of_inertia);
-        let mc = bodies.carrier.mass;
+        // A held carrier's x, y are eliminated below; its unit "mass" only keeps K_eff regular.
+        let carrier_held = cfg.bearings.carrier.bearing().is_none();
+        let mc = bodies.carrier.map_or(1.0, |c| c.mass);
         let mut mass = vec![0.0; n];
         mass[..3].copy_from_slice(&[ms, ms, js]);
         mass[3..5].copy_from_slice(&[mc, mc]);
@@ -493,7 +514,11 @@ impl Model {
             mass[planet_dof(i)..planet_dof(i) + 3].copy_from_slice(&[mp, mp, jp]);
         }
         let bs = cfg.bearings.sun.translational_stiffness.si();
-        let bc = cfg.bearings.carrier.translational_stiffness.si();
+        let bc = cfg
+            .bearings
+            .carrier
+            .bearing()
+            .map_or(0.0, |b| b.translational_stiffness.si());
         let bp = cfg.bearings.planet.translational_stiffness.si();
         let mut stiffness = vec![0.0; n * n];
         let mut add = |i: usize, j: usize, v: f64| stiffness[i * n + j] += v;
@@ -535,8 +560,12 @@ impl Model {
             m / (beta * dt * dt)
                 + (1.0 + alpha) * (stiffness[i * n + j] + gamma / (beta * dt) * damping[i * n + j])
         });
-        let inv = k_eff.try_inverse().ok_or(ModelError::Singular)?;
-        let k_eff_inv: Vec<f64> = (0..n * n).map(|k| inv[(k / n, k % n)]).collect();
+        let held: &[usize] = if carrier_held {
+            &[CARRIER, CARRIER + 1]
+        } else {
+            &[]
+        };
+        let k_eff_inv = constrained_inverse(k_eff, held)?;
         let material = plane_material(cfg);
         let contact_modulus = halfplane::contact_modulus(&material, &material);
         let torque = cfg.operating_point.input_torque.si().max(1.0);
@@ -548,7 +577,7 @@ impl Model {
                 cfg.solver.reference.band,
             )),
         };
-        let capacity = 12 * planets * band.map_or(1, |(m, _)| m);
+        let capacity = MAX_PAIRS_PER_PLANET * planets * band.map_or(1, |(m, _)| m);
         let nf = tables.sun.fillet_t.len();
         let output = StepOutput {
             time: 0.0,
@@ -564,6 +593,7 @@ impl Model {
             band_edge_loads: 0,
             coast_pairs_in_contact: 0,
             contact_candidates: 0,
+            contact_incomplete: false,
             lcp_unknowns: 0,
             lcp_rounds: 0,
             sun_stress: GearStress::default(),
@@ -603,7 +633,6 @@ impl Model {
             planets,
             dt,
             alpha,
-            contact_weight: 1.0,
             beta,
             gamma,
             mass,
@@ -611,6 +640,7 @@ impl Model {
             damping: SparseRows::of(&damping, n),
             k_eff_inv,
             bearing: [bs, bc, bp],
+            carrier_held,
             contact_modulus,
             nominal_line_load,
             errors: ManufacturingErrors::default(),
@@ -619,7 +649,6 @@ impl Model {
             v: vec![0.0; n],
             a: vec![0.0; n],
             force_prev: vec![0.0; n],
-            contact_force_prev: vec![0.0; n],
             sun_angle: 0.0,
             carrier_angle: 0.0,
             planet_spin: 0.0,
@@ -632,9 +661,10 @@ impl Model {
             loaded_prev: Vec::with_capacity(capacity),
             contact_disp: vec![0.0; n],
             screen_gap: SCREEN_GAP,
+            max_unknowns: capacity,
             band,
             counted: Vec::with_capacity(12 * planets),
-            separations: Vec::with_capacity(16),
+            separations: Vec::with_capacity(MAX_PAIRS_PER_MESH),
             kg: vec![0.0; n * capacity],
             w: vec![0.0; capacity * capacity],
             rhs_lcp: vec![0.0; capacity],
@@ -659,6 +689,11 @@ impl Model {
         self.dt
     }
 
+    /// Most contact unknowns a step takes (see [`StepOutput::contact_incomplete`]).
+    pub fn max_contact_unknowns(&self) -> usize {
+        self.max_unknowns
+    }
+
     /// The current error set.
     pub fn errors(&self) -> &ManufacturingErrors {
         &self.errors
@@ -667,7 +702,6 @@ impl Model {
     /// The tooth pairs of the last step's LCP (every pair that could touch; the loaded ones
     /// have `load > 0`).
     pub fn contacts(&self) -> impl Iterator<Item = ContactState> + '_ {
-        let scale = 1.0 / self.contact_weight;
         let lambda = self.lcp.lambda(self.active.len());
         self.active.iter().zip(lambda).map(move |(pair, &mu)| {
             let (dofs, gr, nd) = pair.dofs();
@@ -681,7 +715,7 @@ impl Model {
                 side: pair.sep.side,
                 a_tooth: pair.sep.a_tooth,
                 b_tooth: pair.sep.b_tooth,
-                load: (mu * scale).max(0.0),
+                load: mu.max(0.0),
                 rigid_gap,
                 a_roll: pair.sep.a_roll,
                 b_roll: pair.sep.b_roll,
@@ -788,8 +822,7 @@ impl Model {
             let q_hat = self.q[i] + dt * self.v[i] + dt * dt * (0.5 - beta) * self.a[i];
             self.tmp[i] = q_hat;
             self.rhs[i] = self.mass[i] * q_hat / (beta * dt * dt) + (1.0 + alpha) * self.force[i]
-                - alpha * self.force_prev[i]
-                - (self.contact_weight - 1.0) * self.contact_force_prev[i];
+                - alpha * self.force_prev[i];
         }
         // The damping term's velocity, u = (1+α)(γ/(β dt) q̂ − v̂) + α v_n, v̂ = v_n + dt(1−γ) a_n.
         for j in 0..n {
@@ -855,6 +888,7 @@ impl Model {
                     a_thick,
                     &self.planet_thickness[i],
                     &mut self.separations,
+                    MAX_PAIRS_PER_MESH,
                 );
                 for sep in &self.separations {
                     let mut sep = *sep;
@@ -881,6 +915,7 @@ impl Model {
                     });
                     complete &= push_contact_points(
                         &mut self.pairs,
+                        self.max_unknowns,
                         pair,
                         band,
                         a_flanks,
@@ -889,7 +924,6 @@ impl Model {
                 }
             }
         }
-        let _ = complete;
         let m_all = self.pairs.len();
         let t1 = Instant::now();
 
@@ -947,10 +981,14 @@ impl Model {
                 for c in 0..before {
                     let other = &self.active[c];
                     if mu[c] > 0.0 && (other.ring == pair.ring || other.planet == pair.planet) {
-                        w += self.pair_compliance(&pair, other) * mu[c] / self.contact_weight;
+                        w += self.pair_compliance(&pair, other) * mu[c];
                     }
                 }
-                if w < -tolerance && self.active.len() < self.active.capacity() {
+                if w < -tolerance {
+                    if self.active.len() >= self.max_unknowns {
+                        complete = false;
+                        continue;
+                    }
                     self.selected[k] = true;
                     let pair = self.with_spread(pair, 0.0);
                     self.active.push(pair);
@@ -966,7 +1004,7 @@ impl Model {
         };
         let t3 = Instant::now();
 
-        // Integrate: q = q_free + K_eff⁻¹ G μ; λ = μ/c.
+        // Integrate: q = q_free + K_eff⁻¹ G λ.
         let mu = self.lcp.lambda(s);
         for i in 0..n {
             self.tmp[i] = self.q_free[i] + self.contact_disp[i];
@@ -991,18 +1029,11 @@ impl Model {
             self.a[i] = a_new;
             self.q[i] = self.tmp[i];
         }
-        // Contact forces G λ of this step, for the next step's HHT weighting; the pairs that
-        // carry load, for the next step's warm start.
-        self.contact_force_prev.iter_mut().for_each(|f| *f = 0.0);
+        // The pairs that carry load, for the next step's warm start.
         self.loaded_prev.clear();
         for (c, pair) in self.active.iter().enumerate() {
-            let (dofs, gr, nd) = pair.dofs();
-            for d in 0..nd {
-                self.contact_force_prev[dofs[d]] += gr[d] * mu[c] / self.contact_weight;
-            }
             if mu[c] > 0.0 {
-                self.loaded_prev
-                    .push((pair.key(), mu[c] / self.contact_weight));
+                self.loaded_prev.push((pair.key(), mu[c]));
             }
         }
         self.force_prev.copy_from_slice(&self.force);
@@ -1015,6 +1046,7 @@ impl Model {
 
         self.fill_outputs(report, carrier_angle);
         self.output.contact_candidates = m_all;
+        self.output.contact_incomplete = !complete;
         self.output.lcp_unknowns = s;
         self.output.lcp_rounds = rounds;
         let t5 = Instant::now();
@@ -1028,7 +1060,7 @@ impl Model {
     }
 
     /// The LCP of the `s` active pairs: K_eff⁻¹ G (n × s, in `kg`),
-    /// W = Gᵀ K_eff⁻¹ G + C_el/c (symmetrised) and rhs = the free gaps.
+    /// W = Gᵀ K_eff⁻¹ G + C_el (symmetrised) and rhs = the free gaps.
     #[allow(clippy::needless_range_loop)]
     fn assemble_lcp(&mut self, s: usize) {
         let n = self.n;
@@ -1039,7 +1071,6 @@ impl Model {
                 self.kg[i * s + c] = (0..nd).map(|d| row[dofs[d]] * gr[d]).sum();
             }
         }
-        let scale = 1.0 / self.contact_weight;
         for r in 0..s {
             let (dofs, gr, nd) = self.active[r].dofs();
             let mut tangent_drop = 0.0;
@@ -1058,7 +1089,7 @@ impl Model {
                 } else {
                     0.5 * (self.pair_compliance(pr, pc) + self.pair_compliance(pc, pr))
                 };
-                let v = rigid + elastic * scale;
+                let v = rigid + elastic;
                 self.w[r * s + c] = v;
                 self.w[c * s + r] = v;
             }
@@ -1165,7 +1196,14 @@ impl Model {
         let out = &mut self.output;
         out.time = self.time;
         out.sun = force([-bs * q[SUN], -bs * q[SUN + 1]]);
-        out.carrier = force([-bc * q[CARRIER], -bc * q[CARRIER + 1]]);
+        out.carrier = if self.carrier_held {
+            // The support's reaction, the constraint force of the eliminated carrier rows:
+            // R = (K q − f)_carrier (its acceleration and velocity are zero), which is minus the
+            // sum of the pins' spring forces on the carrier.
+            force([0, 1].map(|d| self.stiffness.row_dot(CARRIER + d, q) - self.force[CARRIER + d]))
+        } else {
+            force([-bc * q[CARRIER], -bc * q[CARRIER + 1]])
+        };
         let mut total = 0.0;
         for (i, planet) in self.set.planets.iter().enumerate() {
             let p = planet_dof(i);
@@ -1187,7 +1225,6 @@ impl Model {
             out.ring_mesh_pairs[i] = 0;
         }
         let m = self.active.len();
-        let scale = 1.0 / self.contact_weight;
         let lambda = self.lcp.lambda(m);
         out.pairs_in_contact = 0;
         out.band_edge_loads = 0;
@@ -1197,7 +1234,7 @@ impl Model {
         self.stress_ring.clear();
         self.stress_planet.iter_mut().for_each(FilletField::clear);
         for (k, pair) in self.active.iter().enumerate() {
-            let load = lambda[k] * scale;
+            let load = lambda[k];
             if load <= 0.0 {
                 continue;
             }
@@ -1288,6 +1325,26 @@ fn pin_offset(errors: &ManufacturingErrors, i: usize, phi: f64) -> [f64; 2] {
 }
 
 /// A square matrix's non-zeros row by row, in column order. The bearing stiffness and the
+/// K_eff⁻¹ with the degrees of freedom `held` eliminated: the inverse of the free block,
+/// zero in the held rows and columns, so that a held dof's free solution, contact
+/// displacement, and hence displacement, velocity and acceleration stay exactly zero.
+fn constrained_inverse(
+    mut k_eff: nalgebra::DMatrix<f64>,
+    held: &[usize],
+) -> Result<Vec<f64>, ModelError> {
+    let n = k_eff.nrows();
+    for &h in held {
+        k_eff.row_mut(h).fill(0.0);
+        k_eff.column_mut(h).fill(0.0);
+        k_eff[(h, h)] = 1.0;
+    }
+    let mut inv = k_eff.try_inverse().ok_or(ModelError::Singular)?;
+    for &h in held {
+        inv[(h, h)] = 0.0;
+    }
+    Ok((0..n * n).map(|k| inv[(k / n, k % n)]).collect())
+}
+
 /// Rayleigh damping couple each dof with a few others only, so their products each step need
 /// a fraction of the dense work; the sums run in the dense order with the zeros left out, so
 /// they are the same to the bit.
@@ -1489,5 +1546,45 @@ mod tests {
         );
         // And the pruning does prune: fewer than two thirds of the candidates are solved for.
         assert!(3 * unknowns < 2 * candidates, "{unknowns} of {candidates}");
+    }
+
+    /// TEST GOAL: a step that must leave a candidate out says so (issue 15, decision 5).
+    /// Reference: the step's own counts. At the model's own maximum no OH-58 step is
+    /// incomplete over 0.01 s with every error; with the maximum forced below the pairs that
+    /// carry load, every step is flagged, and no step holds more unknowns than the maximum.
+    #[test]
+    fn a_step_that_leaves_a_candidate_out_is_flagged() {
+        let cfg = GearboxConfig::from_yaml_str(crate::config::OH58_4PLANET_YAML).unwrap();
+        let set = GearSet::new(&cfg).unwrap();
+        let (tables, _) =
+            crate::fe::cache::load_or_compute(&cfg, &set, &crate::fe::cache::default_dir())
+                .unwrap();
+        let input = StepInput {
+            sun_speed: cfg.operating_point.input_speed.si(),
+            sun_torque: cfg.operating_point.input_torque.si(),
+        };
+        let steps = (0.01 / cfg.solver.time_step.si()).round() as usize;
+        let mut model = Model::new(&cfg, &tables).unwrap();
+        model.set_errors(&every_error()).unwrap();
+        assert_eq!(model.max_contact_unknowns(), MAX_PAIRS_PER_PLANET * 4);
+        let mut most = 0;
+        for _ in 0..steps {
+            let o = model.step(&input).unwrap();
+            assert!(!o.contact_incomplete, "t = {} s", o.time);
+            most = most.max(o.contact_candidates);
+        }
+        // Each of the 8 meshes has at least one loaded pair: 4 unknowns cannot hold them.
+        let mut starved = Model::new(&cfg, &tables).unwrap();
+        starved.set_errors(&every_error()).unwrap();
+        starved.max_unknowns = 4;
+        for _ in 0..steps {
+            let o = starved.step(&input).unwrap();
+            assert!(o.contact_incomplete, "t = {} s", o.time);
+            assert!(o.contact_candidates <= 4 && o.lcp_unknowns <= 4);
+        }
+        println!(
+            "most candidates in a step: {most} of {}",
+            MAX_PAIRS_PER_PLANET * 4
+        );
     }
 }

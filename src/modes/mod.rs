@@ -295,7 +295,9 @@ pub fn parameters(
         (
             "supports.carrier",
             m.supports.carrier,
-            spring(b.carrier.translational_stiffness.si()),
+            b.carrier
+                .bearing()
+                .map_or(Hold::Fixed, |c| spring(c.translational_stiffness.si())),
             Hold::Fixed,
             "bearings.carrier, rotation held (model)",
         ),
@@ -318,21 +320,24 @@ pub fn parameters(
         ));
     }
 
-    let carrier_cfg = MassProperties {
-        mass: cfg.carrier.mass.si(),
-        polar_moment_of_inertia: cfg.carrier.polar_moment_of_inertia.si(),
-    };
+    let carrier_cfg = cfg.carrier.map(|c| MassProperties {
+        mass: c.mass.si(),
+        polar_moment_of_inertia: c.polar_moment_of_inertia.si(),
+    });
     let masses = [
         ("masses.sun", m.masses.sun, fe.map(|f| f.sun), "fe"),
         ("masses.ring", m.masses.ring, fe.map(|f| f.ring), "fe"),
-        (
-            "masses.carrier",
-            m.masses.carrier,
-            Some(carrier_cfg),
-            "carrier",
-        ),
+        ("masses.carrier", m.masses.carrier, carrier_cfg, "carrier"),
         ("masses.planet", m.masses.planet, fe.map(|f| f.planet), "fe"),
-    ];
+    ]
+    .map(|(name, given, default, source)| {
+        let absent = if name == "masses.carrier" {
+            "none (the carrier is held: bearings.carrier: fixed)"
+        } else {
+            "not available (no FE tables)"
+        };
+        (name, given, default, source, absent)
+    });
     let radii = [
         set.sun.base_radius,
         set.ring.base_radius,
@@ -340,7 +345,7 @@ pub fn parameters(
         set.planet.base_radius,
     ];
     let mut members = Vec::with_capacity(4);
-    for (((name, given, default, default_name), radius), (translational, torsional)) in
+    for (((name, given, default, default_name, absent), radius), (translational, torsional)) in
         masses.into_iter().zip(radii).zip(holds)
     {
         let g = given.unwrap_or_default();
@@ -348,7 +353,7 @@ pub fn parameters(
         let default_name = if default.is_some() {
             default_name
         } else {
-            "not available (no FE tables)"
+            absent
         };
         sources.insert(name, source(n, 2, default_name));
         members.push(Member {

@@ -109,6 +109,8 @@ pub struct Counters {
     pub skip_events: u64,
     pub quarantined_steps: u64,
     pub unsolved_steps: u64,
+    /// Steps that left a contact candidate out (`StepOutput::contact_incomplete`).
+    pub incomplete_contact_steps: u64,
     pub windows: u64,
     pub rejected_inputs: u64,
 }
@@ -491,6 +493,9 @@ impl Engine {
                 if out.lcp.status != LcpStatus::Solved {
                     self.counters.unsolved_steps += 1;
                 }
+                if out.contact_incomplete {
+                    self.counters.incomplete_contact_steps += 1;
+                }
                 self.window.add(out, offset);
             }
             Err(e) => {
@@ -655,14 +660,29 @@ fn diagnostics(
     } else {
         0.0
     };
+    // Loads of a step that left a contact candidate out may be wrong: never report OK then.
+    let incomplete = (c.incomplete_contact_steps > 0).then(|| {
+        format!(
+            "{} steps left a contact candidate out (at most {} contact unknowns)",
+            c.incomplete_contact_steps,
+            engine.model.max_contact_unknowns()
+        )
+    });
+    let level = if level == D::OK && incomplete.is_some() {
+        D::WARN
+    } else {
+        level
+    };
     let engine_status = D {
         level,
         name: "gearbox_twin: engine".into(),
-        message: if status.message.is_empty() {
-            state.to_string()
-        } else {
-            format!("{state}: {}", status.message)
-        },
+        message: [
+            (!status.message.is_empty()).then(|| status.message.clone()),
+            incomplete,
+        ]
+        .into_iter()
+        .flatten()
+        .fold(state.to_string(), |m, part| format!("{m}: {part}")),
         hardware_id: hardware_id.into(),
         values: vec![
             kv("state", state),
@@ -704,6 +724,8 @@ fn diagnostics(
             kv("skip_events", c.skip_events),
             kv("quarantined_steps", c.quarantined_steps),
             kv("lcp_unsolved_steps", c.unsolved_steps),
+            kv("contact_incomplete_steps", c.incomplete_contact_steps),
+            kv("max_contact_unknowns", engine.model.max_contact_unknowns()),
             kv("windows", c.windows),
             kv("residuals_unmatched", engine.aligner.unmatched),
             kv(

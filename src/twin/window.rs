@@ -381,6 +381,7 @@ mod tests {
             band_edge_loads: 0,
             coast_pairs_in_contact: 0,
             contact_candidates: 0,
+            contact_incomplete: false,
             lcp_unknowns: 0,
             lcp_rounds: 1,
             sun_stress: gs(stress, 5),
