@@ -174,7 +174,9 @@ pub struct OperatingProfile {
 pub const PROFILE_HEADER: &str = "time_s,sun_speed_rad_s,sun_torque_N_m";
 
 impl OperatingProfile {
-    /// Checks the points: at least one; finite; times ≥ 0 and non-decreasing; speed ≥ 0.
+    /// Checks the points: at least one; finite; times ≥ 0 and non-decreasing; speed ≥ 0;
+    /// torque of either sign within ±[`crate::config::MAX_INPUT_TORQUE`] (negative: braking,
+    /// on the coast flanks).
     pub fn new(points: Vec<[f64; 3]>) -> Result<OperatingProfile, String> {
         if points.is_empty() {
             return Err("the profile has no points; valid is at least one row".into());
@@ -201,6 +203,14 @@ impl OperatingProfile {
                     "point {}: `sun_speed_rad_s` = {}: valid range is ≥ 0 rad/s",
                     k + 1,
                     p[1]
+                ));
+            }
+            if !crate::config::input_torque_is_valid(p[2]) {
+                return Err(format!(
+                    "point {}: `sun_torque_N_m` = {}: valid range is {}",
+                    k + 1,
+                    p[2],
+                    crate::config::input_torque_range()
                 ));
             }
         }
@@ -694,4 +704,33 @@ pub fn table(s: &Summary) -> String {
         s.overload_sharing, s.unsolved_steps, s.real_time_factor
     );
     t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A profile's torque may take either sign (a reversal from drive to coast), within the
+    /// one bound ±config::MAX_INPUT_TORQUE; beyond it the error names the column and range.
+    #[test]
+    fn profile_torque_of_either_sign_within_the_one_bound() {
+        let p = OperatingProfile::new(vec![
+            [0.0, 169.65, 1412.0],
+            [0.02, 169.65, 1412.0],
+            [0.02, 169.65, -1412.0],
+        ])
+        .unwrap();
+        assert_eq!(p.at(0.01).sun_torque, 1412.0);
+        assert_eq!(p.at(0.03).sun_torque, -1412.0);
+        let max = crate::config::MAX_INPUT_TORQUE;
+        assert!(OperatingProfile::new(vec![[0.0, 0.0, -max]]).is_ok());
+        let e = OperatingProfile::new(vec![[0.0, 0.0, 0.0], [0.1, 0.0, -1.5e4]]).unwrap_err();
+        assert_eq!(
+            e,
+            "point 2: `sun_torque_N_m` = -15000: valid range is a finite value in \
+             [-10000, 10000] N*m"
+        );
+        let e = OperatingProfile::new(vec![[0.0, 0.0, f64::NAN]]).unwrap_err();
+        assert!(e.contains("`sun_torque_N_m` = NaN"), "{e}");
+    }
 }

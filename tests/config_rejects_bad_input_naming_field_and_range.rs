@@ -136,3 +136,27 @@ fn inconsistent_diameters() {
         ]
     );
 }
+
+/// Torque of either sign (issue 15, item 7): a braking torque (coast flanks) is a valid
+/// operating point; beyond the one bound, ±config::MAX_INPUT_TORQUE = ±10 000 N·m, or not
+/// finite, it is rejected naming the field and that range.
+#[test]
+fn input_torque_of_either_sign_within_the_one_bound() {
+    use gearbox_twin::config::MAX_INPUT_TORQUE;
+    let braking = preset_with("input_torque: 1412 N*m", "input_torque: -1412 N*m");
+    let cfg = GearboxConfig::from_yaml_str(&braking).expect("a braking torque is valid");
+    assert_eq!(cfg.operating_point.input_torque.si(), -1412.0);
+    let edge = preset_with("input_torque: 1412 N*m", "input_torque: -10000 N*m");
+    assert!(GearboxConfig::from_yaml_str(&edge).is_ok());
+    assert_eq!(MAX_INPUT_TORQUE, 10_000.0);
+    for (value, shown) in [("-10001 N*m", "-10001"), ("20000 N*m", "20000")] {
+        let text = preset_with("input_torque: 1412 N*m", &format!("input_torque: {value}"));
+        assert_eq!(
+            errors(&text),
+            [format!(
+                "config field `operating_point.input_torque` = {shown} N*m is out of range: \
+                 valid range is a finite value in [-10000, 10000] N*m"
+            )]
+        );
+    }
+}

@@ -223,8 +223,30 @@ pub struct Damping {
 pub struct OperatingPoint {
     /// Sun (input) speed [rad/s], ≥ 0, in the direction of input rotation.
     pub input_speed: AngularVelocity,
-    /// Torque applied to the sun [N·m], ≥ 0.
+    /// Torque applied to the sun [N·m], positive when it drives the gearbox in the direction of
+    /// input rotation, negative when it brakes it (coast flanks in contact); |torque| ≤
+    /// [`MAX_INPUT_TORQUE`].
     pub input_torque: Torque,
+}
+
+/// The bound on |input torque| [N·m] wherever a torque enters (this configuration, the node's
+/// `operating_point` topic and `limits.max_input_torque` parameter, `simulate --profile`,
+/// replayed bags): a finite torque in [−10 000, 10 000] N·m, of either sign (drive or coast).
+/// Why 10 000 N·m: about 7× the OH-58's rated 1412 N·m, where the linear-elastic model's fillet
+/// stresses (≈ 0.4 GPa at rated torque, linear in the load) pass 2.5 GPa, beyond the strength
+/// of any gear steel: a larger value is a sensor fault, not a gearbox state. Symmetric, because
+/// the involute flanks are mirror images: a braking torque loads the coast flanks as a driving
+/// one loads the drive flanks.
+pub const MAX_INPUT_TORQUE: f64 = 10_000.0;
+
+/// The valid range of an input torque, as error messages state it.
+pub fn input_torque_range() -> String {
+    format!("a finite value in [-{MAX_INPUT_TORQUE}, {MAX_INPUT_TORQUE}] N*m")
+}
+
+/// Whether a torque [N·m] lies in the valid range ([`MAX_INPUT_TORQUE`]).
+pub fn input_torque_is_valid(torque: f64) -> bool {
+    torque.is_finite() && torque.abs() <= MAX_INPUT_TORQUE
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -577,11 +599,14 @@ impl GearboxConfig {
             self.operating_point.input_speed.si(),
             "rad/s",
         );
-        c.non_negative(
-            "operating_point.input_torque",
-            self.operating_point.input_torque.si(),
-            "N*m",
-        );
+        let torque = self.operating_point.input_torque.si();
+        if !input_torque_is_valid(torque) {
+            c.push(ConfigError::OutOfRange {
+                field: "operating_point.input_torque".into(),
+                value: format!("{torque} N*m"),
+                range: input_torque_range(),
+            });
+        }
         c.within(
             "solver.hht_alpha",
             self.solver.hht_alpha,

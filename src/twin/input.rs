@@ -2,6 +2,7 @@
 //! the conversion between the `ManufacturingErrors` message and the model's error set, and the
 //! operating-point track that holds or interpolates the measured input between messages.
 
+pub use crate::config::MAX_INPUT_TORQUE;
 use crate::errors::{self, ManufacturingErrors, ToothRunError};
 use crate::msgs;
 
@@ -28,7 +29,9 @@ pub struct InputLimits {
     /// Largest accepted input speed [rad/s] (default 1000 rad/s ≈ 9550 rpm, ~6× the OH-58's
     /// 1620 rpm): anything faster is a sensor fault, not a gearbox state.
     pub max_input_speed: f64,
-    /// Largest accepted input torque [N·m] (default 10 000 N·m, ~7× the OH-58's 1412 N·m).
+    /// Largest accepted |input torque| [N·m], either sign (drive or coast): at most, and by
+    /// default, [`MAX_INPUT_TORQUE`] (10 000 N·m, ~7× the OH-58's 1412 N·m); a node may
+    /// tighten it.
     pub max_input_torque: f64,
 }
 
@@ -36,7 +39,7 @@ impl Default for InputLimits {
     fn default() -> Self {
         InputLimits {
             max_input_speed: 1000.0,
-            max_input_torque: 10_000.0,
+            max_input_torque: MAX_INPUT_TORQUE,
         }
     }
 }
@@ -55,33 +58,37 @@ pub struct OperatingSample {
     pub torque: f64,
 }
 
-/// Checks an operating point: both values finite, speed in [0, max], torque in [0, max].
+/// Checks an operating point: both values finite, speed in [0, max], torque of either sign in
+/// [−max, max] (a braking torque loads the coast flanks; max ≤ [`MAX_INPUT_TORQUE`]).
 pub fn validate_operating_point(
     msg: &msgs::OperatingPoint,
     limits: &InputLimits,
 ) -> Result<(), InputError> {
-    let check = |field: &str, v: f64, max: f64, unit: &str| {
-        if v.is_finite() && (0.0..=max).contains(&v) {
+    let check = |field: &str, v: f64, min: f64, max: f64, unit: &str| {
+        if v.is_finite() && (min..=max).contains(&v) {
             Ok(())
         } else {
             Err(InputError {
                 topic: "operating_point",
                 field: field.into(),
                 value: format!("{v} {unit}"),
-                range: format!("a finite value in [0, {max}] {unit}"),
+                range: format!("a finite value in [{min}, {max}] {unit}"),
             })
         }
     };
     check(
         "input_speed",
         msg.input_speed,
+        0.0,
         limits.max_input_speed,
         "rad/s",
     )?;
+    let max_torque = limits.max_input_torque.min(MAX_INPUT_TORQUE);
     check(
         "input_torque",
         msg.input_torque,
-        limits.max_input_torque,
+        -max_torque,
+        max_torque,
         "N*m",
     )?;
     Ok(())
@@ -367,15 +374,32 @@ mod tests {
         );
         let e = validate_operating_point(&op(-1.0, 10.0), &limits).unwrap_err();
         assert_eq!(e.field, "input_speed");
-        let e = validate_operating_point(&op(1.0, -10.0), &limits).unwrap_err();
-        assert_eq!(e.field, "input_torque");
+        // A braking torque (coast flanks) is as valid as a driving one, up to the same bound.
+        assert!(validate_operating_point(&op(169.65, -1412.0), &limits).is_ok());
+        assert!(validate_operating_point(&op(0.0, -MAX_INPUT_TORQUE), &limits).is_ok());
+        let e = validate_operating_point(&op(1.0, -1.0e7), &limits).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "operating_point: field `input_torque` = -10000000 N*m: valid range is a finite \
+             value in [-10000, 10000] N*m; the last valid input stays in force"
+        );
+        // The same range as the configuration's operating_point.input_torque.
+        assert_eq!(e.range, crate::config::input_torque_range());
+        // A tightened limit applies to both signs.
+        let tight = InputLimits {
+            max_input_torque: 2000.0,
+            ..limits
+        };
+        assert!(validate_operating_point(&op(1.0, -2000.0), &tight).is_ok());
+        let e = validate_operating_point(&op(1.0, -2000.5), &tight).unwrap_err();
+        assert_eq!(e.range, "a finite value in [-2000, 2000] N*m");
         let e = validate_operating_point(&op(1e6, 10.0), &limits).unwrap_err();
         assert_eq!(
             (e.field.as_str(), e.range.as_str()),
             ("input_speed", "a finite value in [0, 1000] rad/s")
         );
         let e = validate_operating_point(&op(1.0, 1e7), &limits).unwrap_err();
-        assert_eq!(e.range, "a finite value in [0, 10000] N*m");
+        assert_eq!(e.range, "a finite value in [-10000, 10000] N*m");
     }
 
     fn sample(stamp: i64, speed: f64) -> OperatingSample {

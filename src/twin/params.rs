@@ -207,9 +207,9 @@ pub const SPECS: &[ParamSpec] = &[
     spec(
         "limits.max_input_torque",
         Double,
-        "Largest accepted input_torque [N*m]",
-        Some((1.0, 1.0e6)),
-        "1 <= value <= 1e6 N*m",
+        "Largest accepted |input_torque| [N*m], of either sign (negative: braking, on the coast flanks); at most the model's bound, 10000 N*m",
+        Some((1.0, crate::config::MAX_INPUT_TORQUE)),
+        "1 <= value <= 10000 N*m",
     ),
     spec(
         "residuals.threshold",
@@ -860,6 +860,30 @@ mod tests {
         }
         assert_eq!(p.values().len(), SPECS.len());
         assert_eq!(p.get("solver.time_step"), Some(ParamValue::Double(1e-4)));
+    }
+
+    /// The torque limit's range is the one bound on |torque| (config::MAX_INPUT_TORQUE), and
+    /// the text a ROS user reads states it.
+    #[test]
+    fn the_torque_limit_is_bounded_by_the_one_torque_bound() {
+        let max = crate::config::MAX_INPUT_TORQUE;
+        let s = spec_of("limits.max_input_torque").unwrap();
+        assert_eq!(s.range, Some((1.0, max)));
+        assert_eq!(s.constraints, format!("1 <= value <= {max} N*m"));
+        assert!(s.description.contains(&format!("{max} N*m")));
+        let mut p = set();
+        assert_eq!(
+            p.get("limits.max_input_torque"),
+            Some(ParamValue::Double(max))
+        );
+        assert!(
+            p.apply("limits.max_input_torque", &ParamValue::Double(2000.0))
+                .is_ok()
+        );
+        assert!(
+            p.apply("limits.max_input_torque", &ParamValue::Double(max + 1.0))
+                .is_err()
+        );
     }
 
     #[test]

@@ -11,9 +11,9 @@ in the same network namespace: run this under scripts/isolated), then checks, pe
              published mid-run raises planet 1's load sharing within a few windows; measured
              loads give residuals with an alarm; the node goes STALE after the input stops and
              resumes; SIGTERM shuts it down with exit code 0.
-  bad-input: each bad input (NaN / infinite / negative / absurd speed and torque, errors beyond
-             0.2 mm, 5 planets on a 4-planet box, undecodable message, another type on an input
-             topic) is answered on /diagnostics naming the field and its valid range, while the
+  bad-input: each bad input (NaN / infinite / negative speed, absurd speed, torque beyond
+             ±10 kN·m, errors beyond 0.2 mm, 5 planets on a 4-planet box, undecodable message,
+             another type on an input topic) is answered on /diagnostics naming the field and its valid range, while the
              node keeps publishing with the last valid input.
 
 Usage: cyclone_peer.py MODE NODE_BINARY CACHE_DIR
@@ -307,11 +307,12 @@ def bad_input(peer):
 
     for what, speed, torque, field, rng in [
         ("NaN speed", math.nan, 1412.0, "input_speed", "valid range is a finite value in [0, 1000] rad/s"),
-        ("infinite torque", 169.65, math.inf, "input_torque", "valid range is a finite value in [0, 10000] N*m"),
+        ("infinite torque", 169.65, math.inf, "input_torque", "valid range is a finite value in [-10000, 10000] N*m"),
         ("negative speed", -10.0, 1412.0, "input_speed", "[0, 1000] rad/s"),
-        ("negative torque", 169.65, -5.0, "input_torque", "[0, 10000] N*m"),
+        # A braking torque is valid (coast flanks, torque_reversal.py); beyond -10 kN*m it is not.
+        ("absurd braking torque", 169.65, -2e4, "input_torque", "[-10000, 10000] N*m"),
         ("absurd speed", 1e6, 1412.0, "input_speed", "[0, 1000] rad/s"),
-        ("absurd torque", 169.65, 1e9, "input_torque", "[0, 10000] N*m"),
+        ("absurd torque", 169.65, 1e9, "input_torque", "[-10000, 10000] N*m"),
     ]:
         peer.op(speed, torque)
         d = diag_with(peer, f"`{field}`", rng)
