@@ -45,7 +45,7 @@ fn a_torque_reversal_is_simulated_and_replayed_without_rejection() {
     )
     .expect("simulate runs");
     assert_eq!(summary.unsolved_steps, 0);
-    let sim = BagReader::open(&sim_out.join("bag")).expect("opens simulate's bag");
+    let sim = BagReader::open(sim_out.join("bag")).expect("opens simulate's bag");
     let ops = sim
         .decode_topic::<OperatingPoint>("/operating_point")
         .unwrap();
