@@ -316,6 +316,11 @@ pub struct Summary {
     pub duration: f64,
     pub steps: usize,
     pub sun_bearing: Stats,
+    /// Semi-major axis [N] of the ellipse the sun bearing force vector traces at three times
+    /// the mesh frequency (its forward plus backward whirl amplitude at 3 f_m, over the
+    /// recorded window): the harmonic next to the sun's translational modes, which sets the
+    /// time step the sun load needs (docs/model.md).
+    pub sun_bearing_third_mesh_harmonic: f64,
     pub carrier_bearing: Stats,
     pub planet_bearing: Vec<Stats>,
     pub load_sharing: Vec<Stats>,
@@ -336,6 +341,28 @@ pub struct Summary {
     pub contact_incomplete_steps: usize,
     /// Simulated seconds per wall-clock second.
     pub real_time_factor: f64,
+}
+
+/// The semi-major axis of the ellipse a force vector sampled every `dt` traces at
+/// `frequency` [Hz]: |c₊| + |c₋|, the amplitudes of its forward and backward whirl,
+/// c± = mean of (F_x + i F_y) e^{∓iωt}. Exact for a whole number of periods in the samples;
+/// with N samples the leakage of the other harmonics is of order 1/N. 0 for no samples.
+pub fn whirl_amplitude(vectors: &[[f64; 2]], dt: f64, frequency: f64) -> f64 {
+    let n = vectors.len();
+    if n == 0 {
+        return 0.0;
+    }
+    let w = 2.0 * std::f64::consts::PI * frequency;
+    let (mut fwd, mut bwd) = ([0.0; 2], [0.0; 2]);
+    for (k, v) in vectors.iter().enumerate() {
+        let (s, c) = (w * k as f64 * dt).sin_cos();
+        // (x + iy)(c ∓ is)
+        fwd[0] += v[0] * c + v[1] * s;
+        fwd[1] += v[1] * c - v[0] * s;
+        bwd[0] += v[0] * c - v[1] * s;
+        bwd[1] += v[1] * c + v[0] * s;
+    }
+    (fwd[0].hypot(fwd[1]) + bwd[0].hypot(bwd[1])) / n as f64
 }
 
 /// Runs the model and writes `steps.csv` and `summary.json` into `out`.
@@ -423,7 +450,14 @@ pub fn run(
         .iter()
         .flat_map(|o| o.load_sharing.iter().copied())
         .fold(0.0, f64::max);
+    let third_mesh_harmonic = 3.0
+        * model
+            .gear_set()
+            .kinematics_at(cfg.operating_point.input_speed.si())
+            .mesh_frequency;
+    let sun_vectors: Vec<[f64; 2]> = recorded.iter().map(|o| o.sun.vector).collect();
     let summary = Summary {
+        sun_bearing_third_mesh_harmonic: whirl_amplitude(&sun_vectors, dt, third_mesh_harmonic),
         planets,
         tier: cfg.solver.tier,
         time_step: dt,
@@ -712,6 +746,7 @@ pub fn table(s: &Summary) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
     /// A profile's torque may take either sign (a reversal from drive to coast), within the
     /// one bound ±config::MAX_INPUT_TORQUE; beyond it the error names the column and range.
@@ -735,5 +770,33 @@ mod tests {
         );
         let e = OperatingProfile::new(vec![[0.0, 0.0, f64::NAN]]).unwrap_err();
         assert!(e.contains("`sun_torque_N_m` = NaN"), "{e}");
+    }
+
+    /// TEST GOAL: `whirl_amplitude` recovers the semi-major axis of a force ellipse. Reference:
+    /// the closed form of a synthetic vector, a mean offset + an ellipse (semi-axes 3 and 1 N,
+    /// tilted 0.4 rad) at 2 kHz + a circle of 5 N at 500 Hz, over whole periods of both;
+    /// tolerance 1e-9 N (round-off).
+    #[test]
+    fn whirl_amplitude_is_the_ellipses_semi_major_axis() {
+        let (f, g, dt) = (2000.0, 500.0, 1e-6);
+        let n = 20_000;
+        let (a, b, tilt) = (3.0, 1.0, 0.4f64);
+        let v: Vec<[f64; 2]> = (0..n)
+            .map(|k| {
+                let t = k as f64 * dt;
+                let (e, p) = (
+                    [a * (2.0 * PI * f * t).cos(), b * (2.0 * PI * f * t).sin()],
+                    2.0 * PI * g * t,
+                );
+                let (s, c) = tilt.sin_cos();
+                [
+                    40.0 + c * e[0] - s * e[1] + 5.0 * p.cos(),
+                    -7.0 + s * e[0] + c * e[1] + 5.0 * p.sin(),
+                ]
+            })
+            .collect();
+        let got = whirl_amplitude(&v, dt, f);
+        assert!((got - a).abs() < 1e-9, "{got}");
+        assert_eq!(whirl_amplitude(&[], dt, f), 0.0);
     }
 }

@@ -568,7 +568,7 @@ impl Model {
         let k_eff_inv = constrained_inverse(k_eff, held)?;
         let material = plane_material(cfg);
         let contact_modulus = halfplane::contact_modulus(&material, &material);
-        let torque = cfg.operating_point.input_torque.si().max(1.0);
+        let torque = cfg.operating_point.input_torque.si().abs().max(1.0);
         let nominal_line_load = torque / (set.sun.base_radius * planets as f64 * b);
         let band = match cfg.solver.tier {
             Tier::Realtime => None,
