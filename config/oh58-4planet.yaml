@@ -83,7 +83,9 @@ operating_point:
   input_torque: 1412 N*m
 
 solver:
-  time_step: 1e-4 s
+  # 5e-5 s: planet loads and load sharing within 1% of the converged sweep, the sun force's mean
+  # about +10% (docs/model.md, "What the time step gets right", from scripts/dt-sweep).
+  time_step: 5e-5 s
   # HHT-alpha integration (not in the paper, which names Newmark), with the contact loads
   # implicit at the end of each step (docs/model.md). At dt = 1e-4 s the tooth contacts switch
   # faster than the step resolves: with alpha = -0.05 the model gains energy and diverges at

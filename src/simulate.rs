@@ -317,9 +317,10 @@ pub struct Summary {
     pub steps: usize,
     pub sun_bearing: Stats,
     /// Semi-major axis [N] of the ellipse the sun bearing force vector traces at three times
-    /// the mesh frequency (its forward plus backward whirl amplitude at 3 f_m, over the
-    /// recorded window): the harmonic next to the sun's translational modes, which sets the
-    /// time step the sun load needs (docs/model.md).
+    /// the mesh frequency, seen from the carrier (its forward plus backward whirl amplitude at
+    /// 3 f_m over the recorded window; the meshes excite it at multiples of f_m in the carrier
+    /// frame, at 3 f_m ± the carrier speed in the fixed one): the harmonic next to the sun's
+    /// translational modes (docs/model.md).
     pub sun_bearing_third_mesh_harmonic: f64,
     pub carrier_bearing: Stats,
     pub planet_bearing: Vec<Stats>,
@@ -455,9 +456,20 @@ pub fn run(
             .gear_set()
             .kinematics_at(cfg.operating_point.input_speed.si())
             .mesh_frequency;
-    let sun_vectors: Vec<[f64; 2]> = recorded.iter().map(|o| o.sun.vector).collect();
+    let sun_in_carrier_frame: Vec<[f64; 2]> = recorded
+        .iter()
+        .map(|o| {
+            let (s, c) = o.carrier_angle.sin_cos();
+            let [x, y] = o.sun.vector;
+            [c * x + s * y, c * y - s * x]
+        })
+        .collect();
     let summary = Summary {
-        sun_bearing_third_mesh_harmonic: whirl_amplitude(&sun_vectors, dt, third_mesh_harmonic),
+        sun_bearing_third_mesh_harmonic: whirl_amplitude(
+            &sun_in_carrier_frame,
+            dt,
+            third_mesh_harmonic,
+        ),
         planets,
         tier: cfg.solver.tier,
         time_step: dt,

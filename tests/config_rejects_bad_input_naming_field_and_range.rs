@@ -26,7 +26,7 @@ fn presets_are_valid_and_carry_the_papers_data() {
         assert_eq!(cfg.material.youngs_modulus.si(), 207e9);
         assert_eq!(cfg.gears.face_width.si(), 0.0254);
         assert_eq!(cfg.operating_point.input_torque.si(), 1412.0);
-        assert_eq!(cfg.solver.time_step.si(), 1e-4);
+        assert_eq!(cfg.solver.time_step.si(), 5e-5);
     }
     assert_eq!(four_planet().layout.planet_angles.len(), 4);
     assert_eq!(three_planet().layout.planet_angles.len(), 3);
@@ -113,7 +113,7 @@ fn modules_and_pressure_angles_with_different_base_pitches() {
 #[test]
 fn out_of_range_values_are_all_reported_at_once() {
     let text = preset_with("poissons_ratio: 0.3", "poissons_ratio: 0.5").replacen(
-        "time_step: 1e-4 s",
+        "time_step: 5e-5 s",
         "time_step: 0 s",
         1,
     );

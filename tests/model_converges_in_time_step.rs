@@ -1,158 +1,218 @@
-//! TEST GOAL: the HHT-α integration has converged in the time step at the real-time tier's
-//! dt = 1e-4 s. Reference: the same model at dt = 2.5e-5 s (a finer model, issue 4's
-//! acceptance), over 0.02 s (11 mesh cycles) after 0.03 s of settling; 4 planets, nominal,
-//! with planet 1's 25 µm tangential position error, and with a 50 µm sun position error.
-//! Tolerances (issue 4): mean within 1%, peak within 5%, of their own value for the planets
-//! and of the mean planet force (the load scale of the gearbox) for the carrier. The sun is
-//! the known limit of the real-time tier: its force (1–5% of a planet's here) is mostly the
-//! response of the sun–planet translational modes at 2–3 kHz, which dt = 1e-4 s samples at
-//! fewer than four points per period, and HHT-α (α = −0.2, needed for stability at light load)
-//! damps it. Measured against dt = 2.5e-5 s: its mean is 55% low (nominal), 28% low (tangential)
-//! and 10% low (sun position), i.e. 1.26%, 0.76% and 0.42% of the planet force. This test
-//! holds the sun to 1.5% (mean) and 5% (peak) of the planet force so that it cannot get worse
-//! unnoticed; issue 4's note records that the 1% acceptance is not met for the sun.
+//! TEST GOAL: what each time step gets right, against the convergence reference of a sweep
+//! (issue 15, decision 3), never against one other coarse step.
+//!
+//! Reference: `tests/data/dt_sweep.json`, made by `scripts/dt-sweep`: `simulate` (real-time
+//! tier, the presets with the carrier held) over one carrier revolution after 0.03 s, at 12
+//! steps from 1e-4 s down to 1e-6 s, for six cases (4 planets: nominal, planet 1 tangential
+//! 25 µm, sun position 50 µm, every error type at 25 µm; 3 planets: nominal, sun position
+//! 25 µm). The reference of each case is its finest step, 1e-6 s (below the 5e-6 s the
+//! decision asks for): at 1e-6 s the fastest rigid-body modes (≈ 14 kHz) have Ωh < 0.09,
+//! where HHT-α's period error is below 0.1% and its numerical damping nil.
+//!
+//! The tests:
+//! 1. The committed sweep is this model's: the presets' step (5e-5 s) and 1e-4 s, rerun here,
+//!    reproduce their rows of the sweep to 1e-9 (relative; the runs are deterministic), so the
+//!    numbers below and in docs/model.md are the code's.
+//! 2. Planets (the decision's tolerances): at every step of the sweep each planet's mean force
+//!    is within 1% of the reference (measured ≤ 0.02%); at the presets' step each planet's peak
+//!    is within 5% (measured ≤ 3.1%, 3 planets).
+//! 3. Sun and carrier: their force is the small resultant of nearly balanced mesh and pin
+//!    forces. Where an error makes it a load (sun position, every error, 3 planets with a sun
+//!    error) it converges: at the presets' step the sun and carrier means are within 3% of the
+//!    reference (measured ≤ 2.5%). Where the set is nominal or nearly so its mean |F| is mostly
+//!    vibration of lightly damped high modes that a coarse step damps numerically and the fine
+//!    steps resolve: it is *not* converged even between 1.5625e-6 and 1e-6 s (nominal 4
+//!    planets: 418 → 504 N). For those cases the test holds the error the docs state at the
+//!    presets' step to ± 3 percentage points, so that it cannot change unnoticed.
 
-mod common;
+use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML};
+use gearbox_twin::errors::ErrorsFile;
+use gearbox_twin::fe::cache;
+use gearbox_twin::geometry::GearSet;
+use gearbox_twin::simulate::{self, SimulateOptions, Summary};
+use gearbox_twin::units::Time;
+use serde_json::Value;
 
-use common::*;
-use gearbox_twin::config::GearboxConfig;
-use gearbox_twin::errors::ManufacturingErrors;
+const SWEEP: &str = include_str!("data/dt_sweep.json");
 
-/// Mean and peak of |F| of the sun, carrier and each planet bearing.
-fn forces(cfg: &GearboxConfig, errors: &ManufacturingErrors) -> Vec<(f64, f64)> {
-    let set = gear_set(cfg);
-    let (mut model, input) = model_at_operating_point(cfg, errors);
-    let dt = model.time_step();
-    for _ in 0..(0.03 / dt).round() as usize {
-        model.step(&input).unwrap();
-    }
-    let steps = (0.02 / dt).round() as usize;
-    let mut stats = vec![(0.0, 0.0); 2 + set.planets.len()];
-    for _ in 0..steps {
-        let o = model.step(&input).unwrap();
-        let magnitudes = [o.sun.magnitude, o.carrier.magnitude]
+fn sweep() -> Value {
+    serde_json::from_str(SWEEP).expect("tests/data/dt_sweep.json")
+}
+
+fn cases(sweep: &Value) -> Vec<(&String, &Value)> {
+    let cases: Vec<_> = sweep["cases"].as_object().expect("cases").iter().collect();
+    assert_eq!(cases.len(), 6, "the sweep's six cases");
+    cases
+}
+
+fn runs(case: &Value) -> &Vec<Value> {
+    let runs = case["runs"].as_array().expect("runs");
+    assert!(runs.len() >= 10, "a sweep, not a pair of steps");
+    runs
+}
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().expect("a number")
+}
+
+/// The run of `case` at `dt`.
+fn row(case: &Value, dt: f64) -> &Value {
+    runs(case)
+        .iter()
+        .find(|r| (f(&r["time_step"]) / dt - 1.0).abs() < 1e-9)
+        .unwrap_or_else(|| panic!("no run at {dt} s"))
+}
+
+/// The reference: the finest step of the case.
+fn reference(case: &Value) -> &Value {
+    let r = runs(case).last().unwrap();
+    assert!(f(&r["time_step"]) <= 5e-6, "the reference step");
+    r
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b) / b
+}
+
+/// Reruns `simulate` for `case` at `dt` as scripts/dt-sweep does.
+fn simulate_case(case: &Value, dt: f64) -> Summary {
+    let text = match case["preset"].as_str().unwrap() {
+        "oh58-4planet" => OH58_4PLANET_YAML,
+        "oh58-3planet" => OH58_3PLANET_YAML,
+        other => panic!("unknown preset {other}"),
+    };
+    let mut cfg = GearboxConfig::from_yaml_str(text).expect("preset");
+    cfg.solver.time_step = Time(dt);
+    let set = GearSet::new(&cfg).unwrap();
+    let errors: ErrorsFile = serde_yaml_ng::from_str(case["errors"].as_str().unwrap()).unwrap();
+    let errors = errors.to_errors(set.sun.teeth, set.ring.teeth);
+    let (tables, _) = cache::load_or_compute(&cfg, &set, &cache::default_dir()).unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let options = SimulateOptions {
+        settle: 0.03,
+        duration: set.kinematics.carrier_period,
+        profile: None,
+        bag: false,
+    };
+    simulate::run(&cfg, &tables, &errors, options, out.path(), |_| {}).unwrap()
+}
+
+#[test]
+fn the_committed_sweep_is_this_models() {
+    let sweep = sweep();
+    let presets_dt = GearboxConfig::default_preset().solver.time_step.si();
+    assert_eq!(presets_dt, 5e-5);
+    let mut compared = 0;
+    for (name, case) in cases(&sweep) {
+        for dt in [presets_dt, 1e-4] {
+            let s = simulate_case(case, dt);
+            let r = row(case, dt);
+            let pairs = [
+                (s.sun_bearing.mean, &r["sun"]["mean"]),
+                (s.sun_bearing.max, &r["sun"]["max"]),
+                (s.sun_bearing_third_mesh_harmonic, &r["sun_third_mesh_harmonic"]),
+                (s.carrier_bearing.mean, &r["carrier"]["mean"]),
+                (s.carrier_bearing.max, &r["carrier"]["max"]),
+            ]
             .into_iter()
-            .chain(o.planets.iter().map(|p| p.magnitude));
-        for (s, f) in stats.iter_mut().zip(magnitudes) {
-            s.0 += f / steps as f64;
-            s.1 = f64::max(s.1, f);
+            .chain(s.planet_bearing.iter().zip(r["planets"].as_array().unwrap()).flat_map(
+                |(p, q)| [(p.mean, &q["mean"]), (p.max, &q["max"])],
+            ));
+            for (live, committed) in pairs {
+                let committed = f(committed);
+                assert!(
+                    (live - committed).abs() <= 1e-9 * committed.abs().max(1.0),
+                    "{name} at {dt} s: {live} here, {committed} in the sweep: rerun scripts/dt-sweep"
+                );
+                compared += 1;
+            }
         }
     }
-    stats
-}
-
-/// The preset with time step `dt` (a quantity with its unit, e.g. "2.5e-5 s").
-fn with_dt(dt: &str) -> GearboxConfig {
-    GearboxConfig::from_yaml_str(&preset_with(
-        "time_step: 1e-4 s",
-        &format!("time_step: {dt}"),
-    ))
-    .unwrap()
-}
-
-/// The cases both tests compare: nominal, planet 1 tangential 25 µm, sun position 50 µm.
-fn cases() -> [(&'static str, ManufacturingErrors); 3] {
-    [
-        ("nominal", ManufacturingErrors::default()),
-        (
-            "planet 1 tangential 25 µm",
-            ManufacturingErrors {
-                planet_tangential: vec![25e-6],
-                ..Default::default()
-            },
-        ),
-        (
-            "sun position 50 µm",
-            ManufacturingErrors {
-                sun_position_x: 50e-6,
-                ..Default::default()
-            },
-        ),
-    ]
-}
-
-/// The body of entry `k` of [`forces`].
-fn body(k: usize) -> String {
-    match k {
-        0 => "sun".to_string(),
-        1 => "carrier".to_string(),
-        _ => format!("planet {}", k - 1),
-    }
+    assert!(compared > 100, "{compared}");
 }
 
 #[test]
-fn bearing_forces_at_dt_1e4_match_dt_2_5e5() {
-    for (case, errors) in cases() {
-        let coarse = forces(&four_planet(), &errors);
-        let fine = forces(&with_dt("2.5e-5 s"), &errors);
-        let planet_scale = fine[2..].iter().map(|s| s.0).sum::<f64>() / (fine.len() - 2) as f64;
-        for (k, (c, f)) in coarse.iter().zip(&fine).enumerate() {
-            let body = body(k);
-            let scale = if k < 2 { planet_scale } else { f.0 };
-            let mean_tolerance = if k == 0 { 0.015 } else { 0.01 };
-            eprintln!(
-                "{case}, {body}: mean {:.1} / {:.1} N ({:+.3}%), peak {:.1} / {:.1} N ({:+.2}%)",
-                c.0,
-                f.0,
-                100.0 * (c.0 - f.0) / scale,
-                c.1,
-                f.1,
-                100.0 * (c.1 - f.1) / f.1
-            );
-            assert!(
-                (c.0 - f.0).abs() <= mean_tolerance * scale,
-                "{case}, {body}: mean {:.2} N at 1e-4 s against {:.2} N at 2.5e-5 s",
-                c.0,
-                f.0
-            );
-            let peak_scale = if k < 2 { planet_scale } else { f.1 };
-            assert!(
-                (c.1 - f.1).abs() <= 0.05 * peak_scale,
-                "{case}, {body}: peak {:.2} N at 1e-4 s against {:.2} N at 2.5e-5 s",
-                c.1,
-                f.1
-            );
+fn planet_loads_are_within_the_decisions_tolerances() {
+    let sweep = sweep();
+    for (name, case) in cases(&sweep) {
+        let reference = reference(case);
+        let planets_of = |r: &Value| -> Vec<(f64, f64)> {
+            r["planets"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|p| (f(&p["mean"]), f(&p["max"])))
+                .collect()
+        };
+        let fine = planets_of(reference);
+        assert!(fine.len() == 3 || fine.len() == 4);
+        for r in runs(case) {
+            let dt = f(&r["time_step"]);
+            for (i, (c, x)) in planets_of(r).iter().zip(&fine).enumerate() {
+                let mean = rel(c.0, x.0);
+                assert!(mean.abs() <= 0.01, "{name}, planet {}, {dt} s: mean {mean:+.4}", i + 1);
+                if dt == 5e-5 {
+                    let peak = rel(c.1, x.1);
+                    eprintln!("{name}, planet {}: mean {mean:+.4}, peak {peak:+.4}", i + 1);
+                    assert!(peak.abs() <= 0.05, "{name}, planet {}: peak {peak:+.4}", i + 1);
+                }
+            }
         }
     }
 }
 
-/// The study's time step (`study::STUDY_TIME_STEP`, 5e-5 s) has converged, the sun included.
-/// Reference: dt = 2.5e-5 s, the same window and cases as above. Tolerances (issue 4's): every
-/// bearing's mean within 1% of its own value; the sun's and the planets' peaks within 5% of
-/// their own; the carrier's peak within 5% of the mean planet force (its own peak moves by up
-/// to 11% at nominal, where it is 2% of a planet's force). Measured: means within 0.7%, sun
-/// peaks within 2.8%, planet peaks within 0.7%.
 #[test]
-fn bearing_forces_at_the_study_time_step_match_dt_2_5e5() {
-    let study_dt = format!("{:e} s", gearbox_twin::study::STUDY_TIME_STEP);
-    for (case, errors) in cases() {
-        let coarse = forces(&with_dt(&study_dt), &errors);
-        let fine = forces(&with_dt("2.5e-5 s"), &errors);
-        let planet_scale = fine[2..].iter().map(|s| s.0).sum::<f64>() / (fine.len() - 2) as f64;
-        for (k, (c, f)) in coarse.iter().zip(&fine).enumerate() {
-            let body = body(k);
-            eprintln!(
-                "{case}, {body}: mean {:.1} / {:.1} N ({:+.2}%), peak {:.1} / {:.1} N ({:+.2}%)",
-                c.0,
-                f.0,
-                100.0 * (c.0 - f.0) / f.0,
-                c.1,
-                f.1,
-                100.0 * (c.1 - f.1) / f.1
-            );
-            assert!(
-                (c.0 - f.0).abs() <= 0.01 * f.0,
-                "{case}, {body}: mean {:.2} N at {study_dt} against {:.2} N at 2.5e-5 s",
-                c.0,
-                f.0
-            );
-            let peak_scale = if k == 1 { planet_scale } else { f.1 };
-            assert!(
-                (c.1 - f.1).abs() <= 0.05 * peak_scale,
-                "{case}, {body}: peak {:.2} N at {study_dt} against {:.2} N at 2.5e-5 s",
-                c.1,
-                f.1
-            );
+fn sun_and_carrier_errors_at_the_presets_step_are_as_stated() {
+    let sweep = sweep();
+    // Mean |F| of the sun and carrier at 5e-5 s against 1e-6 s: converged (±3%) where an error
+    // makes them a load; the error docs/model.md states, held to ±3 points, where the set is
+    // nearly balanced; zero by symmetry (below 1e-6 of a planet's load at every step) for 3
+    // equally spaced planets without errors.
+    enum Stated {
+        Converged,
+        Error { sun: f64, carrier: f64 },
+        Zero,
+    }
+    let stated = [
+        ("4p_nominal", Stated::Error { sun: -0.545, carrier: -0.423 }),
+        ("4p_planet1_tangential_25um", Stated::Error { sun: -0.127, carrier: -0.065 }),
+        ("4p_sun_position_50um", Stated::Converged),
+        ("4p_every_error_25um", Stated::Converged),
+        ("3p_nominal", Stated::Zero),
+        ("3p_sun_position_25um", Stated::Converged),
+    ];
+    for (name, case) in cases(&sweep) {
+        let (_, expected) = stated
+            .iter()
+            .find(|(n, _)| n == name)
+            .unwrap_or_else(|| panic!("{name} not stated"));
+        let (r, x) = (row(case, 5e-5), reference(case));
+        let mean = |r: &Value, body: &str| f(&r[body]["mean"]);
+        let (sun, carrier) = (
+            rel(mean(r, "sun"), mean(x, "sun")),
+            rel(mean(r, "carrier"), mean(x, "carrier")),
+        );
+        eprintln!("{name}: sun mean {sun:+.3}, carrier mean {carrier:+.3}");
+        match expected {
+            Stated::Converged => {
+                assert!(sun.abs() <= 0.03, "{name}: sun {sun:+.3}");
+                assert!(carrier.abs() <= 0.03, "{name}: carrier {carrier:+.3}");
+            }
+            Stated::Error { sun: s, carrier: c } => {
+                assert!((sun - s).abs() <= 0.03, "{name}: sun {sun:+.3}, stated {s:+.3}");
+                assert!(
+                    (carrier - c).abs() <= 0.03,
+                    "{name}: carrier {carrier:+.3}, stated {c:+.3}"
+                );
+            }
+            Stated::Zero => {
+                for r in runs(case) {
+                    let planet = f(&r["planets"][0]["mean"]);
+                    for body in ["sun", "carrier"] {
+                        assert!(f(&r[body]["max"]) <= 1e-6 * planet, "{name}: {body}");
+                    }
+                }
+            }
         }
     }
 }

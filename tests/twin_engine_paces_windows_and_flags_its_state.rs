@@ -19,7 +19,10 @@ const EPOCH: i64 = 1_000_000_000_000; // 1000 s on the pacing clock
 const MS: i64 = 1_000_000;
 
 fn engine(settings: TwinSettings) -> Engine {
-    let cfg = common::four_planet();
+    // The counts below are for a 1e-4 s step (the presets take 5e-5 s); the step is a
+    // configuration value like any other, and this test is about pacing, not accuracy.
+    let mut cfg = common::four_planet();
+    cfg.solver.time_step = gearbox_twin::units::Time(1e-4);
     let set = common::gear_set(&cfg);
     let (tables, _) =
         cache::load_or_compute(&cfg, &set, Path::new(env!("CARGO_TARGET_TMPDIR"))).unwrap();

@@ -859,7 +859,7 @@ mod tests {
             assert!(!s.description.is_empty() && !s.constraints.is_empty());
         }
         assert_eq!(p.values().len(), SPECS.len());
-        assert_eq!(p.get("solver.time_step"), Some(ParamValue::Double(1e-4)));
+        assert_eq!(p.get("solver.time_step"), Some(ParamValue::Double(5e-5)));
     }
 
     /// The torque limit's range is the one bound on |torque| (config::MAX_INPUT_TORQUE), and
@@ -956,7 +956,7 @@ mod tests {
             Err(ParamError::Type { .. })
         ));
         assert_eq!(
-            p.apply("solver.time_step", &ParamValue::Double(5e-5)),
+            p.apply("solver.time_step", &ParamValue::Double(2.5e-5)),
             Ok(ParamChange::Model)
         );
         let e = p
