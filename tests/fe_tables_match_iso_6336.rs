@@ -4,7 +4,7 @@
 //!   c'_th·C_B (no C_M: a 2D FE is compared with the theoretical value, formulas.md);
 //! - mean mesh stiffness over a mesh cycle within ±25% of ISO's c_γα = c'(0.75 ε_α + 0.25);
 //! - the sun's largest fillet stress at its worst single-pair load position within ±20% of
-//!   ISO 6336-3 method B σ_F0 including the rim-thickness factor Y_B;
+//!   ISO 6336-3 method B σ_F0 with Y_B = 1 (issue 15, decision 2: see that test);
 //! - the contact half-width at the pitch point (discretised contact of the two flanks with the
 //!   tables' near field) equal to Hertz's within 2%.
 //!
@@ -69,26 +69,27 @@ fn pitch_point_contact_half_width_equals_hertz_within_2_percent() {
     }
 }
 
-/// FAILS (measured): FE 354.8 MPa vs σ_F0 494.1 MPa with Y_B = 1.302, ratio 0.718; without
-/// Y_B the ratio is 0.935. The FE holds the sun's bore rigid (paper §2), which stiffens the
-/// 6.7 mm rim far more than the web-supported thin rim that ISO's Y_B describes. Kept ignored
-/// (not loosened) so the suite gates; run with `cargo test --test fe_tables_match_iso_6336 --
-/// --ignored`.
+/// Reference: ISO 6336-3 method B σ_F0 with the rim thickness factor Y_B = 1 (issue 15,
+/// decision 2); tolerance ±20% (method B's own spread against FE and test rigs).
+/// Why Y_B = 1: the paper's sun bore is a rigid circle that clamps the rim, and the FE's root
+/// stress barely moves with rim thickness (359.8 MPa at s_R 15.3 mm, 358.6 MPa at 6.7 mm,
+/// docs/fe.md), whereas ISO's Y_B (1.306 at this s_R/h_t) describes a thin rim free to bend
+/// on a compliant hub. That figure stays in the report as `iso_stress_thin_rim`.
 #[test]
-#[ignore = "fails: FE/ISO 0.718 with Y_B (0.935 without); rigid bore vs ISO thin-rim model"]
-fn sun_root_stress_is_within_20_percent_of_iso_6336_3_with_rim_factor() {
+fn sun_root_stress_is_within_20_percent_of_iso_6336_3_with_rigid_bore() {
     let (cfg, set, tables) = setup();
     let r = report::sun_root_stress(cfg, set, tables);
     let ratio = r.fe_stress / r.iso_stress;
     println!(
-        "sun: FE {:.1} MPa at r = {:.3} mm, ISO σF0 {:.1} MPa (YF {:.3} YS {:.3} YB {:.3}), ratio {ratio:.3}; without YB {:.3}",
+        "sun: FE {:.1} MPa at r = {:.3} mm, ISO σF0 (YB = 1) {:.1} MPa (YF {:.3} YS {:.3}), ratio {ratio:.3}; thin rim YB {:.3}: {:.1} MPa, ratio {:.3}",
         r.fe_stress * 1e-6,
         r.worst_radius * 1e3,
         r.iso_stress * 1e-6,
         r.iso.y_f,
         r.iso.y_s,
         r.iso.y_b,
-        ratio * r.iso.y_b
+        r.iso_stress_thin_rim * 1e-6,
+        r.fe_stress / r.iso_stress_thin_rim
     );
     assert!((ratio - 1.0).abs() <= 0.20, "ratio {ratio}");
 }

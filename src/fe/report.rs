@@ -100,9 +100,16 @@ pub struct MeshStiffness {
     pub iso_c_th: f64,
     pub iso_c_b: f64,
     pub iso_single: f64,
+    /// ISO's c' = c'_th·C_M·C_R·C_B with C_M = 0.8, C_R = 1 (solid blank) [N/(mm·µm)]: the
+    /// standard's practical value (C_M covers real-world blank effects a 2D FE leaves out),
+    /// shown beside the theoretical one.
+    pub iso_c_m: f64,
+    pub iso_single_cm: f64,
     /// FE mean mesh stiffness over a mesh cycle and ISO c_γα (with c' = c'_th·C_B) [N/(mm·µm)].
     pub fe_mean: f64,
     pub iso_mean: f64,
+    /// ISO c_γα with c' = c'_th·C_M·C_B, C_M = 0.8 [N/(mm·µm)].
+    pub iso_mean_cm: f64,
     pub contact_ratio: f64,
 }
 
@@ -214,6 +221,7 @@ pub fn mesh_stiffness(
         cfg.cutters.rack.pressure_angle.si(),
     );
     let iso_single = iso_c_th * iso_c_b;
+    let iso_c_m = 0.8;
     let samples = 48;
     let mean_k: f64 = (0..samples)
         .map(|i| {
@@ -239,8 +247,11 @@ pub fn mesh_stiffness(
         iso_c_th,
         iso_c_b,
         iso_single,
+        iso_c_m,
+        iso_single_cm: iso_c_m * iso_single,
         fe_mean: mean_k / set.face_width / iso6336::STIFFNESS_UNIT,
         iso_mean: iso6336::mean_mesh_stiffness(iso_single, mesh.contact_ratio),
+        iso_mean_cm: iso6336::mean_mesh_stiffness(iso_c_m * iso_single, mesh.contact_ratio),
         contact_ratio: mesh.contact_ratio,
     }
 }
@@ -256,8 +267,15 @@ pub struct RootStress {
     /// Largest tensile fillet stress [Pa] and where (fillet parameter t).
     pub fe_stress: f64,
     pub fe_fillet_t: f64,
-    /// ISO σ_F0 [Pa] and its factors.
+    /// ISO σ_F0 [Pa] with Y_B = 1: the acceptance reference (issue 15, decision 2). The paper's
+    /// sun bore is a rigid circle that clamps the rim, and the FE root stress barely moves with
+    /// rim thickness (359.8 MPa at s_R 15.3 mm, 358.6 MPa at 6.7 mm), so ISO's thin-rim factor
+    /// does not apply to this model.
     pub iso_stress: f64,
+    /// ISO σ_F0 [Pa] with the rim thickness factor Y_B of the sun's s_R (`iso.y_b`): what a
+    /// thin-rimmed sun on a compliant hub would see; reported, not the acceptance.
+    pub iso_stress_thin_rim: f64,
+    /// ISO factors; `y_b` is the thin-rim factor of the sun's s_R/h_t.
     pub iso: iso6336::RootStressFactors,
 }
 
@@ -305,13 +323,15 @@ pub fn sun_root_stress(cfg: &GearboxConfig, set: &GearSet, tables: &Tables) -> R
     let iso = iso6336::root_stress_factors(&input);
     // F_t at the reference circle = F_n cos α_n (transverse, spur).
     let ft = force * rack.pressure_angle.cos() / set.face_width;
+    let iso_rigid_bore = iso6336::RootStressFactors { y_b: 1.0, ..iso };
     RootStress {
         force,
         worst_roll: worst.2,
         worst_radius: tables.sun.radius_at_roll(worst.2),
         fe_stress: worst.0 * force,
         fe_fillet_t: worst.1,
-        iso_stress: iso6336::root_stress(ft, rack.module, &iso),
+        iso_stress: iso6336::root_stress(ft, rack.module, &iso_rigid_bore),
+        iso_stress_thin_rim: iso6336::root_stress(ft, rack.module, &iso),
         iso,
     }
 }
@@ -575,19 +595,23 @@ pub fn table(s: &Summary) -> String {
     }
     let _ = writeln!(
         o,
-        "\nStiffness [N/(mm·µm)]      FE single  ISO c'th·CB  ratio   FE mean  ISO c_γα  ratio   (line load, Hertz a)"
+        "\nStiffness [N/(mm·µm)]      FE single | theoretical c'th·CB  ratio | ISO c' (CM = 0.8)  ratio | FE mean | c_γα from c'th·CB  ratio | c_γα from c' (CM = 0.8)  ratio   (line load, Hertz a)"
     );
     for m in &s.stiffness {
         let _ = writeln!(
             o,
-            "  {:<24} {:>9.3} {:>11.3} {:>6.3} {:>9.3} {:>9.3} {:>6.3}   ({:.1} N/mm, a = {:.4} mm; c'th {:.3}, CB {:.3}, εα {:.3})",
+            "  {:<24} {:>9.3} | {:>19.3} {:>6.3} | {:>17.3} {:>6.3} | {:>7.3} | {:>17.3} {:>6.3} | {:>23.3} {:>6.3}   ({:.1} N/mm, a = {:.4} mm; c'th {:.3}, CB {:.3}, εα {:.3})",
             format!("{:?}", m.mesh),
             m.fe_single,
             m.iso_single,
             m.fe_single / m.iso_single,
+            m.iso_single_cm,
+            m.fe_single / m.iso_single_cm,
             m.fe_mean,
             m.iso_mean,
             m.fe_mean / m.iso_mean,
+            m.iso_mean_cm,
+            m.fe_mean / m.iso_mean_cm,
             m.line_load_n_per_mm,
             m.half_width * 1e3,
             m.iso_c_th,
@@ -598,7 +622,7 @@ pub fn table(s: &Summary) -> String {
     let r = &s.sun_root_stress;
     let _ = writeln!(
         o,
-        "\nSun root stress at the worst single-pair load (F = {:.0} N at r = {:.3} mm): FE {:.1} MPa (fillet t = {:.2}), ISO 6336-3 σF0 {:.1} MPa (YF {:.3}, YS {:.3}, YB {:.3}), ratio {:.3}; with YB = 1 {:.1} MPa, ratio {:.3} (the bore is rigid, as the paper's inner race: YB describes a rim free to bend inside it)",
+        "\nSun root stress at the worst single-pair load (F = {:.0} N at r = {:.3} mm): FE {:.1} MPa (fillet t = {:.2}); ISO 6336-3 σF0 with YB = 1 {:.1} MPa (YF {:.3}, YS {:.3}), ratio {:.3} (the acceptance: the paper's sun bore is a rigid circle that clamps the rim); with the thin-rim factor YB {:.3} {:.1} MPa, ratio {:.3} (what a thin-rimmed sun on a compliant hub would see)",
         r.force,
         r.worst_radius * 1e3,
         r.fe_stress * 1e-6,
@@ -606,10 +630,10 @@ pub fn table(s: &Summary) -> String {
         r.iso_stress * 1e-6,
         r.iso.y_f,
         r.iso.y_s,
-        r.iso.y_b,
         r.fe_stress / r.iso_stress,
-        r.iso_stress / r.iso.y_b * 1e-6,
-        r.fe_stress * r.iso.y_b / r.iso_stress
+        r.iso.y_b,
+        r.iso_stress_thin_rim * 1e-6,
+        r.fe_stress / r.iso_stress_thin_rim
     );
     for h in &s.half_width {
         let _ = writeln!(
