@@ -214,6 +214,46 @@ fn sector_grid(
     d: &Density,
     cut: &Density,
 ) -> Result<(Vec<[f64; 2]>, Vec<SidePart>), FeError> {
+    let two = sector_grid_layout(gear, d, cut, true)?;
+    // A mesh too coarse to follow the rim block's interface (e.g. 2 elements across or 3 in
+    // the rim) can fold it: keep the single-block grid there (the fillet tables then converge
+    // slower near the root, as before the split).
+    if grid_quality(&two.0, 2 * d.across + 1) >= TWO_BLOCK_MIN_JACOBIAN_RATIO {
+        Ok(two)
+    } else {
+        sector_grid_layout(gear, d, cut, false)
+    }
+}
+
+/// Worst Jacobian ratio of a sector grid below which the single-block layout is used.
+const TWO_BLOCK_MIN_JACOBIAN_RATIO: f64 = 0.1;
+
+/// Worst Jacobian ratio of the Q9 elements of a point grid with `ni` columns (orientation
+/// free).
+fn grid_quality(g: &[[f64; 2]], ni: usize) -> f64 {
+    let mut m = Mesh::default();
+    let nj = g.len() / ni;
+    m.add_grid(g, ni, nj, &vec![None; ni * nj]);
+    if let Some(e0) = m.elements.first() {
+        let c: [[f64; 2]; 9] = std::array::from_fn(|i| m.nodes[e0[i]]);
+        if super::element::jacobian_det(&c, 0.0, 0.0) < 0.0 {
+            for el in &mut m.elements {
+                for b in 0..3 {
+                    el.swap(3 * b, 3 * b + 2);
+                }
+            }
+        }
+    }
+    m.quality().worst_jacobian_ratio
+}
+
+/// The sector grid, as two blocks (rim and tooth, `two_block`) or as one.
+fn sector_grid_layout(
+    gear: &Gear,
+    d: &Density,
+    cut: &Density,
+    two_block: bool,
+) -> Result<(Vec<[f64; 2]>, Vec<SidePart>), FeError> {
     let side = side_curve(gear, d, cut)?;
     let (ni, nj) = (2 * d.across + 1, 2 * d.rows() + 1);
     debug_assert_eq!(side.len(), nj);
@@ -234,30 +274,35 @@ fn sector_grid(
         let a = tip_angle * s;
         g[idx(i, nj - 1)] = [gear.tip_radius * a.cos(), gear.tip_radius * a.sin()];
     }
-    // Transfinite (Coons) start.
-    for j in 1..nj - 1 {
-        let v = j as f64 / (nj - 1) as f64;
-        for i in 1..ni - 1 {
-            let u = i as f64 / (ni - 1) as f64;
-            let mut p = [0.0; 2];
-            for c in 0..2 {
-                p[c] = (1.0 - u) * g[idx(0, j)][c]
-                    + u * g[idx(ni - 1, j)][c]
-                    + (1.0 - v) * g[idx(i, 0)][c]
-                    + v * g[idx(i, nj - 1)][c]
-                    - (1.0 - u) * (1.0 - v) * g[idx(0, 0)][c]
-                    - u * (1.0 - v) * g[idx(ni - 1, 0)][c]
-                    - (1.0 - u) * v * g[idx(0, nj - 1)][c]
-                    - u * v * g[idx(ni - 1, nj - 1)][c];
-            }
-            g[idx(i, j)] = p;
+    // The sector is two blocks that share row `jc`, the row of the two junctions where the
+    // radial cuts meet the root land: the rim (rows 0..=jc, between the body arc and that row)
+    // and the tooth (rows jc.., up to the tip). Without the split the junction is a side point
+    // of one logical rectangle (180° logically) on a 90° corner of the sector, and the smooth
+    // grid then pushes the first interior column away from the root like √h (measured: the
+    // element depth normal to the root land 1.22 mm at the default density, 0.60 mm at ×3,
+    // against 0.54 → 0.17 mm mid-fillet), which left the fillet stresses toward the root
+    // 11–19% low. As a block corner the junction gets 45° elements on both sides.
+    let jc = if two_block { 2 * d.rim } else { 0 };
+    if two_block {
+        let interface = junction_row(gear, ni, g[idx(0, jc)], g[idx(ni - 1, jc)]);
+        for (i, p) in interface.into_iter().enumerate() {
+            g[idx(i, jc)] = p;
         }
+        // Transfinite (Coons) start in each block.
+        for (j0, j1) in [(0, jc), (jc, nj - 1)] {
+            coons(&mut g, ni, j0, j1);
+        }
+    } else {
+        coons(&mut g, ni, 0, nj - 1);
     }
     // Winslow: α x_ξξ − 2β x_ξη + γ x_ηη = 0, Gauss–Seidel until the largest move is tiny.
     let scale = gear.tip_radius.max(gear.body_radius);
     for _sweep in 0..20_000 {
         let mut moved: f64 = 0.0;
         for j in 1..nj - 1 {
+            if two_block && j == jc {
+                continue;
+            }
             for i in 1..ni - 1 {
                 let (e, w, n, s) = (
                     g[idx(i + 1, j)],
@@ -310,6 +355,62 @@ fn sector_grid(
         }
     }
     Ok((g, side.iter().map(|s| s.1).collect()))
+}
+
+/// The row between the rim and the tooth blocks, from `left` to `right` (the junctions of the
+/// cuts with the root land, mirror images): it leaves each junction at 45° between the cut and
+/// the land, dipping towards the body by up to half the sector half-width at the tooth axis
+/// (at most 40% of the rim), and its points are graded so that the columns beside the fillets
+/// start finer than across the tooth.
+fn junction_row(gear: &Gear, ni: usize, left: [f64; 2], right: [f64; 2]) -> Vec<[f64; 2]> {
+    let r_j = right[0].hypot(right[1]);
+    let half = right[1].atan2(right[0]);
+    let toward_body = (gear.body_radius - r_j).signum();
+    // r(φ) = r_j + toward_body · D (1 − φ²) for angle φ·half: the slope at φ = ±1 is 45° when
+    // 2D = r_j·half.
+    let dip = (0.5 * r_j * half).min(0.4 * (gear.body_radius - r_j).abs());
+    // φ(u) = (1 + c) u − c u³: φ'(±1) = 1 − 2c (end spacing 0.4 × uniform), monotone for
+    // c < 1/2. c = 0.3 was the smoothest of 0.1…0.45 on the default mesh against ×4.
+    let c = 0.3; // φ(u) = (1 + c) u − c u³: φ'(±1) = 1 − 2c, monotone for c < 1/2
+    (0..ni)
+        .map(|i| {
+            if i == 0 {
+                return left;
+            }
+            if i == ni - 1 {
+                return right;
+            }
+            let u = 2.0 * i as f64 / (ni - 1) as f64 - 1.0;
+            let phi = (1.0 + c) * u - c * u * u * u;
+            let r = r_j + toward_body * dip * (1.0 - phi * phi);
+            let a = half * phi;
+            [r * a.cos(), r * a.sin()]
+        })
+        .collect()
+}
+
+/// Transfinite (Coons) interior of rows j0..=j1 of a grid with `ni` columns from its four
+/// boundary curves (columns 0 and ni − 1, rows j0 and j1).
+fn coons(g: &mut [[f64; 2]], ni: usize, j0: usize, j1: usize) {
+    let idx = |i: usize, j: usize| j * ni + i;
+    for j in j0 + 1..j1 {
+        let v = (j - j0) as f64 / (j1 - j0) as f64;
+        for i in 1..ni - 1 {
+            let u = i as f64 / (ni - 1) as f64;
+            let mut p = [0.0; 2];
+            for c in 0..2 {
+                p[c] = (1.0 - u) * g[idx(0, j)][c]
+                    + u * g[idx(ni - 1, j)][c]
+                    + (1.0 - v) * g[idx(i, j0)][c]
+                    + v * g[idx(i, j1)][c]
+                    - (1.0 - u) * (1.0 - v) * g[idx(0, j0)][c]
+                    - u * (1.0 - v) * g[idx(ni - 1, j0)][c]
+                    - (1.0 - u) * v * g[idx(0, j1)][c]
+                    - u * v * g[idx(ni - 1, j1)][c];
+            }
+            g[idx(i, j)] = p;
+        }
+    }
 }
 
 /// Checks that the sector boundary (both sides and the tip land) is a simple polygon and that

@@ -512,8 +512,8 @@ impl GearModel {
     }
 
     /// Roll samples: uniform in roll length over the involute flank, slightly inside its ends
-    /// so the sample points lie on the involute.
-    fn roll_samples(&self) -> (Vec<f64>, Vec<f64>) {
+    /// so the sample points lie on the involute. Returns (roll lengths [m], radii [m]).
+    pub fn roll_samples(&self) -> (Vec<f64>, Vec<f64>) {
         let g = &self.gear;
         let n = self.settings.roll_samples.max(3) as usize;
         let rho = |r: f64| (r * r - g.base_radius * g.base_radius).max(0.0).sqrt();
@@ -546,6 +546,64 @@ impl GearModel {
         let mut u = vec![[0.0; 2]; self.mesh.mesh.nodes.len()];
         self.system.expand_into(&load, &mut u);
         Ok(u)
+    }
+
+    /// Direct solve (no table, no interpolation): the fillet tangential stress [Pa per N/m of
+    /// line load] at fillet parameters `ts` on side `side` of tooth 0 for a unit normal line
+    /// load on tooth 0's `flank` at radius `load_radius` [m]. For checks of the tables.
+    pub fn fillet_stress_direct(
+        &mut self,
+        flank: Flank,
+        load_radius: f64,
+        side: Flank,
+        ts: &[f64],
+    ) -> Result<Vec<f64>, FeError> {
+        let mut probes = Vec::with_capacity(ts.len());
+        for &t in ts {
+            let q = self
+                .gear
+                .profile
+                .fillet_point(t)
+                .ok_or_else(|| FeError::Input {
+                    gear: self.gear.name.to_string(),
+                    message: format!("fillet point t = {t:.3} cannot be evaluated"),
+                })?;
+            let (p, nn) = self.place(0, side, q.position, q.normal);
+            probes.push(self.tangential_stress_probe(p, nn, 0)?);
+        }
+        let sol = self.unit_load_equations(flank, load_radius)?;
+        Ok(probes.iter().map(|p| p.eval(&sol)).collect())
+    }
+
+    /// Direct solve (no table, no interpolation): the structural compliance [m²/N, per unit
+    /// line load] read as the tables read it — displacement along the inward normal at depth h
+    /// under tooth `tooth`'s `at_flank` at radius `at_radius` for a unit normal line load on
+    /// tooth 0's `flank` at `load_radius`. For checks of the tables' interpolation.
+    pub fn structural_compliance_direct(
+        &mut self,
+        flank: Flank,
+        load_radius: f64,
+        tooth: i64,
+        at_flank: Flank,
+        at_radius: f64,
+    ) -> Result<f64, FeError> {
+        let h = self.settings.contact_depth.si();
+        let (p, nn) = self.flank_point(tooth, at_flank, at_radius);
+        let probe = self.displacement_probe(
+            [p[0] - h * nn[0], p[1] - h * nn[1]],
+            [-nn[0], -nn[1]],
+            tooth,
+        )?;
+        let sol = self.unit_load_equations(flank, load_radius)?;
+        Ok(probe.eval(&sol))
+    }
+
+    fn unit_load_equations(&mut self, flank: Flank, radius: f64) -> Result<Vec<f64>, FeError> {
+        let (p, n) = self.flank_point(0, flank, radius);
+        let mut load = vec![0.0; self.system.equations()];
+        self.add_point_load(p, [-n[0], -n[1]], 0, &mut load)?;
+        self.system.solve_in_place(&mut load, 1);
+        Ok(load)
     }
 
     /// Major principal stress at each element centre [Pa] for nodal displacements `u`.
