@@ -216,9 +216,43 @@ impl GearTables {
         (self.base_radius * self.base_radius + rho * rho).sqrt()
     }
 
+    /// Position of roll ρ in sample units, clamped to [0, n − 1].
+    fn roll_position(&self, rho: f64) -> f64 {
+        let n = self.n_roll();
+        let (r0, r1) = (self.roll[0], self.roll[n - 1]);
+        ((rho - r0) / (r1 - r0)).clamp(0.0, 1.0) * (n - 1) as f64
+    }
+
+    /// Four-point Lagrange (cubic) stencil at sample position `s` ∈ [0, n − 1]: the first
+    /// sample and the four weights; the stencil shifts inward at the ends (needs n ≥ 4).
+    fn cubic_stencil(&self, s: f64) -> (usize, [f64; 4]) {
+        let n = self.n_roll();
+        // s ≥ 0, so truncation is the floor (and needs no libm call on baseline x86-64).
+        let i0 = (s as usize).saturating_sub(1).min(n - 4);
+        let x = s - i0 as f64;
+        let (a, b, c, d) = (x, x - 1.0, x - 2.0, x - 3.0);
+        (
+            i0,
+            [
+                -b * c * d / 6.0,
+                a * c * d / 2.0,
+                -a * b * d / 2.0,
+                a * b * c / 6.0,
+            ],
+        )
+    }
+
     /// Structural (FE, read at depth h) part of the compliance [m/N]: displacement of `at` on
     /// tooth `tooth_offset` along its inward normal per unit total force at `load` on tooth 0.
-    /// Bilinear in the two roll positions; zero beyond ±2 teeth.
+    /// Zero beyond ±2 teeth.
+    ///
+    /// Interpolation (issue 15, item 8): the response of a flank to a load on it has a ridge
+    /// along load = probe, about as wide as the depth h, which bilinear interpolation between
+    /// the roll samples cuts (1.2% low midway between samples on the sun). So the table is
+    /// read along its diagonals: cubic (4-point Lagrange) in the load position over rows at a
+    /// fixed load-to-probe offset, each row read by a cubic in the probe position; on the
+    /// diagonal itself every row value is a sample. Where the offset would take a row outside
+    /// the sampled range, a tensor-product cubic is used. 16 table reads, no allocation.
     pub fn structural_compliance(
         &self,
         load: FlankPoint,
@@ -229,13 +263,33 @@ impl GearTables {
             return 0.0;
         }
         let k = (tooth_offset + NEIGHBOURS) as usize;
-        let (li, lw) = self.roll_weight(load.roll);
-        let (ri, rw) = self.roll_weight(at.roll);
         let (lf, rf) = (load.flank.index(), at.flank.index());
-        let v = (1.0 - lw)
-            * ((1.0 - rw) * self.dc(lf, li, k, rf, ri) + rw * self.dc(lf, li, k, rf, ri + 1))
-            + lw * ((1.0 - rw) * self.dc(lf, li + 1, k, rf, ri)
-                + rw * self.dc(lf, li + 1, k, rf, ri + 1));
+        let n = self.n_roll();
+        if n < 4 {
+            let (li, lw) = self.roll_weight(load.roll);
+            let (ri, rw) = self.roll_weight(at.roll);
+            let v = (1.0 - lw)
+                * ((1.0 - rw) * self.dc(lf, li, k, rf, ri) + rw * self.dc(lf, li, k, rf, ri + 1))
+                + lw * ((1.0 - rw) * self.dc(lf, li + 1, k, rf, ri)
+                    + rw * self.dc(lf, li + 1, k, rf, ri + 1));
+            return v / self.face_width;
+        }
+        let (sl, sa) = (self.roll_position(load.roll), self.roll_position(at.roll));
+        let (i0, wl) = self.cubic_stencil(sl);
+        let offset = sa - sl;
+        let last = (n - 1) as f64;
+        let sheared = (0..4).all(|a| {
+            let x = (i0 + a) as f64 + offset;
+            (0.0..=last).contains(&x)
+        });
+        let mut v = 0.0;
+        for (a, &w) in wl.iter().enumerate() {
+            let i = i0 + a;
+            let x = if sheared { i as f64 + offset } else { sa };
+            let (j0, wr) = self.cubic_stencil(x);
+            let row: f64 = (0..4).map(|b| wr[b] * self.dc(lf, i, k, rf, j0 + b)).sum();
+            v += w * row;
+        }
         v / self.face_width
     }
 
