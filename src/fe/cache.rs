@@ -12,8 +12,8 @@ use crate::config::GearboxConfig;
 use crate::geometry::GearSet;
 use std::path::{Path, PathBuf};
 
-/// Bump when the mesher, element or table definition changes.
-pub const SCHEMA_VERSION: u32 = 3;
+/// Bump when the mesher, element or table definition changes (4: two-block tooth sectors).
+pub const SCHEMA_VERSION: u32 = 4;
 
 /// 64-bit FNV-1a, applied twice with different offsets for a 128-bit key. Not cryptographic:
 /// the key only has to change when the input changes.
