@@ -19,7 +19,7 @@
 //!
 //! Before the fix (one logical rectangle per sector, the cut/root-land junction a side point)
 //! the same sweep gave, at t = 0.85 with the load at sample 15, 489 / 524 / 550 / 568 / 581
-//! (×1…×5, Pa per N/m) against 624 now: ×2 was 4.6% off ×3 and ×1 11% off, so this test fails
+//! (×1…×5, Pa per N/m) against 619 now at ×3: ×2 was 4.6% off ×3 and ×1 11% off, so this test fails
 //! on that mesher.
 
 use gearbox_twin::config::{FeSettings, GearboxConfig};
