@@ -2,8 +2,9 @@
 //! levels used, the tooth compliance at the pitch point (structural part at depth h plus the
 //! near field) changes by less than 1% and the largest fillet stress at the worst single-pair
 //! load position by less than 2%. Levels scale every element count of the preset's `fe`
-//! section by 1 and 1.5 (a ×2 level, 175 568 equations, changed them by 0.07% and 0.66%
-//! from ×1.5 when measured; it is left out to keep the suite fast).
+//! section by 1 and 1.5 (measured after issue 15's two-block sector mesh and diagonal
+//! interpolation: 0.043% and 0.63% between them; the whole fillet's convergence is
+//! tests/fe_fillet_stress_converges_along_the_whole_fillet.rs).
 
 use gearbox_twin::config::{FeSettings, GearboxConfig};
 use gearbox_twin::fe::report::max_fillet_stress;
