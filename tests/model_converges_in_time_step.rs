@@ -15,15 +15,21 @@
 //!    numbers below and in docs/model.md are the code's.
 //! 2. Planets (the decision's tolerances): at every step of the sweep each planet's mean force
 //!    is within 1% of the reference (measured ≤ 0.02%); at the presets' step each planet's peak
-//!    is within 5% (measured ≤ 3.1%, 3 planets).
+//!    is within 5% (measured ≤ 4.1%, 3 planets).
 //! 3. Sun and carrier: their force is the small resultant of nearly balanced mesh and pin
 //!    forces. Where an error makes it a load (sun position, every error, 3 planets with a sun
 //!    error) it converges: at the presets' step the sun and carrier means are within 3% of the
-//!    reference (measured ≤ 2.5%). Where the set is nominal or nearly so its mean |F| is mostly
+//!    reference (measured ≤ 2.6%). Where the set is nominal or nearly so its mean |F| is mostly
 //!    vibration of lightly damped high modes that a coarse step damps numerically and the fine
 //!    steps resolve: it is *not* converged even between 1.5625e-6 and 1e-6 s (nominal 4
-//!    planets: 418 → 504 N). For those cases the test holds the error the docs state at the
+//!    planets: 425 → 531 N). For those cases the test holds the error the docs state at the
 //!    presets' step to ± 3 percentage points, so that it cannot change unnoticed.
+//! 4. The sun force's third-mesh-harmonic amplitude (seen from the carrier) converges in the
+//!    sweep: within 5% of the reference from 1e-5 s down (measured ≤ 2.5%) in the 4-planet
+//!    cases; at the presets' step it is 33% low (held to ± 3 points), at 1e-4 s 86% high.
+//!
+//! Measured at 5e-5 s: planet means ≤ 0.02%, planet peaks ≤ 2.2% (4 planets) and 4.1% (3);
+//! sun mean −2.6% (sun position 50 µm), −1.6% (every error), −0.9% (3 planets, sun position).
 
 use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML};
 use gearbox_twin::errors::ErrorsFile;
@@ -110,14 +116,20 @@ fn the_committed_sweep_is_this_models() {
             let pairs = [
                 (s.sun_bearing.mean, &r["sun"]["mean"]),
                 (s.sun_bearing.max, &r["sun"]["max"]),
-                (s.sun_bearing_third_mesh_harmonic, &r["sun_third_mesh_harmonic"]),
+                (
+                    s.sun_bearing_third_mesh_harmonic,
+                    &r["sun_third_mesh_harmonic"],
+                ),
                 (s.carrier_bearing.mean, &r["carrier"]["mean"]),
                 (s.carrier_bearing.max, &r["carrier"]["max"]),
             ]
             .into_iter()
-            .chain(s.planet_bearing.iter().zip(r["planets"].as_array().unwrap()).flat_map(
-                |(p, q)| [(p.mean, &q["mean"]), (p.max, &q["max"])],
-            ));
+            .chain(
+                s.planet_bearing
+                    .iter()
+                    .zip(r["planets"].as_array().unwrap())
+                    .flat_map(|(p, q)| [(p.mean, &q["mean"]), (p.max, &q["max"])]),
+            );
             for (live, committed) in pairs {
                 let committed = f(committed);
                 assert!(
@@ -150,11 +162,19 @@ fn planet_loads_are_within_the_decisions_tolerances() {
             let dt = f(&r["time_step"]);
             for (i, (c, x)) in planets_of(r).iter().zip(&fine).enumerate() {
                 let mean = rel(c.0, x.0);
-                assert!(mean.abs() <= 0.01, "{name}, planet {}, {dt} s: mean {mean:+.4}", i + 1);
+                assert!(
+                    mean.abs() <= 0.01,
+                    "{name}, planet {}, {dt} s: mean {mean:+.4}",
+                    i + 1
+                );
                 if dt == 5e-5 {
                     let peak = rel(c.1, x.1);
                     eprintln!("{name}, planet {}: mean {mean:+.4}, peak {peak:+.4}", i + 1);
-                    assert!(peak.abs() <= 0.05, "{name}, planet {}: peak {peak:+.4}", i + 1);
+                    assert!(
+                        peak.abs() <= 0.05,
+                        "{name}, planet {}: peak {peak:+.4}",
+                        i + 1
+                    );
                 }
             }
         }
@@ -166,16 +186,31 @@ fn sun_and_carrier_errors_at_the_presets_step_are_as_stated() {
     let sweep = sweep();
     // Mean |F| of the sun and carrier at 5e-5 s against 1e-6 s: converged (±3%) where an error
     // makes them a load; the error docs/model.md states, held to ±3 points, where the set is
-    // nearly balanced; zero by symmetry (below 1e-6 of a planet's load at every step) for 3
-    // equally spaced planets without errors.
+    // nearly balanced; zero by symmetry for 3 equally spaced planets without errors: below
+    // 1e-9 of a planet's load at every step down to 1.5625e-6 s (measured ≤ 5e-8 N). At 1e-6 s
+    // round-off grows into a broken symmetry (sun peak 170 N, carrier 336 N, means 5 and 14 N):
+    // DESIGN.md §3's hazard of a perfectly symmetric set once contact can be lost; that row is
+    // left out of this check and reported here.
     enum Stated {
         Converged,
         Error { sun: f64, carrier: f64 },
         Zero,
     }
     let stated = [
-        ("4p_nominal", Stated::Error { sun: -0.545, carrier: -0.423 }),
-        ("4p_planet1_tangential_25um", Stated::Error { sun: -0.127, carrier: -0.065 }),
+        (
+            "4p_nominal",
+            Stated::Error {
+                sun: -0.562,
+                carrier: -0.414,
+            },
+        ),
+        (
+            "4p_planet1_tangential_25um",
+            Stated::Error {
+                sun: -0.148,
+                carrier: -0.076,
+            },
+        ),
         ("4p_sun_position_50um", Stated::Converged),
         ("4p_every_error_25um", Stated::Converged),
         ("3p_nominal", Stated::Zero),
@@ -199,20 +234,51 @@ fn sun_and_carrier_errors_at_the_presets_step_are_as_stated() {
                 assert!(carrier.abs() <= 0.03, "{name}: carrier {carrier:+.3}");
             }
             Stated::Error { sun: s, carrier: c } => {
-                assert!((sun - s).abs() <= 0.03, "{name}: sun {sun:+.3}, stated {s:+.3}");
+                assert!(
+                    (sun - s).abs() <= 0.03,
+                    "{name}: sun {sun:+.3}, stated {s:+.3}"
+                );
                 assert!(
                     (carrier - c).abs() <= 0.03,
                     "{name}: carrier {carrier:+.3}, stated {c:+.3}"
                 );
             }
             Stated::Zero => {
-                for r in runs(case) {
+                for r in runs(case).iter().filter(|r| f(&r["time_step"]) > 1e-6) {
                     let planet = f(&r["planets"][0]["mean"]);
                     for body in ["sun", "carrier"] {
-                        assert!(f(&r[body]["max"]) <= 1e-6 * planet, "{name}: {body}");
+                        assert!(f(&r[body]["max"]) <= 1e-9 * planet, "{name}: {body}");
                     }
                 }
             }
         }
     }
+}
+
+#[test]
+fn the_suns_third_mesh_harmonic_converges_in_the_sweep() {
+    let sweep = sweep();
+    let mut checked = 0;
+    for (name, case) in cases(&sweep)
+        .into_iter()
+        .filter(|(n, _)| n.starts_with("4p"))
+    {
+        let x = f(&reference(case)["sun_third_mesh_harmonic"]);
+        assert!(x > 100.0, "{name}: {x} N");
+        for r in runs(case) {
+            let dt = f(&r["time_step"]);
+            let e = rel(f(&r["sun_third_mesh_harmonic"]), x);
+            if dt <= 1e-5 {
+                assert!(e.abs() <= 0.05, "{name} at {dt} s: {e:+.3}");
+                checked += 1;
+            }
+            if dt == 5e-5 {
+                assert!(
+                    (e + 0.33).abs() <= 0.03,
+                    "{name} at {dt} s: {e:+.3}, stated −0.33"
+                );
+            }
+        }
+    }
+    assert!(checked >= 20, "{checked}");
 }

@@ -1,8 +1,9 @@
-//! TEST GOAL: a node whose time step leaves the sun bearing load unconverged says so at start,
-//! on stderr (and /rosout), naming the step count and the time step that would do; one that
-//! resolves it does not. Reference: the closed form 1 / (3 f_mesh dt) at the configured
-//! 1620 rpm (f_mesh = 572.8 Hz): 5.8 steps at dt = 1e-4 s, below the 11 the sun load needs
-//! (docs/model.md), and 11.6 at 5e-5 s. Inside scripts/isolated (scripts/test), domains 33, 34.
+//! TEST GOAL: a node whose time step leaves its bearing loads unconverged says so at start, on
+//! stderr (and /rosout), naming the step count, what the step gets right (from the committed
+//! time-step sweep, docs/model.md) and the time step that would do; one that resolves them does
+//! not. Reference: the closed form 1 / (3 f_mesh dt) at the configured 1620 rpm (f_mesh =
+//! 572.8 Hz): 5.8 steps at dt = 1e-4 s, below the 11 the planet peaks need, and 11.6 at 5e-5 s
+//! (the presets'). Inside scripts/isolated (scripts/test), domains 33, 34.
 
 mod common;
 
@@ -48,7 +49,10 @@ fn startup_lines(params: &str, domain: &str) -> Vec<String> {
 #[test]
 fn the_node_warns_at_1e_4_s_and_not_at_5e_5_s() {
     common::require_isolated();
-    let coarse = startup_lines("/**:\n  ros__parameters:\n    publish_rate: 100.0\n", "33");
+    let coarse = startup_lines(
+        "/**:\n  ros__parameters:\n    publish_rate: 100.0\n    solver: {time_step: 1.0e-4}\n",
+        "33",
+    );
     let warning: Vec<&String> = coarse
         .iter()
         .filter(|l| l.contains("may not be converged"))
@@ -58,6 +62,7 @@ fn the_node_warns_at_1e_4_s_and_not_at_5e_5_s() {
     for part in [
         "at dt 1e-4 s",
         "5.8 steps per period of the third mesh harmonic",
+        "planet means are within",
         "1620 rpm",
         "Set solver.time_step to 5.3e-5 s or less",
     ] {

@@ -297,12 +297,14 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         && n < crate::twin::SUN_LOAD_STEPS_PER_THIRD_HARMONIC
     {
         let text = format!(
-            "gearbox_twin: at dt {:e} s the sun and carrier bearing loads may not be converged: \
-             {n:.1} steps per period of the third mesh harmonic at the configured {:.0} rpm (the \
-             OH-58 4-planet set at 1620 rpm: at 5.8 steps, 1e-4 s, the sun load is about half its \
-             converged value, at 11.6, 5e-5 s, within 1%; docs/model.md). The planet loads and \
-             load sharing need far fewer. Set solver.time_step to {:.1e} s or less when the sun \
-             load matters",
+            "gearbox_twin: at dt {:e} s the bearing loads may not be converged: {n:.1} steps per \
+             period of the third mesh harmonic at the configured {:.0} rpm. On the OH-58 sweep \
+             against 1e-6 s (docs/model.md): at 11.6 steps (5e-5 s) planet means are within \
+             0.1% and peaks within 4.5%, at 5.8 (1e-4 s) peaks within 7%; the sun force's third \
+             harmonic needs 1e-5 s for 5%; sun and carrier mean loads converge within 3% only \
+             where an error makes them a load (their vibration in a nearly balanced set \
+             converges at no step). Set solver.time_step to {:.1e} s or \
+             less for the planet peaks",
             params.model.time_step,
             nominal_speed * 30.0 / std::f64::consts::PI,
             // The step count scales as 1/dt.

@@ -54,10 +54,10 @@ const RTF_SPAN: i64 = 500_000_000;
 
 /// Model steps per period of the third sun–planet mesh harmonic at sun speed `speed` [rad/s]
 /// and time step `dt` [s]; `None` at standstill. That harmonic sits next to the sun's
-/// translational modes, and how well a step resolves it decides whether the sun (and carrier)
-/// bearing load has converged: at 1620 rpm, 5.8 steps (dt = 1e-4 s) give about half the
-/// converged sun load and 11.6 (dt = 5e-5 s) are within 1% of dt = 2.5e-5 s (docs/model.md).
-/// The planet loads need far fewer.
+/// translational modes; how well a step resolves it decides how close the peak loads come to
+/// the converged ones: at 1620 rpm, 11.6 steps (dt = 5e-5 s) keep the planet peaks within
+/// 4.5% of the 1e-6 s reference of the time-step sweep, 5.8 (1e-4 s) within 7%
+/// (docs/model.md, tests/model_converges_in_time_step.rs). Planet means converge at any step.
 pub fn steps_per_third_mesh_harmonic(
     set: &crate::geometry::GearSet,
     speed: f64,
@@ -67,8 +67,8 @@ pub fn steps_per_third_mesh_harmonic(
     (f > 0.0).then(|| 1.0 / (3.0 * f * dt))
 }
 
-/// Fewer steps than this per third-harmonic period leave the sun load unconverged (the
-/// converged case above has 11.6).
+/// Fewer steps than this per third-harmonic period leave the peak loads unconverged (the
+/// presets' step has 11.6).
 pub const SUN_LOAD_STEPS_PER_THIRD_HARMONIC: f64 = 11.0;
 
 /// Why the engine could not be built or reconfigured.
