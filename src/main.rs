@@ -190,6 +190,10 @@ struct MeasureArgs {
     /// Operating points kept per second [Hz].
     #[arg(long, default_value_t = 1000.0, value_name = "HZ")]
     input_rate: f64,
+    /// What made the reference, recorded in the new bag's metadata.yaml `custom_data` as
+    /// `gearbox_twin.KEY: VALUE` (repeatable), e.g. `--provenance tier=reference`.
+    #[arg(long, value_name = "KEY=VALUE")]
+    provenance: Vec<String>,
     /// The bag to write (a new rosbag2 directory).
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
@@ -959,10 +963,28 @@ fn measure(args: MeasureArgs) -> Result<(), Failure> {
     model
         .validate()
         .map_err(|e| Failure(format!("error: {e}")))?;
+    let provenance = args
+        .provenance
+        .iter()
+        .map(|p| match p.split_once('=') {
+            Some((k, v)) if !k.trim().is_empty() => {
+                Ok((format!("gearbox_twin.{}", k.trim()), v.trim().to_string()))
+            }
+            _ => Err(Failure(format!(
+                "error: --provenance `{p}`: expected KEY=VALUE with a non-empty KEY"
+            ))),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     let bag = gearbox_twin::bag::BagReader::open(&args.reference)
         .map_err(|e| Failure(format!("error: {e}")))?;
-    let r = sensor::measure(&bag, args.namespace.as_deref(), &model, &args.out)
-        .map_err(|e| Failure(format!("error: {e}")))?;
+    let r = sensor::measure(
+        &bag,
+        args.namespace.as_deref(),
+        &model,
+        &provenance,
+        &args.out,
+    )
+    .map_err(|e| Failure(format!("error: {e}")))?;
     emit(&format!(
         "wrote {}: {} windows of SYNTHETIC measured loads (bandwidth {} Hz, noise σ = {:.1} N = {} × mean planet load {:.1} N, seed {}), {} operating points, namespace {}\n",
         args.out.display(),

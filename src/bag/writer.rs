@@ -121,6 +121,8 @@ pub struct BagWriter {
     chunk_start: Option<u64>,
     bounds: Option<(u64, u64)>,
     count: u64,
+    /// `custom_data` of metadata.yaml: what made the bag (rosbag2's free-form key-value map).
+    custom_data: BTreeMap<String, String>,
 }
 
 impl std::fmt::Debug for BagWriter {
@@ -233,6 +235,7 @@ impl BagWriter {
             chunk_start: None,
             bounds: None,
             count: 0,
+            custom_data: BTreeMap::new(),
         })
     }
 
@@ -454,6 +457,12 @@ impl BagWriter {
         Ok(())
     }
 
+    /// Records `key: value` in the bag's `custom_data` (metadata.yaml), e.g. the command that
+    /// made it; a later value of the same key replaces the earlier.
+    pub fn set_custom_data(&mut self, key: &str, value: &str) {
+        self.custom_data.insert(key.to_string(), value.to_string());
+    }
+
     /// The bag's metadata as it stands.
     pub fn metadata(&self) -> BagMetadata {
         let (start, end) = self.bounds.unwrap_or((0, 0));
@@ -497,7 +506,7 @@ impl BagWriter {
                 },
                 message_count: self.count,
             }],
-            custom_data: None,
+            custom_data: (!self.custom_data.is_empty()).then(|| self.custom_data.clone()),
             ros_distro: String::new(),
         }
     }

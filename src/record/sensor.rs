@@ -145,10 +145,13 @@ fn samples(s: &msgs::BearingForceSeries) -> impl Iterator<Item = [f64; 2]> + '_ 
 }
 
 /// Writes bag `out`: the reference's operating points and synthetic measured loads.
+/// `provenance`: key-value pairs recorded in the bag's `custom_data` beside the sensor model's
+/// own (what made the reference, e.g. its command, tier, time step and error set).
 pub fn measure(
     reference: &BagReader,
     namespace: Option<&str>,
     sensor: &SensorModel,
+    provenance: &[(String, String)],
     out: &Path,
 ) -> Result<MeasureReport, MeasureError> {
     sensor.validate().map_err(MeasureError::Options)?;
@@ -171,6 +174,16 @@ pub fn measure(
     let sigma = sensor.noise * mean_planet_load;
 
     let mut bag = BagWriter::create(out)?;
+    bag.set_custom_data(
+        "gearbox_twin.sensor",
+        &format!(
+            "synthetic: first-order {} Hz low-pass, white noise σ = {} × mean planet load ({sigma:.1} N), seed {}",
+            sensor.bandwidth, sensor.noise, sensor.seed
+        ),
+    );
+    for (key, value) in provenance {
+        bag.set_custom_data(key, value);
+    }
     let qos = QosProfile::reliable(10);
     let op_topic =
         bag.add_topic::<OperatingPoint>(&qualified(&ns, topics::OPERATING_POINT), &qos)?;
