@@ -8,6 +8,7 @@ pub mod config;
 pub mod contact;
 pub mod errors;
 pub mod fe;
+pub mod files;
 pub mod geometry;
 pub mod model;
 pub mod modes;

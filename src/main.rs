@@ -168,6 +168,10 @@ struct ReplayArgs {
     /// With measured loads in the bag: largest RMSE of each planet's load sharing [-] (0.02).
     #[arg(long, value_name = "X")]
     max_ls_rmse: Option<f64>,
+    /// Exit 0, not 4, when the replay computed no window (no decodable operating point) or
+    /// its comparison could check no threshold.
+    #[arg(long)]
+    allow_nothing_judged: bool,
 }
 
 #[derive(Args)]
@@ -867,6 +871,7 @@ fn replay(args: ReplayArgs) -> Result<ExitCode, Failure> {
         min_samples: gearbox_twin::record::compare::CompareOptions::default().min_samples,
         reference_load: None,
         include_flagged: false,
+        allow_nothing_judged: args.allow_nothing_judged,
     };
     gearbox_twin::record::compare::cli::thresholds(&compare)
         .map_err(|e| Failure(format!("error: {e}")))?;
@@ -920,6 +925,25 @@ fn replay(args: ReplayArgs) -> Result<ExitCode, Failure> {
         predictions.display(),
         json.display()
     ));
+    if report.windows == 0 {
+        // Nothing was computed (e.g. every operating point undecodable or rejected): a
+        // replay that judged nothing does not pass (issue 20, item 9).
+        let what = format!(
+            "the replay computed no window ({} operating points read, {} inputs rejected): nothing was judged",
+            report.operating_points,
+            report.rejected.len()
+        );
+        if !args.allow_nothing_judged {
+            eprintln!(
+                "error: {what}; exit {} (--allow-nothing-judged accepts it)",
+                gearbox_twin::record::compare::EXIT_NOTHING_JUDGED
+            );
+            return Ok(ExitCode::from(
+                gearbox_twin::record::compare::EXIT_NOTHING_JUDGED,
+            ));
+        }
+        eprintln!("warning: {what}; accepted (--allow-nothing-judged)");
+    }
     if report.measured == 0 {
         return Ok(ExitCode::SUCCESS);
     }

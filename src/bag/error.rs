@@ -56,6 +56,14 @@ pub enum BagError {
     },
     #[error("{path}: metadata.yaml: {what}", path = .path.display())]
     Metadata { path: PathBuf, what: String },
+    /// metadata.yaml (or the directory listing) names a file that is not inside the bag
+    /// directory: an absolute path, a `..`, or a symlink that leads out. Never opened.
+    #[error("{path}: `{listed}` is not a file inside the bag directory ({why}); a bag's files must be named by a relative path with no `..` and must not be symlinks out of it", path = .path.display())]
+    OutsideBag {
+        path: PathBuf,
+        listed: String,
+        why: String,
+    },
     #[error("{path}: no MCAP file to read: {what}", path = .path.display())]
     NoFiles { path: PathBuf, what: String },
     #[error("{path}: topic {topic}: message #{index} has type {found}, not {expected}", path = .path.display())]

@@ -95,14 +95,11 @@ pub struct ReadMetadata {
     pub topics: Vec<(String, String, String, u64)>,
 }
 
-/// Reads `DIR/metadata.yaml`: `Ok(None)` when it does not exist.
-pub fn read(dir: &Path) -> Result<Option<ReadMetadata>, String> {
-    let path = dir.join("metadata.yaml");
-    let text = match std::fs::read_to_string(&path) {
-        Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(e) => return Err(format!("cannot read: {e}")),
-    };
+/// Reads the metadata.yaml at `path` (the caller has checked it is a file inside the bag, see
+/// [`super::file_in_bag`]); at most [`crate::files::MAX_YAML_FILE_BYTES`], nesting screened.
+pub fn read_file(path: &Path) -> Result<ReadMetadata, String> {
+    let text = crate::files::read_text(path, crate::files::MAX_YAML_FILE_BYTES)?;
+    crate::files::check_yaml_nesting(&text)?;
     let doc: serde_yaml_ng::Value =
         serde_yaml_ng::from_str(&text).map_err(|e| format!("not YAML: {e}"))?;
     let info = doc
@@ -153,7 +150,7 @@ pub fn read(dir: &Path) -> Result<Option<ReadMetadata>, String> {
             ));
         }
     }
-    Ok(Some(ReadMetadata {
+    Ok(ReadMetadata {
         version,
         storage_identifier,
         relative_file_paths,
@@ -164,5 +161,5 @@ pub fn read(dir: &Path) -> Result<Option<ReadMetadata>, String> {
             .unwrap_or("")
             .to_string(),
         topics,
-    }))
+    })
 }

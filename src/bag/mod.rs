@@ -27,6 +27,7 @@
 pub mod cli;
 mod error;
 mod info;
+mod inside;
 pub mod metadata;
 pub mod qos;
 mod reader;
@@ -37,6 +38,7 @@ mod writer;
 
 pub use error::{BagError, BagWarning};
 pub use info::{BagInfo, TopicSummary, stamp_text};
+pub use inside::file_in_bag;
 pub use qos::{QosProfile, qos_yaml};
 pub use reader::{
     BagMessage, BagReader, FileReport, ReadOptions, SchemaCheck, TopicEntry, TopicInfo,

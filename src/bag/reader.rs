@@ -8,6 +8,7 @@
 //! memory and yielded in log-time order.
 
 use super::error::{BagError, BagWarning};
+use super::inside::file_in_bag;
 use super::metadata::{self, ReadMetadata};
 use super::schema;
 use crate::msgs::{self, MESSAGE_ENCODING, MessageInfo, RosMessage, SCHEMA_ENCODING, from_cdr};
@@ -369,10 +370,15 @@ fn bag_files(
     if !meta.is_dir() {
         return Ok((None, vec![path.to_path_buf()]));
     }
-    let md = metadata::read(path).map_err(|what| BagError::Metadata {
-        path: path.join("metadata.yaml"),
-        what,
-    })?;
+    let md = match file_in_bag(path, "metadata.yaml")? {
+        None => None,
+        Some(file) => Some(
+            metadata::read_file(&file).map_err(|what| BagError::Metadata {
+                path: file.clone(),
+                what,
+            })?,
+        ),
+    };
     if let Some(md) = md {
         if md.storage_identifier != "mcap" {
             return Err(BagError::Metadata {
@@ -385,13 +391,16 @@ fn bag_files(
         }
         let mut files = Vec::new();
         for rel in &md.relative_file_paths {
-            // Format ≤ 3 wrote `bagname/file`; the file is in the directory either way.
-            let direct = path.join(rel);
-            let by_name = Path::new(rel).file_name().map(|n| path.join(n));
-            match (direct.is_file(), by_name) {
-                (true, _) => files.push(direct),
-                (false, Some(p)) if p.is_file() => files.push(p),
-                _ => {
+            // Format ≤ 3 wrote `bagname/file`; the file is in the directory either way. Both
+            // names pass the inside-the-bag rule (no absolute path, no `..`, no symlink out).
+            let direct = file_in_bag(path, rel)?;
+            let by_name = match (&direct, Path::new(rel).file_name()) {
+                (None, Some(n)) => file_in_bag(path, &n.to_string_lossy())?,
+                _ => None,
+            };
+            match direct.or(by_name) {
+                Some(p) => files.push(p),
+                None => {
                     return Err(BagError::NoFiles {
                         path: path.to_path_buf(),
                         what: format!("metadata.yaml lists {rel}, which does not exist"),
@@ -407,15 +416,22 @@ fn bag_files(
         }
         return Ok((Some(md), files));
     }
-    let mut files: Vec<PathBuf> = std::fs::read_dir(path)
-        .map_err(|source| BagError::Io {
-            path: path.to_path_buf(),
-            action: "list the bag directory",
-            source,
-        })?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "mcap"))
-        .collect();
+    let mut files: Vec<PathBuf> = Vec::new();
+    let listing = std::fs::read_dir(path).map_err(|source| BagError::Io {
+        path: path.to_path_buf(),
+        action: "list the bag directory",
+        source,
+    })?;
+    for entry in listing.filter_map(|e| e.ok()) {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if !name.ends_with(".mcap") || name.len() == ".mcap".len() {
+            continue;
+        }
+        // A `.mcap` entry that is a symlink out of the bag (or a FIFO, a device) is refused.
+        if let Some(p) = file_in_bag(path, &name)? {
+            files.push(p);
+        }
+    }
     if files.is_empty() {
         return Err(BagError::NoFiles {
             path: path.to_path_buf(),

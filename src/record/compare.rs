@@ -36,6 +36,10 @@ pub const EXIT_INPUT: u8 = 1;
 pub const EXIT_USAGE: u8 = 2;
 /// Exit code when at least one threshold is breached (the reports are written).
 pub const EXIT_BREACH: u8 = 3;
+/// Exit code when no threshold could be checked at all (every bearing not measured, too few
+/// finite samples, e.g. all-NaN predictions): a gate that judged nothing must not pass
+/// (issue 20, item 9). The reports are written; `--allow-nothing-judged` makes it exit 0.
+pub const EXIT_NOTHING_JUDGED: u8 = 4;
 
 /// Which of the two series.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -1034,8 +1038,11 @@ impl fmt::Display for Breach {
 /// The outcome of [`judge`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Verdict {
-    /// No threshold breached.
+    /// No threshold breached and at least one checked (`judged > 0`).
     pub passed: bool,
+    /// How many threshold checks were made (metric against limit, over all bearings). Zero
+    /// means the comparison judged nothing: not a pass ([`EXIT_NOTHING_JUDGED`]).
+    pub judged: u64,
     pub breaches: Vec<Breach>,
     /// Checks that could not be made (a bearing with too few samples, an undefined
     /// correlation or lag under a limit); they do not fail the verdict.
@@ -1046,6 +1053,7 @@ pub struct Verdict {
 pub fn judge(c: &Comparison, t: &CompareThresholds) -> Verdict {
     let mut breaches = Vec::new();
     let mut not_judged = Vec::new();
+    let mut judged = 0u64;
     for b in &c.bearings {
         let Some(m) = &b.metrics else {
             if b.status == BearingStatus::TooFewSamples {
@@ -1057,6 +1065,7 @@ pub fn judge(c: &Comparison, t: &CompareThresholds) -> Verdict {
             continue;
         };
         let mut check = |metric, value: f64, limit: f64, kind, threshold| {
+            judged += 1;
             let bad = match kind {
                 LimitKind::Max => value > limit,
                 LimitKind::Min => value < limit,
@@ -1144,7 +1153,8 @@ pub fn judge(c: &Comparison, t: &CompareThresholds) -> Verdict {
         }
     }
     Verdict {
-        passed: breaches.is_empty(),
+        passed: breaches.is_empty() && judged > 0,
+        judged,
         breaches,
         not_judged,
     }
@@ -1180,10 +1190,13 @@ pub struct CompareReport {
 }
 
 impl CompareReport {
-    /// [`EXIT_PASS`] or [`EXIT_BREACH`].
+    /// [`EXIT_PASS`], [`EXIT_BREACH`], or [`EXIT_NOTHING_JUDGED`] when no threshold was
+    /// checked (a breach outranks it; there is none then).
     pub fn exit_code(&self) -> u8 {
         if self.verdict.passed {
             EXIT_PASS
+        } else if self.verdict.judged == 0 {
+            EXIT_NOTHING_JUDGED
         } else {
             EXIT_BREACH
         }

@@ -74,6 +74,10 @@ pub struct CompareArgs {
     /// Keep predicted windows flagged settling or quarantined (left out by default).
     #[arg(long)]
     pub include_flagged: bool,
+    /// Exit 0, not 4, when no threshold could be checked (every bearing not measured or with
+    /// too few finite samples); the verdict still says NOTHING JUDGED.
+    #[arg(long)]
+    pub allow_nothing_judged: bool,
 }
 
 /// A failed `compare`: the message names what and the valid choices.
@@ -171,12 +175,18 @@ pub struct CompareOutcome {
     pub text: String,
     /// Bag warnings (truncation, stamps out of order…) and plot warnings, for stderr.
     pub warnings: Vec<String>,
+    /// `--allow-nothing-judged`.
+    pub allow_nothing_judged: bool,
 }
 
 impl CompareOutcome {
-    /// 0 within the thresholds, 3 when one is breached.
+    /// 0 within the thresholds, 3 when one is breached, 4 when nothing could be judged
+    /// (0 with `--allow-nothing-judged`).
     pub fn exit_code(&self) -> u8 {
-        self.report.exit_code()
+        match self.report.exit_code() {
+            super::EXIT_NOTHING_JUDGED if self.allow_nothing_judged => super::EXIT_PASS,
+            code => code,
+        }
     }
 }
 
@@ -502,6 +512,7 @@ pub fn run_on(
         report,
         text,
         warnings,
+        allow_nothing_judged: args.allow_nothing_judged,
     })
 }
 

@@ -124,11 +124,19 @@ fn summary_lines(report: &CompareReport) -> Vec<String> {
     ]
 }
 
+/// The verdict when no threshold could be checked (exit 4, docs/compare.md).
+const NOTHING_JUDGED: &str = "verdict: NOTHING JUDGED, no threshold could be checked (no bearing has enough aligned samples where both series are finite); not a pass";
+
 fn verdict_lines(report: &CompareReport) -> Vec<String> {
     let v = &report.verdict;
     let mut lines = Vec::new();
     if v.passed {
-        lines.push("verdict: PASS, every threshold holds".to_string());
+        lines.push(format!(
+            "verdict: PASS, every threshold holds ({} checks)",
+            v.judged
+        ));
+    } else if v.judged == 0 {
+        lines.push(NOTHING_JUDGED.to_string());
     } else {
         lines.push(format!(
             "verdict: FAIL, {} threshold{} breached:",
@@ -228,7 +236,12 @@ pub fn markdown(report: &CompareReport) -> String {
     let mut md = String::new();
     let _ = writeln!(md, "# Predicted vs measured bearing loads\n");
     let verdict = if report.verdict.passed {
-        "**PASS**: every threshold holds.".to_string()
+        format!(
+            "**PASS**: every threshold holds ({} checks).",
+            report.verdict.judged
+        )
+    } else if report.verdict.judged == 0 {
+        format!("**{NOTHING_JUDGED}**")
     } else {
         format!(
             "**FAIL**: {} threshold(s) breached.",
