@@ -101,13 +101,13 @@ fn run_modes(args: ModesArgs) -> Result<(), Failure> {
 struct VerifyArgs {
     #[command(flatten)]
     config: ConfigArg,
-    /// Recorded carrier revolutions per run (after the study's settling time), > 0.
+    /// Recorded carrier revolutions per run (after the study's settling time), in (0, 50].
     #[arg(long, value_name = "R", default_value_t = 1.0)]
     revolutions: f64,
     /// Skip the finer FE mesh (its tables take about a minute to compute the first time).
     #[arg(long)]
     no_mesh: bool,
-    /// Worker threads (default: the available cores).
+    /// Worker threads, 1 to 256 (default: the available cores).
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
     /// Output directory.
@@ -124,12 +124,12 @@ struct StudyArgs {
     /// offline, 100–200× slower).
     #[arg(long, default_value = "realtime", value_parser = ["realtime", "reference"])]
     tier: String,
-    /// Time step of the model [s], in (0, 1e-3]; default 5e-5 s, where the sun and carrier
+    /// Time step of the model [s], in [1e-6, 1e-3]; default 5e-5 s, where the sun and carrier
     /// forces have converged (at the presets' real-time 1e-4 s the sun force has not;
     /// docs/verify.md).
     #[arg(long, value_name = "S")]
     time_step: Option<f64>,
-    /// Worker threads (default: the available cores).
+    /// Worker threads, 1 to 256 (default: the available cores).
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
     /// Skip the sensitivity runs (the whole study again for each variant of the carrier's
@@ -248,7 +248,61 @@ struct RunArgs {
     record: Option<PathBuf>,
 }
 
+/// A ROS 2 name's rule (rcl's validation): tokens of letters, digits and `_`, not starting
+/// with a digit, separated by single `/`. `Err` says which token breaks which part of it.
+fn ros_name_error(value: &str, namespace: bool) -> Option<String> {
+    let body = if namespace {
+        value.trim_start_matches('/')
+    } else {
+        value
+    };
+    if body.is_empty() {
+        return (!namespace).then(|| "it is empty".to_string());
+    }
+    if !namespace && body.contains('/') {
+        return Some("a node name has no `/`".into());
+    }
+    for token in body.split('/') {
+        let Some(first) = token.chars().next() else {
+            return Some("it has an empty token (`//` or a trailing `/`)".into());
+        };
+        if first.is_ascii_digit() {
+            return Some(format!("token `{token}` starts with a digit"));
+        }
+        if let Some(c) = token
+            .chars()
+            .find(|c| !(c.is_ascii_alphanumeric() || *c == '_'))
+        {
+            return Some(format!("token `{token}` has the character `{c}`"));
+        }
+    }
+    None
+}
+
 fn run_node(args: RunArgs) -> Result<(), Failure> {
+    const RULE: &str =
+        "valid are tokens of ASCII letters, digits and `_` that do not start with a digit";
+    if let Some(why) = ros_name_error(&args.namespace, true) {
+        return Err(Failure(format!(
+            "error: --namespace `{}`: {why}; {RULE}, separated by `/` (e.g. /plant1)",
+            args.namespace
+        )));
+    }
+    if let Some(why) = ros_name_error(&args.name, false) {
+        return Err(Failure(format!(
+            "error: --name `{}`: {why}; {RULE} (one token, e.g. gearbox_twin)",
+            args.name
+        )));
+    }
+    // docs/record.md: the directory must not exist (an empty one too, as `ros2 bag record -o`).
+    if let Some(dir) = &args.record
+        && std::fs::symlink_metadata(dir).is_ok()
+    {
+        return Err(Failure(format!(
+            "error: --record {}: exists; give a directory that does not exist (it is created)",
+            dir.display()
+        )));
+    }
     let cfg = load(&args.config)?;
     let stop = gearbox_twin::node::signal::install();
     let namespace = if args.namespace.is_empty() {
@@ -474,6 +528,36 @@ fn print_geometry(set: &GearSet, json: bool) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Largest `--revolutions` of `verify` [carrier revolutions per run]: 50. A revolution is
+/// 0.17 s of model time at 1620 rpm; the finest verify case (dt/8) takes ~14 000 steps per
+/// revolution and keeps each step's outputs, so 50 revolutions is ~0.7 M steps and ~100 MB
+/// per run, minutes on 2 cores. 1e9 asked for a 13.8 TB allocation.
+const MAX_REVOLUTIONS: f64 = 50.0;
+/// Largest `--threads` [-]: 256, more than the cores of any machine this runs on; each worker
+/// holds a model and its tables.
+const MAX_THREADS: usize = 256;
+
+/// Checks `--revolutions`: finite, in (0, [`MAX_REVOLUTIONS`]].
+fn revolutions_flag(value: f64) -> Result<f64, Failure> {
+    if value.is_finite() && value > 0.0 && value <= MAX_REVOLUTIONS {
+        Ok(value)
+    } else {
+        Err(Failure(format!(
+            "error: --revolutions = {value}: valid range is 0 < value ≤ {MAX_REVOLUTIONS} carrier revolutions"
+        )))
+    }
+}
+
+/// Checks `--threads`: an integer in [1, [`MAX_THREADS`]].
+fn threads_flag(value: Option<usize>) -> Result<Option<usize>, Failure> {
+    match value {
+        Some(t) if !(1..=MAX_THREADS).contains(&t) => Err(Failure(format!(
+            "error: --threads = {t}: valid range is an integer in [1, {MAX_THREADS}]"
+        ))),
+        t => Ok(t),
+    }
+}
+
 /// Checks a duration flag: finite, in (0, 60] s (settling may be 0).
 /// A progress bar on stderr when it is a terminal (nothing in pipes and logs): call with the
 /// fraction done, 0…1.
@@ -575,6 +659,22 @@ fn study(args: StudyArgs) -> Result<(), Failure> {
         .tier
         .parse()
         .map_err(|e| Failure(format!("error: --tier {e}")))?;
+    // The flags first: a bad one must not wait for the FE tables.
+    let threads = match threads_flag(args.threads)? {
+        Some(t) => t,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let mut options = study::StudyOptions::paper();
+    if let Some(dt) = args.time_step {
+        // The configuration's one range of the time step (config::TIME_STEP_RANGE).
+        let (lo, hi) = gearbox_twin::config::TIME_STEP_RANGE;
+        if !gearbox_twin::config::in_range(dt, (lo, hi)) {
+            return Err(Failure(format!(
+                "error: --time-step = {dt} s: valid range is a finite value in [{lo:e}, {hi:e}] s"
+            )));
+        }
+        options.time_step = Some(dt);
+    }
     let counts: Vec<usize> = match args.planets.as_str() {
         "3" => vec![3],
         "4" => vec![4],
@@ -594,20 +694,6 @@ fn study(args: StudyArgs) -> Result<(), Failure> {
         let (tables, _) = cache::load_or_compute(&cfg, &set, &cache::default_dir())
             .map_err(|e| Failure(format!("error: {e}")))?;
         configs.push((n, cfg, tables));
-    }
-    let threads = match args.threads {
-        Some(0) => return Err(Failure("error: --threads = 0: valid range is ≥ 1".into())),
-        Some(t) => t,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
-    let mut options = study::StudyOptions::paper();
-    if let Some(dt) = args.time_step {
-        if !(dt > 0.0 && dt <= 1e-3) {
-            return Err(Failure(format!(
-                "error: --time-step = {dt} s: valid range is 0 s < time step ≤ 1e-3 s"
-            )));
-        }
-        options.time_step = Some(dt);
     }
     let cases = study::paper_cases(&counts);
     let bar = progress_bar();
@@ -689,21 +775,13 @@ fn study(args: StudyArgs) -> Result<(), Failure> {
 fn verify(args: VerifyArgs) -> Result<ExitCode, Failure> {
     use gearbox_twin::verify;
     let cfg = load(&args.config)?;
-    if !(args.revolutions.is_finite() && args.revolutions > 0.0) {
-        return Err(Failure(format!(
-            "error: --revolutions = {}: valid range is a number > 0",
-            args.revolutions
-        )));
-    }
     let mut options = verify::VerifyOptions::default();
-    options.study.revolutions = args.revolutions;
+    options.study.revolutions = revolutions_flag(args.revolutions)?;
     if args.no_mesh {
         options.mesh_refinement = None;
     }
-    match args.threads {
-        Some(0) => return Err(Failure("error: --threads = 0: valid range is ≥ 1".into())),
-        Some(t) => options.threads = t,
-        None => {}
+    if let Some(t) = threads_flag(args.threads)? {
+        options.threads = t;
     }
     let bar = progress_bar();
     let v = verify::run(

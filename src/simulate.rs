@@ -174,9 +174,10 @@ pub struct OperatingProfile {
 pub const PROFILE_HEADER: &str = "time_s,sun_speed_rad_s,sun_torque_N_m";
 
 impl OperatingProfile {
-    /// Checks the points: at least one; finite; times ≥ 0 and non-decreasing; speed ≥ 0;
-    /// torque of either sign within ±[`crate::config::MAX_INPUT_TORQUE`] (negative: braking,
-    /// on the coast flanks).
+    /// Checks the points: at least one; finite; times ≥ 0 and non-decreasing; speed and torque
+    /// within the node's input limits ([`crate::twin::input::InputLimits::default`]: speed in
+    /// [0, 1000] rad/s, torque of either sign within ±[`crate::config::MAX_INPUT_TORQUE`],
+    /// negative: braking, on the coast flanks), checked by the node's own function.
     pub fn new(points: Vec<[f64; 3]>) -> Result<OperatingProfile, String> {
         if points.is_empty() {
             return Err("the profile has no points; valid is at least one row".into());
@@ -198,19 +199,25 @@ impl OperatingProfile {
                     p[0]
                 ));
             }
-            if p[1] < 0.0 {
+            // The node's own input limits (the defaults of its `limits.*` parameters), checked
+            // by the node's own function: a profile reaches the model only with what a live
+            // operating_point could (issue 20, item 7).
+            let op = crate::msgs::OperatingPoint {
+                input_speed: p[1],
+                input_torque: p[2],
+                ..Default::default()
+            };
+            let limits = crate::twin::input::InputLimits::default();
+            if let Err(e) = crate::twin::input::validate_operating_point(&op, &limits) {
+                let (column, value) = if e.field == "input_speed" {
+                    ("sun_speed_rad_s", p[1])
+                } else {
+                    ("sun_torque_N_m", p[2])
+                };
                 return Err(format!(
-                    "point {}: `sun_speed_rad_s` = {}: valid range is ≥ 0 rad/s",
+                    "point {}: `{column}` = {value}: valid range is {}",
                     k + 1,
-                    p[1]
-                ));
-            }
-            if !crate::config::input_torque_is_valid(p[2]) {
-                return Err(format!(
-                    "point {}: `sun_torque_N_m` = {}: valid range is {}",
-                    k + 1,
-                    p[2],
-                    crate::config::input_torque_range()
+                    e.range
                 ));
             }
         }
@@ -219,7 +226,8 @@ impl OperatingProfile {
 
     /// Reads a CSV file with the header [`PROFILE_HEADER`] (`#` starts a comment line).
     pub fn from_csv(path: &Path) -> Result<OperatingProfile, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let text = crate::files::read_text(path, crate::files::MAX_PROFILE_FILE_BYTES)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
         let at = |line: usize, what: String| format!("{}:{line}: {what}", path.display());
         let mut rows = text
             .lines()
@@ -770,6 +778,28 @@ mod tests {
         );
         let e = OperatingProfile::new(vec![[0.0, 0.0, f64::NAN]]).unwrap_err();
         assert!(e.contains("`sun_torque_N_m` = NaN"), "{e}");
+    }
+
+    /// Issue 20, item 7: a profile's speed is held to the node's input limit too (the default
+    /// `limits.max_input_speed`, 1000 rad/s): 1e6 rad/s gave 71 MN planet loads. The edge is
+    /// accepted, a step past it and a negative speed are refused naming the column and range.
+    #[test]
+    fn profile_speed_within_the_nodes_input_limit() {
+        let max = crate::twin::input::InputLimits::default().max_input_speed;
+        assert!(OperatingProfile::new(vec![[0.0, max, 1412.0]]).is_ok());
+        for bad in [max * 1.001, 1e6, -5.0] {
+            let e =
+                OperatingProfile::new(vec![[0.0, 169.65, 1412.0], [0.1, bad, 1412.0]]).unwrap_err();
+            assert_eq!(
+                e,
+                format!(
+                    "point 2: `sun_speed_rad_s` = {bad}: valid range is a finite value in \
+                     [0, {max}] rad/s"
+                )
+            );
+        }
+        let e = OperatingProfile::new(vec![[0.0, 169.65, 1e12]]).unwrap_err();
+        assert!(e.contains("`sun_torque_N_m` = 1000000000000"), "{e}");
     }
 
     /// TEST GOAL: `whirl_amplitude` recovers the semi-major axis of a force ellipse. Reference:

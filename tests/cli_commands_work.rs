@@ -227,7 +227,7 @@ fn simulate_writes_steps_and_summary_and_rejects_bad_flags() {
     assert_eq!(
         stderr.trim(),
         format!(
-            "error: --profile {}: point 2: `sun_speed_rad_s` = -5: valid range is ≥ 0 rad/s",
+            "error: --profile {}: point 2: `sun_speed_rad_s` = -5: valid range is a finite value in [0, 1000] rad/s",
             profile.display()
         )
     );

@@ -56,7 +56,9 @@ fn zero_face_width() {
     let text = preset_with("face_width: 25.4 mm", "face_width: 0 mm");
     assert_eq!(
         errors(&text),
-        ["config field `gears.face_width` = 0 m is out of range: valid range is > 0 m"]
+        [
+            "config field `gears.face_width` = 0 m is out of range: valid range is a finite value in (0, 2] m"
+        ]
     );
 }
 
@@ -121,7 +123,7 @@ fn out_of_range_values_are_all_reported_at_once() {
         errors(&text),
         [
             "config field `material.poissons_ratio` = 0.5 is out of range: valid range is [0, 0.5)",
-            "config field `solver.time_step` = 0 s is out of range: valid range is 0 s < time_step ≤ 1e-3 s",
+            "config field `solver.time_step` = 0 s is out of range: valid range is a finite value in [1e-6, 0.001] s",
         ]
     );
 }
@@ -158,5 +160,65 @@ fn input_torque_of_either_sign_within_the_one_bound() {
                  valid range is a finite value in [-10000, 10000] N*m"
             )]
         );
+    }
+}
+
+/// Issue 20, item 6: values that overflow on unit conversion or make no physical sense are
+/// refused with the field and its one range (config::*_RANGE / MAX_*, each bound's reason in a
+/// comment there): 1e306 GPa is inf Pa; 1e300 m of face width, 1e300 1/s of damping and
+/// 1.5e-10 s of time step were "valid" and gave all-zero or flat loads, or were refused only
+/// later by `run` with another range. Each bound itself is accepted (exact edges).
+#[test]
+fn overflowing_and_unphysical_values_are_refused_with_the_one_range() {
+    for (from, to, expected) in [
+        (
+            "youngs_modulus: 207 GPa",
+            "youngs_modulus: 1e306 GPa",
+            "config field `material.youngs_modulus` = inf Pa is out of range: valid range is a finite value in [1e8, 1.2e12] Pa",
+        ),
+        (
+            "face_width: 25.4 mm",
+            "face_width: 1e300 m",
+            "config field `gears.face_width` = 1e300 m is out of range: valid range is a finite value in (0, 2] m",
+        ),
+        (
+            "mass_coefficient: 479 1/s",
+            "mass_coefficient: 1e300 1/s",
+            "config field `damping.mass_coefficient` = 1e300 1/s is out of range: valid range is a finite value in [0, 1e5] 1/s",
+        ),
+        (
+            "time_step: 1e-4 s",
+            "time_step: 1.5e-10 s",
+            "config field `solver.time_step` = 1.5e-10 s is out of range: valid range is a finite value in [1e-6, 0.001] s",
+        ),
+        (
+            "input_torque: 1412 N*m",
+            "input_torque: 1e300 N*m",
+            "config field `operating_point.input_torque` = 1e300 N*m is out of range: valid range is a finite value in [-10000, 10000] N*m",
+        ),
+        (
+            "input_speed: 1620 rpm",
+            "input_speed: 1e6 rad/s",
+            "config field `operating_point.input_speed` = 1e6 rad/s is out of range: valid range is a finite value in [0, 1e4] rad/s",
+        ),
+        (
+            "density: 7595 kg/m^3",
+            "density: 1e300 kg/m^3",
+            "config field `material.density` = 1e300 kg/m^3 is out of range: valid range is a finite value in [100, 22600] kg/m^3",
+        ),
+    ] {
+        let text = preset_with(from, to);
+        assert_eq!(errors(&text), [expected.to_string()], "{to}");
+    }
+    // The edges are valid.
+    for (from, to) in [
+        ("time_step: 1e-4 s", "time_step: 1e-6 s"),
+        ("time_step: 1e-4 s", "time_step: 1e-3 s"),
+        ("mass_coefficient: 479 1/s", "mass_coefficient: 1e5 1/s"),
+        ("youngs_modulus: 207 GPa", "youngs_modulus: 1200 GPa"),
+        ("input_speed: 1620 rpm", "input_speed: 10000 rad/s"),
+    ] {
+        let text = preset_with(from, to);
+        GearboxConfig::from_yaml_str(&text).unwrap_or_else(|e| panic!("{to}: {e:?}"));
     }
 }

@@ -314,10 +314,58 @@ pub fn input_torque_is_valid(torque: f64) -> bool {
     torque.is_finite() && torque.abs() <= MAX_INPUT_TORQUE
 }
 
+/// The one valid range of each quantity that more than one input sets (this configuration, the
+/// node's ROS parameters and params files, CLI flags), so that `config check`, `run`, `replay`
+/// and the parameter services accept the same values (issue 20, item 6). Each bound's reason:
+///
+/// Fastest input (sun) speed [rad/s]: 10 000 rad/s ≈ 95 500 rpm, 59× the OH-58's 1620 rpm and
+/// beyond the fastest turbine gear drives (~50 000 rpm); a larger value is not a gearbox state.
+/// The node's `limits.max_input_speed` (default 1000 rad/s) tightens it, never widens it.
+pub const MAX_INPUT_SPEED: f64 = 10_000.0;
+/// Internal time step [s]: at most 1e-3 s (under 2 steps per mesh cycle at 1620 rpm: no
+/// contact history at all), at least 1e-6 s (the finest step of the convergence sweep,
+/// scripts/dt-sweep; below it a simulated second costs more than a million LCPs and the
+/// Newmark coefficients 1/(β dt²) pass 4e12, losing the bearing stiffness to round-off).
+pub const TIME_STEP_RANGE: (f64, f64) = (1.0e-6, 1.0e-3);
+/// Rayleigh μ [1/s]: 0 to 1e5 (the paper's 479 × 200; at 1e5 every mode below 8 kHz is
+/// over-damped, ζ = μ/2ω > 1, so a larger μ only freezes the model).
+pub const MASS_COEFFICIENT_RANGE: (f64, f64) = (0.0, 1.0e5);
+/// Rayleigh η [s]: 0 to 1e-3 (the paper's 1.2e-7 × 8300; at 1e-3 the mesh mode at 573 Hz is
+/// over-damped, ζ = ηω/2 ≈ 1.8).
+pub const STIFFNESS_COEFFICIENT_RANGE: (f64, f64) = (0.0, 1.0e-3);
+/// HHT-α [-]: the scheme is unconditionally stable and second-order only in [−1/3, 0].
+pub const HHT_ALPHA_RANGE: (f64, f64) = (-1.0 / 3.0, 0.0);
+/// Largest gear diameter (outer, root, bore, ring minor) [m]: 20 m, beyond the largest girth
+/// gears built (~14 m); the FE mesher's coordinates are in metres and need no more.
+pub const MAX_GEAR_DIAMETER: f64 = 20.0;
+/// Largest face width [m]: 2 m, beyond the widest girth gears (~1.5 m). The plane model's
+/// stiffness scales with it, so 1e300 m made every load vanish.
+pub const MAX_FACE_WIDTH: f64 = 2.0;
+/// Largest operating module [m]: 0.1 m (100 mm), twice the coarsest gears cut (~50 mm).
+pub const MAX_MODULE: f64 = 0.1;
+/// Young's modulus [Pa]: 1e8 Pa (20× softer than any gear polymer, POM ~3 GPa) to 1.2e12 Pa
+/// (diamond, the stiffest bulk solid).
+pub const YOUNGS_MODULUS_RANGE: (f64, f64) = (1.0e8, 1.2e12);
+/// Density [kg/m³]: 100 (9× lighter than any solid gear material) to 22 600 (osmium, the
+/// densest element).
+pub const DENSITY_RANGE: (f64, f64) = (100.0, 22_600.0);
+/// Largest bearing stiffness, translational [N/m] and rotational [N·m/rad]: 1e12, 1000× the
+/// stiffest rolling bearings (~1e9 N/m); beyond it K_eff's conditioning beside the 87.6e6 N/m
+/// planet bearings leaves no digits for the bearing forces.
+pub const MAX_BEARING_STIFFNESS: f64 = 1.0e12;
+/// Largest carrier mass [kg] and polar moment of inertia [kg·m²]: 1e5, a carrier heavier
+/// than 100 t belongs to no gearbox this model can describe (diameters ≤ 20 m).
+pub const MAX_CARRIER_INERTIA: f64 = 1.0e5;
+
+/// `lo ≤ v ≤ hi` and finite, for a range of the constants above.
+pub fn in_range(v: f64, (lo, hi): (f64, f64)) -> bool {
+    v.is_finite() && v >= lo && v <= hi
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Solver {
-    /// Internal time step of the dynamic model [s], in (0, 1e-3].
+    /// Internal time step of the dynamic model [s], in [1e-6, 1e-3] ([`TIME_STEP_RANGE`]).
     pub time_step: Time,
     /// HHT-α parameter of the time integration, in [−1/3, 0]; 0 is Newmark's average
     /// acceleration (the paper's Newmark method), negative values damp high frequencies.
@@ -475,22 +523,34 @@ impl GearboxConfig {
     pub fn validate(&self) -> Result<(), Vec<ConfigError>> {
         let mut c = Checker::default();
         let g = &self.gears;
-        c.positive("gears.face_width", g.face_width.si(), "m");
+        c.bounded(
+            "gears.face_width",
+            g.face_width.si(),
+            (0.0, MAX_FACE_WIDTH),
+            true,
+            "m",
+        );
         for (name, gear) in [("sun", &g.sun), ("planet", &g.planet)] {
             c.int_at_least(&format!("gears.{name}.teeth"), gear.teeth, 6);
-            c.positive(
+            c.bounded(
                 &format!("gears.{name}.outer_diameter"),
                 gear.outer_diameter.si(),
+                (0.0, MAX_GEAR_DIAMETER),
+                true,
                 "m",
             );
-            c.positive(
+            c.bounded(
                 &format!("gears.{name}.root_diameter"),
                 gear.root_diameter.si(),
+                (0.0, MAX_GEAR_DIAMETER),
+                true,
                 "m",
             );
-            c.positive(
+            c.bounded(
                 &format!("gears.{name}.bore_diameter"),
                 gear.bore_diameter.si(),
+                (0.0, MAX_GEAR_DIAMETER),
+                true,
                 "m",
             );
             c.less(
@@ -507,7 +567,13 @@ impl GearboxConfig {
             );
         }
         c.int_at_least("gears.ring.teeth", g.ring.teeth, g.planet.teeth.max(6) + 10);
-        c.positive("gears.ring.minor_diameter", g.ring.minor_diameter.si(), "m");
+        c.bounded(
+            "gears.ring.minor_diameter",
+            g.ring.minor_diameter.si(),
+            (0.0, MAX_GEAR_DIAMETER),
+            true,
+            "m",
+        );
         c.less(
             "gears.ring.minor_diameter",
             g.ring.minor_diameter.si(),
@@ -522,7 +588,13 @@ impl GearboxConfig {
         );
 
         let m = &self.material;
-        c.positive("material.youngs_modulus", m.youngs_modulus.si(), "Pa");
+        c.bounded(
+            "material.youngs_modulus",
+            m.youngs_modulus.si(),
+            YOUNGS_MODULUS_RANGE,
+            false,
+            "Pa",
+        );
         c.within(
             "material.poissons_ratio",
             m.poissons_ratio,
@@ -531,15 +603,23 @@ impl GearboxConfig {
             "[0, 0.5)",
             true,
         );
-        c.positive("material.density", m.density.si(), "kg/m^3");
+        c.bounded(
+            "material.density",
+            m.density.si(),
+            DENSITY_RANGE,
+            false,
+            "kg/m^3",
+        );
 
         for (name, mesh) in [
             ("sun_planet", &self.meshes.sun_planet),
             ("ring_planet", &self.meshes.ring_planet),
         ] {
-            c.positive(
+            c.bounded(
                 &format!("meshes.{name}.operating_module"),
                 mesh.operating_module.si(),
+                (0.0, MAX_MODULE),
+                true,
                 "m",
             );
             c.angle_within(
@@ -548,7 +628,25 @@ impl GearboxConfig {
                 0.0,
                 45.0,
             );
-            c.non_negative(&format!("meshes.{name}.backlash"), mesh.backlash.si(), "m");
+            // At most one module: a backlash that large leaves teeth of half their thickness;
+            // no real mesh has a tenth of it.
+            c.bounded(
+                &format!("meshes.{name}.backlash"),
+                mesh.backlash.si(),
+                (0.0, MAX_MODULE),
+                false,
+                "m",
+            );
+            if mesh.backlash.si() > mesh.operating_module.si() {
+                c.push(ConfigError::Inconsistent {
+                    field: format!("meshes.{name}.backlash"),
+                    message: format!(
+                        "{:.4} mm must be at most `meshes.{name}.operating_module` = {:.4} mm",
+                        mesh.backlash.si() * 1e3,
+                        mesh.operating_module.si() * 1e3
+                    ),
+                });
+            }
         }
 
         let rack = &self.cutters.rack;
@@ -636,23 +734,35 @@ impl GearboxConfig {
             .into_iter()
             .filter_map(|(name, b)| b.map(|b| (name, b)))
         {
-            c.positive(
+            c.bounded(
                 &format!("bearings.{name}.translational_stiffness"),
                 b.translational_stiffness.si(),
+                (0.0, MAX_BEARING_STIFFNESS),
+                true,
                 "N/m",
             );
-            c.non_negative(
+            c.bounded(
                 &format!("bearings.{name}.rotational_stiffness"),
                 b.rotational_stiffness.si(),
+                (0.0, MAX_BEARING_STIFFNESS),
+                false,
                 "N*m/rad",
             );
         }
         match (&self.bearings.carrier, &self.carrier) {
             (CarrierSupport::Bearing(_), Some(carrier)) => {
-                c.positive("carrier.mass", carrier.mass.si(), "kg");
-                c.positive(
+                c.bounded(
+                    "carrier.mass",
+                    carrier.mass.si(),
+                    (0.0, MAX_CARRIER_INERTIA),
+                    true,
+                    "kg",
+                );
+                c.bounded(
                     "carrier.polar_moment_of_inertia",
                     carrier.polar_moment_of_inertia.si(),
+                    (0.0, MAX_CARRIER_INERTIA),
+                    true,
                     "kg*m^2",
                 );
             }
@@ -666,34 +776,40 @@ impl GearboxConfig {
             }),
             (CarrierSupport::Fixed, None) => {}
         }
-        c.non_negative(
+        c.bounded(
             "damping.mass_coefficient",
             self.damping.mass_coefficient.si(),
+            MASS_COEFFICIENT_RANGE,
+            false,
             "1/s",
         );
-        c.non_negative(
+        c.bounded(
             "damping.stiffness_coefficient",
             self.damping.stiffness_coefficient.si(),
+            STIFFNESS_COEFFICIENT_RANGE,
+            false,
             "s",
         );
-        c.non_negative(
+        c.bounded(
             "operating_point.input_speed",
             self.operating_point.input_speed.si(),
+            (0.0, MAX_INPUT_SPEED),
+            false,
             "rad/s",
         );
         let torque = self.operating_point.input_torque.si();
         if !input_torque_is_valid(torque) {
             c.push(ConfigError::OutOfRange {
                 field: "operating_point.input_torque".into(),
-                value: format!("{torque} N*m"),
+                value: format!("{} N*m", num(torque)),
                 range: input_torque_range(),
             });
         }
         c.within(
             "solver.hht_alpha",
             self.solver.hht_alpha,
-            -1.0 / 3.0,
-            0.0,
+            HHT_ALPHA_RANGE.0,
+            HHT_ALPHA_RANGE.1,
             "[-1/3, 0]",
             false,
         );
@@ -713,14 +829,13 @@ impl GearboxConfig {
             "[1, 6] Hertz half-widths",
             false,
         );
-        let dt = self.solver.time_step.si();
-        if !(dt > 0.0 && dt <= 1e-3) {
-            c.push(ConfigError::OutOfRange {
-                field: "solver.time_step".into(),
-                value: format!("{dt} s"),
-                range: "0 s < time_step ≤ 1e-3 s".into(),
-            });
-        }
+        c.bounded(
+            "solver.time_step",
+            self.solver.time_step.si(),
+            TIME_STEP_RANGE,
+            false,
+            "s",
+        );
         let fe = &self.fe;
         for (field, value, lo, hi) in [
             ("fe.elements_across_tooth", fe.elements_across_tooth, 2, 64),
@@ -753,6 +868,15 @@ impl GearboxConfig {
     }
 }
 
+/// A bound as messages print it: `1e-6`, `0.001`, `20`, `1.2e12`.
+fn num(v: f64) -> String {
+    if v != 0.0 && (v.abs() >= 1e5 || v.abs() < 1e-3) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// Collects range violations with uniform messages.
 #[derive(Default)]
 struct Checker {
@@ -772,8 +896,9 @@ impl Checker {
             Err(self.errors)
         }
     }
+    /// `> 0` and finite (an inf after unit conversion is refused too).
     fn positive(&mut self, field: &str, value: f64, unit: &str) {
-        if !(value > 0.0) {
+        if !(value > 0.0 && value.is_finite()) {
             self.push(ConfigError::OutOfRange {
                 field: field.into(),
                 value: format!("{value} {unit}"),
@@ -781,12 +906,33 @@ impl Checker {
             });
         }
     }
+    /// `≥ 0` and finite.
     fn non_negative(&mut self, field: &str, value: f64, unit: &str) {
-        if !(value >= 0.0) {
+        if !(value >= 0.0 && value.is_finite()) {
             self.push(ConfigError::OutOfRange {
                 field: field.into(),
                 value: format!("{value} {unit}"),
                 range: format!("≥ 0 {unit}"),
+            });
+        }
+    }
+    /// A finite `value` in `[lo, hi]` (`(lo, hi]` when `open_low`), stated as
+    /// "a finite value in (lo, hi] unit". Finite after unit conversion: `1e306 GPa` is inf Pa.
+    fn bounded(
+        &mut self,
+        field: &str,
+        value: f64,
+        (lo, hi): (f64, f64),
+        open_low: bool,
+        unit: &str,
+    ) {
+        let low_ok = if open_low { value > lo } else { value >= lo };
+        if !(value.is_finite() && low_ok && value <= hi) {
+            let open = if open_low { '(' } else { '[' };
+            self.push(ConfigError::OutOfRange {
+                field: field.into(),
+                value: format!("{} {unit}", num(value)),
+                range: format!("a finite value in {open}{}, {}] {unit}", num(lo), num(hi)),
             });
         }
     }

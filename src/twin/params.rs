@@ -201,7 +201,7 @@ pub const SPECS: &[ParamSpec] = &[
         "limits.max_input_speed",
         Double,
         "Largest accepted input_speed [rad/s]; faster is rejected as a sensor fault",
-        Some((1.0, 10_000.0)),
+        Some((1.0, crate::config::MAX_INPUT_SPEED)),
         "1 <= value <= 10000 rad/s",
     ),
     spec(
@@ -236,28 +236,28 @@ pub const SPECS: &[ParamSpec] = &[
         "damping.mass_coefficient",
         Double,
         "Rayleigh damping mu of C = mu M + eta K [1/s] (rebuilds the model)",
-        Some((0.0, 1.0e5)),
+        Some(crate::config::MASS_COEFFICIENT_RANGE),
         "0 <= value <= 1e5 1/s",
     ),
     spec(
         "damping.stiffness_coefficient",
         Double,
         "Rayleigh damping eta of C = mu M + eta K [s] (rebuilds the model)",
-        Some((0.0, 1.0e-3)),
+        Some(crate::config::STIFFNESS_COEFFICIENT_RANGE),
         "0 <= value <= 1e-3 s",
     ),
     spec(
         "solver.time_step",
         Double,
         "Internal time step of the model [s] (rebuilds the model)",
-        Some((1.0e-6, 1.0e-3)),
+        Some(crate::config::TIME_STEP_RANGE),
         "1e-6 <= value <= 1e-3 s",
     ),
     spec(
         "solver.hht_alpha",
         Double,
         "HHT-alpha of the time integration [-]; 0 is Newmark average acceleration (rebuilds the model)",
-        Some((-1.0 / 3.0, 0.0)),
+        Some(crate::config::HHT_ALPHA_RANGE),
         "-1/3 <= value <= 0",
     ),
     spec(
@@ -727,12 +727,14 @@ impl ParamSet {
         namespace: &str,
     ) -> Result<Option<bool>, ParamError> {
         let shown = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ParamError::File {
-            path: shown.clone(),
-            message: format!("cannot read it: {e}"),
-        })?;
-        self.apply_yaml(&text, &shown, node_name, namespace)?;
-        Ok(yaml_use_sim_time(&text))
+        let text = crate::files::read_text(path, crate::files::MAX_YAML_FILE_BYTES).map_err(
+            |message| ParamError::File {
+                path: shown.clone(),
+                message,
+            },
+        )?;
+        let (_, use_sim_time) = self.apply_sections(&text, &shown, node_name, namespace)?;
+        Ok(use_sim_time)
     }
 
     /// Applies a params YAML file: the `ros__parameters` of the section `/**`, `/<name>`,
@@ -745,10 +747,25 @@ impl ParamSet {
         node_name: &str,
         namespace: &str,
     ) -> Result<Vec<&'static str>, ParamError> {
+        Ok(self.apply_sections(text, path, node_name, namespace)?.0)
+    }
+
+    /// [`Self::apply_yaml`], also returning the `use_sim_time` of this node's sections: a
+    /// boolean, or refused like every other wrongly typed parameter (`1` and `"yes please"`
+    /// were taken as false, issue 20 item 5).
+    fn apply_sections(
+        &mut self,
+        text: &str,
+        path: &str,
+        node_name: &str,
+        namespace: &str,
+    ) -> Result<(Vec<&'static str>, Option<bool>), ParamError> {
         let file_err = |message: String| ParamError::File {
             path: path.into(),
             message,
         };
+        crate::files::check_yaml_nesting(text).map_err(file_err)?;
+        let mut use_sim_time = None;
         let doc: serde_yaml_ng::Value =
             serde_yaml_ng::from_str(text).map_err(|e| file_err(e.to_string()))?;
         let map = doc
@@ -776,7 +793,14 @@ impl ParamSet {
             flatten("", params, &mut flat);
             for (name, value) in flat {
                 if name == "use_sim_time" {
-                    continue; // ros2-client's own parameter: the node applies it
+                    // ros2-client's own parameter: the node applies it; its type is ours to
+                    // check (a YAML boolean: true / false).
+                    use_sim_time = Some(value.as_bool().ok_or_else(|| ParamError::Type {
+                        name: name.clone(),
+                        expected: ParamKind::Bool,
+                        got: format!("{value:?} (valid: true or false)"),
+                    })?);
+                    continue;
                 }
                 let value = yaml_value(&value).ok_or_else(|| ParamError::Type {
                     name: name.clone(),
@@ -794,7 +818,7 @@ impl ParamSet {
                 "no section for this node: expected `/**`, `{node_name}` or `{full}` with `ros__parameters`"
             )));
         }
-        Ok(set)
+        Ok((set, use_sim_time))
     }
 }
 
@@ -860,6 +884,68 @@ mod tests {
         }
         assert_eq!(p.values().len(), SPECS.len());
         assert_eq!(p.get("solver.time_step"), Some(ParamValue::Double(1e-4)));
+    }
+
+    /// The parameters that set a configuration quantity take the config's one range (issue 20,
+    /// item 6): a value `config check` refuses is refused here, and the reverse; the text a ROS
+    /// user reads states the same bounds. Each range's ends are accepted, a step past them not.
+    #[test]
+    fn model_parameters_use_the_configs_ranges() {
+        use crate::config as c;
+        for (name, range, text) in [
+            (
+                "solver.time_step",
+                c::TIME_STEP_RANGE,
+                "1e-6 <= value <= 1e-3 s",
+            ),
+            ("solver.hht_alpha", c::HHT_ALPHA_RANGE, "-1/3 <= value <= 0"),
+            (
+                "damping.mass_coefficient",
+                c::MASS_COEFFICIENT_RANGE,
+                "0 <= value <= 1e5 1/s",
+            ),
+            (
+                "damping.stiffness_coefficient",
+                c::STIFFNESS_COEFFICIENT_RANGE,
+                "0 <= value <= 1e-3 s",
+            ),
+            (
+                "limits.max_input_speed",
+                (1.0, c::MAX_INPUT_SPEED),
+                "1 <= value <= 10000 rad/s",
+            ),
+        ] {
+            let s = spec_of(name).unwrap();
+            assert_eq!(s.range, Some(range), "{name}");
+            assert_eq!(s.constraints, text, "{name}");
+            let mut p = set();
+            for ok in [range.0, range.1] {
+                p.apply(name, &ParamValue::Double(ok))
+                    .unwrap_or_else(|e| panic!("{name} = {ok}: {e}"));
+            }
+            for bad in [
+                range.0 - range.0.abs().max(1e-9) * 1e-3,
+                range.1 + range.1.abs().max(1e-9) * 1e-3,
+                f64::NAN,
+                f64::INFINITY,
+            ] {
+                let e = p.apply(name, &ParamValue::Double(bad)).unwrap_err();
+                assert!(e.to_string().contains(text), "{name} = {bad}: {e}");
+            }
+        }
+        // The config refuses what the parameter refuses: 1.5e-10 s (issue 20's example).
+        let mut cfg = GearboxConfig::default_preset();
+        cfg.solver.time_step = crate::units::Time(1.5e-10);
+        let e = crate::config::format_errors(&cfg.validate().unwrap_err());
+        assert!(
+            e.contains("solver.time_step") && e.contains("[1e-6, 0.001] s"),
+            "{e}"
+        );
+        let mut p = set();
+        assert!(
+            p.apply("solver.time_step", &ParamValue::Double(1.5e-10))
+                .is_err()
+        );
     }
 
     /// The torque limit's range is the one bound on |torque| (config::MAX_INPUT_TORQUE), and
@@ -999,6 +1085,52 @@ mod tests {
                 .is_err()
         );
         assert!(p.apply("nope", &ParamValue::Double(1.0)).is_err());
+    }
+
+    /// Issue 20, item 5: `use_sim_time` of a wrong type (`1`, `"yes please"`, `"true"` as a
+    /// string) in a params file is refused naming it and what is valid, as every other wrongly
+    /// typed parameter is, instead of being taken as false; a boolean is returned, and another
+    /// node's section is not ours to read. Also: a params file over the size cap is refused.
+    #[test]
+    fn params_file_use_sim_time_must_be_a_boolean() {
+        let tmp = tempfile::tempdir().unwrap();
+        let file = tmp.path().join("p.yaml");
+        let run = |body: &str| {
+            std::fs::write(&file, body).unwrap();
+            set().apply_file(&file, "gearbox_twin", "/")
+        };
+        for bad in ["1", "\"yes please\"", "\"true\"", "[true]"] {
+            let e = run(&format!(
+                "/**:\n  ros__parameters:\n    use_sim_time: {bad}\n"
+            ))
+            .unwrap_err()
+            .to_string();
+            assert!(
+                e.starts_with("parameter `use_sim_time` has type Bool; got")
+                    && e.contains("valid: true or false"),
+                "{bad}: {e}"
+            );
+        }
+        for (text, want) in [("true", Some(true)), ("false", Some(false))] {
+            let got = run(&format!(
+                "/**:\n  ros__parameters:\n    use_sim_time: {text}\n"
+            ));
+            assert_eq!(got.unwrap(), want, "{text}");
+        }
+        let other = "/**:\n  ros__parameters:\n    publish_rate: 50\nother:\n  ros__parameters:\n    use_sim_time: true\n";
+        assert_eq!(run(other).unwrap(), None);
+        let huge = format!(
+            "/**:\n  ros__parameters:\n    x: \"{}\"\n",
+            "a".repeat(2 << 20)
+        );
+        let e = run(&huge).unwrap_err().to_string();
+        assert!(
+            e.contains("larger than the maximum of 1048576 bytes"),
+            "{e}"
+        );
+        let deep = format!("/**:\n  ros__parameters:\n    x: {}\n", "[".repeat(100_000));
+        let e = run(&deep).unwrap_err().to_string();
+        assert!(e.contains("nested deeper than 64"), "{e}");
     }
 
     #[test]
