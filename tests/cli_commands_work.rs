@@ -54,7 +54,7 @@ fn config_check_validates_presets_and_names_bad_fields() {
     assert!(!ok);
     assert_eq!(
         err.trim(),
-        "error: config field `gears.face_width` = -0.001 m is out of range: valid range is > 0 m"
+        "error: config field `gears.face_width` = -0.001 m is out of range: valid range is a finite value in (0, 2] m"
     );
 }
 

@@ -199,7 +199,7 @@ fn overflowing_and_unphysical_values_are_refused_with_the_one_range() {
         (
             "input_speed: 1620 rpm",
             "input_speed: 1e6 rad/s",
-            "config field `operating_point.input_speed` = 1e6 rad/s is out of range: valid range is a finite value in [0, 1e4] rad/s",
+            "config field `operating_point.input_speed` = 1e6 rad/s is out of range: valid range is a finite value in [0, 10000] rad/s",
         ),
         (
             "density: 7595 kg/m^3",

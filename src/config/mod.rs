@@ -349,10 +349,11 @@ pub const YOUNGS_MODULUS_RANGE: (f64, f64) = (1.0e8, 1.2e12);
 /// Density [kg/m³]: 100 (9× lighter than any solid gear material) to 22 600 (osmium, the
 /// densest element).
 pub const DENSITY_RANGE: (f64, f64) = (100.0, 22_600.0);
-/// Largest bearing stiffness, translational [N/m] and rotational [N·m/rad]: 1e12, 1000× the
-/// stiffest rolling bearings (~1e9 N/m); beyond it K_eff's conditioning beside the 87.6e6 N/m
-/// planet bearings leaves no digits for the bearing forces.
-pub const MAX_BEARING_STIFFNESS: f64 = 1.0e12;
+/// Largest bearing stiffness, translational [N/m] and rotational [N·m/rad]: 1e14, 1e5× the
+/// stiffest rolling bearings (~1e9 N/m) and above the "rigid" support that stands for a held
+/// carrier in tests (1e5 × 87.6e6 = 8.8e12 N/m); beyond it K_eff's conditioning beside the
+/// 87.6e6 N/m planet bearings (a ratio past 1e6) leaves too few digits for the bearing forces.
+pub const MAX_BEARING_STIFFNESS: f64 = 1.0e14;
 /// Largest carrier mass [kg] and polar moment of inertia [kg·m²]: 1e5, a carrier heavier
 /// than 100 t belongs to no gearbox this model can describe (diameters ≤ 20 m).
 pub const MAX_CARRIER_INERTIA: f64 = 1.0e5;
