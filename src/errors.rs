@@ -200,8 +200,10 @@ pub struct RunFile {
 impl ErrorsFile {
     /// Reads an errors file; a bad field is named with its path.
     pub fn from_file(path: &std::path::Path) -> Result<ErrorsFile, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read errors file {}: {e}", path.display()))?;
+        let text = crate::files::read_text(path, crate::files::MAX_YAML_FILE_BYTES)
+            .map_err(|e| format!("errors file {}: {e}", path.display()))?;
+        crate::files::check_yaml_nesting(&text)
+            .map_err(|e| format!("errors file {}: {e}", path.display()))?;
         let de = serde_yaml_ng::Deserializer::from_str(&text);
         serde_path_to_error::deserialize(de).map_err(|e| {
             let (field, message) = crate::config::describe_path_error(&e);

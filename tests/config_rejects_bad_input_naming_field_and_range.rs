@@ -222,3 +222,32 @@ fn overflowing_and_unphysical_values_are_refused_with_the_one_range() {
         GearboxConfig::from_yaml_str(&text).unwrap_or_else(|e| panic!("{to}: {e:?}"));
     }
 }
+
+/// Issue 20, item 10: a config file is read with a stated maximum (files::MAX_YAML_FILE_BYTES,
+/// 1 MiB), so an endless device file fails at once instead of filling memory, and YAML nested
+/// deeper than files::MAX_YAML_DEPTH (64) is refused before the parser sees it (100 000
+/// brackets took 44.6 s to be refused). The errors file and the thresholds file share the
+/// reader; here the config and the errors file.
+#[test]
+fn huge_endless_and_deeply_nested_files_are_refused_before_parsing() {
+    use gearbox_twin::errors::ErrorsFile;
+    use gearbox_twin::files::{MAX_YAML_DEPTH, MAX_YAML_FILE_BYTES};
+    assert_eq!((MAX_YAML_FILE_BYTES, MAX_YAML_DEPTH), (1 << 20, 64));
+    let e = GearboxConfig::from_file(std::path::Path::new("/dev/zero")).unwrap_err();
+    assert_eq!(
+        e[0].to_string(),
+        "config file /dev/zero: it is larger than the maximum of 1048576 bytes for this kind of file"
+    );
+    let deep = format!("name: {}", "[".repeat(100_000));
+    assert_eq!(
+        errors(&deep),
+        ["config field `(document)`: line 1: nested deeper than 64 levels (the maximum accepted)"]
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("errors.yaml");
+    std::fs::write(&file, format!("planet_tangential: {}", "[".repeat(100_000))).unwrap();
+    let e = ErrorsFile::from_file(&file).unwrap_err();
+    assert!(e.contains("nested deeper than 64 levels"), "{e}");
+    let e = ErrorsFile::from_file(std::path::Path::new("/dev/zero")).unwrap_err();
+    assert!(e.contains("maximum of 1048576 bytes"), "{e}");
+}

@@ -28,7 +28,7 @@ pub const OH58_3PLANET_YAML: &str = include_str!("../../config/oh58-3planet.yaml
 /// Why a configuration was rejected. Every variant names the field.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ConfigError {
-    #[error("cannot read config file {path}: {message}")]
+    #[error("config file {path}: {message}")]
     Io { path: String, message: String },
     #[error("config field `{field}`: {message}")]
     Parse { field: String, message: String },
@@ -499,6 +499,13 @@ impl GearboxConfig {
 
     /// Parses YAML and validates every field.
     pub fn from_yaml_str(text: &str) -> Result<GearboxConfig, Vec<ConfigError>> {
+        // Screened before parsing: the parser's time grows with the nesting depth.
+        crate::files::check_yaml_nesting(text).map_err(|message| {
+            vec![ConfigError::Parse {
+                field: "(document)".into(),
+                message,
+            }]
+        })?;
         let deserializer = serde_yaml_ng::Deserializer::from_str(text);
         let config: GearboxConfig =
             serde_path_to_error::deserialize(deserializer).map_err(|e| {
@@ -511,12 +518,14 @@ impl GearboxConfig {
 
     /// Reads, parses and validates a file.
     pub fn from_file(path: &Path) -> Result<GearboxConfig, Vec<ConfigError>> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            vec![ConfigError::Io {
-                path: path.display().to_string(),
-                message: e.to_string(),
-            }]
-        })?;
+        let text = crate::files::read_text(path, crate::files::MAX_YAML_FILE_BYTES).map_err(
+            |message| {
+                vec![ConfigError::Io {
+                    path: path.display().to_string(),
+                    message,
+                }]
+            },
+        )?;
         Self::from_yaml_str(&text)
     }
 

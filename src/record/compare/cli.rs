@@ -320,10 +320,12 @@ fn resolve(
 pub fn thresholds(args: &CompareArgs) -> Result<CompareThresholds, CompareCliError> {
     let mut t = CompareThresholds::default();
     if let Some(path) = &args.thresholds {
-        let text = std::fs::read_to_string(path).map_err(|e| CompareCliError::ThresholdsFile {
-            path: path.clone(),
-            what: format!("cannot read it: {e}"),
-        })?;
+        let text = crate::files::read_text(path, crate::files::MAX_YAML_FILE_BYTES)
+            .and_then(|t| crate::files::check_yaml_nesting(&t).map(|()| t))
+            .map_err(|what| CompareCliError::ThresholdsFile {
+                path: path.clone(),
+                what,
+            })?;
         let file = ThresholdsFile::from_yaml_str(&text).map_err(|what| {
             CompareCliError::ThresholdsFile {
                 path: path.clone(),
