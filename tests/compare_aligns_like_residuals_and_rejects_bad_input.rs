@@ -214,7 +214,7 @@ fn settings_out_of_range_name_the_field_and_the_valid_range() {
     };
     assert_eq!(
         compare(&p, &m, &bad).unwrap_err().to_string(),
-        "`min_samples` = 2: valid range is ≥ 3"
+        "`min_samples` = 2: valid range is ≥ 3, ≤ 10000000"
     );
     let bad = CompareOptions {
         max_lag: 0.0,
@@ -222,8 +222,38 @@ fn settings_out_of_range_name_the_field_and_the_valid_range() {
     };
     assert_eq!(
         compare(&p, &m, &bad).unwrap_err().to_string(),
-        "`max_lag` = 0 s: valid range is finite and > 0 s"
+        "`max_lag` = 0 s: valid range is finite and > 0 s, ≤ 60 s"
     );
+    // Issue 20, item 8: both flags have a stated maximum; the maxima themselves are valid.
+    for (min_samples, max_lag, shown) in [
+        (
+            10_000_001,
+            0.1,
+            "`min_samples` = 10000001: valid range is ≥ 3, ≤ 10000000",
+        ),
+        (
+            10,
+            61.0,
+            "`max_lag` = 61 s: valid range is finite and > 0 s, ≤ 60 s",
+        ),
+    ] {
+        let bad = CompareOptions {
+            min_samples,
+            max_lag,
+            ..CompareOptions::default()
+        };
+        assert_eq!(compare(&p, &m, &bad).unwrap_err().to_string(), shown);
+    }
+    let edge = CompareOptions {
+        max_lag: 60.0,
+        ..CompareOptions::default()
+    };
+    edge.validate().unwrap();
+    let edge = CompareOptions {
+        min_samples: 10_000_000,
+        ..CompareOptions::default()
+    };
+    edge.validate().unwrap();
     let t = CompareThresholds {
         planet_nrmse: -1.0,
         ..CompareThresholds::default()

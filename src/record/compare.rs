@@ -202,21 +202,29 @@ impl Default for CompareOptions {
     }
 }
 
+/// Largest `--lag-range` [s] (see [`CompareOptions::validate`]).
+pub const MAX_LAG_RANGE: f64 = 60.0;
+/// Largest `--min-samples` [-].
+pub const MAX_MIN_SAMPLES: usize = 10_000_000;
+
 impl CompareOptions {
     /// Checks every field against its valid range.
     pub fn validate(&self) -> Result<(), CompareError> {
-        if !(self.max_lag.is_finite() && self.max_lag > 0.0) {
+        // At most 60 s: the search is cut at half the compared span anyway, and a sensor
+        // lagging a minute is a clock fault, not a lag to measure.
+        if !(self.max_lag.is_finite() && self.max_lag > 0.0 && self.max_lag <= MAX_LAG_RANGE) {
             return Err(CompareError::Setting {
                 field: "max_lag",
                 value: format!("{} s", self.max_lag),
-                valid: "finite and > 0 s",
+                valid: "finite and > 0 s, ≤ 60 s",
             });
         }
-        if self.min_samples < 3 {
+        // At most 1e7: ~3 hours of 1 kHz samples, more than any bag this reads in memory.
+        if !(3..=MAX_MIN_SAMPLES).contains(&self.min_samples) {
             return Err(CompareError::Setting {
                 field: "min_samples",
                 value: self.min_samples.to_string(),
-                valid: "≥ 3",
+                valid: "≥ 3, ≤ 10000000",
             });
         }
         if !(self.reference_load.is_finite() && self.reference_load >= 0.0) {
