@@ -54,7 +54,7 @@ fn config_check_validates_presets_and_names_bad_fields() {
     assert!(!ok);
     assert_eq!(
         err.trim(),
-        "error: config field `gears.face_width` = -0.001 m is out of range: valid range is > 0 m"
+        "error: config field `gears.face_width` = -0.001 m is out of range: valid range is a finite value in (0, 2] m"
     );
 }
 
@@ -227,7 +227,7 @@ fn simulate_writes_steps_and_summary_and_rejects_bad_flags() {
     assert_eq!(
         stderr.trim(),
         format!(
-            "error: --profile {}: point 2: `sun_speed_rad_s` = -5: valid range is ≥ 0 rad/s",
+            "error: --profile {}: point 2: `sun_speed_rad_s` = -5: valid range is a finite value in [0, 1000] rad/s",
             profile.display()
         )
     );

@@ -36,6 +36,10 @@ pub const EXIT_INPUT: u8 = 1;
 pub const EXIT_USAGE: u8 = 2;
 /// Exit code when at least one threshold is breached (the reports are written).
 pub const EXIT_BREACH: u8 = 3;
+/// Exit code when no threshold could be checked at all (every bearing not measured, too few
+/// finite samples, e.g. all-NaN predictions): a gate that judged nothing must not pass
+/// (issue 20, item 9). The reports are written; `--allow-nothing-judged` makes it exit 0.
+pub const EXIT_NOTHING_JUDGED: u8 = 4;
 
 /// Which of the two series.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -198,21 +202,29 @@ impl Default for CompareOptions {
     }
 }
 
+/// Largest `--lag-range` [s] (see [`CompareOptions::validate`]).
+pub const MAX_LAG_RANGE: f64 = 60.0;
+/// Largest `--min-samples` [-].
+pub const MAX_MIN_SAMPLES: usize = 10_000_000;
+
 impl CompareOptions {
     /// Checks every field against its valid range.
     pub fn validate(&self) -> Result<(), CompareError> {
-        if !(self.max_lag.is_finite() && self.max_lag > 0.0) {
+        // At most 60 s: the search is cut at half the compared span anyway, and a sensor
+        // lagging a minute is a clock fault, not a lag to measure.
+        if !(self.max_lag.is_finite() && self.max_lag > 0.0 && self.max_lag <= MAX_LAG_RANGE) {
             return Err(CompareError::Setting {
                 field: "max_lag",
                 value: format!("{} s", self.max_lag),
-                valid: "finite and > 0 s",
+                valid: "finite and > 0 s, ≤ 60 s",
             });
         }
-        if self.min_samples < 3 {
+        // At most 1e7: ~3 hours of 1 kHz samples, more than any bag this reads in memory.
+        if !(3..=MAX_MIN_SAMPLES).contains(&self.min_samples) {
             return Err(CompareError::Setting {
                 field: "min_samples",
                 value: self.min_samples.to_string(),
-                valid: "≥ 3",
+                valid: "≥ 3, ≤ 10000000",
             });
         }
         if !(self.reference_load.is_finite() && self.reference_load >= 0.0) {
@@ -1034,8 +1046,11 @@ impl fmt::Display for Breach {
 /// The outcome of [`judge`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Verdict {
-    /// No threshold breached.
+    /// No threshold breached and at least one checked (`judged > 0`).
     pub passed: bool,
+    /// How many threshold checks were made (metric against limit, over all bearings). Zero
+    /// means the comparison judged nothing: not a pass ([`EXIT_NOTHING_JUDGED`]).
+    pub judged: u64,
     pub breaches: Vec<Breach>,
     /// Checks that could not be made (a bearing with too few samples, an undefined
     /// correlation or lag under a limit); they do not fail the verdict.
@@ -1046,6 +1061,7 @@ pub struct Verdict {
 pub fn judge(c: &Comparison, t: &CompareThresholds) -> Verdict {
     let mut breaches = Vec::new();
     let mut not_judged = Vec::new();
+    let mut judged = 0u64;
     for b in &c.bearings {
         let Some(m) = &b.metrics else {
             if b.status == BearingStatus::TooFewSamples {
@@ -1057,6 +1073,7 @@ pub fn judge(c: &Comparison, t: &CompareThresholds) -> Verdict {
             continue;
         };
         let mut check = |metric, value: f64, limit: f64, kind, threshold| {
+            judged += 1;
             let bad = match kind {
                 LimitKind::Max => value > limit,
                 LimitKind::Min => value < limit,
@@ -1144,7 +1161,8 @@ pub fn judge(c: &Comparison, t: &CompareThresholds) -> Verdict {
         }
     }
     Verdict {
-        passed: breaches.is_empty(),
+        passed: breaches.is_empty() && judged > 0,
+        judged,
         breaches,
         not_judged,
     }
@@ -1180,10 +1198,13 @@ pub struct CompareReport {
 }
 
 impl CompareReport {
-    /// [`EXIT_PASS`] or [`EXIT_BREACH`].
+    /// [`EXIT_PASS`], [`EXIT_BREACH`], or [`EXIT_NOTHING_JUDGED`] when no threshold was
+    /// checked (a breach outranks it; there is none then).
     pub fn exit_code(&self) -> u8 {
         if self.verdict.passed {
             EXIT_PASS
+        } else if self.verdict.judged == 0 {
+            EXIT_NOTHING_JUDGED
         } else {
             EXIT_BREACH
         }
