@@ -654,18 +654,21 @@ fn study(args: StudyArgs) -> Result<(), Failure> {
             }
         }
     };
-    let held = study::findings::held(&findings);
+    let tally = study::findings::Tally::of(&findings);
     for f in &findings {
         emit(&format!(
             "{} {:<28} {}\n",
-            if f.holds { "✓" } else { "✗" },
+            f.verdict.mark(),
             f.id,
             f.evidence
         ));
+        for check in f.open_checks() {
+            emit(&format!("    {}\n", check.text));
+        }
     }
     emit(&format!(
-        "{held} of {} findings hold; {} cases in {:.1} s on {threads} threads; wrote {}/results.csv and {}/report.md\n",
-        findings.len(),
+        "findings: {}; {} cases in {:.1} s on {threads} threads; wrote {}/results.csv and {}/report.md\n",
+        tally.headline(),
         results.results.len(),
         results.wall,
         out.display(),
@@ -673,10 +676,9 @@ fn study(args: StudyArgs) -> Result<(), Failure> {
     ));
     for v in sensitivity.iter().flat_map(|s| &s.variants) {
         emit(&format!(
-            "  with {}: {} of {} hold\n",
+            "  with {}: {}\n",
             v.label,
-            study::findings::held(&v.findings),
-            v.findings.len()
+            study::findings::Tally::of(&v.findings).headline()
         ));
     }
     Ok(())

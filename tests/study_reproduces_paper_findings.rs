@@ -1,22 +1,56 @@
-//! TEST GOAL: the paper's parametric study (§3–4) is reproduced: every finding it states is
-//! checked automatically (`study::findings`), and each that does not hold is one of the
-//! disagreements the report explains (a disagreement is a finding, not something to tune
-//! away; if one starts to hold, or another fails, this test says so and the report and the
-//! issue note must be revisited). Reference: the paper's claims; thresholds in findings.rs.
-//! The study runs at `study::STUDY_TIME_STEP` (5e-5 s), where the bearing forces have
-//! converged. Issue 6's floor, at least 90% holding, is its own test below: 34 of 38 (89.5%)
-//! hold, so it is ignored until the model meets it.
+//! TEST GOAL: the paper's parametric study (§2–4) is reproduced: every statement it makes
+//! that the model can test is checked automatically (`study::findings::IDS`, each once), with
+//! a three-way verdict: held, failed, or undecided when it turns on a difference within the
+//! model's own error (the accuracy budget, docs/study/accuracy_budget.json). Each that fails
+//! or is undecided is one the report explains from its own numbers (a disagreement is a
+//! finding, not something to tune away; if one changes verdict this test says so and the
+//! report and the issue note must be revisited). Reference: the paper's claims as it states
+//! them; thresholds in findings.rs, margins from the budget. The study runs at
+//! `study::STUDY_TIME_STEP` (5e-5 s). Issue 6's floor, at least 90% of the decided findings
+//! holding, is its own test below: with the provisional budget 24 held / 8 failed / 23
+//! undecided of 55 (75% of the decided), so it is ignored until the model meets it.
 
 mod common;
 
 use gearbox_twin::study::{self, findings};
 
-/// Explained in study::report (and issue 6's note).
-const KNOWN_DISAGREEMENTS: [&str; 4] = [
+/// Failed: explained in study::report (and issue 6's note).
+const KNOWN_FAILED: [&str; 8] = [
+    "sun-stress-largest",
+    "normal4-phases",
     "sunpos4-much-higher",
     "sunpos4-planets-same",
     "sunrunout-higher",
+    "planetrunout-sun-carrier",
+    "sunthick4-symmetric-phases",
     "several-fold",
+];
+
+/// Undecided with the committed budget: each listed in the report with its margins.
+const KNOWN_UNDECIDED: [&str; 23] = [
+    "sunpos3-less-fluctuation",
+    "radial-close-to-normal",
+    "position-proportional",
+    "position4-sun-carrier-own",
+    "tangential-most-planet",
+    "tangential4-stress",
+    "four-stronger-than-three",
+    "planetrunout4-phases",
+    "planetrunout3-phases",
+    "runout-proportional",
+    "runout3-from-zero",
+    "runout4-own-gear",
+    "runout3-planet-greatest",
+    "sunthick-between",
+    "sunthick-rise-new-planet",
+    "ringthick-like-sunthick",
+    "planetthick-between",
+    "thickness-own-gear",
+    "thickness-least",
+    "own-gear-overall",
+    "errors-stronger-with-four",
+    "planet-forces-planet-errors",
+    "tangential-runout-critical",
 ];
 
 fn paper_study() -> (study::StudyResults, Vec<findings::Finding>) {
@@ -36,47 +70,67 @@ fn paper_study_at(options: study::StudyOptions) -> (study::StudyResults, Vec<fin
     (results, checked)
 }
 
-/// Issue 6's acceptance floor. Three of the four that fail rest on the ratio of the sun force
-/// under an error to its normal value, and this model's normal 4-planet sun force is a
-/// resonant response (the third mesh harmonic next to the sun's translational modes) whose
-/// size depends on the carrier mass, which the paper does not give (study::report). At
-/// other time steps: 34 of 38 at 1e-4 s, 35 at 2.5e-5 s, 33 at 1.25e-5 s (`study
-/// --time-step`), a different set at 1e-4 s. With other carriers (`study::sensitivity`,
-/// tests/study_sensitivity_to_the_carrier.rs): 31 to 35 of 38.
+/// Issue 6's acceptance floor, on the decided findings (issue 15): at least 90% of those that
+/// held or failed held. Measured with the provisional budget, carrier on its bearing: 24 held
+/// / 8 failed / 23 undecided of 55, 75% of the decided. Three of the failures rest on the
+/// ratio of the sun force under an error to its normal value, and this model's normal
+/// 4-planet sun force is a resonant response (the third mesh harmonic next to the sun's
+/// translational modes) whose size depends on the carrier, which the paper does not give
+/// (study::report).
 #[test]
-#[ignore = "issue 6: 34 of 38 findings (89.5%) hold, below the 90% floor"]
-fn at_least_90_percent_of_the_findings_hold() {
+#[ignore = "issue 6/15: 24 of 32 decided findings (75%) hold, below the 90% floor"]
+fn at_least_90_percent_of_the_decided_findings_hold() {
     let (_, checked) = paper_study();
-    let held = checked.iter().filter(|f| f.holds).count();
-    assert!(
-        10 * held >= 9 * checked.len(),
-        "{held} of {}",
-        checked.len()
-    );
+    let tally = findings::Tally::of(&checked);
+    assert!(tally.meets_floor(), "{}", tally.headline());
 }
 
 #[test]
 fn the_papers_findings_hold_or_are_explained() {
     let (results, checked) = paper_study();
-    assert_eq!(checked.len(), 38, "every finding is checked");
+    let ids: Vec<&str> = checked.iter().map(|f| f.id).collect();
+    assert_eq!(
+        ids,
+        findings::IDS,
+        "every finding is checked, once, in order"
+    );
     for f in &checked {
-        let expected = !KNOWN_DISAGREEMENTS.contains(&f.id);
+        let expected = if KNOWN_FAILED.contains(&f.id) {
+            findings::Verdict::Failed
+        } else if KNOWN_UNDECIDED.contains(&f.id) {
+            findings::Verdict::Undecided
+        } else {
+            findings::Verdict::Held
+        };
+        let open: Vec<&str> = f.open_checks().map(|c| c.text.as_str()).collect();
         assert_eq!(
-            f.holds,
+            f.verdict,
             expected,
-            "{} {}: {} — {}",
-            if f.holds { "now holds" } else { "fails" },
+            "{} is now {}: {} — {} — {}",
             f.id,
+            f.verdict.word(),
             f.claim,
-            f.evidence
+            f.evidence,
+            open.join("; ")
         );
     }
-    // The report names every finding and explains every ✗.
+    // The report names every finding and explains every ✗ and every ? from its own
+    // comparisons (numbers and margins).
     let report = study::report::markdown(&results, &checked, None, &[]);
     for f in &checked {
         assert!(report.contains(f.id), "{}", f.id);
+        if f.verdict != findings::Verdict::Held {
+            let line = report
+                .lines()
+                .find(|l| l.starts_with(&format!("- **{}**: ", f.id)))
+                .unwrap_or_else(|| panic!("{} has no explanation", f.id));
+            for c in f.open_checks() {
+                assert!(line.contains(&c.text), "{}: {line}", f.id);
+            }
+        }
     }
-    assert!(!report.contains("not analysed yet"), "{report}");
+    let tally = findings::Tally::of(&checked);
+    assert!(report.contains(&format!("**Findings: {}.**", tally.headline())));
     // Every figure of the paper's list is drawn: Figs 2–8, 11–13, 16, 17 and the trend charts
     // of Figs 9, 14, 18 (4 planets, against the error size) and 10, 15, 19 (3 planets, across
     // the error kinds).
@@ -110,6 +164,7 @@ fn every_disagreement_is_explained_at_the_real_time_step_too() {
         "the report says the step is too coarse"
     );
     for f in checked.iter().filter(|f| !f.holds) {
+        // Failed and undecided alike.
         assert!(
             report.contains(&format!("- **{}**: ", f.id)),
             "{} has no explanation",

@@ -1,10 +1,224 @@
-//! The paper's findings (§3–4) as automated checks on a study's results. Each check states
+//! The paper's findings (§2–4) as automated checks on a study's results. Each check states
 //! the paper's claim, the numbers that decide it and the threshold that turns the words of the
-//! paper ("much higher", "the same", "in phase") into a test; thresholds are fixed here, not
-//! tuned per result. A finding whose cases were not run is left out.
+//! paper ("much higher", "the same", "in phase", "always") into a test; one word has one
+//! threshold everywhere, and thresholds are fixed here, not tuned per result. A finding whose
+//! cases were not run is left out.
+//!
+//! Every number a finding compares carries the error the accuracy budget gives its kind
+//! ([`super::budget::AccuracyBudget`]: planet means, planet peaks, sun and carrier forces,
+//! stresses, load sharing, correlations), propagated linearly (worst case) through the
+//! ratios, differences and spreads the finding forms ([`Est`]). A comparison is decided only
+//! when the two sides differ by more than their errors together; otherwise it, and the
+//! finding, is *undecided* ([`Verdict`]), counted apart from those that held or failed.
 
+use super::budget::AccuracyBudget;
 use super::{CaseResult, ErrorKind, StudyResults};
 use serde::Serialize;
+use std::ops::{Add, Div, Mul, Sub};
+
+/// What a finding or one of its comparisons came to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    Held,
+    Failed,
+    /// The comparison turns on a difference within the results' own error.
+    Undecided,
+}
+
+impl Verdict {
+    /// ✓, ✗ or ? (the report's marks).
+    pub fn mark(self) -> &'static str {
+        match self {
+            Verdict::Held => "✓",
+            Verdict::Failed => "✗",
+            Verdict::Undecided => "?",
+        }
+    }
+
+    pub fn word(self) -> &'static str {
+        match self {
+            Verdict::Held => "held",
+            Verdict::Failed => "failed",
+            Verdict::Undecided => "undecided",
+        }
+    }
+
+    /// Both (three-valued): failed if either failed, else undecided if either is, else held.
+    pub fn and(self, other: Verdict) -> Verdict {
+        use Verdict::*;
+        match (self, other) {
+            (Failed, _) | (_, Failed) => Failed,
+            (Undecided, _) | (_, Undecided) => Undecided,
+            _ => Held,
+        }
+    }
+
+    /// Either (three-valued): held if either held, else undecided if either is, else failed.
+    pub fn or(self, other: Verdict) -> Verdict {
+        !(!self).and(!other)
+    }
+}
+
+/// The opposite claim: held ↔ failed, undecided stays.
+impl std::ops::Not for Verdict {
+    type Output = Verdict;
+    fn not(self) -> Verdict {
+        match self {
+            Verdict::Held => Verdict::Failed,
+            Verdict::Failed => Verdict::Held,
+            Verdict::Undecided => Verdict::Undecided,
+        }
+    }
+}
+
+/// The claim `value > limit` where the difference is known to within `margin` (≥ 0): held
+/// when it exceeds the margin, failed when it falls short by more than the margin, undecided
+/// in between. A non-finite value fails.
+pub fn decide(value: f64, limit: f64, margin: f64) -> Verdict {
+    if !(value.is_finite() && limit.is_finite() && margin.is_finite()) {
+        return Verdict::Failed;
+    }
+    let d = value - limit;
+    if d > margin {
+        Verdict::Held
+    } else if -d > margin {
+        Verdict::Failed
+    } else {
+        Verdict::Undecided
+    }
+}
+
+/// A result with the bound of its error, `v ± e` (e ≥ 0, absolute). Arithmetic propagates
+/// the bound to first order, linearly (the worst case: errors are not assumed to cancel).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Est {
+    pub v: f64,
+    pub e: f64,
+}
+
+impl Est {
+    /// `v` known to the relative error `rel`.
+    pub fn rel(v: f64, rel: f64) -> Est {
+        Est {
+            v,
+            e: rel * v.abs(),
+        }
+    }
+
+    /// A threshold or a count: no error.
+    pub fn exact(v: f64) -> Est {
+        Est { v, e: 0.0 }
+    }
+
+    pub fn abs(self) -> Est {
+        Est {
+            v: self.v.abs(),
+            e: self.e,
+        }
+    }
+
+    /// The larger / smaller of two, with its own error.
+    pub fn max(self, o: Est) -> Est {
+        if o.v > self.v { o } else { self }
+    }
+
+    pub fn min(self, o: Est) -> Est {
+        if o.v < self.v { o } else { self }
+    }
+
+    /// `self > o`, decided outside both errors.
+    pub fn gt(self, o: Est) -> Verdict {
+        decide(self.v, o.v, self.e + o.e)
+    }
+
+    /// `(max − min) / mean of max and min` of `values` (how far apart "the same" values are).
+    pub fn spread(values: &[Est]) -> Est {
+        let max = values.iter().copied().fold(Est::exact(f64::MIN), Est::max);
+        let min = values.iter().copied().fold(Est::exact(f64::MAX), Est::min);
+        (max - min) / ((max + min) * 0.5).abs()
+    }
+
+    fn show(self) -> String {
+        if self.e == 0.0 {
+            num(self.v)
+        } else {
+            format!("{} ± {}", num(self.v), num(self.e))
+        }
+    }
+}
+
+impl Add for Est {
+    type Output = Est;
+    fn add(self, o: Est) -> Est {
+        Est {
+            v: self.v + o.v,
+            e: self.e + o.e,
+        }
+    }
+}
+
+impl Sub for Est {
+    type Output = Est;
+    fn sub(self, o: Est) -> Est {
+        Est {
+            v: self.v - o.v,
+            e: self.e + o.e,
+        }
+    }
+}
+
+impl Mul for Est {
+    type Output = Est;
+    fn mul(self, o: Est) -> Est {
+        Est {
+            v: self.v * o.v,
+            e: self.v.abs() * o.e + o.v.abs() * self.e,
+        }
+    }
+}
+
+impl Mul<f64> for Est {
+    type Output = Est;
+    fn mul(self, k: f64) -> Est {
+        Est {
+            v: self.v * k,
+            e: self.e * k.abs(),
+        }
+    }
+}
+
+impl Div for Est {
+    type Output = Est;
+    fn div(self, o: Est) -> Est {
+        let v = self.v / o.v;
+        Est {
+            v,
+            e: (self.e + v.abs() * o.e) / o.v.abs(),
+        }
+    }
+}
+
+/// Four significant digits, plain notation where it reads (the evidence texts).
+fn num(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let digits = (3 - x.abs().log10().floor() as i32).clamp(0, 8) as usize;
+    if x.abs() >= 1e-3 {
+        format!("{x:.digits$}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// One comparison of a finding, with its numbers, margin and verdict.
+#[derive(Debug, Clone, Serialize)]
+pub struct Check {
+    pub verdict: Verdict,
+    /// E.g. `sun mean / normal: 1.21 ± 0.27 > 3`.
+    pub text: String,
+}
 
 /// One checked finding.
 #[derive(Debug, Clone, Serialize)]
@@ -13,30 +227,206 @@ pub struct Finding {
     pub id: &'static str,
     /// The paper's claim.
     pub claim: &'static str,
+    /// Every comparison's verdict together ([`Verdict::and`]).
+    pub verdict: Verdict,
+    /// `verdict == Verdict::Held` (for callers that only ask whether it held).
     pub holds: bool,
     /// The numbers that decide it, and the threshold.
     pub evidence: String,
+    /// The comparisons, each with its margin.
+    pub checks: Vec<Check>,
+}
+
+impl Finding {
+    /// The comparisons that did not hold (what a failed or undecided finding turns on).
+    pub fn open_checks(&self) -> impl Iterator<Item = &Check> {
+        self.checks.iter().filter(|c| c.verdict != Verdict::Held)
+    }
+}
+
+/// How many findings held, failed and were undecided.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct Tally {
+    pub held: usize,
+    pub failed: usize,
+    pub undecided: usize,
+}
+
+impl Tally {
+    pub fn of(findings: &[Finding]) -> Tally {
+        let mut t = Tally::default();
+        for f in findings {
+            match f.verdict {
+                Verdict::Held => t.held += 1,
+                Verdict::Failed => t.failed += 1,
+                Verdict::Undecided => t.undecided += 1,
+            }
+        }
+        t
+    }
+
+    pub fn total(&self) -> usize {
+        self.held + self.failed + self.undecided
+    }
+
+    /// Findings decided either way.
+    pub fn decided(&self) -> usize {
+        self.held + self.failed
+    }
+
+    /// Issue 6's floor: at least 90% of the decided findings hold (false with none decided).
+    pub fn meets_floor(&self) -> bool {
+        self.decided() > 0 && 10 * self.held >= 9 * self.decided()
+    }
+
+    /// "30 held / 2 failed / 6 undecided of 38".
+    pub fn headline(&self) -> String {
+        format!(
+            "{} held / {} failed / {} undecided of {}",
+            self.held,
+            self.failed,
+            self.undecided,
+            self.total()
+        )
+    }
 }
 
 /// How many of `findings` hold.
 pub fn held(findings: &[Finding]) -> usize {
-    findings.iter().filter(|f| f.holds).count()
+    Tally::of(findings).held
 }
+
+/// The comparisons of one finding, as they are made.
+#[derive(Default)]
+struct Judge {
+    checks: Vec<Check>,
+}
+
+impl Judge {
+    fn push(&mut self, verdict: Verdict, text: String) {
+        self.checks.push(Check { verdict, text });
+    }
+
+    /// Claim `a > b`.
+    fn gt(&mut self, what: &str, a: Est, b: Est) {
+        let v = a.gt(b);
+        self.push(
+            v,
+            format!("{what}: {} > {} {}", a.show(), b.show(), v.mark()),
+        );
+    }
+
+    /// Claim `a < b`.
+    fn lt(&mut self, what: &str, a: Est, b: Est) {
+        let v = b.gt(a);
+        self.push(
+            v,
+            format!("{what}: {} < {} {}", a.show(), b.show(), v.mark()),
+        );
+    }
+
+    /// Claim `lo < r < hi`.
+    fn within(&mut self, what: &str, r: Est, lo: f64, hi: f64) {
+        let v = r.gt(Est::exact(lo)).and(Est::exact(hi).gt(r));
+        self.push(
+            v,
+            format!(
+                "{what}: {} < {} < {} {}",
+                num(lo),
+                r.show(),
+                num(hi),
+                v.mark()
+            ),
+        );
+    }
+
+    fn verdict(&self) -> Verdict {
+        self.checks
+            .iter()
+            .fold(Verdict::Held, |v, c| v.and(c.verdict))
+    }
+}
+
+/// Every finding's id, in the order [`check_all`] reports them.
+pub const IDS: [&str; 55] = [
+    "sun-stress-largest",
+    "normal4-steady",
+    "normal4-sun-carrier-small",
+    "normal4-phases",
+    "normal4-ls",
+    "normal4-mesh-frequency",
+    "normal3-identical",
+    "sunpos4-much-higher",
+    "sunpos3-much-higher",
+    "sunpos4-modulated",
+    "sunpos4-planets-same",
+    "sunpos3-less-fluctuation",
+    "ringpos-like-sunpos",
+    "radial-close-to-normal",
+    "tangential4-p1-highest",
+    "tangential3-p1-highest",
+    "position-proportional",
+    "position4-sun-carrier-own",
+    "tangential-most-planet",
+    "tangential4-stress",
+    "four-stronger-than-three",
+    "sunrunout-higher",
+    "sunrunout-planets",
+    "sunrunout-like-sunpos",
+    "sunrunout3-trends",
+    "ringrunout-like-sunrunout",
+    "planetrunout-zero",
+    "planetrunout-sun-carrier",
+    "planetrunout-planets",
+    "planetrunout4-phases",
+    "planetrunout3-phases",
+    "runout-proportional",
+    "runout3-from-zero",
+    "runout4-own-gear",
+    "runout3-planet-greatest",
+    "sunthick-between",
+    "sunthick-rise-new-planet",
+    "sunthick4-planets-same",
+    "sunthick4-symmetric-phases",
+    "sunthick-max-ls",
+    "sunthick3-phases",
+    "ringthick-like-sunthick",
+    "planetthick-between",
+    "planetthick4-order",
+    "planetthick3",
+    "thickness-own-gear",
+    "thickness-least",
+    "own-gear-overall",
+    "planet-errors-hinder-ls",
+    "errors-stronger-with-four",
+    "planets-much-greater",
+    "planet-forces-planet-errors",
+    "tangential-runout-critical",
+    "several-fold",
+    "radial-little-effect",
+];
 
 const E25: f64 = 25e-6;
 const E50: f64 = 50e-6;
 
-/// "Much higher / much smaller": a factor of 3.
+/// "Much higher / much smaller / much larger": a factor of 3.
 pub(super) const MUCH: f64 = 3.0;
-/// "The same" mean: within 1%; "the same" peak or peak-to-peak: within 5%.
+/// "The same" (and "almost the same") mean: within 1%; peak or peak-to-peak: within 5%.
 const SAME_MEAN: f64 = 0.01;
 const SAME_PEAK: f64 = 0.05;
-/// "In phase": correlation of the mesh-averaged signals above 0.8.
+/// "In phase" / "the same phases": correlation of the mesh-averaged signals above 0.8;
+/// "different phases": below it.
 const IN_PHASE: f64 = 0.8;
-/// "About the same" / "like": within a factor of 2.
+/// "About the same" / "like" / "similar magnitudes": within a factor of 2.
 const ALIKE: f64 = 2.0;
 /// "In proportion": the 50 µm increment over normal is 2 ± 0.4 times the 25 µm one.
 const PROPORTION: (f64, f64) = (1.6, 2.4);
+/// "Always": in at least 95% of the steps.
+const ALWAYS: f64 = 0.95;
+/// "Zero" sun and carrier forces: below 1% of a planet's mean force; "decreased to zero"
+/// (a minimum of a fluctuating force): below 15% of its maximum.
+const ZERO: f64 = 0.01;
+const FALLS_TO_ZERO: f64 = 0.15;
 
 /// The signal averaged over one mesh period (centred moving average): what remains is the
 /// modulation at the carrier rotation and slower.
@@ -145,33 +535,138 @@ fn averaged_p2p(r: &CaseResult, i: usize) -> f64 {
     super::Stat::of(core).peak_to_peak
 }
 
-struct Checker<'a> {
-    s: &'a StudyResults,
+struct Checker {
     out: Vec<Finding>,
 }
 
-impl<'a> Checker<'a> {
-    fn add(&mut self, id: &'static str, claim: &'static str, check: Option<(bool, String)>) {
-        if let Some((holds, evidence)) = check {
+impl Checker {
+    fn add(&mut self, id: &'static str, claim: &'static str, check: Option<(Judge, String)>) {
+        debug_assert!(IDS.contains(&id), "{id} is not in IDS");
+        if let Some((judge, evidence)) = check {
+            let verdict = judge.verdict();
             self.out.push(Finding {
                 id,
                 claim,
-                holds,
+                verdict,
+                holds: verdict == Verdict::Held,
                 evidence,
+                checks: judge.checks,
             });
         }
     }
-    fn r(&self, planets: usize, kind: ErrorKind, size: f64) -> Option<&'a CaseResult> {
-        self.s.get(planets, kind, size)
-    }
 }
 
-/// Checks every finding whose cases are in `s`.
+/// The verdict of a claim that must hold "always": held when at least [`ALWAYS`] of the
+/// `steps` decide it held, failed when more than 1 − [`ALWAYS`] decide it failed.
+fn always(j: &mut Judge, what: &str, steps: impl Iterator<Item = Verdict>) {
+    let (mut n, mut held, mut failed) = (0usize, 0usize, 0usize);
+    for v in steps {
+        n += 1;
+        match v {
+            Verdict::Held => held += 1,
+            Verdict::Failed => failed += 1,
+            Verdict::Undecided => {}
+        }
+    }
+    let share = |k: usize| k as f64 / n.max(1) as f64;
+    let v = if n == 0 {
+        Verdict::Undecided
+    } else if share(held) >= ALWAYS {
+        Verdict::Held
+    } else if share(failed) > 1.0 - ALWAYS {
+        Verdict::Failed
+    } else {
+        Verdict::Undecided
+    };
+    j.push(
+        v,
+        format!(
+            "{what}: held in {:.1}%, failed in {:.1}% of {n} steps (always: ≥ {:.0}%) {}",
+            100.0 * share(held),
+            100.0 * share(failed),
+            100.0 * ALWAYS,
+            v.mark()
+        ),
+    );
+}
+
+/// The sun's thickness-error run (paper §2: a quarter of the teeth from tooth 0, as
+/// [`ErrorKind::errors`] sets it): where it is against planet `i` at step `k`, in tooth
+/// pitches: tooth m of the sun faces the planet when this is m, so the run faces it between
+/// 0 and `run − 1`; it decreases as the sun turns forward against the carrier.
+fn run_offset(r: &CaseResult, k: usize, i: usize) -> f64 {
+    let z = r.series.sun_teeth as f64;
+    let pitch = 2.0 * std::f64::consts::PI / z;
+    ((r.series.planet_angles[i] - r.series.sun_relative_angle[k]) / pitch).rem_euclid(z)
+}
+
+fn sun_run_teeth(r: &CaseResult) -> f64 {
+    (r.series.sun_teeth as f64 / 4.0).round()
+}
+
+/// Checks every finding whose cases are in `s`, against the committed accuracy budget.
 pub fn check_all(s: &StudyResults) -> Vec<Finding> {
+    check_all_with(s, &AccuracyBudget::committed())
+}
+
+/// Checks every finding whose cases are in `s`, each number known to the error `b` gives its
+/// kind.
+pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
     use ErrorKind::*;
-    let mut c = Checker { s, out: Vec::new() };
+    let mut c = Checker { out: Vec::new() };
     let n4 = s.normal(4);
     let n3 = s.normal(3);
+    // The budget's kinds of result.
+    let pm = |v: f64| Est::rel(v, b.planet_mean);
+    let pp = |v: f64| Est::rel(v, b.planet_peak);
+    let scm = |v: f64| Est::rel(v, b.sun_carrier_mean);
+    let scp = |v: f64| Est::rel(v, b.sun_carrier_peak_to_peak);
+    let st = |v: f64| Est::rel(v, b.stress);
+    let ls = |v: f64| Est::rel(v, b.load_sharing);
+    let lsm = |v: f64| Est::rel(v, b.planet_mean);
+    let corr = |v: f64| Est {
+        v,
+        e: b.correlation,
+    };
+    let x = Est::exact;
+    let spread_of = |v: &[f64], f: &dyn Fn(f64) -> Est| {
+        Est::spread(&v.iter().map(|&y| f(y)).collect::<Vec<_>>())
+    };
+    let peak_planet = |r: &CaseResult| r.metrics.planets.iter().map(|p| p.max).fold(0.0, f64::max);
+    let position = [SunPosition, RingPosition, PlanetRadial, PlanetTangential];
+    let runouts = [SunRunout, RingRunout, PlanetRunout];
+    let thicknesses = [SunThickness, RingThickness, PlanetThickness];
+    // "Position and runout errors" beside which thickness errors are small: all but the
+    // planet radial error, which the paper itself finds close to normal.
+    let strong = [
+        SunPosition,
+        RingPosition,
+        PlanetTangential,
+        SunRunout,
+        RingRunout,
+        PlanetRunout,
+    ];
+
+    // §2: the sun's stresses are the largest of any gear.
+    c.add(
+        "sun-stress-largest",
+        "The maximum stresses of the sun gear were always larger than those of the other gears (§2; largest |principal fillet stress| of each gear, every case).",
+        (!s.results.is_empty()).then(|| {
+            let mut j = Judge::default();
+            let mut worst: Option<(f64, String)> = None;
+            for r in &s.results {
+                let m = &r.metrics;
+                let other = m.planet_abs_stress.iter().copied().fold(m.ring_abs_stress, f64::max);
+                j.gt(&format!("{} sun vs largest other [MPa]", r.case.name()), st(m.sun_abs_stress * 1e-6), st(other * 1e-6));
+                let q = m.sun_abs_stress / other;
+                if worst.as_ref().is_none_or(|w| q < w.0) {
+                    worst = Some((q, format!("{}: sun {:.1} MPa, ring {:.1} MPa, planets {} MPa", r.case.name(), m.sun_abs_stress * 1e-6, m.ring_abs_stress * 1e-6, list(&m.planet_abs_stress.iter().map(|v| v * 1e-6).collect::<Vec<_>>(), 1))));
+                }
+            }
+            let (q, text) = worst.unwrap_or_default();
+            (j, format!("least sun / other ratio ×{q:.3} in {text}"))
+        }),
+    );
 
     // Normal, 4 planets.
     c.add(
@@ -181,14 +676,10 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
             let a = averaged(n, 0);
             let h = a.len() / 2;
             let (m1, m2) = (super::Stat::of(&a[..h]).mean, super::Stat::of(&a[h..]).mean);
-            let d = (m1 - m2).abs() / m2;
-            (
-                d < SAME_MEAN,
-                format!(
-                    "planet 1 mean force {m1:.1} N (first half of the revolution) vs {m2:.1} N (second half): {:.3}% < 1%",
-                    100.0 * d
-                ),
-            )
+            let d = ((pm(m1) - pm(m2)) / pm(m2)).abs();
+            let mut j = Judge::default();
+            j.lt("relative change of planet 1's mean between the halves", d, x(SAME_MEAN));
+            (j, format!("planet 1 mean force {m1:.1} N (first half of the revolution) vs {m2:.1} N (second half)"))
         }),
     );
     c.add(
@@ -197,10 +688,35 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
         n4.map(|n| {
             let p = planet_mean_force(n);
             let (sm, cm) = (n.metrics.sun.max, n.metrics.carrier.max);
+            let mut j = Judge::default();
+            j.gt("mean planet vs 3 × peak sun [N]", pm(p), scp(sm) * MUCH);
+            j.gt("mean planet vs 3 × peak carrier [N]", pm(p), scp(cm) * MUCH);
+            (j, format!("peak sun {sm:.0} N, peak carrier {cm:.0} N, mean planet {p:.0} N (much smaller: a third)"))
+        }),
+    );
+    c.add(
+        "normal4-phases",
+        "Normal, 4 planets: the planets have different phases (unequal spacing).",
+        n4.map(|n| {
+            let mut j = Judge::default();
+            let mut cs = Vec::new();
+            let p = &n.series.planets;
+            for a in 0..p.len() {
+                for b2 in a + 1..p.len() {
+                    let r = correlation(&p[a], &p[b2]);
+                    cs.push(format!("p{}–p{} {r:.2}", a + 1, b2 + 1));
+                    j.lt(
+                        &format!("correlation p{}–p{}", a + 1, b2 + 1),
+                        corr(r),
+                        x(IN_PHASE),
+                    );
+                }
+            }
             (
-                sm * MUCH < p && cm * MUCH < p,
+                j,
                 format!(
-                    "peak sun {sm:.0} N, peak carrier {cm:.0} N, mean planet {p:.0} N (threshold: peaks below a third)"
+                    "correlation of the planet forces {} (different phases: below {IN_PHASE})",
+                    cs.join(", ")
                 ),
             )
         }),
@@ -209,15 +725,22 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
         "normal4-ls",
         "Normal, 4 planets: LS about 25% each, small overload.",
         n4.map(|n| {
-            let ls: Vec<f64> = n.metrics.load_sharing.iter().map(|l| l.mean).collect();
-            let ok =
-                ls.iter().all(|l| (l - 0.25).abs() <= 0.02) && n.metrics.overload_sharing < 1.1;
+            let l: Vec<f64> = n.metrics.load_sharing.iter().map(|l| l.mean).collect();
+            let mut j = Judge::default();
+            for (i, &v) in l.iter().enumerate() {
+                j.lt(
+                    &format!("|LS{} − 25%|", i + 1),
+                    (lsm(v) - x(0.25)).abs(),
+                    x(0.02),
+                );
+            }
+            j.lt("overload sharing", ls(n.metrics.overload_sharing), x(1.1));
             (
-                ok,
+                j,
                 format!(
                     "mean LS {} %; overload sharing {:.4} (thresholds 25 ± 2%, < 1.1)",
-                    ls.iter()
-                        .map(|l| format!("{:.2}", 100.0 * l))
+                    l.iter()
+                        .map(|v| format!("{:.2}", 100.0 * v))
                         .collect::<Vec<_>>()
                         .join(", "),
                     n.metrics.overload_sharing
@@ -230,14 +753,10 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
         "Normal, 4 planets: forces fluctuate at the mesh frequency.",
         n4.map(|n| {
             let share = harmonic_share(&n.series.planets[0], n.series.dt, n.series.mesh_frequency, 5);
-            (
-                share > 0.5,
-                format!(
-                    "{:.0}% of planet 1's force variance is at the mesh frequency {:.1} Hz and its harmonics 2–5 (threshold 50%)",
-                    100.0 * share,
-                    n.series.mesh_frequency
-                ),
-            )
+            let mut j = Judge::default();
+            // The share is a ratio of the ripple's powers: known to the planet peaks' error.
+            j.gt("share of planet 1's variance at the mesh harmonics", Est { v: share, e: b.planet_peak }, x(0.5));
+            (j, format!("{:.0}% of planet 1's force variance is at the mesh frequency {:.1} Hz and its harmonics 2–5 (threshold 50%)", 100.0 * share, n.series.mesh_frequency))
         }),
     );
 
@@ -251,13 +770,12 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
                 .map(|k| spread(&n.series.planets.iter().map(|v| v[k]).collect::<Vec<_>>()))
                 .fold(0.0, f64::max);
             let (sm, cm) = (n.metrics.sun.max, n.metrics.carrier.max);
-            (
-                worst < 1e-3 && sm < 0.01 * p && cm < 0.01 * p,
-                format!(
-                    "largest planet-to-planet difference {:.4}% at any step (threshold 0.1%); peak sun {sm:.2} N, carrier {cm:.2} N (threshold 1% of {p:.0} N)",
-                    100.0 * worst
-                ),
-            )
+            let mut j = Judge::default();
+            // A symmetry of the model, which no time-step error breaks: no margin.
+            j.lt("largest planet-to-planet difference at any step (relative)", x(worst), x(1e-3));
+            j.lt("peak sun vs 1% of a planet's mean [N]", scp(sm), pm(p) * ZERO);
+            j.lt("peak carrier vs 1% of a planet's mean [N]", scp(cm), pm(p) * ZERO);
+            (j, format!("largest planet-to-planet difference {:.4}% at any step (threshold 0.1%); peak sun {sm:.2} N, carrier {cm:.2} N (zero: below 1% of {p:.0} N)", 100.0 * worst))
         }),
     );
 
@@ -271,18 +789,19 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
         c.add(
             id,
             claim,
-            s.normal(planets).zip(c.r(planets, SunPosition, E25)).map(|(n, e)| {
-                let (a, b) = (&e.metrics, &n.metrics);
-                let ok = a.sun.mean > MUCH * b.sun.mean
-                    && a.carrier.mean > MUCH * b.carrier.mean
-                    && a.sun.peak_to_peak > b.sun.peak_to_peak
-                    && a.carrier.peak_to_peak > b.carrier.peak_to_peak;
+            s.normal(planets).zip(s.get(planets, SunPosition, E25)).map(|(n, e)| {
+                let (a, bb) = (&e.metrics, &n.metrics);
+                let mut j = Judge::default();
+                j.gt("sun mean vs 3 × normal [N]", scm(a.sun.mean), scm(bb.sun.mean) * MUCH);
+                j.gt("carrier mean vs 3 × normal [N]", scm(a.carrier.mean), scm(bb.carrier.mean) * MUCH);
+                j.gt("sun p-p vs 3 × normal [N]", scp(a.sun.peak_to_peak), scp(bb.sun.peak_to_peak) * MUCH);
+                j.gt("carrier p-p vs 3 × normal [N]", scp(a.carrier.peak_to_peak), scp(bb.carrier.peak_to_peak) * MUCH);
                 (
-                    ok,
+                    j,
                     format!(
-                        "sun mean {:.0} vs {:.0} N, p-p {:.0} vs {:.0} N; carrier mean {:.0} vs {:.0} N, p-p {:.0} vs {:.0} N (means ×3, p-p higher)",
-                        a.sun.mean, b.sun.mean, a.sun.peak_to_peak, b.sun.peak_to_peak,
-                        a.carrier.mean, b.carrier.mean, a.carrier.peak_to_peak, b.carrier.peak_to_peak
+                        "sun mean {:.0} vs {:.0} N, p-p {:.0} vs {:.0} N; carrier mean {:.0} vs {:.0} N, p-p {:.0} vs {:.0} N (much higher: ×3, means and p-p alike)",
+                        a.sun.mean, bb.sun.mean, a.sun.peak_to_peak, bb.sun.peak_to_peak,
+                        a.carrier.mean, bb.carrier.mean, a.carrier.peak_to_peak, bb.carrier.peak_to_peak
                     ),
                 )
             }),
@@ -291,27 +810,36 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
     c.add(
         "sunpos4-modulated",
         "Sun position error: planet forces modulated as the planets go round.",
-        n4.zip(c.r(4, SunPosition, E25)).map(|(n, e)| {
-            let (a, b) = (averaged_p2p(e, 0), averaged_p2p(n, 0));
-            (
-                a > MUCH * b,
-                format!("planet 1's mesh-averaged force varies by {a:.0} N over the revolution, {b:.0} N in normal conditions (threshold ×3)"),
-            )
+        n4.zip(s.get(4, SunPosition, E25)).map(|(n, e)| {
+            let (a, bb) = (averaged_p2p(e, 0), averaged_p2p(n, 0));
+            let mut j = Judge::default();
+            j.gt("planet 1 carrier-rate variation vs 3 × normal [N]", pp(a), pp(bb) * MUCH);
+            (j, format!("planet 1's mesh-averaged force varies by {a:.0} N over the revolution, {bb:.0} N in normal conditions (threshold ×3)"))
         }),
     );
     c.add(
         "sunpos4-planets-same",
-        "Sun position error: all planets the same mean and peak-to-peak.",
-        c.r(4, SunPosition, E25).map(|e| {
-            let means: Vec<f64> = e.metrics.planets.iter().map(|p| p.mean).collect();
-            let p2p: Vec<f64> = e.metrics.planets.iter().map(|p| p.peak_to_peak).collect();
+        "Sun position error: all planet bearing forces and the load sharing had the same mean and peak-to-peak.",
+        s.get(4, SunPosition, E25).map(|e| {
+            let m = &e.metrics;
+            let means: Vec<f64> = m.planets.iter().map(|p| p.mean).collect();
+            let p2p: Vec<f64> = m.planets.iter().map(|p| p.peak_to_peak).collect();
+            let lmean: Vec<f64> = m.load_sharing.iter().map(|l| l.mean).collect();
+            let lp2p: Vec<f64> = m.load_sharing.iter().map(|l| l.peak_to_peak).collect();
+            let mut j = Judge::default();
+            j.lt("spread of the planet means", spread_of(&means, &pm), x(SAME_MEAN));
+            j.lt("spread of the planet p-p", spread_of(&p2p, &pp), x(SAME_PEAK));
+            j.lt("spread of the mean LS", spread_of(&lmean, &lsm), x(SAME_MEAN));
+            j.lt("spread of the LS p-p", spread_of(&lp2p, &ls), x(SAME_PEAK));
             (
-                spread(&means) < SAME_MEAN && spread(&p2p) < 3.0 * SAME_PEAK,
+                j,
                 format!(
-                    "planet means spread {:.2}% (threshold 1%), peak-to-peak {} N spread {:.1}% (threshold 15%)",
+                    "planet means spread {:.2}%, peak-to-peak {} N spread {:.1}%; LS p-p {} % spread {:.1}% (the same: 1% for means, 5% for p-p)",
                     100.0 * spread(&means),
                     list(&p2p, 0),
-                    100.0 * spread(&p2p)
+                    100.0 * spread(&p2p),
+                    list(&lp2p.iter().map(|v| 100.0 * v).collect::<Vec<_>>(), 2),
+                    100.0 * spread(&lp2p)
                 ),
             )
         }),
@@ -319,15 +847,16 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
     c.add(
         "sunpos3-less-fluctuation",
         "Sun position error, 3 planets: less fluctuation than with 4 (of the sun and carrier forces the paper's Figs 5–6 show).",
-        c.r(4, SunPosition, E25).zip(c.r(3, SunPosition, E25)).map(|(e4, e3)| {
-            let f = |st: &super::Stat| st.peak_to_peak / st.mean;
-            let (s3, s4) = (f(&e3.metrics.sun), f(&e4.metrics.sun));
-            let (c3, c4) = (f(&e3.metrics.carrier), f(&e4.metrics.carrier));
+        s.get(4, SunPosition, E25).zip(s.get(3, SunPosition, E25)).map(|(e4, e3)| {
+            let f = |st: &super::Stat| scp(st.peak_to_peak) / scm(st.mean);
+            let mut j = Judge::default();
+            j.lt("sun p-p / mean, 3 vs 4 planets", f(&e3.metrics.sun), f(&e4.metrics.sun));
+            j.lt("carrier p-p / mean, 3 vs 4 planets", f(&e3.metrics.carrier), f(&e4.metrics.carrier));
             (
-                s3 < s4 && c3 < c4,
+                j,
                 format!(
                     "peak-to-peak / mean of the sun force {:.0}% (3 planets) vs {:.0}% (4), of the carrier force {:.0}% vs {:.0}%",
-                    100.0 * s3, 100.0 * s4, 100.0 * c3, 100.0 * c4
+                    100.0 * f(&e3.metrics.sun).v, 100.0 * f(&e4.metrics.sun).v, 100.0 * f(&e3.metrics.carrier).v, 100.0 * f(&e4.metrics.carrier).v
                 ),
             )
         }),
@@ -335,21 +864,15 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
     c.add(
         "ringpos-like-sunpos",
         "Ring position error: qualitatively the same as sun position error.",
-        c.r(4, SunPosition, E25).zip(c.r(4, RingPosition, E25)).map(|(sp, rp)| {
-            let ratio = |a: f64, b: f64| a / b;
-            let (rs, rc) = (
-                ratio(rp.metrics.sun.mean, sp.metrics.sun.mean),
-                ratio(rp.metrics.carrier.mean, sp.metrics.carrier.mean),
-            );
+        s.get(4, SunPosition, E25).zip(s.get(4, RingPosition, E25)).map(|(sp, rp)| {
+            let rs = scm(rp.metrics.sun.mean) / scm(sp.metrics.sun.mean);
+            let rc = scm(rp.metrics.carrier.mean) / scm(sp.metrics.carrier.mean);
             let means: Vec<f64> = rp.metrics.planets.iter().map(|p| p.mean).collect();
-            let within = |r: f64| (1.0 / ALIKE..=ALIKE).contains(&r);
-            (
-                within(rs) && within(rc) && spread(&means) < SAME_MEAN,
-                format!(
-                    "ring/sun position: sun force mean ×{rs:.2}, carrier ×{rc:.2} (threshold ½–2); planet means spread {:.2}%",
-                    100.0 * spread(&means)
-                ),
-            )
+            let mut j = Judge::default();
+            j.within("ring / sun position, sun mean", rs, 1.0 / ALIKE, ALIKE);
+            j.within("ring / sun position, carrier mean", rc, 1.0 / ALIKE, ALIKE);
+            j.lt("spread of the planet means", spread_of(&means, &pm), x(SAME_MEAN));
+            (j, format!("ring/sun position: sun force mean ×{:.2}, carrier ×{:.2} (threshold ½–2); planet means spread {:.2}%", rs.v, rc.v, 100.0 * spread(&means)))
         }),
     );
 
@@ -357,27 +880,23 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
     c.add(
         "radial-close-to-normal",
         "Planet radial position error: close to normal, carrier force slightly higher.",
-        n4.zip(c.r(4, PlanetRadial, E25)).map(|(n, e)| {
-            let d = e
-                .metrics
-                .planets
-                .iter()
-                .zip(&n.metrics.planets)
-                .map(|(a, b)| (a.mean - b.mean).abs() / b.mean)
-                .fold(0.0, f64::max);
+        n4.zip(s.get(4, PlanetRadial, E25)).map(|(n, e)| {
+            let mut j = Judge::default();
+            let mut worst: f64 = 0.0;
+            for (i, (a, bb)) in e.metrics.planets.iter().zip(&n.metrics.planets).enumerate() {
+                let d = ((pm(a.mean) - pm(bb.mean)) / pm(bb.mean)).abs();
+                worst = worst.max(d.v);
+                j.lt(&format!("planet {} mean, relative change from normal", i + 1), d, x(SAME_MEAN));
+            }
             // The rms, not the mean magnitude: a small added force of another phase than the
             // normal case's fluctuating carrier force raises the rms but can leave the mean of
             // |F| unchanged (both are shown).
-            let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
-            let rc = rms(&e.series.carrier) / rms(&n.series.carrier);
+            let rms = |v: &[f64]| (v.iter().map(|y| y * y).sum::<f64>() / v.len() as f64).sqrt();
+            let rc = scm(rms(&e.series.carrier)) / scm(rms(&n.series.carrier));
             let mc = e.metrics.carrier.mean / n.metrics.carrier.mean;
-            (
-                d < SAME_MEAN && rc > 1.0 && rc < MUCH,
-                format!(
-                    "planet means within {:.2}% of normal (threshold 1%); carrier force rms ×{rc:.4} of normal (threshold 1–3; mean ×{mc:.4})",
-                    100.0 * d
-                ),
-            )
+            j.gt("carrier rms / normal (slightly higher)", rc, x(1.0));
+            j.lt("carrier rms / normal (but not much)", rc, x(MUCH));
+            (j, format!("planet means within {:.2}% of normal (threshold 1%); carrier force rms ×{:.4} of normal (threshold 1–3; mean ×{mc:.4})", 100.0 * worst, rc.v))
         }),
     );
     for (planets, id) in [(4, "tangential4-p1-highest"), (3, "tangential3-p1-highest")] {
@@ -388,22 +907,22 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
             } else {
                 "Planet tangential position error, 3 planets: planet 1 always carries the highest load."
             },
-            c.r(planets, PlanetTangential, E25).map(|e| {
+            s.get(planets, PlanetTangential, E25).map(|e| {
                 let means: Vec<f64> = e.metrics.planets.iter().map(|p| p.mean).collect();
+                let mut j = Judge::default();
+                for (i, &m) in means.iter().enumerate().skip(1) {
+                    j.gt(&format!("planet 1 vs planet {} mean [N]", i + 1), pm(means[0]), pm(m));
+                }
                 let series = &e.series.planets;
-                let always = (0..e.series.time.len()).filter(|&k| {
-                    let m = mesh_average_at(series, e, k);
-                    m.iter().skip(1).all(|&x| m[0] > x)
-                });
-                let share = always.count() as f64 / e.series.time.len() as f64;
-                (
-                    means.iter().skip(1).all(|&m| means[0] > m) && share > 0.95,
-                    format!(
-                        "mean planet forces {} N; planet 1's mesh-averaged force is the highest in {:.0}% of the steps (threshold 95%)",
-                        list(&means, 0),
-                        100.0 * share
-                    ),
-                )
+                always(
+                    &mut j,
+                    "planet 1's mesh-averaged force the highest",
+                    (0..e.series.time.len()).map(|k| {
+                        let m = mesh_average_at(series, e, k);
+                        m.iter().skip(1).fold(Verdict::Held, |v, &y| v.and(pm(m[0]).gt(pm(y))))
+                    }),
+                );
+                (j, format!("mean planet forces {} N", list(&means, 0)))
             }),
         );
     }
@@ -412,54 +931,89 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
         "Position errors other than planet radial raise sun and carrier forces in proportion to the error size.",
         n4.and_then(|n| {
             let mut evidence = Vec::new();
-            let mut ok = true;
+            let mut j = Judge::default();
             for kind in [SunPosition, RingPosition, PlanetTangential] {
-                let (a, b) = (c.r(4, kind, E25)?, c.r(4, kind, E50)?);
+                let (a, bb) = (s.get(4, kind, E25)?, s.get(4, kind, E50)?);
                 for (body, carrier) in [("sun", false), ("carrier", true)] {
-                    let ratio = added_force_rms(b, n, carrier) / added_force_rms(a, n, carrier);
-                    ok &= (PROPORTION.0..=PROPORTION.1).contains(&ratio);
-                    evidence.push(format!("{} {body} ×{ratio:.2}", kind.label()));
+                    let ratio = scm(added_force_rms(bb, n, carrier)) / scm(added_force_rms(a, n, carrier));
+                    j.within(&format!("{} {body}, 50 / 25 µm", kind.label()), ratio, PROPORTION.0, PROPORTION.1);
+                    evidence.push(format!("{} {body} ×{:.2}", kind.label(), ratio.v));
                 }
             }
-            Some((ok, format!("force added by the error (rms of the vector difference from normal), 50 µm / 25 µm: {} (threshold 1.6–2.4)", evidence.join("; "))))
+            Some((j, format!("force added by the error (rms of the vector difference from normal), 50 µm / 25 µm: {} (threshold 1.6–2.4)", evidence.join("; "))))
         }),
     );
-    let position = [SunPosition, RingPosition, PlanetRadial, PlanetTangential];
+    c.add(
+        "position4-sun-carrier-own",
+        "Position errors, 4 planets: the sun and carrier bearing forces were affected most by sun and carrier errors (the sun's by the sun position error, the carrier's by an error of a pin on the carrier; maximum forces, Fig. 9).",
+        position.iter().map(|&k| s.get(4, k, E25)).collect::<Option<Vec<_>>>().map(|rs| {
+            let sun: Vec<f64> = rs.iter().map(|r| r.metrics.sun.max).collect();
+            let car: Vec<f64> = rs.iter().map(|r| r.metrics.carrier.max).collect();
+            let mut j = Judge::default();
+            for k in 1..4 {
+                j.gt(&format!("sun max, sun position vs {} [N]", position[k].label()), scp(sun[0]), scp(sun[k]));
+            }
+            let pin = scp(car[2]).max(scp(car[3]));
+            for k in 0..2 {
+                j.gt(&format!("carrier max, larger pin error vs {} [N]", position[k].label()), pin, scp(car[k]));
+            }
+            (j, format!("sun max {} N and carrier max {} N under sun / ring / radial / tangential position", list(&sun, 0), list(&car, 0)))
+        }),
+    );
     c.add(
         "tangential-most-planet",
         "Planet forces and overload sharing are affected most by the planet tangential error (among position errors).",
-        position.iter().map(|&k| c.r(4, k, E25)).collect::<Option<Vec<_>>>().map(|rs| {
+        position.iter().map(|&k| s.get(4, k, E25)).collect::<Option<Vec<_>>>().map(|rs| {
             let overload: Vec<f64> = rs.iter().map(|r| r.metrics.overload_sharing).collect();
-            let peak: Vec<f64> = rs.iter().map(|r| r.metrics.planets.iter().map(|p| p.max).fold(0.0, f64::max)).collect();
-            let top = |v: &[f64]| v.iter().enumerate().fold(0, |b, (i, &x)| if x > v[b] { i } else { b });
-            (
-                top(&overload) == 3 && top(&peak) == 3,
-                format!(
-                    "overload sharing {} and peak planet force {} N for sun / ring / radial / tangential position",
-                    list(&overload, 4),
-                    list(&peak, 0)
-                ),
-            )
+            let peak: Vec<f64> = rs.iter().map(|r| peak_planet(r)).collect();
+            let mut j = Judge::default();
+            for k in 0..3 {
+                j.gt(&format!("overload, tangential vs {}", position[k].label()), ls(overload[3]), ls(overload[k]));
+                j.gt(&format!("peak planet force, tangential vs {} [N]", position[k].label()), pp(peak[3]), pp(peak[k]));
+            }
+            (j, format!("overload sharing {} and peak planet force {} N for sun / ring / radial / tangential position", list(&overload, 4), list(&peak, 0)))
         }),
     );
     c.add(
         "tangential4-stress",
-        "With 4 planets the planet tangential error raises the maximum critical stress most (among position errors) and lowers the minimum critical stress below normal.",
+        "With 4 planets the planet tangential error raises the maximum critical stress most (among position errors) and lowers the minimum critical stress below normal (critical stresses are absolute values, §2).",
         n4.and_then(|n| {
-            let rs = position.iter().map(|&k| c.r(4, k, E25)).collect::<Option<Vec<_>>>()?;
-            let max: Vec<f64> = rs.iter().map(|r| r.metrics.max_critical_stress).collect();
-            let t = &rs[3].metrics;
-            let top = max.iter().enumerate().fold(0, |b, (i, &x)| if x > max[b] { i } else { b });
+            let rs = position.iter().map(|&k| s.get(4, k, E25)).collect::<Option<Vec<_>>>()?;
+            let max: Vec<f64> = rs.iter().map(|r| r.metrics.max_critical_stress.abs() * 1e-6).collect();
+            let tmin = rs[3].metrics.min_critical_stress.abs() * 1e-6;
+            let nmin = n.metrics.min_critical_stress.abs() * 1e-6;
+            let mut j = Judge::default();
+            for k in 0..3 {
+                j.gt(&format!("max critical stress, tangential vs {} [MPa]", position[k].label()), st(max[3]), st(max[k]));
+            }
+            j.lt("|min critical stress|, tangential vs normal [MPa]", st(tmin), st(nmin));
             Some((
-                top == 3 && t.min_critical_stress < n.metrics.min_critical_stress,
+                j,
                 format!(
-                    "max critical stress {} MPa (sun / ring / radial / tangential; normal {:.1}); min critical stress {:.1} MPa vs normal {:.1} MPa",
-                    max.iter().map(|v| format!("{:.1}", v * 1e-6)).collect::<Vec<_>>().join(", "),
-                    n.metrics.max_critical_stress * 1e-6,
-                    t.min_critical_stress * 1e-6,
-                    n.metrics.min_critical_stress * 1e-6
+                    "max critical stress {} MPa (sun / ring / radial / tangential; normal {:.1}); |min critical stress| {tmin:.1} MPa vs normal {nmin:.1} MPa",
+                    list(&max, 1),
+                    n.metrics.max_critical_stress.abs() * 1e-6
                 ),
             ))
+        }),
+    );
+    let overload_rise = |planets: usize, n: &CaseResult, kinds: &[ErrorKind]| -> Option<Est> {
+        let v: Vec<Est> = kinds
+            .iter()
+            .filter_map(|&k| s.get(planets, k, E25))
+            .map(|r| ls(r.metrics.overload_sharing) - ls(n.metrics.overload_sharing))
+            .collect();
+        (v.len() == kinds.len())
+            .then(|| v.iter().fold(x(0.0), |a, &y| a + y) * (1.0 / v.len() as f64))
+    };
+    c.add(
+        "four-stronger-than-three",
+        "The effects of position errors are stronger with 4 planets (different mesh phasing) than with 3 (same phasing).",
+        n4.zip(n3).and_then(|(a, bb)| {
+            let (e4, e3) = (overload_rise(4, a, &position)?, overload_rise(3, bb, &position)?);
+            let mut j = Judge::default();
+            j.gt("mean overload-sharing rise, 4 vs 3 planets", e4, e3);
+            Some((j, format!("mean overload-sharing increase over normal of the four position errors at 25 µm: {:.4} (4 planets) vs {:.4} (3 planets)", e4.v, e3.v)))
         }),
     );
 
@@ -467,116 +1021,154 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
     c.add(
         "sunrunout-higher",
         "Sun runout: forces much higher than normal.",
-        n4.zip(c.r(4, SunRunout, E25)).map(|(n, e)| {
-            let (rs, rc) = (
-                e.metrics.sun.mean / n.metrics.sun.mean,
-                e.metrics.carrier.mean / n.metrics.carrier.mean,
+        n4.zip(s.get(4, SunRunout, E25)).map(|(n, e)| {
+            let mut j = Judge::default();
+            j.gt(
+                "sun mean vs 3 × normal [N]",
+                scm(e.metrics.sun.mean),
+                scm(n.metrics.sun.mean) * MUCH,
+            );
+            j.gt(
+                "carrier mean vs 3 × normal [N]",
+                scm(e.metrics.carrier.mean),
+                scm(n.metrics.carrier.mean) * MUCH,
             );
             (
-                rs > MUCH && rc > MUCH,
-                format!("sun mean ×{rs:.1}, carrier mean ×{rc:.1} of normal (threshold ×3)"),
+                j,
+                format!(
+                    "sun mean ×{:.2}, carrier mean ×{:.2} of normal (threshold ×3)",
+                    e.metrics.sun.mean / n.metrics.sun.mean,
+                    e.metrics.carrier.mean / n.metrics.carrier.mean
+                ),
             )
         }),
     );
     c.add(
         "sunrunout-planets",
         "Sun runout: planets the same peak and mean, different phases, extra fluctuation at the carrier rotation.",
-        n4.zip(c.r(4, SunRunout, E25)).map(|(n, e)| {
+        n4.zip(s.get(4, SunRunout, E25)).map(|(n, e)| {
             let means: Vec<f64> = e.metrics.planets.iter().map(|p| p.mean).collect();
             let peaks: Vec<f64> = e.metrics.planets.iter().map(|p| p.max).collect();
-            let corr = correlation(&averaged(e, 0), &averaged(e, 1));
-            let (a, b) = (averaged_p2p(e, 0), averaged_p2p(n, 0));
-            (
-                spread(&means) < SAME_MEAN && spread(&peaks) < SAME_PEAK && corr < IN_PHASE && a > MUCH * b,
-                format!(
-                    "means spread {:.2}%, peaks spread {:.2}%; planets 1 and 2 correlation {corr:.2} (threshold < 0.8, not in phase); carrier-rate variation {a:.0} N vs {b:.0} N normal",
-                    100.0 * spread(&means),
-                    100.0 * spread(&peaks)
-                ),
-            )
+            let r12 = correlation(&averaged(e, 0), &averaged(e, 1));
+            let (a, bb) = (averaged_p2p(e, 0), averaged_p2p(n, 0));
+            let mut j = Judge::default();
+            j.lt("spread of the planet means", spread_of(&means, &pm), x(SAME_MEAN));
+            j.lt("spread of the planet peaks", spread_of(&peaks, &pp), x(SAME_PEAK));
+            j.lt("correlation p1–p2 (different phases)", corr(r12), x(IN_PHASE));
+            j.gt("planet 1 carrier-rate variation vs 3 × normal [N]", pp(a), pp(bb) * MUCH);
+            (j, format!("means spread {:.2}%, peaks spread {:.2}%; planets 1 and 2 correlation {r12:.2}; carrier-rate variation {a:.0} N vs {bb:.0} N normal", 100.0 * spread(&means), 100.0 * spread(&peaks)))
         }),
     );
     c.add(
         "sunrunout-like-sunpos",
         "Sun runout: magnitudes like those of sun position error.",
-        c.r(4, SunRunout, E25)
-            .zip(c.r(4, SunPosition, E25))
+        s.get(4, SunRunout, E25)
+            .zip(s.get(4, SunPosition, E25))
             .map(|(r, p)| {
-                let ratio = r.metrics.sun.mean / p.metrics.sun.mean;
-                (
-                    (1.0 / ALIKE..=ALIKE).contains(&ratio),
-                    format!("sun force mean ×{ratio:.2} of the sun position case (threshold ½–2)"),
-                )
-            }),
-    );
-    c.add(
-        "ringrunout-like-sunrunout",
-        "Ring runout about the same as sun runout.",
-        c.r(4, RingRunout, E25)
-            .zip(c.r(4, SunRunout, E25))
-            .map(|(r, sr)| {
-                let (a, b) = (
-                    r.metrics.sun.mean / sr.metrics.sun.mean,
-                    r.metrics.carrier.mean / sr.metrics.carrier.mean,
+                let ratio = scm(r.metrics.sun.mean) / scm(p.metrics.sun.mean);
+                let mut j = Judge::default();
+                j.within(
+                    "sun mean, sun runout / sun position",
+                    ratio,
+                    1.0 / ALIKE,
+                    ALIKE,
                 );
-                let w = |x: f64| (1.0 / ALIKE..=ALIKE).contains(&x);
                 (
-                    w(a) && w(b),
+                    j,
                     format!(
-                        "ring/sun runout: sun mean ×{a:.2}, carrier mean ×{b:.2} (threshold ½–2)"
+                        "sun force mean ×{:.2} of the sun position case (threshold ½–2)",
+                        ratio.v
                     ),
                 )
             }),
     );
     c.add(
-        "planetrunout-sun-carrier",
-        "Planet runout: sun and carrier forces fall to zero at the instants when all planets carry the same load, so their peak-to-peak is much larger than in other cases.",
-        c.r(4, PlanetRunout, E25).map(|e| {
+        "sunrunout3-trends",
+        "Sun runout, 3 planets: the same trends as with 4 (sun and carrier forces much higher than normal; planets the same peak and mean).",
+        n3.zip(s.get(3, SunRunout, E25)).map(|(n, e)| {
+            let means: Vec<f64> = e.metrics.planets.iter().map(|p| p.mean).collect();
+            let peaks: Vec<f64> = e.metrics.planets.iter().map(|p| p.max).collect();
+            let mut j = Judge::default();
+            j.gt("sun mean vs 3 × normal [N]", scm(e.metrics.sun.mean), scm(n.metrics.sun.mean) * MUCH);
+            j.gt("carrier mean vs 3 × normal [N]", scm(e.metrics.carrier.mean), scm(n.metrics.carrier.mean) * MUCH);
+            j.lt("spread of the planet means", spread_of(&means, &pm), x(SAME_MEAN));
+            j.lt("spread of the planet peaks", spread_of(&peaks, &pp), x(SAME_PEAK));
+            (j, format!("sun mean {:.0} vs {:.0} N, carrier mean {:.0} vs {:.0} N normal; planet means spread {:.2}%, peaks spread {:.2}%", e.metrics.sun.mean, n.metrics.sun.mean, e.metrics.carrier.mean, n.metrics.carrier.mean, 100.0 * spread(&means), 100.0 * spread(&peaks)))
+        }),
+    );
+    c.add(
+        "ringrunout-like-sunrunout",
+        "Ring runout about the same as sun runout.",
+        s.get(4, RingRunout, E25)
+            .zip(s.get(4, SunRunout, E25))
+            .map(|(r, sr)| {
+                let a = scm(r.metrics.sun.mean) / scm(sr.metrics.sun.mean);
+                let bb = scm(r.metrics.carrier.mean) / scm(sr.metrics.carrier.mean);
+                let mut j = Judge::default();
+                j.within("sun mean, ring / sun runout", a, 1.0 / ALIKE, ALIKE);
+                j.within("carrier mean, ring / sun runout", bb, 1.0 / ALIKE, ALIKE);
+                (
+                    j,
+                    format!(
+                        "ring/sun runout: sun mean ×{:.2}, carrier mean ×{:.2} (threshold ½–2)",
+                        a.v, bb.v
+                    ),
+                )
+            }),
+    );
+    c.add(
+        "planetrunout-zero",
+        "Planet runout: the sun and carrier forces decrease to zero at the moments when all planets carry the same load.",
+        s.get(4, PlanetRunout, E25).map(|e| {
             let m = &e.metrics;
-            let falls = m.sun.min < 0.15 * m.sun.max && m.carrier.min < 0.15 * m.carrier.max;
-            let rel = |r: &CaseResult| r.metrics.sun.peak_to_peak / r.metrics.sun.mean;
-            let others: Vec<f64> = [SunPosition, RingPosition, SunRunout, RingRunout]
-                .iter()
-                .filter_map(|&k| c.r(4, k, E25))
-                .map(rel)
-                .collect();
-            let larger = others.iter().all(|&o| rel(e) > o);
-            (
-                falls && larger,
-                format!(
-                    "sun force min/max {:.0}/{:.0} N, carrier {:.0}/{:.0} N (threshold min < 15% of max); sun p-p/mean {:.2} vs {} (sun / ring position, sun / ring runout)",
-                    m.sun.min, m.sun.max, m.carrier.min, m.carrier.max, rel(e),
-                    list(&others, 2)
-                ),
-            )
+            let mut j = Judge::default();
+            j.lt("sun min vs 15% of its max [N]", scp(m.sun.min), scp(m.sun.max) * FALLS_TO_ZERO);
+            j.lt("carrier min vs 15% of its max [N]", scp(m.carrier.min), scp(m.carrier.max) * FALLS_TO_ZERO);
+            (j, format!("sun force min/max {:.0}/{:.0} N, carrier {:.0}/{:.0} N (to zero: min below 15% of max)", m.sun.min, m.sun.max, m.carrier.min, m.carrier.max))
+        }),
+    );
+    c.add(
+        "planetrunout-sun-carrier",
+        "Planet runout: the peak-to-peak of the sun and carrier forces becomes much larger than under other conditions (raw peak-to-peak, 4 planets, every other error at 25 µm).",
+        s.get(4, PlanetRunout, E25).map(|e| {
+            let others: Vec<&CaseResult> = ErrorKind::ERRORS.iter().filter(|&&k| k != PlanetRunout).filter_map(|&k| s.get(4, k, E25)).collect();
+            let mut j = Judge::default();
+            for (body, f) in [("sun", (|r: &CaseResult| r.metrics.sun.peak_to_peak) as fn(&CaseResult) -> f64), ("carrier", |r: &CaseResult| r.metrics.carrier.peak_to_peak)] {
+                let top = others.iter().fold(x(0.0), |a, r| a.max(scp(f(r))));
+                j.gt(&format!("{body} p-p vs 3 × the largest of the other errors [N]"), scp(f(e)), top * MUCH);
+            }
+            let sun: Vec<f64> = others.iter().map(|r| r.metrics.sun.peak_to_peak).collect();
+            let car: Vec<f64> = others.iter().map(|r| r.metrics.carrier.peak_to_peak).collect();
+            (j, format!("planet runout: sun p-p {:.0} N, carrier p-p {:.0} N; other errors (paper order, without planet runout): sun {} N, carrier {} N (much larger: ×3)", e.metrics.sun.peak_to_peak, e.metrics.carrier.peak_to_peak, list(&sun, 0), list(&car, 0)))
         }),
     );
     c.add(
         "planetrunout-planets",
         "Planet runout: planets the same mean, different peak-to-peak.",
-        c.r(4, PlanetRunout, E25).map(|e| {
+        s.get(4, PlanetRunout, E25).map(|e| {
             let means: Vec<f64> = e.metrics.planets.iter().map(|p| p.mean).collect();
             let p2p: Vec<f64> = e.metrics.planets.iter().map(|p| p.peak_to_peak).collect();
-            (
-                spread(&means) < SAME_MEAN && spread(&p2p) > SAME_PEAK,
-                format!(
-                    "means spread {:.2}% (threshold 1%); peak-to-peak {} N, spread {:.1}% (threshold > 5%)",
-                    100.0 * spread(&means),
-                    list(&p2p, 0),
-                    100.0 * spread(&p2p)
-                ),
-            )
+            let mut j = Judge::default();
+            j.lt("spread of the planet means", spread_of(&means, &pm), x(SAME_MEAN));
+            j.gt("spread of the planet p-p (different)", spread_of(&p2p, &pp), x(SAME_PEAK));
+            (j, format!("means spread {:.2}% (threshold 1%); peak-to-peak {} N, spread {:.1}% (different: > 5%)", 100.0 * spread(&means), list(&p2p, 0), 100.0 * spread(&p2p)))
         }),
     );
     c.add(
         "planetrunout4-phases",
         "Planet runout, 4 planets: p1 and p3 in phase, p2 and p4 in phase; p1 the largest peak.",
-        c.r(4, PlanetRunout, E25).map(|e| {
+        s.get(4, PlanetRunout, E25).map(|e| {
             let c13 = correlation(&averaged(e, 0), &averaged(e, 2));
             let c24 = correlation(&averaged(e, 1), &averaged(e, 3));
             let peaks: Vec<f64> = e.metrics.planets.iter().map(|p| p.max).collect();
+            let mut j = Judge::default();
+            j.gt("correlation p1–p3", corr(c13), x(IN_PHASE));
+            j.gt("correlation p2–p4", corr(c24), x(IN_PHASE));
+            for (i, &p) in peaks.iter().enumerate().skip(1) {
+                j.gt(&format!("peak p1 vs p{} [N]", i + 1), pp(peaks[0]), pp(p));
+            }
             (
-                c13 > IN_PHASE && c24 > IN_PHASE && peaks.iter().skip(1).all(|&p| peaks[0] > p),
+                j,
                 format!(
                     "correlation p1–p3 {c13:.2}, p2–p4 {c24:.2} (threshold 0.8); peaks {} N",
                     list(&peaks, 0)
@@ -587,11 +1179,16 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
     c.add(
         "planetrunout3-phases",
         "Planet runout, 3 planets: p2 and p3 in phase; p1 the largest peak.",
-        c.r(3, PlanetRunout, E25).map(|e| {
+        s.get(3, PlanetRunout, E25).map(|e| {
             let c23 = correlation(&averaged(e, 1), &averaged(e, 2));
             let peaks: Vec<f64> = e.metrics.planets.iter().map(|p| p.max).collect();
+            let mut j = Judge::default();
+            j.gt("correlation p2–p3", corr(c23), x(IN_PHASE));
+            for (i, &p) in peaks.iter().enumerate().skip(1) {
+                j.gt(&format!("peak p1 vs p{} [N]", i + 1), pp(peaks[0]), pp(p));
+            }
             (
-                c23 > IN_PHASE && peaks.iter().skip(1).all(|&p| peaks[0] > p),
+                j,
                 format!(
                     "correlation p2–p3 {c23:.2} (threshold 0.8); peaks {} N",
                     list(&peaks, 0)
@@ -601,152 +1198,336 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
     );
     c.add(
         "runout-proportional",
-        "Runout raises sun and carrier forces in proportion to its size (from zero, for 3 planets).",
+        "Runout raises sun and carrier forces in proportion to its size (4 planets).",
         n4.and_then(|n| {
-            let mut ok = true;
+            let mut j = Judge::default();
             let mut evidence = Vec::new();
-            for kind in [SunRunout, RingRunout, PlanetRunout] {
-                let (a, b) = (c.r(4, kind, E25)?, c.r(4, kind, E50)?);
+            for kind in runouts {
+                let (a, bb) = (s.get(4, kind, E25)?, s.get(4, kind, E50)?);
                 for (body, carrier) in [("sun", false), ("carrier", true)] {
-                    let ratio = added_force_rms(b, n, carrier) / added_force_rms(a, n, carrier);
-                    ok &= (PROPORTION.0..=PROPORTION.1).contains(&ratio);
-                    evidence.push(format!("{} {body} ×{ratio:.2}", kind.label()));
+                    let ratio = scm(added_force_rms(bb, n, carrier)) / scm(added_force_rms(a, n, carrier));
+                    j.within(&format!("{} {body}, 50 / 25 µm", kind.label()), ratio, PROPORTION.0, PROPORTION.1);
+                    evidence.push(format!("{} {body} ×{:.2}", kind.label(), ratio.v));
                 }
             }
-            if let Some(n3) = n3 {
-                let p = planet_mean_force(n3);
-                ok &= n3.metrics.sun.mean < 0.01 * p;
-                evidence.push(format!("3 planets normal sun force {:.2} N (zero: < 1% of {p:.0} N)", n3.metrics.sun.mean));
+            Some((j, format!("force added by the error (rms of the vector difference from normal), 50 µm / 25 µm: {} (threshold 1.6–2.4)", evidence.join("; "))))
+        }),
+    );
+    c.add(
+        "runout3-from-zero",
+        "Runout, 3 planets: the sun and carrier forces, zero in normal conditions, rise when any gear has a runout error.",
+        n3.and_then(|n| {
+            let p = planet_mean_force(n);
+            let mut j = Judge::default();
+            j.lt("normal sun mean vs 1% of a planet's [N]", scm(n.metrics.sun.mean), pm(p) * ZERO);
+            j.lt("normal carrier mean vs 1% of a planet's [N]", scm(n.metrics.carrier.mean), pm(p) * ZERO);
+            let mut ev = Vec::new();
+            for kind in runouts {
+                let e = s.get(3, kind, E25)?;
+                j.gt(&format!("{} sun mean vs 1% of a planet's [N]", kind.label()), scm(e.metrics.sun.mean), pm(p) * ZERO);
+                j.gt(&format!("{} carrier mean vs 1% of a planet's [N]", kind.label()), scm(e.metrics.carrier.mean), pm(p) * ZERO);
+                ev.push(format!("{} {:.0} / {:.0} N", kind.label(), e.metrics.sun.mean, e.metrics.carrier.mean));
             }
-            Some((ok, format!("4 planets, force added by the error (rms of the vector difference from normal), 50 µm / 25 µm: {} (threshold 1.6–2.4)", evidence.join("; "))))
+            Some((j, format!("sun / carrier mean: normal {:.2} / {:.2} N; {} (zero: below 1% of {p:.0} N)", n.metrics.sun.mean, n.metrics.carrier.mean, ev.join(", "))))
         }),
     );
     c.add(
         "runout4-own-gear",
-        "With 4 planets each bearing is most affected by the runout of its own gear.",
-        [SunRunout, RingRunout, PlanetRunout].iter().map(|&k| c.r(4, k, E25)).collect::<Option<Vec<_>>>().map(|rs| {
-            let sun: Vec<f64> = rs.iter().map(|r| r.metrics.sun.peak_to_peak).collect();
-            let p1: Vec<f64> = rs.iter().map(|r| r.metrics.planets[0].peak_to_peak).collect();
-            (
-                sun[0] > sun[1].max(sun[2]) && p1[2] > p1[0].max(p1[1]),
-                format!(
-                    "sun bearing peak-to-peak {} N (largest under sun runout?) and planet 1 bearing peak-to-peak {} N (largest under planet runout?) under sun / ring / planet runout",
-                    list(&sun, 0),
-                    list(&p1, 0)
-                ),
-            )
+        "With 4 planets each bearing force is most affected by the runout of its own gear (maximum forces, Fig. 14).",
+        runouts.iter().map(|&k| s.get(4, k, E25)).collect::<Option<Vec<_>>>().map(|rs| {
+            let sun: Vec<f64> = rs.iter().map(|r| r.metrics.sun.max).collect();
+            let p1: Vec<f64> = rs.iter().map(|r| r.metrics.planets[0].max).collect();
+            let mut j = Judge::default();
+            for k in 1..3 {
+                j.gt(&format!("sun max, sun runout vs {} [N]", runouts[k].label()), scp(sun[0]), scp(sun[k]));
+            }
+            for k in 0..2 {
+                j.gt(&format!("planet 1 max, planet runout vs {} [N]", runouts[k].label()), pp(p1[2]), pp(p1[k]));
+            }
+            let sp: Vec<f64> = rs.iter().map(|r| r.metrics.sun.peak_to_peak).collect();
+            (j, format!("sun bearing max {} N (p-p {} N) and planet 1 bearing max {} N under sun / ring / planet runout", list(&sun, 0), list(&sp, 0), list(&p1, 0)))
         }),
     );
     c.add(
         "runout3-planet-greatest",
-        "With 3 planets planet runout has the greatest effect (among runouts; on the largest bearing force, the planets').",
-        [SunRunout, RingRunout, PlanetRunout].iter().map(|&k| c.r(3, k, E25)).collect::<Option<Vec<_>>>().map(|rs| {
-            let peak: Vec<f64> = rs.iter().map(|r| r.metrics.planets.iter().map(|p| p.max).fold(0.0, f64::max)).collect();
-            let overload: Vec<f64> = rs.iter().map(|r| r.metrics.overload_sharing).collect();
-            (
-                peak[2] > peak[0].max(peak[1]),
-                format!(
-                    "peak planet force {} N (overload sharing {}) under sun / ring / planet runout",
-                    list(&peak, 0),
-                    list(&overload, 4)
-                ),
-            )
+        "With 3 planets the effects of planet runout are always the greatest (among runouts; on every bearing's maximum force, Fig. 15).",
+        runouts.iter().map(|&k| s.get(3, k, E25)).collect::<Option<Vec<_>>>().map(|rs| {
+            let sun: Vec<f64> = rs.iter().map(|r| r.metrics.sun.max).collect();
+            let car: Vec<f64> = rs.iter().map(|r| r.metrics.carrier.max).collect();
+            let peak: Vec<f64> = rs.iter().map(|r| peak_planet(r)).collect();
+            let mut j = Judge::default();
+            for k in 0..2 {
+                j.gt(&format!("sun max, planet runout vs {} [N]", runouts[k].label()), scp(sun[2]), scp(sun[k]));
+                j.gt(&format!("carrier max, planet runout vs {} [N]", runouts[k].label()), scp(car[2]), scp(car[k]));
+                j.gt(&format!("peak planet force, planet runout vs {} [N]", runouts[k].label()), pp(peak[2]), pp(peak[k]));
+            }
+            (j, format!("sun max {} N, carrier max {} N, peak planet force {} N under sun / ring / planet runout", list(&sun, 0), list(&car, 0), list(&peak, 0)))
         }),
     );
 
     // Thickness.
+    let between = |kind: ErrorKind| -> Option<(Judge, String)> {
+        let (n, t) = (n4?, s.get(4, kind, E25)?);
+        let others = strong
+            .iter()
+            .map(|&k| s.get(4, k, E25))
+            .collect::<Option<Vec<_>>>()?;
+        let mut j = Judge::default();
+        let mut ev = Vec::new();
+        for (body, f) in [
+            (
+                "sun",
+                (|r: &CaseResult| r.metrics.sun.mean) as fn(&CaseResult) -> f64,
+            ),
+            ("carrier", |r: &CaseResult| r.metrics.carrier.mean),
+        ] {
+            j.gt(&format!("{body} mean vs normal [N]"), scm(f(t)), scm(f(n)));
+            let low = others.iter().fold(x(f64::MAX), |a, r| a.min(scm(f(r))));
+            j.lt(
+                &format!("{body} mean vs the smallest of the position and runout errors [N]"),
+                scm(f(t)),
+                low,
+            );
+            ev.push(format!(
+                "{body} mean {:.0} N: normal {:.0}, position and runout errors {} N",
+                f(t),
+                f(n),
+                list(&others.iter().map(|r| f(r)).collect::<Vec<_>>(), 0)
+            ));
+        }
+        Some((
+            j,
+            format!(
+                "{} (sun / ring position, planet tangential, sun / ring / planet runout)",
+                ev.join("; ")
+            ),
+        ))
+    };
     c.add(
         "sunthick-between",
-        "Sun thickness error: forces above normal but below position and runout errors.",
-        n4.and_then(|n| {
-            let (t, p, r) = (
-                c.r(4, SunThickness, E25)?,
-                c.r(4, SunPosition, E25)?,
-                c.r(4, SunRunout, E25)?,
+        "Sun thickness error: bearing forces above normal but below those of the position and runout errors.",
+        between(SunThickness),
+    );
+    c.add(
+        "sunthick-rise-new-planet",
+        "Sun thickness error: whenever the sun's erroneous teeth begin to mesh with a new planet, the sun and carrier forces increase rapidly (mesh-averaged force over the 2 mesh cycles after the run's leading tooth enters a planet's mesh against the 2 before, 4 planets).",
+        s.get(4, SunThickness, E25).map(|e| {
+            let (sun, car) = (
+                mesh_average(&e.series.sun, e.series.dt, e.series.mesh_frequency),
+                mesh_average(&e.series.carrier, e.series.dt, e.series.mesh_frequency),
             );
-            let v = |x: &CaseResult| x.metrics.sun.mean;
-            Some((
-                v(n) < v(t) && v(t) < v(p).min(v(r)),
-                format!(
-                    "sun force mean {:.0} N: normal {:.0}, sun position {:.0}, sun runout {:.0}",
-                    v(t),
-                    v(n),
-                    v(p),
-                    v(r)
-                ),
-            ))
+            // One tooth pitch of the sun against the carrier is one mesh cycle.
+            let w = ((2.0 / e.series.mesh_frequency / e.series.dt).round() as usize).max(1);
+            let entry = sun_run_teeth(e) - 0.5;
+            let len = e.series.time.len();
+            let mut j = Judge::default();
+            let mut rises = (Vec::new(), Vec::new());
+            for k in w..len.saturating_sub(w) {
+                for i in 0..e.series.planet_angles.len() {
+                    let (d0, d1) = (run_offset(e, k - 1, i), run_offset(e, k, i));
+                    if !(d0 >= entry && d1 < entry) {
+                        continue;
+                    }
+                    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+                    let (sa, sb) = (mean(&sun[k..k + w]), mean(&sun[k - w..k]));
+                    let (ca, cb) = (mean(&car[k..k + w]), mean(&car[k - w..k]));
+                    j.gt(&format!("sun, entry at planet {} t = {:.4} s [N]", i + 1, e.series.time[k]), scm(sa), scm(sb));
+                    j.gt(&format!("carrier, entry at planet {} t = {:.4} s [N]", i + 1, e.series.time[k]), scm(ca), scm(cb));
+                    rises.0.push(sa - sb);
+                    rises.1.push(ca - cb);
+                }
+            }
+            if rises.0.is_empty() {
+                j.push(Verdict::Undecided, "no entry of the run into a planet's mesh inside the record".into());
+            }
+            (j, format!("rise of the mesh-averaged sun force at each entry {} N, of the carrier force {} N", list(&rises.0, 0), list(&rises.1, 0)))
+        }),
+    );
+    c.add(
+        "sunthick4-planets-same",
+        "Sun thickness error, 4 planets: the planet bearings have almost the same mean and peak values.",
+        s.get(4, SunThickness, E25).map(|e| {
+            let means: Vec<f64> = e.metrics.planets.iter().map(|p| p.mean).collect();
+            let peaks: Vec<f64> = e.metrics.planets.iter().map(|p| p.max).collect();
+            let mut j = Judge::default();
+            j.lt("spread of the planet means", spread_of(&means, &pm), x(SAME_MEAN));
+            j.lt("spread of the planet peaks", spread_of(&peaks, &pp), x(SAME_PEAK));
+            (j, format!("means {} N spread {:.2}%; peaks {} N spread {:.2}%", list(&means, 0), 100.0 * spread(&means), list(&peaks, 0), 100.0 * spread(&peaks)))
+        }),
+    );
+    c.add(
+        "sunthick4-symmetric-phases",
+        "Sun thickness error, 4 planets: the planets at symmetric positions have the same phases (p1 and p3, p2 and p4).",
+        s.get(4, SunThickness, E25).map(|e| {
+            let c13 = correlation(&averaged(e, 0), &averaged(e, 2));
+            let c24 = correlation(&averaged(e, 1), &averaged(e, 3));
+            let mut j = Judge::default();
+            j.gt("correlation p1–p3", corr(c13), x(IN_PHASE));
+            j.gt("correlation p2–p4", corr(c24), x(IN_PHASE));
+            (j, format!("correlation of the mesh-averaged forces p1–p3 {c13:.2}, p2–p4 {c24:.2} (threshold 0.8)"))
         }),
     );
     c.add(
         "sunthick-max-ls",
-        "Sun thickness error: the planet meshing with the erroneous teeth has the maximum LS (each planet in turn).",
-        n4.zip(c.r(4, SunThickness, E25)).map(|(n, e)| {
-            let normal_peak = n.metrics.load_sharing.iter().map(|l| l.max).fold(0.0, f64::max);
-            let peaks: Vec<f64> = e.metrics.load_sharing.iter().map(|l| l.max).collect();
-            (
-                peaks.iter().all(|&p| p > normal_peak),
-                format!(
-                    "peak LS {} % against the normal peak {:.2}%",
-                    peaks.iter().map(|v| format!("{:.2}", 100.0 * v)).collect::<Vec<_>>().join(", "),
-                    100.0 * normal_peak
-                ),
-            )
+        "Sun thickness error: when a planet meshes with the erroneous teeth it has the maximum load sharing (steps where one planet alone meshes with them, a pitch clear of the run's ends; mesh-averaged LS, 4 planets).",
+        s.get(4, SunThickness, E25).map(|e| {
+            let n = e.series.planet_angles.len();
+            let lsa: Vec<Vec<f64>> = (0..n).map(|i| mesh_average(&e.series.load_sharing[i], e.series.dt, e.series.mesh_frequency)).collect();
+            let run = sun_run_teeth(e);
+            let z = e.series.sun_teeth as f64;
+            let mut j = Judge::default();
+            let steps: Vec<Verdict> = (0..e.series.time.len())
+                .filter_map(|k| {
+                    let d: Vec<f64> = (0..n).map(|i| run_offset(e, k, i)).collect();
+                    let inside: Vec<usize> = (0..n).filter(|&i| (1.0..=run - 2.0).contains(&d[i])).collect();
+                    let clear = (0..n).filter(|&i| d[i] > run + 0.5 && d[i] < z - 1.5).count();
+                    (inside.len() == 1 && clear == n - 1).then(|| {
+                        let p = inside[0];
+                        (0..n).filter(|&i| i != p).fold(Verdict::Held, |v, i| v.and(lsm(lsa[p][k]).gt(lsm(lsa[i][k]))))
+                    })
+                })
+                .collect();
+            always(&mut j, "the planet meshing with the erroneous teeth has the highest LS", steps.into_iter());
+            let peaks: Vec<f64> = e.metrics.load_sharing.iter().map(|l| 100.0 * l.max).collect();
+            (j, format!("peak LS {} %", list(&peaks, 2)))
+        }),
+    );
+    c.add(
+        "sunthick3-phases",
+        "Sun thickness error, 3 planets: the planet bearings have almost the same mean and peak values, and all planets have different phases.",
+        s.get(3, SunThickness, E25).map(|e| {
+            let means: Vec<f64> = e.metrics.planets.iter().map(|p| p.mean).collect();
+            let peaks: Vec<f64> = e.metrics.planets.iter().map(|p| p.max).collect();
+            let mut j = Judge::default();
+            j.lt("spread of the planet means", spread_of(&means, &pm), x(SAME_MEAN));
+            j.lt("spread of the planet peaks", spread_of(&peaks, &pp), x(SAME_PEAK));
+            let mut cs = Vec::new();
+            for (a, bb) in [(0, 1), (0, 2), (1, 2)] {
+                let r = correlation(&averaged(e, a), &averaged(e, bb));
+                cs.push(format!("p{}–p{} {r:.2}", a + 1, bb + 1));
+                j.lt(&format!("correlation p{}–p{} (different phases)", a + 1, bb + 1), corr(r), x(IN_PHASE));
+            }
+            (j, format!("means spread {:.2}%, peaks spread {:.2}%; correlation of the mesh-averaged forces {}", 100.0 * spread(&means), 100.0 * spread(&peaks), cs.join(", ")))
         }),
     );
     c.add(
         "ringthick-like-sunthick",
         "Ring thickness error about the same as sun thickness error.",
-        c.r(4, RingThickness, E25).zip(c.r(4, SunThickness, E25)).zip(n4).map(|((r, t), n)| {
-            let inc = |x: &CaseResult| x.metrics.carrier.mean - n.metrics.carrier.mean;
+        s.get(4, RingThickness, E25).zip(s.get(4, SunThickness, E25)).zip(n4).map(|((r, t), n)| {
+            let inc = |y: &CaseResult| scm(y.metrics.carrier.mean) - scm(n.metrics.carrier.mean);
             let ratio = inc(r) / inc(t);
-            ((1.0 / ALIKE..=ALIKE).contains(&ratio), format!("carrier force increment over normal: ring thickness ×{ratio:.2} of sun thickness (threshold ½–2)"))
+            let mut j = Judge::default();
+            j.within("carrier increment over normal, ring / sun thickness", ratio, 1.0 / ALIKE, ALIKE);
+            (j, format!("carrier force increment over normal: ring thickness ×{:.2} of sun thickness (threshold ½–2)", ratio.v))
         }),
+    );
+    c.add(
+        "planetthick-between",
+        "Planet thickness error: bearing forces above normal but below those of the position and runout errors.",
+        between(PlanetThickness),
     );
     c.add(
         "planetthick4-order",
         "Planet thickness error, 4 planets: p1 highest, p3 second, p2 and p4 lowest with the same mean and peak.",
-        c.r(4, PlanetThickness, E25).map(|e| {
+        s.get(4, PlanetThickness, E25).map(|e| {
             let m: Vec<f64> = e.metrics.planets.iter().map(|p| p.mean).collect();
             let pk: Vec<f64> = e.metrics.planets.iter().map(|p| p.max).collect();
-            let same24 = (m[1] - m[3]).abs() / m[3] < SAME_MEAN && (pk[1] - pk[3]).abs() / pk[3] < SAME_PEAK;
-            (
-                m[0] > m[2] && m[2] > m[1].max(m[3]) && same24,
-                format!(
-                    "means {} N; peaks {} N",
-                    list(&m, 0),
-                    list(&pk, 0)
-                ),
-            )
+            let mut j = Judge::default();
+            j.gt("mean p1 vs p3 [N]", pm(m[0]), pm(m[2]));
+            j.gt("mean p3 vs p2 [N]", pm(m[2]), pm(m[1]));
+            j.gt("mean p3 vs p4 [N]", pm(m[2]), pm(m[3]));
+            j.lt("spread of the means of p2 and p4", spread_of(&[m[1], m[3]], &pm), x(SAME_MEAN));
+            j.lt("spread of the peaks of p2 and p4", spread_of(&[pk[1], pk[3]], &pp), x(SAME_PEAK));
+            (j, format!("means {} N; peaks {} N", list(&m, 0), list(&pk, 0)))
         }),
     );
     c.add(
         "planetthick3",
         "Planet thickness error, 3 planets: p2 and p3 the same mean, peak and phase.",
-        c.r(3, PlanetThickness, E25).map(|e| {
-            let (a, b) = (&e.metrics.planets[1], &e.metrics.planets[2]);
-            let corr = correlation(&e.series.planets[1], &e.series.planets[2]);
+        s.get(3, PlanetThickness, E25).map(|e| {
+            let (a, bb) = (&e.metrics.planets[1], &e.metrics.planets[2]);
+            let r = correlation(&e.series.planets[1], &e.series.planets[2]);
+            let mut j = Judge::default();
+            j.lt(
+                "spread of the means of p2 and p3",
+                spread_of(&[a.mean, bb.mean], &pm),
+                x(SAME_MEAN),
+            );
+            j.lt(
+                "spread of the peaks of p2 and p3",
+                spread_of(&[a.max, bb.max], &pp),
+                x(SAME_PEAK),
+            );
+            j.gt("correlation p2–p3", corr(r), x(IN_PHASE));
             (
-                (a.mean - b.mean).abs() / b.mean < SAME_MEAN
-                    && (a.max - b.max).abs() / b.max < SAME_PEAK
-                    && corr > IN_PHASE,
+                j,
                 format!(
-                    "p2 / p3 mean {:.0} / {:.0} N, peak {:.0} / {:.0} N, correlation {corr:.3}",
-                    a.mean, b.mean, a.max, b.max
+                    "p2 / p3 mean {:.0} / {:.0} N, peak {:.0} / {:.0} N, correlation {r:.3}",
+                    a.mean, bb.mean, a.max, bb.max
                 ),
             )
         }),
     );
+    c.add(
+        "thickness-own-gear",
+        "Thickness errors: the bearing forces are most affected by an error in each related bearing's gear (maximum forces, Figs 18–19: the sun's by the sun thickness error, planet 1's by its own; 4 and 3 planets).",
+        {
+            let mut j = Judge::default();
+            let mut ev = Vec::new();
+            for planets in [4, 3] {
+                if let Some(rs) = thicknesses.iter().map(|&k| s.get(planets, k, E25)).collect::<Option<Vec<_>>>() {
+                    let sun: Vec<f64> = rs.iter().map(|r| r.metrics.sun.max).collect();
+                    let p1: Vec<f64> = rs.iter().map(|r| r.metrics.planets[0].max).collect();
+                    for k in 1..3 {
+                        j.gt(&format!("{planets}p sun max, sun thickness vs {} [N]", thicknesses[k].label()), scp(sun[0]), scp(sun[k]));
+                    }
+                    for k in 0..2 {
+                        j.gt(&format!("{planets}p planet 1 max, planet thickness vs {} [N]", thicknesses[k].label()), pp(p1[2]), pp(p1[k]));
+                    }
+                    ev.push(format!("{planets} planets: sun max {} N, planet 1 max {} N", list(&sun, 0), list(&p1, 0)));
+                }
+            }
+            (!ev.is_empty()).then(|| (j, format!("{} under sun / ring / planet thickness", ev.join("; "))))
+        },
+    );
 
-    // Overall.
+    // Overall (§4).
     c.add(
         "thickness-least",
         "Overall: thickness errors affect bearing forces least.",
         n4.and_then(|n| {
-            let inc = |k: ErrorKind| c.r(4, k, E25).map(|r| r.metrics.sun.mean - n.metrics.sun.mean + r.metrics.carrier.mean - n.metrics.carrier.mean);
-            let thick = [SunThickness, RingThickness, PlanetThickness].iter().map(|&k| inc(k)).collect::<Option<Vec<_>>>()?;
-            let other = [SunPosition, RingPosition, PlanetTangential, SunRunout, RingRunout, PlanetRunout].iter().map(|&k| inc(k)).collect::<Option<Vec<_>>>()?;
-            let (tmax, omin) = (thick.iter().cloned().fold(f64::MIN, f64::max), other.iter().cloned().fold(f64::MAX, f64::min));
-            Some((tmax < omin, format!("largest sun + carrier mean increment of a thickness error {tmax:.0} N; smallest of the position (but radial) and runout errors {omin:.0} N")))
+            let inc = |k: ErrorKind| s.get(4, k, E25).map(|r| scm(r.metrics.sun.mean) - scm(n.metrics.sun.mean) + scm(r.metrics.carrier.mean) - scm(n.metrics.carrier.mean));
+            let thick = thicknesses.iter().map(|&k| inc(k)).collect::<Option<Vec<_>>>()?;
+            let other = strong.iter().map(|&k| inc(k)).collect::<Option<Vec<_>>>()?;
+            let tmax = thick.iter().copied().fold(x(f64::MIN), Est::max);
+            let omin = other.iter().copied().fold(x(f64::MAX), Est::min);
+            let mut j = Judge::default();
+            j.lt("largest thickness increment vs smallest position / runout increment [N]", tmax, omin);
+            Some((j, format!("sun + carrier mean increment over normal: thickness errors {} N; position (but radial) and runout errors {} N", list(&thick.iter().map(|e| e.v).collect::<Vec<_>>(), 0), list(&other.iter().map(|e| e.v).collect::<Vec<_>>(), 0))))
+        }),
+    );
+    c.add(
+        "own-gear-overall",
+        "Overall: each bearing force is most affected by errors in the gear its bearing supports (4 planets, 25 µm, maximum forces: the sun's by a sun error, planet 1's by a planet 1 error).",
+        ErrorKind::ERRORS.iter().map(|&k| s.get(4, k, E25).map(|r| (k, r))).collect::<Option<Vec<_>>>().map(|rs| {
+            let sun_own = |k: ErrorKind| matches!(k, SunPosition | SunRunout | SunThickness);
+            let top = |own: &dyn Fn(ErrorKind) -> bool, f: &dyn Fn(&CaseResult) -> Est, yes: bool| {
+                rs.iter().filter(|(k, _)| own(*k) == yes).fold(x(f64::MIN), |a, (_, r)| a.max(f(r)))
+            };
+            let sun = |r: &CaseResult| scp(r.metrics.sun.max);
+            let p1 = |r: &CaseResult| pp(r.metrics.planets[0].max);
+            let planet_own = |k: ErrorKind| k.on_planet();
+            let mut j = Judge::default();
+            j.gt("sun max: largest under a sun error vs under any other [N]", top(&sun_own, &sun, true), top(&sun_own, &sun, false));
+            j.gt("planet 1 max: largest under a planet 1 error vs under any other [N]", top(&planet_own, &p1, true), top(&planet_own, &p1, false));
+            (
+                j,
+                format!(
+                    "sun max {} N; planet 1 max {} N (paper order: sun / ring position, radial, tangential, sun / ring / planet runout, sun / ring / planet thickness)",
+                    list(&rs.iter().map(|(_, r)| r.metrics.sun.max).collect::<Vec<_>>(), 0),
+                    list(&rs.iter().map(|(_, r)| r.metrics.planets[0].max).collect::<Vec<_>>(), 0)
+                ),
+            )
         }),
     );
     c.add(
@@ -755,55 +1536,130 @@ pub fn check_all(s: &StudyResults) -> Vec<Finding> {
         {
             let rs: Vec<&CaseResult> = ErrorKind::ERRORS
                 .iter()
-                .filter_map(|&k| c.r(4, k, E25))
+                .filter_map(|&k| s.get(4, k, E25))
                 .collect();
             (rs.len() == ErrorKind::ERRORS.len()).then(|| {
-                let top = rs.iter().fold(rs[0], |b, r| {
-                    if r.metrics.overload_sharing > b.metrics.overload_sharing {
+                let top = |planet: bool| {
+                    rs.iter()
+                        .filter(|r| r.case.kind.on_planet() == planet)
+                        .fold(x(f64::MIN), |a, r| a.max(ls(r.metrics.overload_sharing)))
+                };
+                let mut j = Judge::default();
+                j.gt(
+                    "largest overload sharing: planet errors vs the others",
+                    top(true),
+                    top(false),
+                );
+                let best = rs.iter().fold(rs[0], |bb, r| {
+                    if r.metrics.overload_sharing > bb.metrics.overload_sharing {
                         r
                     } else {
-                        b
+                        bb
                     }
                 });
                 (
-                    top.case.kind.on_planet(),
+                    j,
                     format!(
-                        "largest overload sharing {:.4}: {}",
-                        top.metrics.overload_sharing,
-                        top.case.name()
+                        "largest overload sharing {:.4} ({}); of the sun and ring errors {:.4}",
+                        best.metrics.overload_sharing,
+                        best.case.name(),
+                        top(false).v
                     ),
                 )
             })
         },
     );
     c.add(
-        "four-stronger-than-three",
-        "The effects of position errors are stronger with 4 planets (different mesh phasing) than with 3 (same phasing).",
-        n4.zip(n3).map(|(a, b)| {
-            let effect = |planets: usize, n: &CaseResult| {
-                let v: Vec<f64> = position.iter().filter_map(|&k| c.r(planets, k, E25)).map(|r| r.metrics.overload_sharing - n.metrics.overload_sharing).collect();
-                v.iter().sum::<f64>() / v.len().max(1) as f64
-            };
-            let (e4, e3) = (effect(4, a), effect(3, b));
-            (e4 > e3, format!("mean overload-sharing increase over normal of the four position errors at 25 µm: {e4:.4} (4 planets) vs {e3:.4} (3 planets)"))
+        "errors-stronger-with-four",
+        "Overall: the effects of errors are more dominant for the different mesh phasing system (4 planets) than for the same mesh phasing system (3) (mean overload-sharing rise over all errors at 25 µm).",
+        n4.zip(n3).and_then(|(a, bb)| {
+            let (e4, e3) = (overload_rise(4, a, &ErrorKind::ERRORS)?, overload_rise(3, bb, &ErrorKind::ERRORS)?);
+            let mut j = Judge::default();
+            j.gt("mean overload-sharing rise, 4 vs 3 planets", e4, e3);
+            Some((j, format!("mean overload-sharing increase over normal of the ten errors at 25 µm: {:.4} (4 planets) vs {:.4} (3 planets)", e4.v, e3.v)))
         }),
+    );
+    c.add(
+        "planets-much-greater",
+        "Overall: the planet bearing forces are much greater than the sun and carrier bearing forces (every case).",
+        (!s.results.is_empty()).then(|| {
+            let mut j = Judge::default();
+            let mut worst = (f64::MAX, String::new());
+            for r in &s.results {
+                let p = r.metrics.planets.iter().map(|p| p.mean).fold(f64::MAX, f64::min);
+                let other = r.metrics.sun.max.max(r.metrics.carrier.max);
+                j.gt(&format!("{}: smallest planet mean vs 3 × larger sun / carrier peak [N]", r.case.name()), pm(p), scp(other) * MUCH);
+                if p / other < worst.0 {
+                    worst = (p / other, format!("{}: smallest planet mean {p:.0} N, sun / carrier peak {:.0} / {:.0} N", r.case.name(), r.metrics.sun.max, r.metrics.carrier.max));
+                }
+            }
+            (j, format!("least ratio ×{:.1} in {} (much greater: ×3)", worst.0, worst.1))
+        }),
+    );
+    c.add(
+        "planet-forces-planet-errors",
+        "Overall: the planet bearing forces are the most sensitive to errors in the planet gear (largest planet force, 4 planets, 25 µm).",
+        {
+            let rs: Vec<&CaseResult> = ErrorKind::ERRORS.iter().filter_map(|&k| s.get(4, k, E25)).collect();
+            (rs.len() == ErrorKind::ERRORS.len()).then(|| {
+                let top = |planet: bool| rs.iter().filter(|r| r.case.kind.on_planet() == planet).fold(x(f64::MIN), |a, r| a.max(pp(peak_planet(r))));
+                let mut j = Judge::default();
+                j.gt("peak planet force: planet errors vs the others [N]", top(true), top(false));
+                (j, format!("peak planet force {} N (paper order)", list(&rs.iter().map(|r| peak_planet(r)).collect::<Vec<_>>(), 0)))
+            })
+        },
+    );
+    c.add(
+        "tangential-runout-critical",
+        "Abstract: the carrier indexing error (planet tangential position) and planet runout are the most critical factors for the planet bearing force, load sharing and critical stress (the two largest of each among the errors, 4 planets, 25 µm).",
+        {
+            let rs: Vec<&CaseResult> = ErrorKind::ERRORS.iter().filter_map(|&k| s.get(4, k, E25)).collect();
+            (rs.len() == ErrorKind::ERRORS.len()).then(|| {
+                let key = |k: ErrorKind| matches!(k, PlanetTangential | PlanetRunout);
+                let mut j = Judge::default();
+                let mut ev = Vec::new();
+                for (what, f) in [
+                    ("peak planet force [N]", (&|r: &CaseResult| pp(peak_planet(r))) as &dyn Fn(&CaseResult) -> Est),
+                    ("overload sharing", &|r: &CaseResult| ls(r.metrics.overload_sharing)),
+                    ("max critical stress [MPa]", &|r: &CaseResult| st(r.metrics.max_critical_stress.abs() * 1e-6)),
+                ] {
+                    let low = rs.iter().filter(|r| key(r.case.kind)).fold(x(f64::MAX), |a, r| a.min(f(r)));
+                    let high = rs.iter().filter(|r| !key(r.case.kind)).fold(x(f64::MIN), |a, r| a.max(f(r)));
+                    j.gt(&format!("{what}: smaller of tangential and planet runout vs largest other"), low, high);
+                    ev.push(format!("{what} {}", list(&rs.iter().map(|r| f(r).v).collect::<Vec<_>>(), 4)));
+                }
+                (j, format!("{} (paper order)", ev.join("; ")))
+            })
+        },
     );
     c.add(
         "several-fold",
         "Overall: errors can raise sun and carrier bearing forces several fold.",
         n4.map(|n| {
-            let best = s.results.iter().filter(|r| r.case.planets == 4 && r.case.kind != Normal).map(|r| {
-                ((r.metrics.sun.mean / n.metrics.sun.mean).min(r.metrics.carrier.mean / n.metrics.carrier.mean), r.case.name())
-            }).fold((0.0, String::new()), |b, x| if x.0 > b.0 { x } else { b });
-            (best.0 >= MUCH, format!("largest joint rise of the sun and carrier mean forces over normal: ×{:.1} ({}; threshold ×3)", best.0, best.1))
+            let mut v = Verdict::Failed;
+            let mut best = (0.0, String::new());
+            for r in s.results.iter().filter(|r| r.case.planets == 4 && r.case.kind != Normal) {
+                let rs = scm(r.metrics.sun.mean) / scm(n.metrics.sun.mean);
+                let rc = scm(r.metrics.carrier.mean) / scm(n.metrics.carrier.mean);
+                v = v.or(rs.gt(x(MUCH)).and(rc.gt(x(MUCH))));
+                let m = rs.min(rc);
+                if m.v > best.0 {
+                    best = (m.v, format!("{}: sun ×{} carrier ×{}", r.case.name(), rs.show(), rc.show()));
+                }
+            }
+            let mut j = Judge::default();
+            j.push(v, format!("some error raises both the sun and the carrier mean above ×3 of normal {}; the largest joint rise is in {}", v.mark(), best.1));
+            (j, format!("largest joint rise of the sun and carrier mean forces over normal: ×{:.1} ({}; threshold ×3)", best.0, best.1))
         }),
     );
     c.add(
         "radial-little-effect",
         "Overall: planet radial position error has little effect.",
-        n4.zip(c.r(4, PlanetRadial, E25)).zip(c.r(4, PlanetTangential, E25)).map(|((n, r), t)| {
-            let shift = |x: &CaseResult| x.metrics.load_sharing[0].mean - n.metrics.load_sharing[0].mean;
-            (shift(r).abs() < shift(t).abs() / 5.0, format!("planet 1 mean LS shift {:+.3}% (radial) vs {:+.3}% (tangential), threshold a fifth", 100.0 * shift(r), 100.0 * shift(t)))
+        n4.zip(s.get(4, PlanetRadial, E25)).zip(s.get(4, PlanetTangential, E25)).map(|((n, r), t)| {
+            let shift = |y: &CaseResult| (lsm(y.metrics.load_sharing[0].mean) - lsm(n.metrics.load_sharing[0].mean)).abs();
+            let mut j = Judge::default();
+            j.lt("|planet 1 mean LS shift|, radial vs a fifth of tangential", shift(r), shift(t) * 0.2);
+            (j, format!("planet 1 mean LS shift {:+.3}% (radial) vs {:+.3}% (tangential), threshold a fifth", 100.0 * (r.metrics.load_sharing[0].mean - n.metrics.load_sharing[0].mean), 100.0 * (t.metrics.load_sharing[0].mean - n.metrics.load_sharing[0].mean)))
         }),
     );
     c.out
@@ -820,4 +1676,134 @@ fn mesh_average_at(series: &[Vec<f64>], r: &CaseResult, k: usize) -> Vec<f64> {
         .iter()
         .map(|v| v[a..b].iter().sum::<f64>() / (b - a) as f64)
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use Verdict::{Failed, Held, Undecided};
+
+    /// A difference inside the margin is undecided; outside it, decided either way; the edge
+    /// itself is undecided (the margin is a bound, not a tolerance to beat by zero).
+    #[test]
+    fn a_difference_inside_its_margin_is_undecided_and_outside_decided_either_way() {
+        assert_eq!(decide(10.0, 9.0, 0.5), Held);
+        assert_eq!(decide(9.0, 10.0, 0.5), Failed);
+        assert_eq!(decide(10.0, 9.8, 0.5), Undecided);
+        assert_eq!(decide(9.8, 10.0, 0.5), Undecided);
+        assert_eq!(decide(10.5, 10.0, 0.5), Undecided);
+        assert_eq!(decide(10.0, 9.0, 0.0), Held);
+        assert_eq!(decide(f64::NAN, 9.0, 0.5), Failed);
+        // Results with errors: 415 ± 46 against 408 ± 45 (the sun force under a sun
+        // thickness error against normal, 11% each) is undecided; 493 ± 54 against
+        // 3 × 408 ± 135 fails; 19351 ± 19 against 18043 ± 18 (planet means, 0.1%) holds.
+        assert_eq!(Est::rel(415.0, 0.11).gt(Est::rel(408.0, 0.11)), Undecided);
+        assert_eq!(
+            Est::rel(493.0, 0.11).gt(Est::rel(408.0, 0.11) * 3.0),
+            Failed
+        );
+        assert_eq!(Est::rel(19351.0, 0.001).gt(Est::rel(18043.0, 0.001)), Held);
+    }
+
+    #[test]
+    fn verdicts_combine_three_valued() {
+        for v in [Held, Failed, Undecided] {
+            assert_eq!(Held.and(v), v);
+            assert_eq!(Failed.and(v), Failed);
+            assert_eq!(Failed.or(v), v);
+            assert_eq!(Held.or(v), Held);
+        }
+        assert_eq!(Undecided.and(Undecided), Undecided);
+        assert_eq!(Undecided.or(Failed), Undecided);
+        assert_eq!(!Undecided, Undecided);
+        assert_eq!(!Held, Failed);
+    }
+
+    /// First-order linear propagation: sums add absolute errors, products and quotients add
+    /// relative ones.
+    #[test]
+    fn errors_propagate_linearly() {
+        let (a, b) = (Est::rel(100.0, 0.1), Est::rel(50.0, 0.02));
+        let close = |e: Est, v: f64, err: f64| (e.v - v).abs() < 1e-9 && (e.e - err).abs() < 1e-9;
+        assert!(close(a + b, 150.0, 11.0));
+        assert!(close(a - b, 50.0, 11.0));
+        assert!(close(a * b, 5000.0, 5000.0 * 0.12));
+        assert!(close(a / b, 2.0, 2.0 * 0.12));
+        assert!(close(a * 3.0, 300.0, 30.0));
+        // Spread of 99 ± 0.099 and 101 ± 0.101 about their mean of 100 ± 0.1: (2 ± 0.2) /
+        // (100 ± 0.1) = 2% ± (0.2 + 0.02 × 0.1) / 100.
+        let s = Est::spread(&[Est::rel(99.0, 0.001), Est::rel(101.0, 0.001)]);
+        assert!(close(s, 0.02, 0.00202), "{s:?}");
+    }
+
+    #[test]
+    fn a_finding_is_as_its_worst_comparison_and_the_tally_counts_it_apart() {
+        let mut j = Judge::default();
+        j.gt("a", Est::exact(2.0), Est::exact(1.0));
+        assert_eq!(j.verdict(), Held);
+        j.lt("b", Est::rel(1.0, 0.1), Est::exact(1.05));
+        assert_eq!(j.verdict(), Undecided);
+        assert!(
+            j.checks[1].text.contains("1.000 ± 0.1000 < 1.050 ?"),
+            "{}",
+            j.checks[1].text
+        );
+        let mut c = Checker { out: Vec::new() };
+        c.add("normal4-ls", "", Some((j, String::new())));
+        let mut k = Judge::default();
+        k.gt("c", Est::exact(1.0), Est::exact(2.0));
+        c.add("normal4-steady", "", Some((k, String::new())));
+        c.add("several-fold", "", None);
+        assert_eq!(
+            c.out.len(),
+            2,
+            "a finding whose cases were not run is left out"
+        );
+        assert_eq!(c.out[0].verdict, Undecided);
+        assert!(!c.out[0].holds);
+        assert_eq!(c.out[0].open_checks().count(), 1);
+        let t = Tally::of(&c.out);
+        assert_eq!((t.held, t.failed, t.undecided), (0, 1, 1));
+        assert_eq!(t.headline(), "0 held / 1 failed / 1 undecided of 2");
+        assert!(!t.meets_floor());
+        // The floor is on the decided: 9 held, 1 failed, any number undecided meets it;
+        // 8 held, 1 failed does not.
+        let floor = |held, failed, undecided| {
+            Tally {
+                held,
+                failed,
+                undecided,
+            }
+            .meets_floor()
+        };
+        assert!(floor(9, 1, 30));
+        assert!(!floor(8, 1, 0));
+        assert!(!floor(0, 0, 5), "nothing decided meets no floor");
+    }
+
+    /// "Always": held at ≥ 95% of the steps held, failed at > 5% failed, else undecided.
+    #[test]
+    fn always_needs_95_percent_of_the_steps() {
+        let run = |held: usize, failed: usize, undecided: usize| {
+            let mut j = Judge::default();
+            let steps = std::iter::repeat_n(Held, held)
+                .chain(std::iter::repeat_n(Failed, failed))
+                .chain(std::iter::repeat_n(Undecided, undecided));
+            always(&mut j, "x", steps);
+            j.verdict()
+        };
+        assert_eq!(run(95, 5, 0), Held);
+        assert_eq!(run(94, 6, 0), Failed);
+        assert_eq!(run(94, 1, 5), Undecided);
+        assert_eq!(run(0, 0, 0), Undecided);
+    }
+
+    #[test]
+    fn every_finding_id_is_unique() {
+        let mut ids = IDS.to_vec();
+        ids.sort_unstable();
+        let n = ids.len();
+        ids.dedup();
+        assert_eq!(ids.len(), n, "a finding id is used twice");
+    }
 }

@@ -3,6 +3,7 @@
 //! same normalised as the paper does, and the paper's findings checked automatically
 //! ([`findings`]). `gearbox-twin study` writes `results.csv` and `report.md`.
 
+pub mod budget;
 pub mod figures;
 pub mod findings;
 pub mod report;
@@ -187,6 +188,17 @@ pub struct Series {
     /// Sun fillet: largest tensile and largest compressive (negative) principal stress [Pa].
     pub sun_max_stress: Vec<f64>,
     pub sun_min_stress: Vec<f64>,
+    /// Ring and each planet: the largest |principal stress| of its fillets (tensile or
+    /// compressive) [Pa], to compare with the sun's (paper §2: the sun's are always larger).
+    pub ring_abs_stress: Vec<f64>,
+    pub planet_abs_stress: Vec<Vec<f64>>,
+    /// Sun rotation relative to the carrier [rad] (nominal angles): sun tooth k's axis faces
+    /// planet i when this angle + 2πk/Z_s ≡ `planet_angles[i]` (mod 2π) (the contact module
+    /// puts tooth k one pitch counter-clockwise of tooth 0, whose axis is at the sun angle).
+    pub sun_relative_angle: Vec<f64>,
+    /// Planet positions on the carrier [rad] and the sun's tooth count.
+    pub planet_angles: Vec<f64>,
+    pub sun_teeth: usize,
     /// Planet 1 centre displacement from its nominal pin position in the carrier frame
     /// (radial, tangential) [m], for the locus plot.
     pub planet1_locus: Vec<[f64; 2]>,
@@ -231,6 +243,11 @@ pub struct Metrics {
     /// largest compressive one (the paper's maximum and minimum critical stress) [Pa].
     pub max_critical_stress: f64,
     pub min_critical_stress: f64,
+    /// Largest |principal fillet stress| over the run of the sun, the ring and each planet
+    /// [Pa].
+    pub sun_abs_stress: f64,
+    pub ring_abs_stress: f64,
+    pub planet_abs_stress: Vec<f64>,
 }
 
 impl Metrics {
@@ -245,6 +262,17 @@ impl Metrics {
             load_sharing,
             max_critical_stress: Stat::of(&s.sun_max_stress).max,
             min_critical_stress: Stat::of(&s.sun_min_stress).min,
+            sun_abs_stress: s
+                .sun_max_stress
+                .iter()
+                .chain(&s.sun_min_stress)
+                .fold(0.0, |m, x| m.max(x.abs())),
+            ring_abs_stress: s.ring_abs_stress.iter().fold(0.0_f64, |m, x| m.max(*x)),
+            planet_abs_stress: s
+                .planet_abs_stress
+                .iter()
+                .map(|v| v.iter().fold(0.0_f64, |m, x| m.max(*x)))
+                .collect(),
         }
     }
 }
@@ -334,6 +362,9 @@ pub fn run_case(
         carrier_period: kin.carrier_period,
         planets: vec![Vec::with_capacity(steps); n],
         load_sharing: vec![Vec::with_capacity(steps); n],
+        planet_abs_stress: vec![Vec::with_capacity(steps); n],
+        planet_angles: set.planets.iter().map(|p| p.angle).collect(),
+        sun_teeth: set.sun.teeth,
         ..Default::default()
     };
     let t0 = (options.settle / dt).round() * dt;
@@ -350,6 +381,14 @@ pub fn run_case(
         }
         s.sun_max_stress.push(o.sun_stress.max_tensile.value);
         s.sun_min_stress.push(o.sun_stress.max_compressive.value);
+        let abs = |g: &crate::model::GearStress| {
+            g.max_tensile.value.abs().max(g.max_compressive.value.abs())
+        };
+        s.ring_abs_stress.push(abs(&o.ring_stress));
+        for (v, g) in s.planet_abs_stress.iter_mut().zip(&o.planet_stress) {
+            v.push(abs(g));
+        }
+        s.sun_relative_angle.push(o.sun_angle - o.carrier_angle);
         // The bearing force is −k × the pin stretch: the planet centre relative to its pin,
         // turned into the carrier frame of planet 1 (radial out, tangential with rotation).
         let phi = o.carrier_angle + set.planets[0].angle;

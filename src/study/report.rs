@@ -1,7 +1,8 @@
 //! The study's outputs: `results.csv` (one row per case, raw and normalised as the paper does)
 //! and `report.md` (the table and every finding checked).
 
-use super::findings::{Finding, held};
+use super::budget::AccuracyBudget;
+use super::findings::{Finding, Tally, Verdict};
 use super::sensitivity::{Sensitivity, VariantFindings};
 use super::{CaseResult, ErrorKind, Stat, StudyResults};
 use std::fmt::Write as _;
@@ -127,7 +128,6 @@ pub fn markdown(
     figures: &[(String, String)],
 ) -> String {
     let mut t = String::new();
-    let held = held(findings);
     let _ = writeln!(t, "# The paper's parametric study, reproduced\n");
     let _ = writeln!(
         t,
@@ -153,11 +153,38 @@ pub fn markdown(
              force is not: docs/verify.md)."
         }
     );
+    let tally = Tally::of(findings);
     let _ = writeln!(
         t,
-        "**Findings: {held} of {} hold ({:.0}%).**\n",
-        findings.len(),
-        100.0 * held as f64 / findings.len().max(1) as f64
+        "**Findings: {}.** Of the {} decided, {} hold ({:.0}%; the floor is 90% of the decided: {}).\n",
+        tally.headline(),
+        tally.decided(),
+        tally.held,
+        100.0 * tally.held as f64 / tally.decided().max(1) as f64,
+        if tally.meets_floor() {
+            "met"
+        } else {
+            "not met"
+        }
+    );
+    let budget = AccuracyBudget::committed();
+    let _ = writeln!(
+        t,
+        "Each number a finding compares carries the error the accuracy budget \
+         (`docs/study/accuracy_budget.json`) gives its kind, propagated linearly (worst case) \
+         through the ratios, differences and spreads the finding forms; a comparison is \
+         decided only when its two sides differ by more than their errors together, otherwise \
+         it and its finding are undecided (?). Budget: planet mean {}, planet peak {}, sun and \
+         carrier mean {} and peak-to-peak {}, stresses {}, peak load sharing {} (relative), \
+         correlations ±{}. Provenance: {}\n",
+        pct(budget.planet_mean),
+        pct(budget.planet_peak),
+        pct(budget.sun_carrier_mean),
+        pct(budget.sun_carrier_peak_to_peak),
+        pct(budget.stress),
+        pct(budget.load_sharing),
+        budget.correlation,
+        budget.provenance
     );
     let _ = writeln!(t, "## Results\n");
     let _ = writeln!(
@@ -197,13 +224,16 @@ pub fn markdown(
         let _ = writeln!(
             t,
             "- {} **{}** {}  \n  {}",
-            if f.holds { "✓" } else { "✗" },
+            f.verdict.mark(),
             f.id,
             f.claim,
             f.evidence
         );
     }
-    let failed: Vec<&Finding> = findings.iter().filter(|f| !f.holds).collect();
+    let failed: Vec<&Finding> = findings
+        .iter()
+        .filter(|f| f.verdict == Verdict::Failed)
+        .collect();
     if !failed.is_empty() {
         let _ = writeln!(t, "\n## Where the model disagrees with the paper\n");
         // A cause shared by several findings is written out once, at its first.
@@ -220,7 +250,38 @@ pub fn markdown(
                 },
                 None => String::new(),
             };
-            let _ = writeln!(t, "- **{}**: {own}{cause}", f.id);
+            let _ = writeln!(
+                t,
+                "- **{}**: {} ({}){own}{cause}",
+                f.id,
+                open_checks(f, Verdict::Failed),
+                if f.checks.iter().any(|c| c.verdict == Verdict::Undecided) {
+                    "and undecided besides: ".to_string() + &open_checks(f, Verdict::Undecided)
+                } else {
+                    "every other comparison holds".to_string()
+                },
+                own = if own.is_empty() {
+                    String::new()
+                } else {
+                    format!(". {own}")
+                }
+            );
+        }
+    }
+    let undecided: Vec<&Finding> = findings
+        .iter()
+        .filter(|f| f.verdict == Verdict::Undecided)
+        .collect();
+    if !undecided.is_empty() {
+        let _ = writeln!(t, "\n## Undecided: inside the model's own error\n");
+        let _ = writeln!(
+            t,
+            "These findings turn on differences smaller than the errors the accuracy budget \
+             gives the numbers compared (value ± error); none fails outright. A finer budget \
+             (a time-step sweep of the study's own cases) decides them.\n"
+        );
+        for f in undecided {
+            let _ = writeln!(t, "- **{}**: {}.", f.id, open_checks(f, Verdict::Undecided));
         }
     }
     if let Some(sensitivity) = sensitivity {
@@ -233,6 +294,22 @@ pub fn markdown(
         }
     }
     t
+}
+
+/// A fraction as a percentage, e.g. `11%`, `0.1%`.
+fn pct(x: f64) -> String {
+    let s = format!("{:.2}", 100.0 * x);
+    format!("{}%", s.trim_end_matches('0').trim_end_matches('.'))
+}
+
+/// The comparisons of `f` with the verdict `v`, each with its numbers and margins.
+fn open_checks(f: &Finding, v: Verdict) -> String {
+    f.checks
+        .iter()
+        .filter(|c| c.verdict == v)
+        .map(|c| c.text.as_str())
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 /// Our reading of a disagreement, with this study's numbers: what the numbers say, and the
@@ -372,10 +449,7 @@ fn explanation(id: &str, s: &StudyResults) -> (String, Option<String>) {
                 None,
             )
         }
-        _ => (
-            "not analysed yet: see the numbers above and the issue note.".into(),
-            None,
-        ),
+        _ => (String::new(), None),
     }
 }
 
@@ -384,9 +458,8 @@ fn explanation(id: &str, s: &StudyResults) -> (String, Option<String>) {
 fn sensitivity_section(findings: &[Finding], sensitivity: &Sensitivity) -> String {
     let variants = &sensitivity.variants;
     let mut t = String::new();
-    let mark = |b: bool| if b { "✓" } else { "✗" };
-    let holds_in =
-        |v: &VariantFindings, id: &str| v.findings.iter().find(|f| f.id == id).map(|f| f.holds);
+    let verdict_in =
+        |v: &VariantFindings, id: &str| v.findings.iter().find(|f| f.id == id).map(|f| f.verdict);
     let _ = writeln!(t, "\n## Sensitivity to what the paper does not give\n");
     let _ = writeln!(
         t,
@@ -402,22 +475,26 @@ fn sensitivity_section(findings: &[Finding], sensitivity: &Sensitivity) -> Strin
         let _ = write!(t, " {} |", v.label);
     }
     let _ = writeln!(t, "\n|---|---|{}", "---|".repeat(variants.len()));
-    let count = |f: &[Finding]| format!("{} of {}", held(f), f.len());
-    let _ = write!(t, "| **findings that hold** | **{}** |", count(findings));
+    let count = |f: &[Finding]| Tally::of(f).headline();
+    let _ = write!(
+        t,
+        "| **findings held / failed / undecided** | **{}** |",
+        count(findings)
+    );
     for v in variants {
         let _ = write!(t, " **{}** |", count(&v.findings));
     }
     let _ = writeln!(t);
     let mut robust = 0;
     for f in findings {
-        let others: Vec<Option<bool>> = variants.iter().map(|v| holds_in(v, f.id)).collect();
-        if others.iter().all(|h| *h == Some(f.holds)) {
+        let others: Vec<Option<Verdict>> = variants.iter().map(|v| verdict_in(v, f.id)).collect();
+        if others.iter().all(|h| *h == Some(f.verdict)) {
             robust += 1;
             continue;
         }
-        let _ = write!(t, "| {} | {} |", f.id, mark(f.holds));
+        let _ = write!(t, "| {} | {} |", f.id, f.verdict.mark());
         for h in others {
-            let _ = write!(t, " {} |", h.map_or("–", mark));
+            let _ = write!(t, " {} |", h.map_or("–", Verdict::mark));
         }
         let _ = writeln!(t);
     }
@@ -432,31 +509,45 @@ fn sensitivity_section(findings: &[Finding], sensitivity: &Sensitivity) -> Strin
 #[cfg(test)]
 mod tests {
     use super::*;
+    use Verdict::{Failed, Held, Undecided};
 
-    fn finding(id: &'static str, holds: bool) -> Finding {
+    fn finding(id: &'static str, verdict: Verdict) -> Finding {
         Finding {
             id,
             claim: "",
-            holds,
+            verdict,
+            holds: verdict == Held,
             evidence: String::new(),
+            checks: Vec::new(),
         }
     }
 
     /// The table on made-up results: a finding is listed if and only if some variant decides
-    /// it otherwise or lacks it (–), with every cell and each column's count in its place.
+    /// it otherwise (held, failed or undecided) or lacks it (–), with every cell and each
+    /// column's count in its place.
     #[test]
     fn the_sensitivity_table_lists_each_finding_a_variant_decides_otherwise() {
-        let study = vec![finding("a", true), finding("b", false), finding("c", true)];
+        let study = vec![
+            finding("a", Held),
+            finding("b", Failed),
+            finding("c", Held),
+            finding("d", Undecided),
+        ];
         let sensitivity = Sensitivity {
             baseline: "a 3 kg carrier".into(),
             variants: vec![
                 VariantFindings {
                     label: "V1",
-                    findings: vec![finding("a", true), finding("b", true), finding("c", true)],
+                    findings: vec![
+                        finding("a", Held),
+                        finding("b", Held),
+                        finding("c", Held),
+                        finding("d", Undecided),
+                    ],
                 },
                 VariantFindings {
                     label: "V2",
-                    findings: vec![finding("a", true), finding("b", false)],
+                    findings: vec![finding("a", Held), finding("b", Failed), finding("d", Held)],
                 },
             ],
         };
@@ -467,11 +558,19 @@ mod tests {
             rows,
             [
                 "| finding | this study | V1 | V2 |",
-                "| **findings that hold** | **2 of 3** | **3 of 3** | **1 of 2** |",
+                "| **findings held / failed / undecided** | **2 held / 1 failed / 1 undecided of 4** | **3 held / 0 failed / 1 undecided of 4** | **2 held / 1 failed / 0 undecided of 3** |",
                 "| b | ✗ | ✓ | ✗ |",
                 "| c | ✓ | ✓ | – |",
+                "| d | ? | ? | ✓ |",
             ]
         );
-        assert!(t.contains("1 of the 3 findings come out the same in every variant"));
+        assert!(t.contains("1 of the 4 findings come out the same in every variant"));
+    }
+
+    #[test]
+    fn percentages_drop_trailing_zeros() {
+        assert_eq!(pct(0.11), "11%");
+        assert_eq!(pct(0.001), "0.1%");
+        assert_eq!(pct(0.0125), "1.25%");
     }
 }
