@@ -385,6 +385,106 @@ fn explanation(id: &str, s: &StudyResults) -> (String, Option<String>) {
                 .into(),
             Some(normal_sun()),
         ),
+        "sun-stress-largest" => {
+            let worst = s
+                .results
+                .iter()
+                .map(|r| {
+                    let m = &r.metrics;
+                    let other = m
+                        .planet_abs_stress
+                        .iter()
+                        .copied()
+                        .fold(m.ring_abs_stress, f64::max);
+                    (m.sun_abs_stress / other, r)
+                })
+                .fold(None, |b: Option<(f64, &CaseResult)>, x| match b {
+                    Some(b) if b.0 <= x.0 => Some(b),
+                    _ => Some(x),
+                });
+            let below = s
+                .results
+                .iter()
+                .filter(|r| {
+                    let m = &r.metrics;
+                    m.planet_abs_stress.iter().any(|&p| p > m.sun_abs_stress)
+                        || m.ring_abs_stress > m.sun_abs_stress
+                })
+                .count();
+            (
+                match worst {
+                    Some((q, r)) => format!(
+                        "in {below} of the {} cases another gear's largest fillet stress exceeds \
+                         the sun's; the least sun / other ratio is ×{q:.3} ({}: sun {:.1} MPa, \
+                         ring {:.1} MPa, planets {} MPa). The paper's reason (the sun's teeth mesh \
+                         most often) concerns fatigue cycles, not the size of the stress; the size \
+                         depends on each gear's fillet, which follows from cutters the paper does \
+                         not give (our hob addendum and tip radius are estimates, DESIGN.md §3), \
+                         and on its rim",
+                        s.results.len(),
+                        r.case.name(),
+                        r.metrics.sun_abs_stress * 1e-6,
+                        r.metrics.ring_abs_stress * 1e-6,
+                        r.metrics
+                            .planet_abs_stress
+                            .iter()
+                            .map(|v| format!("{:.1}", v * 1e-6))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                    None => "no case was run".into(),
+                },
+                None,
+            )
+        }
+        "normal4-phases" => (
+            match n4 {
+                Some(n) => {
+                    let share = |k: f64| {
+                        100.0
+                            * super::findings::harmonic_share(
+                                &n.series.planets[0],
+                                n.series.dt,
+                                k * n.series.mesh_frequency,
+                                1,
+                            )
+                    };
+                    format!(
+                        "the planet forces move together: of planet 1's force variance {:.0}% is at \
+                         the mesh frequency, {:.0}% at twice and {:.0}% at three times it, and the \
+                         correlations say that ripple is nearly in step on all four planets. Why the \
+                         unequal spacing shifts it so little (the mesh phases the geometry command \
+                         lists would put the 2 f_m ripples of planets 1 and 2 well apart \
+                         period apart: 2 × 0.857 cycle is 0.29 of a period off) is not analysed yet; the paper shows its planets out of \
+                         phase (Fig. 2)",
+                        share(1.0),
+                        share(2.0),
+                        share(3.0)
+                    )
+                }
+                None => "the case was not run".into(),
+            },
+            None,
+        ),
+        "planetrunout-sun-carrier" => (
+            "the sun and carrier forces under planet runout do fall to zero (planetrunout-zero \
+             holds), but their swing is about that of the other errors that move the sun against \
+             the ring (sun and ring position and runout), not three times it: those errors reach \
+             similar peaks and never fall to zero, so the paper's \"much larger\" needs the other \
+             errors' sun and carrier forces to swing little, which in this model they do not \
+             (their peak-to-peak is of the order of their mean, see the table)"
+                .into(),
+            None,
+        ),
+        "sunthick4-symmetric-phases" => (
+            "the sun's erroneous quarter meets p1 and p3 half a sun revolution (relative to the \
+             carrier) apart, so their carrier-rate modulations are alike only if the response \
+             repeats every half revolution; the correlations below 0.8 say that in this model it \
+             only partly does (the run of 7 of 27 teeth is not a quarter exactly, and the \
+             4-planet spacing is unequal)"
+                .into(),
+            None,
+        ),
         "sunpos4-planets-same" => (
             match case(SunPosition, 25e-6) {
                 Some(e) => {
@@ -394,12 +494,12 @@ fn explanation(id: &str, s: &StudyResults) -> (String, Option<String>) {
                     format!(
                         "the means agree; the peak-to-peak values come in pairs, planets 1 and 3 \
                      ({:.0} and {:.0} N, {:.1}% apart) and planets 2 and 4 ({:.0} and {:.0} N, \
-                     {:.1}% apart), and the pairs are {:.1}% apart, against the 15% threshold. \
+                     {:.1}% apart), and the pairs are {:.1}% apart, against the 5% of every \
+                     \"the same\" peak-to-peak (the load sharing's peak-to-peak follows them). \
                      Each diametral pair agrees (planets 1 and 3 mesh half a cycle apart, and so do \
                      2 and 4), and the pairs differ: the peak-to-peak follows the planets' mesh \
                      phase (the geometry command lists them) against the sun's vibration at the \
-                     third mesh harmonic, a mesh-phasing effect the paper does not discuss. It \
-                     is near the threshold and moves with the time step.",
+                     third mesh harmonic, a mesh-phasing effect the paper does not discuss.",
                         p2p(0),
                         p2p(2),
                         pair(0, 2),
