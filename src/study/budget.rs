@@ -13,6 +13,8 @@ use serde::{Deserialize, Serialize};
 pub struct AccuracyBudget {
     /// Where the numbers come from.
     pub provenance: String,
+    /// The time step [s] the errors are of (the study's, [`super::STUDY_TIME_STEP`]).
+    pub time_step: f64,
     /// Mean of a planet bearing force (and mean load sharing).
     pub planet_mean: f64,
     /// Peak and peak-to-peak of a planet bearing force.
@@ -37,6 +39,12 @@ impl AccuracyBudget {
     pub fn from_json(text: &str) -> Result<AccuracyBudget, String> {
         let b: AccuracyBudget =
             serde_json::from_str(text).map_err(|e| format!("accuracy budget: {e}"))?;
+        if !(b.time_step.is_finite() && b.time_step > 0.0) {
+            return Err(format!(
+                "accuracy budget: time_step = {}: valid range is > 0 s",
+                b.time_step
+            ));
+        }
         for (name, v) in [
             ("planet_mean", b.planet_mean),
             ("planet_peak", b.planet_peak),
@@ -67,6 +75,7 @@ impl AccuracyBudget {
     pub fn exact() -> AccuracyBudget {
         AccuracyBudget {
             provenance: "exact (no margins)".into(),
+            time_step: super::STUDY_TIME_STEP,
             planet_mean: 0.0,
             planet_peak: 0.0,
             sun_carrier_mean: 0.0,
@@ -88,6 +97,11 @@ mod tests {
         assert!(b.provenance.len() > 40, "{}", b.provenance);
         // The sun and carrier are the least converged results (the sweep: 11%).
         assert!(b.sun_carrier_mean >= b.planet_mean);
+        assert_eq!(
+            b.time_step,
+            crate::study::STUDY_TIME_STEP,
+            "the study's step"
+        );
     }
 
     #[test]

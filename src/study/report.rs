@@ -176,7 +176,7 @@ pub fn markdown(
          decided only when its two sides differ by more than their errors together, otherwise \
          it and its finding are undecided (?). Budget: planet mean {}, planet peak {}, sun and \
          carrier mean {} and peak-to-peak {}, stresses {}, peak load sharing {} (relative), \
-         correlations ±{}. Provenance: {}\n",
+         correlations ±{}. The budget is for dt = {:e} s{}. Provenance: {}\n",
         pct(budget.planet_mean),
         pct(budget.planet_peak),
         pct(budget.sun_carrier_mean),
@@ -184,6 +184,13 @@ pub fn markdown(
         pct(budget.stress),
         pct(budget.load_sharing),
         budget.correlation,
+        budget.time_step,
+        if (s.time_step - budget.time_step).abs() > 0.01 * budget.time_step {
+            ", not this study's step: the margins here are not this step's errors, and the \
+             verdicts are only as good as the budget is for it"
+        } else {
+            ", the step of this study"
+        },
         budget.provenance
     );
     let _ = writeln!(t, "## Results\n");
@@ -454,9 +461,9 @@ fn explanation(id: &str, s: &StudyResults) -> (String, Option<String>) {
                          the mesh frequency, {:.0}% at twice and {:.0}% at three times it, and the \
                          correlations say that ripple is nearly in step on all four planets. Why the \
                          unequal spacing shifts it so little (the mesh phases the geometry command \
-                         lists would put the 2 f_m ripples of planets 1 and 2 well apart \
-                         period apart: 2 × 0.857 cycle is 0.29 of a period off) is not analysed yet; the paper shows its planets out of \
-                         phase (Fig. 2)",
+                         lists put planet 2's sun mesh 0.857 cycle after planet 1's, so their 2 f_m \
+                         ripples would be 0.29 of a period apart) we have not traced; the paper \
+                         shows its planets out of phase (Fig. 2)",
                         share(1.0),
                         share(2.0),
                         share(3.0)
