@@ -230,11 +230,12 @@ pub fn markdown(
     for f in findings {
         let _ = writeln!(
             t,
-            "- {} **{}** {}  \n  {}",
+            "- {} **{}** {}  \n  {}  \n  {}",
             f.verdict.mark(),
             f.id,
             f.claim,
-            f.evidence
+            f.evidence,
+            comparisons(f)
         );
     }
     let failed: Vec<&Finding> = findings
@@ -307,6 +308,27 @@ pub fn markdown(
 fn pct(x: f64) -> String {
     let s = format!("{:.2}", 100.0 * x);
     format!("{}%", s.trim_end_matches('0').trim_end_matches('.'))
+}
+
+/// What decides `f`: its comparisons with their margins (up to 8; beyond that, those that
+/// did not hold and how many did).
+fn comparisons(f: &Finding) -> String {
+    const SHOWN: usize = 8;
+    if f.checks.len() <= SHOWN {
+        let all: Vec<&str> = f.checks.iter().map(|c| c.text.as_str()).collect();
+        return format!("Decided by: {}.", all.join("; "));
+    }
+    let open: Vec<&str> = f.open_checks().map(|c| c.text.as_str()).collect();
+    let held = f.checks.len() - open.len();
+    if open.is_empty() {
+        format!("Decided by {held} comparisons, every one held.")
+    } else {
+        format!(
+            "Decided by {} comparisons; {held} held, the others: {}.",
+            f.checks.len(),
+            open.join("; ")
+        )
+    }
 }
 
 /// The comparisons of `f` with the verdict `v`, each with its numbers and margins.
