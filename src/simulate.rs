@@ -174,7 +174,9 @@ pub struct OperatingProfile {
 pub const PROFILE_HEADER: &str = "time_s,sun_speed_rad_s,sun_torque_N_m";
 
 impl OperatingProfile {
-    /// Checks the points: at least one; finite; times ≥ 0 and non-decreasing; speed ≥ 0.
+    /// Checks the points: at least one; finite; times ≥ 0 and non-decreasing; speed ≥ 0;
+    /// torque of either sign within ±[`crate::config::MAX_INPUT_TORQUE`] (negative: braking,
+    /// on the coast flanks).
     pub fn new(points: Vec<[f64; 3]>) -> Result<OperatingProfile, String> {
         if points.is_empty() {
             return Err("the profile has no points; valid is at least one row".into());
@@ -201,6 +203,14 @@ impl OperatingProfile {
                     "point {}: `sun_speed_rad_s` = {}: valid range is ≥ 0 rad/s",
                     k + 1,
                     p[1]
+                ));
+            }
+            if !crate::config::input_torque_is_valid(p[2]) {
+                return Err(format!(
+                    "point {}: `sun_torque_N_m` = {}: valid range is {}",
+                    k + 1,
+                    p[2],
+                    crate::config::input_torque_range()
                 ));
             }
         }
@@ -306,6 +316,12 @@ pub struct Summary {
     pub duration: f64,
     pub steps: usize,
     pub sun_bearing: Stats,
+    /// Semi-major axis [N] of the ellipse the sun bearing force vector traces at three times
+    /// the mesh frequency, seen from the carrier (its forward plus backward whirl amplitude at
+    /// 3 f_m over the recorded window; the meshes excite it at multiples of f_m in the carrier
+    /// frame, at 3 f_m ± the carrier speed in the fixed one): the harmonic next to the sun's
+    /// translational modes (docs/model.md).
+    pub sun_bearing_third_mesh_harmonic: f64,
     pub carrier_bearing: Stats,
     pub planet_bearing: Vec<Stats>,
     pub load_sharing: Vec<Stats>,
@@ -322,8 +338,32 @@ pub struct Summary {
     pub planet_max_compressive_stress: Vec<Stats>,
     /// Steps whose LCP did not report `Solved`.
     pub unsolved_steps: usize,
+    /// Steps that left a contact candidate out (`StepOutput::contact_incomplete`).
+    pub contact_incomplete_steps: usize,
     /// Simulated seconds per wall-clock second.
     pub real_time_factor: f64,
+}
+
+/// The semi-major axis of the ellipse a force vector sampled every `dt` traces at
+/// `frequency` [Hz]: |c₊| + |c₋|, the amplitudes of its forward and backward whirl,
+/// c± = mean of (F_x + i F_y) e^{∓iωt}. Exact for a whole number of periods in the samples;
+/// with N samples the leakage of the other harmonics is of order 1/N. 0 for no samples.
+pub fn whirl_amplitude(vectors: &[[f64; 2]], dt: f64, frequency: f64) -> f64 {
+    let n = vectors.len();
+    if n == 0 {
+        return 0.0;
+    }
+    let w = 2.0 * std::f64::consts::PI * frequency;
+    let (mut fwd, mut bwd) = ([0.0; 2], [0.0; 2]);
+    for (k, v) in vectors.iter().enumerate() {
+        let (s, c) = (w * k as f64 * dt).sin_cos();
+        // (x + iy)(c ∓ is)
+        fwd[0] += v[0] * c + v[1] * s;
+        fwd[1] += v[1] * c - v[0] * s;
+        bwd[0] += v[0] * c - v[1] * s;
+        bwd[1] += v[1] * c + v[0] * s;
+    }
+    (fwd[0].hypot(fwd[1]) + bwd[0].hypot(bwd[1])) / n as f64
 }
 
 /// Runs the model and writes `steps.csv` and `summary.json` into `out`.
@@ -411,7 +451,25 @@ pub fn run(
         .iter()
         .flat_map(|o| o.load_sharing.iter().copied())
         .fold(0.0, f64::max);
+    let third_mesh_harmonic = 3.0
+        * model
+            .gear_set()
+            .kinematics_at(cfg.operating_point.input_speed.si())
+            .mesh_frequency;
+    let sun_in_carrier_frame: Vec<[f64; 2]> = recorded
+        .iter()
+        .map(|o| {
+            let (s, c) = o.carrier_angle.sin_cos();
+            let [x, y] = o.sun.vector;
+            [c * x + s * y, c * y - s * x]
+        })
+        .collect();
     let summary = Summary {
+        sun_bearing_third_mesh_harmonic: whirl_amplitude(
+            &sun_in_carrier_frame,
+            dt,
+            third_mesh_harmonic,
+        ),
         planets,
         tier: cfg.solver.tier,
         time_step: dt,
@@ -459,6 +517,7 @@ pub fn run(
             .iter()
             .filter(|o| o.lcp.status != crate::contact::LcpStatus::Solved)
             .count(),
+        contact_incomplete_steps: recorded.iter().filter(|o| o.contact_incomplete).count(),
         real_time_factor: (settle_steps + steps) as f64 * dt / wall,
     };
     let plot_warning = write_plots(
@@ -690,8 +749,66 @@ pub fn table(s: &Summary) -> String {
     }
     let _ = writeln!(
         t,
-        "overload sharing {:.4}; unsolved LCP steps {}; real-time factor {:.3}",
-        s.overload_sharing, s.unsolved_steps, s.real_time_factor
+        "overload sharing {:.4}; unsolved LCP steps {}; steps with a contact candidate left out {}; real-time factor {:.3}",
+        s.overload_sharing, s.unsolved_steps, s.contact_incomplete_steps, s.real_time_factor
     );
     t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    /// A profile's torque may take either sign (a reversal from drive to coast), within the
+    /// one bound ±config::MAX_INPUT_TORQUE; beyond it the error names the column and range.
+    #[test]
+    fn profile_torque_of_either_sign_within_the_one_bound() {
+        let p = OperatingProfile::new(vec![
+            [0.0, 169.65, 1412.0],
+            [0.02, 169.65, 1412.0],
+            [0.02, 169.65, -1412.0],
+        ])
+        .unwrap();
+        assert_eq!(p.at(0.01).sun_torque, 1412.0);
+        assert_eq!(p.at(0.03).sun_torque, -1412.0);
+        let max = crate::config::MAX_INPUT_TORQUE;
+        assert!(OperatingProfile::new(vec![[0.0, 0.0, -max]]).is_ok());
+        let e = OperatingProfile::new(vec![[0.0, 0.0, 0.0], [0.1, 0.0, -1.5e4]]).unwrap_err();
+        assert_eq!(
+            e,
+            "point 2: `sun_torque_N_m` = -15000: valid range is a finite value in \
+             [-10000, 10000] N*m"
+        );
+        let e = OperatingProfile::new(vec![[0.0, 0.0, f64::NAN]]).unwrap_err();
+        assert!(e.contains("`sun_torque_N_m` = NaN"), "{e}");
+    }
+
+    /// TEST GOAL: `whirl_amplitude` recovers the semi-major axis of a force ellipse. Reference:
+    /// the closed form of a synthetic vector, a mean offset + an ellipse (semi-axes 3 and 1 N,
+    /// tilted 0.4 rad) at 2 kHz + a circle of 5 N at 500 Hz, over whole periods of both;
+    /// tolerance 1e-9 N (round-off).
+    #[test]
+    fn whirl_amplitude_is_the_ellipses_semi_major_axis() {
+        let (f, g, dt) = (2000.0, 500.0, 1e-6);
+        let n = 20_000;
+        let (a, b, tilt) = (3.0, 1.0, 0.4f64);
+        let v: Vec<[f64; 2]> = (0..n)
+            .map(|k| {
+                let t = k as f64 * dt;
+                let (e, p) = (
+                    [a * (2.0 * PI * f * t).cos(), b * (2.0 * PI * f * t).sin()],
+                    2.0 * PI * g * t,
+                );
+                let (s, c) = tilt.sin_cos();
+                [
+                    40.0 + c * e[0] - s * e[1] + 5.0 * p.cos(),
+                    -7.0 + s * e[0] + c * e[1] + 5.0 * p.sin(),
+                ]
+            })
+            .collect();
+        let got = whirl_amplitude(&v, dt, f);
+        assert!((got - a).abs() < 1e-9, "{got}");
+        assert_eq!(whirl_amplitude(&[], dt, f), 0.0);
+    }
 }

@@ -26,7 +26,7 @@ fn presets_are_valid_and_carry_the_papers_data() {
         assert_eq!(cfg.material.youngs_modulus.si(), 207e9);
         assert_eq!(cfg.gears.face_width.si(), 0.0254);
         assert_eq!(cfg.operating_point.input_torque.si(), 1412.0);
-        assert_eq!(cfg.solver.time_step.si(), 1e-4);
+        assert_eq!(cfg.solver.time_step.si(), 5e-5);
     }
     assert_eq!(four_planet().layout.planet_angles.len(), 4);
     assert_eq!(three_planet().layout.planet_angles.len(), 3);
@@ -113,7 +113,7 @@ fn modules_and_pressure_angles_with_different_base_pitches() {
 #[test]
 fn out_of_range_values_are_all_reported_at_once() {
     let text = preset_with("poissons_ratio: 0.3", "poissons_ratio: 0.5").replacen(
-        "time_step: 1e-4 s",
+        "time_step: 5e-5 s",
         "time_step: 0 s",
         1,
     );
@@ -135,4 +135,28 @@ fn inconsistent_diameters() {
             "config field `gears.sun.root_diameter`: 90.0000 mm must be less than `gears.sun.outer_diameter` = 84.0700 mm"
         ]
     );
+}
+
+/// Torque of either sign (issue 15, item 7): a braking torque (coast flanks) is a valid
+/// operating point; beyond the one bound, ±config::MAX_INPUT_TORQUE = ±10 000 N·m, or not
+/// finite, it is rejected naming the field and that range.
+#[test]
+fn input_torque_of_either_sign_within_the_one_bound() {
+    use gearbox_twin::config::MAX_INPUT_TORQUE;
+    let braking = preset_with("input_torque: 1412 N*m", "input_torque: -1412 N*m");
+    let cfg = GearboxConfig::from_yaml_str(&braking).expect("a braking torque is valid");
+    assert_eq!(cfg.operating_point.input_torque.si(), -1412.0);
+    let edge = preset_with("input_torque: 1412 N*m", "input_torque: -10000 N*m");
+    assert!(GearboxConfig::from_yaml_str(&edge).is_ok());
+    assert_eq!(MAX_INPUT_TORQUE, 10_000.0);
+    for (value, shown) in [("-10001 N*m", "-10001"), ("20000 N*m", "20000")] {
+        let text = preset_with("input_torque: 1412 N*m", &format!("input_torque: {value}"));
+        assert_eq!(
+            errors(&text),
+            [format!(
+                "config field `operating_point.input_torque` = {shown} N*m is out of range: \
+                 valid range is a finite value in [-10000, 10000] N*m"
+            )]
+        );
+    }
 }
