@@ -7,27 +7,28 @@
 //! report and the issue note must be revisited). Reference: the paper's claims as it states
 //! them; thresholds in findings.rs, margins from the budget. The study runs at
 //! `study::STUDY_TIME_STEP` (5e-5 s). Issue 6's floor, at least 90% of the decided findings
-//! holding, is its own test below: with the provisional budget 24 held / 8 failed / 23
-//! undecided of 55 (75% of the decided), so it is ignored until the model meets it.
+//! holding, is its own test below: with the held carrier and the provisional budget 26 held /
+//! 8 failed / 21 undecided of 55 (76% of the decided), so it is ignored until the model meets
+//! it.
 
 mod common;
 
 use gearbox_twin::study::{self, findings};
 
-/// Failed: explained in study::report (and issue 6's note).
+/// Failed (carrier held, provisional budget): explained in study::report.
 const KNOWN_FAILED: [&str; 8] = [
     "sun-stress-largest",
     "normal4-phases",
     "sunpos4-much-higher",
     "sunpos4-planets-same",
-    "sunrunout-higher",
     "planetrunout-sun-carrier",
+    "planetrunout4-phases",
     "sunthick4-symmetric-phases",
-    "several-fold",
+    "thickness-own-gear",
 ];
 
 /// Undecided with the committed budget: each listed in the report with its margins.
-const KNOWN_UNDECIDED: [&str; 23] = [
+const KNOWN_UNDECIDED: [&str; 21] = [
     "sunpos3-less-fluctuation",
     "radial-close-to-normal",
     "position-proportional",
@@ -35,17 +36,15 @@ const KNOWN_UNDECIDED: [&str; 23] = [
     "tangential-most-planet",
     "tangential4-stress",
     "four-stronger-than-three",
-    "planetrunout4-phases",
+    "sunrunout-higher",
     "planetrunout3-phases",
     "runout-proportional",
-    "runout3-from-zero",
     "runout4-own-gear",
     "runout3-planet-greatest",
     "sunthick-between",
     "sunthick-rise-new-planet",
     "ringthick-like-sunthick",
     "planetthick-between",
-    "thickness-own-gear",
     "thickness-least",
     "own-gear-overall",
     "errors-stronger-with-four",
@@ -71,14 +70,11 @@ fn paper_study_at(options: study::StudyOptions) -> (study::StudyResults, Vec<fin
 }
 
 /// Issue 6's acceptance floor, on the decided findings (issue 15): at least 90% of those that
-/// held or failed held. Measured with the provisional budget, carrier on its bearing: 24 held
-/// / 8 failed / 23 undecided of 55, 75% of the decided. Three of the failures rest on the
-/// ratio of the sun force under an error to its normal value, and this model's normal
-/// 4-planet sun force is a resonant response (the third mesh harmonic next to the sun's
-/// translational modes) whose size depends on the carrier, which the paper does not give
-/// (study::report).
+/// held or failed held. Measured with the held carrier and the provisional budget: 26 held /
+/// 8 failed / 21 undecided of 55, 76% of the decided (on a bearing, before the carrier was
+/// held: 24 / 8 / 23). The failures are explained in study::report from their numbers.
 #[test]
-#[ignore = "issue 6/15: 24 of 32 decided findings (75%) hold, below the 90% floor"]
+#[ignore = "issue 6/15: 26 of 34 decided findings (76%) hold, below the 90% floor"]
 fn at_least_90_percent_of_the_decided_findings_hold() {
     let (_, checked) = paper_study();
     let tally = findings::Tally::of(&checked);
@@ -151,17 +147,26 @@ fn the_papers_findings_hold_or_are_explained() {
     }
 }
 
-/// At the twin's real-time step (1e-4 s, the presets') a different set of findings fails
-/// (`study --time-step 1e-4`); the report still gives each ✗ a reason from its numbers.
+/// At the paper's step (1e-4 s, which the presets no longer use) a different set of findings
+/// fails (`study --time-step 1e-4`); the report still gives each ✗ and ? a reason from its
+/// numbers, and says the step is too coarse and the budget is not its.
 #[test]
-fn every_disagreement_is_explained_at_the_real_time_step_too() {
-    let (results, checked) = paper_study_at(study::StudyOptions::default());
-    assert_eq!(results.time_step, 1e-4, "the presets' time step");
+fn every_disagreement_is_explained_at_the_papers_time_step_too() {
+    let options = study::StudyOptions {
+        time_step: Some(1e-4),
+        ..study::StudyOptions::default()
+    };
+    let (results, checked) = paper_study_at(options);
+    assert_eq!(results.time_step, 1e-4);
     let report = study::report::markdown(&results, &checked, None, &[]);
     assert!(!report.contains("not analysed yet"), "{report}");
     assert!(
         report.contains("is not converged"),
         "the report says the step is too coarse"
+    );
+    assert!(
+        report.contains("not this study's step"),
+        "the report says the budget is for another step"
     );
     for f in checked.iter().filter(|f| !f.holds) {
         // Failed and undecided alike.

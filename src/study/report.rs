@@ -377,11 +377,12 @@ fn explanation(id: &str, s: &StudyResults) -> (String, Option<String>) {
                  sun's translational modes (1.72–1.77 kHz, docs/modes.md), which amplify it. A \
                  25 µm error adds a sun force of {} rms (vector difference to normal), of the \
                  order of that normal force, so the ratio of the means stays below ×{much}. How large \
-                 the resonant normal force is hinges on data the paper does not give: halving our \
-                 estimate of the carrier mass (3 kg) raises it by 12%, doubling it lowers it by \
-                 32%, and at 12 kg it doubles (docs/model.md, \"The normal sun force\"); the \
-                 paper's text gives no normal-case magnitudes to compare with. The sensitivity \
-                 table (below, unless `--no-sensitivity`) reruns the study with other carriers.",
+                 the resonant normal force is, is what the time step gets least right (the \
+                 committed sweep, tests/data/dt_sweep.json: the nominal 4-planet sun mean at 5e-5 s \
+                 is about half its 1e-6 s value) and depends on how the carrier is held, which \
+                 the paper does not give; its text gives no normal-case magnitudes to compare \
+                 with. The sensitivity table (below, unless `--no-sensitivity`) reruns the study \
+                 with the carrier on a bearing.",
                 n.metrics.sun.mean,
                 100.0 * n.metrics.sun.mean / planet,
                 3.0 * n.series.mesh_frequency,
