@@ -1,7 +1,8 @@
 //! The study's outputs: `results.csv` (one row per case, raw and normalised as the paper does)
 //! and `report.md` (the table and every finding checked).
 
-use super::findings::{Finding, held};
+use super::budget::AccuracyBudget;
+use super::findings::{Finding, Tally, Verdict};
 use super::sensitivity::{Sensitivity, VariantFindings};
 use super::{CaseResult, ErrorKind, Stat, StudyResults};
 use std::fmt::Write as _;
@@ -127,7 +128,6 @@ pub fn markdown(
     figures: &[(String, String)],
 ) -> String {
     let mut t = String::new();
-    let held = held(findings);
     let _ = writeln!(t, "# The paper's parametric study, reproduced\n");
     let _ = writeln!(
         t,
@@ -153,11 +153,45 @@ pub fn markdown(
              force is not: docs/verify.md)."
         }
     );
+    let tally = Tally::of(findings);
     let _ = writeln!(
         t,
-        "**Findings: {held} of {} hold ({:.0}%).**\n",
-        findings.len(),
-        100.0 * held as f64 / findings.len().max(1) as f64
+        "**Findings: {}.** Of the {} decided, {} hold ({:.0}%; the floor is 90% of the decided: {}).\n",
+        tally.headline(),
+        tally.decided(),
+        tally.held,
+        100.0 * tally.held as f64 / tally.decided().max(1) as f64,
+        if tally.meets_floor() {
+            "met"
+        } else {
+            "not met"
+        }
+    );
+    let budget = AccuracyBudget::committed();
+    let _ = writeln!(
+        t,
+        "Each number a finding compares carries the error the accuracy budget \
+         (`docs/study/accuracy_budget.json`) gives its kind, propagated linearly (worst case) \
+         through the ratios, differences and spreads the finding forms; a comparison is \
+         decided only when its two sides differ by more than their errors together, otherwise \
+         it and its finding are undecided (?). Budget: planet mean {}, planet peak {}, sun and \
+         carrier mean {} and peak-to-peak {}, stresses {}, peak load sharing {} (relative), \
+         correlations ±{}. The budget is for dt = {:e} s{}. Provenance: {}\n",
+        pct(budget.planet_mean),
+        pct(budget.planet_peak),
+        pct(budget.sun_carrier_mean),
+        pct(budget.sun_carrier_peak_to_peak),
+        pct(budget.stress),
+        pct(budget.load_sharing),
+        budget.correlation,
+        budget.time_step,
+        if (s.time_step - budget.time_step).abs() > 0.01 * budget.time_step {
+            ", not this study's step: the margins here are not this step's errors, and the \
+             verdicts are only as good as the budget is for it"
+        } else {
+            ", the step of this study"
+        },
+        budget.provenance
     );
     let _ = writeln!(t, "## Results\n");
     let _ = writeln!(
@@ -196,14 +230,18 @@ pub fn markdown(
     for f in findings {
         let _ = writeln!(
             t,
-            "- {} **{}** {}  \n  {}",
-            if f.holds { "✓" } else { "✗" },
+            "- {} **{}** {}  \n  {}  \n  {}",
+            f.verdict.mark(),
             f.id,
             f.claim,
-            f.evidence
+            f.evidence,
+            comparisons(f)
         );
     }
-    let failed: Vec<&Finding> = findings.iter().filter(|f| !f.holds).collect();
+    let failed: Vec<&Finding> = findings
+        .iter()
+        .filter(|f| f.verdict == Verdict::Failed)
+        .collect();
     if !failed.is_empty() {
         let _ = writeln!(t, "\n## Where the model disagrees with the paper\n");
         // A cause shared by several findings is written out once, at its first.
@@ -220,7 +258,38 @@ pub fn markdown(
                 },
                 None => String::new(),
             };
-            let _ = writeln!(t, "- **{}**: {own}{cause}", f.id);
+            let _ = writeln!(
+                t,
+                "- **{}**: {} ({}){own}{cause}",
+                f.id,
+                open_checks(f, Verdict::Failed),
+                if f.checks.iter().any(|c| c.verdict == Verdict::Undecided) {
+                    "and undecided besides: ".to_string() + &open_checks(f, Verdict::Undecided)
+                } else {
+                    "every other comparison holds".to_string()
+                },
+                own = if own.is_empty() {
+                    String::new()
+                } else {
+                    format!(". {own}")
+                }
+            );
+        }
+    }
+    let undecided: Vec<&Finding> = findings
+        .iter()
+        .filter(|f| f.verdict == Verdict::Undecided)
+        .collect();
+    if !undecided.is_empty() {
+        let _ = writeln!(t, "\n## Undecided: inside the model's own error\n");
+        let _ = writeln!(
+            t,
+            "These findings turn on differences smaller than the errors the accuracy budget \
+             gives the numbers compared (value ± error); none fails outright. A finer budget \
+             (a time-step sweep of the study's own cases) decides them.\n"
+        );
+        for f in undecided {
+            let _ = writeln!(t, "- **{}**: {}.", f.id, open_checks(f, Verdict::Undecided));
         }
     }
     if let Some(sensitivity) = sensitivity {
@@ -233,6 +302,43 @@ pub fn markdown(
         }
     }
     t
+}
+
+/// A fraction as a percentage, e.g. `11%`, `0.1%`.
+fn pct(x: f64) -> String {
+    let s = format!("{:.2}", 100.0 * x);
+    format!("{}%", s.trim_end_matches('0').trim_end_matches('.'))
+}
+
+/// What decides `f`: its comparisons with their margins (up to 8; beyond that, those that
+/// did not hold and how many did).
+fn comparisons(f: &Finding) -> String {
+    const SHOWN: usize = 8;
+    if f.checks.len() <= SHOWN {
+        let all: Vec<&str> = f.checks.iter().map(|c| c.text.as_str()).collect();
+        return format!("Decided by: {}.", all.join("; "));
+    }
+    let open: Vec<&str> = f.open_checks().map(|c| c.text.as_str()).collect();
+    let held = f.checks.len() - open.len();
+    if open.is_empty() {
+        format!("Decided by {held} comparisons, every one held.")
+    } else {
+        format!(
+            "Decided by {} comparisons; {held} held, the others: {}.",
+            f.checks.len(),
+            open.join("; ")
+        )
+    }
+}
+
+/// The comparisons of `f` with the verdict `v`, each with its numbers and margins.
+fn open_checks(f: &Finding, v: Verdict) -> String {
+    f.checks
+        .iter()
+        .filter(|c| c.verdict == v)
+        .map(|c| c.text.as_str())
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 /// Our reading of a disagreement, with this study's numbers: what the numbers say, and the
@@ -271,11 +377,12 @@ fn explanation(id: &str, s: &StudyResults) -> (String, Option<String>) {
                  sun's translational modes (1.72–1.77 kHz, docs/modes.md), which amplify it. A \
                  25 µm error adds a sun force of {} rms (vector difference to normal), of the \
                  order of that normal force, so the ratio of the means stays below ×{much}. How large \
-                 the resonant normal force is hinges on data the paper does not give: halving our \
-                 estimate of the carrier mass (3 kg) raises it by 12%, doubling it lowers it by \
-                 32%, and at 12 kg it doubles (docs/model.md, \"The normal sun force\"); the \
-                 paper's text gives no normal-case magnitudes to compare with. The sensitivity \
-                 table (below, unless `--no-sensitivity`) reruns the study with other carriers.",
+                 the resonant normal force is, is what the time step gets least right (the \
+                 committed sweep, tests/data/dt_sweep.json: the nominal 4-planet sun mean at 5e-5 s \
+                 is about half its 1e-6 s value) and depends on how the carrier is held, which \
+                 the paper does not give; its text gives no normal-case magnitudes to compare \
+                 with. The sensitivity table (below, unless `--no-sensitivity`) reruns the study \
+                 with the carrier on a bearing.",
                 n.metrics.sun.mean,
                 100.0 * n.metrics.sun.mean / planet,
                 3.0 * n.series.mesh_frequency,
@@ -308,6 +415,106 @@ fn explanation(id: &str, s: &StudyResults) -> (String, Option<String>) {
                 .into(),
             Some(normal_sun()),
         ),
+        "sun-stress-largest" => {
+            let worst = s
+                .results
+                .iter()
+                .map(|r| {
+                    let m = &r.metrics;
+                    let other = m
+                        .planet_abs_stress
+                        .iter()
+                        .copied()
+                        .fold(m.ring_abs_stress, f64::max);
+                    (m.sun_abs_stress / other, r)
+                })
+                .fold(None, |b: Option<(f64, &CaseResult)>, x| match b {
+                    Some(b) if b.0 <= x.0 => Some(b),
+                    _ => Some(x),
+                });
+            let below = s
+                .results
+                .iter()
+                .filter(|r| {
+                    let m = &r.metrics;
+                    m.planet_abs_stress.iter().any(|&p| p > m.sun_abs_stress)
+                        || m.ring_abs_stress > m.sun_abs_stress
+                })
+                .count();
+            (
+                match worst {
+                    Some((q, r)) => format!(
+                        "in {below} of the {} cases another gear's largest fillet stress exceeds \
+                         the sun's; the least sun / other ratio is ×{q:.3} ({}: sun {:.1} MPa, \
+                         ring {:.1} MPa, planets {} MPa). The paper's reason (the sun's teeth mesh \
+                         most often) concerns fatigue cycles, not the size of the stress; the size \
+                         depends on each gear's fillet, which follows from cutters the paper does \
+                         not give (our hob addendum and tip radius are estimates, DESIGN.md §3), \
+                         and on its rim",
+                        s.results.len(),
+                        r.case.name(),
+                        r.metrics.sun_abs_stress * 1e-6,
+                        r.metrics.ring_abs_stress * 1e-6,
+                        r.metrics
+                            .planet_abs_stress
+                            .iter()
+                            .map(|v| format!("{:.1}", v * 1e-6))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                    None => "no case was run".into(),
+                },
+                None,
+            )
+        }
+        "normal4-phases" => (
+            match n4 {
+                Some(n) => {
+                    let share = |k: f64| {
+                        100.0
+                            * super::findings::harmonic_share(
+                                &n.series.planets[0],
+                                n.series.dt,
+                                k * n.series.mesh_frequency,
+                                1,
+                            )
+                    };
+                    format!(
+                        "the planet forces move together: of planet 1's force variance {:.0}% is at \
+                         the mesh frequency, {:.0}% at twice and {:.0}% at three times it, and the \
+                         correlations say that ripple is nearly in step on all four planets. Why the \
+                         unequal spacing shifts it so little (the mesh phases the geometry command \
+                         lists put planet 2's sun mesh 0.857 cycle after planet 1's, so their 2 f_m \
+                         ripples would be 0.29 of a period apart) we have not traced; the paper \
+                         shows its planets out of phase (Fig. 2)",
+                        share(1.0),
+                        share(2.0),
+                        share(3.0)
+                    )
+                }
+                None => "the case was not run".into(),
+            },
+            None,
+        ),
+        "planetrunout-sun-carrier" => (
+            "the sun and carrier forces under planet runout do fall to zero (planetrunout-zero \
+             holds), but their swing is about that of the other errors that move the sun against \
+             the ring (sun and ring position and runout), not three times it: those errors reach \
+             similar peaks and never fall to zero, so the paper's \"much larger\" needs the other \
+             errors' sun and carrier forces to swing little, which in this model they do not \
+             (their peak-to-peak is of the order of their mean, see the table)"
+                .into(),
+            None,
+        ),
+        "sunthick4-symmetric-phases" => (
+            "the sun's erroneous quarter meets p1 and p3 half a sun revolution (relative to the \
+             carrier) apart, so their carrier-rate modulations are alike only if the response \
+             repeats every half revolution; the correlations below 0.8 say that in this model it \
+             only partly does (the run of 7 of 27 teeth is not a quarter exactly, and the \
+             4-planet spacing is unequal)"
+                .into(),
+            None,
+        ),
         "sunpos4-planets-same" => (
             match case(SunPosition, 25e-6) {
                 Some(e) => {
@@ -317,12 +524,12 @@ fn explanation(id: &str, s: &StudyResults) -> (String, Option<String>) {
                     format!(
                         "the means agree; the peak-to-peak values come in pairs, planets 1 and 3 \
                      ({:.0} and {:.0} N, {:.1}% apart) and planets 2 and 4 ({:.0} and {:.0} N, \
-                     {:.1}% apart), and the pairs are {:.1}% apart, against the 15% threshold. \
+                     {:.1}% apart), and the pairs are {:.1}% apart, against the 5% of every \
+                     \"the same\" peak-to-peak (the load sharing's peak-to-peak follows them). \
                      Each diametral pair agrees (planets 1 and 3 mesh half a cycle apart, and so do \
                      2 and 4), and the pairs differ: the peak-to-peak follows the planets' mesh \
                      phase (the geometry command lists them) against the sun's vibration at the \
-                     third mesh harmonic, a mesh-phasing effect the paper does not discuss. It \
-                     is near the threshold and moves with the time step.",
+                     third mesh harmonic, a mesh-phasing effect the paper does not discuss.",
                         p2p(0),
                         p2p(2),
                         pair(0, 2),
@@ -372,10 +579,7 @@ fn explanation(id: &str, s: &StudyResults) -> (String, Option<String>) {
                 None,
             )
         }
-        _ => (
-            "not analysed yet: see the numbers above and the issue note.".into(),
-            None,
-        ),
+        _ => (String::new(), None),
     }
 }
 
@@ -384,9 +588,8 @@ fn explanation(id: &str, s: &StudyResults) -> (String, Option<String>) {
 fn sensitivity_section(findings: &[Finding], sensitivity: &Sensitivity) -> String {
     let variants = &sensitivity.variants;
     let mut t = String::new();
-    let mark = |b: bool| if b { "✓" } else { "✗" };
-    let holds_in =
-        |v: &VariantFindings, id: &str| v.findings.iter().find(|f| f.id == id).map(|f| f.holds);
+    let verdict_in =
+        |v: &VariantFindings, id: &str| v.findings.iter().find(|f| f.id == id).map(|f| f.verdict);
     let _ = writeln!(t, "\n## Sensitivity to what the paper does not give\n");
     let _ = writeln!(
         t,
@@ -402,22 +605,26 @@ fn sensitivity_section(findings: &[Finding], sensitivity: &Sensitivity) -> Strin
         let _ = write!(t, " {} |", v.label);
     }
     let _ = writeln!(t, "\n|---|---|{}", "---|".repeat(variants.len()));
-    let count = |f: &[Finding]| format!("{} of {}", held(f), f.len());
-    let _ = write!(t, "| **findings that hold** | **{}** |", count(findings));
+    let count = |f: &[Finding]| Tally::of(f).headline();
+    let _ = write!(
+        t,
+        "| **findings held / failed / undecided** | **{}** |",
+        count(findings)
+    );
     for v in variants {
         let _ = write!(t, " **{}** |", count(&v.findings));
     }
     let _ = writeln!(t);
     let mut robust = 0;
     for f in findings {
-        let others: Vec<Option<bool>> = variants.iter().map(|v| holds_in(v, f.id)).collect();
-        if others.iter().all(|h| *h == Some(f.holds)) {
+        let others: Vec<Option<Verdict>> = variants.iter().map(|v| verdict_in(v, f.id)).collect();
+        if others.iter().all(|h| *h == Some(f.verdict)) {
             robust += 1;
             continue;
         }
-        let _ = write!(t, "| {} | {} |", f.id, mark(f.holds));
+        let _ = write!(t, "| {} | {} |", f.id, f.verdict.mark());
         for h in others {
-            let _ = write!(t, " {} |", h.map_or("–", mark));
+            let _ = write!(t, " {} |", h.map_or("–", Verdict::mark));
         }
         let _ = writeln!(t);
     }
@@ -432,31 +639,45 @@ fn sensitivity_section(findings: &[Finding], sensitivity: &Sensitivity) -> Strin
 #[cfg(test)]
 mod tests {
     use super::*;
+    use Verdict::{Failed, Held, Undecided};
 
-    fn finding(id: &'static str, holds: bool) -> Finding {
+    fn finding(id: &'static str, verdict: Verdict) -> Finding {
         Finding {
             id,
             claim: "",
-            holds,
+            verdict,
+            holds: verdict == Held,
             evidence: String::new(),
+            checks: Vec::new(),
         }
     }
 
     /// The table on made-up results: a finding is listed if and only if some variant decides
-    /// it otherwise or lacks it (–), with every cell and each column's count in its place.
+    /// it otherwise (held, failed or undecided) or lacks it (–), with every cell and each
+    /// column's count in its place.
     #[test]
     fn the_sensitivity_table_lists_each_finding_a_variant_decides_otherwise() {
-        let study = vec![finding("a", true), finding("b", false), finding("c", true)];
+        let study = vec![
+            finding("a", Held),
+            finding("b", Failed),
+            finding("c", Held),
+            finding("d", Undecided),
+        ];
         let sensitivity = Sensitivity {
             baseline: "a 3 kg carrier".into(),
             variants: vec![
                 VariantFindings {
                     label: "V1",
-                    findings: vec![finding("a", true), finding("b", true), finding("c", true)],
+                    findings: vec![
+                        finding("a", Held),
+                        finding("b", Held),
+                        finding("c", Held),
+                        finding("d", Undecided),
+                    ],
                 },
                 VariantFindings {
                     label: "V2",
-                    findings: vec![finding("a", true), finding("b", false)],
+                    findings: vec![finding("a", Held), finding("b", Failed), finding("d", Held)],
                 },
             ],
         };
@@ -467,11 +688,19 @@ mod tests {
             rows,
             [
                 "| finding | this study | V1 | V2 |",
-                "| **findings that hold** | **2 of 3** | **3 of 3** | **1 of 2** |",
+                "| **findings held / failed / undecided** | **2 held / 1 failed / 1 undecided of 4** | **3 held / 0 failed / 1 undecided of 4** | **2 held / 1 failed / 0 undecided of 3** |",
                 "| b | ✗ | ✓ | ✗ |",
                 "| c | ✓ | ✓ | – |",
+                "| d | ? | ? | ✓ |",
             ]
         );
-        assert!(t.contains("1 of the 3 findings come out the same in every variant"));
+        assert!(t.contains("1 of the 4 findings come out the same in every variant"));
+    }
+
+    #[test]
+    fn percentages_drop_trailing_zeros() {
+        assert_eq!(pct(0.11), "11%");
+        assert_eq!(pct(0.001), "0.1%");
+        assert_eq!(pct(0.0125), "1.25%");
     }
 }
