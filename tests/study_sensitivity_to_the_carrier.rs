@@ -139,16 +139,11 @@ fn the_report_lists_what_the_variants_change() {
         .expect("the sensitivity section");
     // Every row of the table, cell by cell: the counts, then each finding some variant
     // decides otherwise, in the study's order.
-    let mark = |b: bool| if b { "✓" } else { "✗" };
     let count = |f: &[study::findings::Finding]| {
-        format!(
-            "**{} of {}**",
-            f.iter().filter(|f| f.holds).count(),
-            f.len()
-        )
+        format!("**{}**", study::findings::Tally::of(f).headline())
     };
     let mut expected = vec![format!(
-        "| **findings that hold** | {} | {} |",
+        "| **findings held / failed / undecided** | {} | {} |",
         count(&findings),
         variants
             .iter()
@@ -157,18 +152,18 @@ fn the_report_lists_what_the_variants_change() {
             .join(" | ")
     )];
     for f in &findings {
-        let cells: Vec<bool> = variants
+        let cells: Vec<study::findings::Verdict> = variants
             .iter()
-            .map(|v| v.findings.iter().find(|g| g.id == f.id).unwrap().holds)
+            .map(|v| v.findings.iter().find(|g| g.id == f.id).unwrap().verdict)
             .collect();
-        if cells.iter().any(|&h| h != f.holds) {
+        if cells.iter().any(|&h| h != f.verdict) {
             expected.push(format!(
                 "| {} | {} | {} |",
                 f.id,
-                mark(f.holds),
+                f.verdict.mark(),
                 cells
                     .iter()
-                    .map(|&h| mark(h))
+                    .map(|h| h.mark())
                     .collect::<Vec<_>>()
                     .join(" | ")
             ));
