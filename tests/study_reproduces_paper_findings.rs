@@ -161,7 +161,7 @@ fn every_disagreement_is_explained_at_the_papers_time_step_too() {
     let report = study::report::markdown(&results, &checked, None, &[]);
     assert!(!report.contains("not analysed yet"), "{report}");
     assert!(
-        report.contains("is not converged"),
+        report.contains("is coarser than the one the accuracy budget was measured at"),
         "the report says the step is too coarse"
     );
     assert!(

@@ -144,13 +144,16 @@ pub fn markdown(
         s.wall,
         s.threads,
         if s.time_step > super::STUDY_TIME_STEP * 1.01 {
-            "At this time step the sun bearing force is not converged (at 1e-4 s its normal \
-             4-planet mean is about half the converged value; docs/verify.md), so the findings \
-             on sun and carrier forces are not judged on a converged model."
+            "This time step is coarser than the one the accuracy budget was measured at, so \
+             the budget's margins understate this study's error (docs/model.md, \"What the time \
+             step gets right\")."
         } else {
-            "At this time step the bearing forces are converged (means within 1% of dt = \
-             2.5e-5 s, tests/model_converges_in_time_step.rs; at the paper's 1e-4 s the sun \
-             force is not: docs/verify.md)."
+            "What this time step gets right, against the 1e-6 s reference of the time-step \
+             sweep (docs/model.md, tests/model_converges_in_time_step.rs): planet means within \
+             0.02% and peaks within 4.1%; the sun and carrier means within 3% where an error \
+             loads them, while in a balanced set (normal, planet errors) they are mostly \
+             vibration that no step converges (normal 4 planets: 56% low). The budget below \
+             carries those errors."
         }
     );
     let tally = Tally::of(findings);
