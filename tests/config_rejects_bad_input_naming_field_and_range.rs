@@ -187,7 +187,7 @@ fn overflowing_and_unphysical_values_are_refused_with_the_one_range() {
             "config field `damping.mass_coefficient` = 1e300 1/s is out of range: valid range is a finite value in [0, 1e5] 1/s",
         ),
         (
-            "time_step: 1e-4 s",
+            "time_step: 5e-5 s",
             "time_step: 1.5e-10 s",
             "config field `solver.time_step` = 1.5e-10 s is out of range: valid range is a finite value in [1e-6, 0.001] s",
         ),
@@ -212,8 +212,8 @@ fn overflowing_and_unphysical_values_are_refused_with_the_one_range() {
     }
     // The edges are valid.
     for (from, to) in [
-        ("time_step: 1e-4 s", "time_step: 1e-6 s"),
-        ("time_step: 1e-4 s", "time_step: 1e-3 s"),
+        ("time_step: 5e-5 s", "time_step: 1e-6 s"),
+        ("time_step: 5e-5 s", "time_step: 1e-3 s"),
         ("mass_coefficient: 479 1/s", "mass_coefficient: 1e5 1/s"),
         ("youngs_modulus: 207 GPa", "youngs_modulus: 1200 GPa"),
         ("input_speed: 1620 rpm", "input_speed: 10000 rad/s"),

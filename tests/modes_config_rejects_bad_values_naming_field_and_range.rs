@@ -143,8 +143,9 @@ fn overrides_reach_the_modal_model_and_fixed_is_accepted_for_both_parts() {
         "modes, else held at its rim (model)"
     );
     let a = modes::analyse(&cfg.name, &p).unwrap();
-    // Carrier x, y and ring x, y, and each planet's radial and tangential coordinates.
-    assert_eq!(a.degrees_of_freedom, 4 + 2 * 4);
+    // Ring x, y and each planet's radial and tangential coordinates (the presets hold the
+    // carrier in translation too: bearings.carrier: fixed).
+    assert_eq!(a.degrees_of_freedom, 2 + 2 * 4);
     // Without the override of a value that needs the FE, the error says which.
     let cfg = with_modes("  mesh_stiffness: {sun_planet: 5e8 N/m}\n");
     assert_eq!(

@@ -119,10 +119,19 @@ fn every_member_on_springs_gives_lin_parkers_multiplicities_for_3_4_5_planets() 
 
 #[test]
 fn the_dynamic_models_supports_give_the_reduced_structure_for_3_4_5_planets() {
-    // Ring held, carrier rotation held, sun rotation free (the model's zero rotational
-    // bearing), bearings from the `bearings:` section.
+    // Ring held, carrier held (the presets' `bearings.carrier: fixed` and its rotation), sun
+    // rotation free (the model's zero rotational bearing), bearings from `bearings:`. Lin &
+    // Parker's counts for the reduced set: 4 rotational modes, 4 translational pairs and
+    // 3(N − 3) planet modes, 4 + 2·4 + 3(N − 3) = 3N + 3.
+    let supports = "    ring: fixed\n";
+    for n in [3, 4, 5] {
+        let a = analyse(&section(&equally_spaced_yaml(n), supports));
+        assert_eq!(a.degrees_of_freedom, 3 * n + 3, "N = {n}");
+        check_structure(&a, n, 4, 4);
+    }
+    // A carrier on a bearing of its own (translation free) adds its translational pair.
     let supports = "    ring: fixed\n\
-                    \x20   carrier: {torsional: fixed}\n";
+                    \x20   carrier: {translational: 87.6e6 N/m, torsional: fixed}\n";
     for n in [3, 4, 5] {
         let a = analyse(&section(&equally_spaced_yaml(n), supports));
         assert_eq!(a.degrees_of_freedom, 3 * n + 5, "N = {n}");

@@ -72,14 +72,15 @@ fn the_presets_modes_use_the_models_parameters_and_are_positive_and_finite() {
         if n == 3 {
             assert!(a.equally_spaced);
             assert_eq!(count(ModeClass::Rotational, 1), 4);
-            assert_eq!(count(ModeClass::Translational, 2), 5);
-            assert_eq!(a.groups.len(), 9);
+            // The carrier held (presets): 4 translational pairs, sun and planets'.
+            assert_eq!(count(ModeClass::Translational, 2), 4);
+            assert_eq!(a.groups.len(), 8);
         } else {
             // Diametrically opposed pairs: the classes survive, the translational pairs
             // split (tests/modes_match_lin_parker_structure.rs).
             assert!(!a.equally_spaced);
             assert_eq!(count(ModeClass::Rotational, 1), 4);
-            assert_eq!(count(ModeClass::Translational, 1), 10);
+            assert_eq!(count(ModeClass::Translational, 1), 8);
             assert_eq!(count(ModeClass::Planet, 1), 3);
         }
     }
@@ -103,9 +104,9 @@ fn the_cli_prints_a_table_and_json_and_names_bad_fields() {
     let three = format!("{}/config/oh58-3planet.yaml", env!("CARGO_MANIFEST_DIR"));
     let (ok, table, err) = bin(&["modes", "--config", &three]);
     assert!(ok, "{err}");
-    assert!(table.contains("14 free coordinates of 18"), "{table}");
+    assert!(table.contains("12 free coordinates of 18"), "{table}");
     assert!(
-        table.contains("4 rotational, 5 translational, 0 planet, 0 mixed; 0 rigid-body modes"),
+        table.contains("4 rotational, 4 translational, 0 planet, 0 mixed; 0 rigid-body modes"),
         "{table}"
     );
     let (ok, json, err) = bin(&["modes", "--config", &three, "--json"]);

@@ -61,7 +61,8 @@ fn replay_of_a_simulate_bag_gives_the_same_windows_byte_identically_each_time() 
     let ops = sim
         .decode_topic::<OperatingPoint>("/operating_point")
         .unwrap();
-    assert_eq!(ops.len(), 501, "one per step plus one at 0");
+    // 0.05 s at the presets' 5e-5 s.
+    assert_eq!(ops.len(), 1001, "one per step plus one at 0");
     let sim_loads = sim.decode_topic::<BearingLoads>("/bearing_loads").unwrap();
     assert_eq!(sim_loads.len(), 5, "5 windows of 10 ms");
 
@@ -73,11 +74,11 @@ fn replay_of_a_simulate_bag_gives_the_same_windows_byte_identically_each_time() 
         let report = replay::replay(&sim, None, &cfg, &tables, &params, &out, |_| {}, |_| {})
             .expect("replays");
         assert_eq!(report.namespace, "/");
-        assert_eq!(report.operating_points, 501);
+        assert_eq!(report.operating_points, 1001);
         assert_eq!(report.error_sets, 1);
         assert!(report.rejected.is_empty(), "{:?}", report.rejected);
         assert_eq!(report.windows, 5);
-        assert_eq!(report.steps, 500);
+        assert_eq!(report.steps, 1000);
         runs.push(out);
     }
     assert!(

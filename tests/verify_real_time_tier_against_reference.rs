@@ -112,9 +112,9 @@ fn verify_writes_its_report_and_says_whether_every_check_holds() {
 #[test]
 fn verify_rejects_bad_flags_naming_them() {
     for (flag, value, range) in [
-        ("--revolutions", "0", "> 0"),
-        ("--revolutions", "nan", "> 0"),
-        ("--threads", "0", "≥ 1"),
+        ("--revolutions", "0", "0 < value ≤ 50"),
+        ("--revolutions", "nan", "0 < value ≤ 50"),
+        ("--threads", "0", "[1, 256]"),
     ] {
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_gearbox-twin"))
             .args(["verify", flag, value, "--out"])
