@@ -1,18 +1,25 @@
 //! The ROS 2 node (`gearbox-twin run`): ros2-client over rustdds, no ROS installation.
 //!
 //! Topics (DESIGN.md §4), relative to the node's namespace:
-//! - in: `operating_point`, `manufacturing_errors`, `measured/bearing_loads` (reliable,
-//!   keep-last 10; a best-effort publisher matches too);
+//! - in ([`input_qos`]): `operating_point` and `measured/bearing_loads` are best-effort readers
+//!   (volatile, keep-last 100), which match reliable and best-effort (sensor-data) writers alike;
+//!   `manufacturing_errors` is a reliable reader (volatile, keep-last 10), because an error set
+//!   must not be lost: it matches reliable writers, volatile or transient-local, and a
+//!   best-effort writer of error sets is refused (RELIABILITY) and reported. Every writer on an
+//!   input topic whose offered QoS an input reader cannot accept is reported on `/diagnostics`
+//!   (`<node>: qos`, WARN) while it exists ([`qos_mismatches`]);
 //! - out: `bearing_loads`, `critical_stress`, `residuals`, `status` (reliable, keep-last 10),
 //!   `bearing_load_waveform` (reliable, keep-last 10), `/diagnostics` (reliable, keep-last 10;
 //!   at 1 Hz and at once when an input is rejected);
 //! - `/rosout` logging, `/parameter_events`, the six parameter services ([`params`]: with our
-//!   descriptions, read-only flags and ranges), `/clock` under `use_sim_time`.
+//!   descriptions, read-only flags and ranges), `/clock` (rosgraph_msgs/Clock, best-effort) under
+//!   `use_sim_time`, read by [`clock`] (ros2-client's own reader has the wrong type).
 //!
 //! Threads: ros2-client's spinner (discovery, `/clock`), the parameter services, and the twin
 //! thread, which owns the [`Engine`] (the real model), polls the inputs between windows, paces
 //! against the clock and publishes. The main thread waits for SIGINT / SIGTERM.
 
+pub mod clock;
 pub mod params;
 pub mod play;
 pub mod recording;
@@ -117,11 +124,42 @@ pub(crate) fn from_ros(v: &ParameterValue) -> Option<ParamValue> {
     })
 }
 
-/// QoS of every topic: reliable, volatile, keep-last 10.
+/// QoS of every output topic: reliable, volatile, keep-last 10.
 pub fn qos() -> QosProfile {
     QosProfile::publisher_default()
         .reliability_reliable(WhenFull::DEFAULT)
         .history(History::KeepLast { depth: 10 })
+}
+
+/// The node's input topics, relative to its namespace.
+pub const INPUT_TOPICS: [&str; 3] = [
+    "operating_point",
+    "manufacturing_errors",
+    "measured/bearing_loads",
+];
+
+/// QoS of the reader of input `topic` (one of [`INPUT_TOPICS`]).
+///
+/// Measurements (`operating_point`, `measured/bearing_loads`): best-effort, volatile,
+/// keep-last 100. A best-effort reader matches both reliable and best-effort writers (DDS
+/// request/offer: a writer offers at least what the reader requests), so sensor-data publishers
+/// match as well as reliable ones; a lost sample is bridged by the input hold / interpolation
+/// (operating point) or gives one residual less (measured loads). The depth covers a window's
+/// worth of samples at high rates between two polls of the twin loop.
+///
+/// `manufacturing_errors`: reliable, volatile, keep-last 10. An error set is state, sent
+/// rarely, and one that is lost leaves the model on the wrong errors until the next one
+/// (DESIGN.md §4: "applied at the next step, reported back"), so the reader stays reliable and
+/// a best-effort writer of error sets is refused and reported. It stays volatile: a
+/// transient-local reader would refuse every volatile writer (the ROS default), and a volatile
+/// reader matches transient-local writers too; the error set in force at start is the
+/// `errors.*` parameters (params file), and `status` reports the set in force.
+pub fn input_qos(topic: &str) -> QosProfile {
+    if topic == "manufacturing_errors" {
+        qos()
+    } else {
+        QosProfile::subscription_default().history(History::KeepLast { depth: 100 })
+    }
 }
 
 /// The absolute name of topic `path` under `namespace` (an absolute `path` stays). Resolved
@@ -162,10 +200,116 @@ fn publisher<T: RosMessage>(node: &mut Node, path: &str) -> Result<Publisher<T>,
 
 fn subscription<T: RosMessage>(node: &mut Node, path: &str) -> Result<Subscription<T>, NodeError> {
     let ns = node.namespace().to_string();
+    let qos = input_qos(path);
     let topic = node
-        .create_topic(&topic_name(&ns, path)?, T::INFO.type_name(), &qos())
+        .create_topic(&topic_name(&ns, path)?, T::INFO.type_name(), &qos)
         .map_err(dds)?;
-    node.create_subscription::<T>(&topic, None).map_err(dds)
+    node.create_subscription::<T>(&topic, Some(qos))
+        .map_err(dds)
+}
+
+/// A writer on an input topic whose offered QoS the input's reader cannot accept (so DDS
+/// never matches them and its samples never arrive).
+#[derive(Debug, Clone, PartialEq)]
+pub struct QosMismatch {
+    /// The input topic, relative to the namespace.
+    pub topic: &'static str,
+    /// The remote writer's GUID.
+    pub writer: String,
+    /// The first incompatible policy (DDS QosPolicyId).
+    pub policy: String,
+    pub offered: String,
+    pub requested: String,
+}
+
+fn describe(q: &QosProfile) -> String {
+    let r = match q.reliability {
+        ros2_client::qos::Reliability::BestEffort => "best-effort",
+        ros2_client::qos::Reliability::Reliable { .. } => "reliable",
+    };
+    let d = match q.durability {
+        ros2_client::qos::Durability::Volatile => "volatile",
+        ros2_client::qos::Durability::TransientLocal => "transient-local",
+    };
+    format!("{r}, {d}")
+}
+
+/// Every discovered writer on the input topics under `dds_prefix` (`rt/<namespace>`) whose
+/// offered QoS an input reader ([`input_qos`]) cannot accept: the check the DDS reader makes
+/// (rustdds `QosPolicies::compliance_failure_wrt`, offered against requested, DDS 1.4 §2.2.3),
+/// made on the discovery data, so that it is reported for as long as the writer exists.
+pub fn qos_mismatches(context: &Context, dds_prefix: &str) -> Vec<QosMismatch> {
+    use ros2_client::ros2::QosPolicies;
+    let writers = context.domain_participant().discovered_writers();
+    let mut out = Vec::new();
+    for topic in INPUT_TOPICS {
+        let dds_name = format!("{dds_prefix}/{topic}");
+        let requested_profile = input_qos(topic);
+        let requested = QosPolicies::from(&requested_profile);
+        for w in writers
+            .iter()
+            .filter(|w| w.publication_topic_data.topic_name == dds_name)
+        {
+            let offered = w.publication_topic_data.qos();
+            if let Some(policy) = offered.compliance_failure_wrt(&requested) {
+                out.push(QosMismatch {
+                    topic,
+                    writer: format!("{:?}", w.writer_proxy.remote_writer_guid),
+                    policy: format!("{policy:?}").to_uppercase(),
+                    offered: describe(&QosProfile::from(&offered)),
+                    requested: describe(&requested_profile),
+                });
+            }
+        }
+    }
+    out
+}
+
+/// The `/diagnostics` status of the QoS check: WARN naming each incompatible writer, else OK.
+pub fn qos_status(
+    name: &str,
+    hardware_id: &str,
+    mismatches: &[QosMismatch],
+) -> msgs::diagnostic_msgs::DiagnosticStatus {
+    use msgs::diagnostic_msgs::{DiagnosticStatus as D, KeyValue};
+    let kv = |key: String, value: String| KeyValue { key, value };
+    let mut values = vec![kv(
+        "incompatible_writers".into(),
+        mismatches.len().to_string(),
+    )];
+    for (i, m) in mismatches.iter().enumerate() {
+        values.push(kv(format!("writer[{i}].topic"), m.topic.into()));
+        values.push(kv(format!("writer[{i}].guid"), m.writer.clone()));
+        values.push(kv(format!("writer[{i}].policy"), m.policy.clone()));
+        values.push(kv(format!("writer[{i}].offered"), m.offered.clone()));
+        values.push(kv(format!("writer[{i}].requested"), m.requested.clone()));
+    }
+    let message = if mismatches.is_empty() {
+        "every writer on the inputs has a compatible QoS".to_string()
+    } else {
+        mismatches
+            .iter()
+            .map(|m| {
+                format!(
+                    "`{}`: a writer offers incompatible QoS ({}): offered {}, requested {}; \
+                     its samples never arrive",
+                    m.topic, m.policy, m.offered, m.requested
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
+    D {
+        level: if mismatches.is_empty() {
+            D::OK
+        } else {
+            D::WARN
+        },
+        name: format!("{name}: qos"),
+        message,
+        hardware_id: hardware_id.into(),
+        values,
+    }
 }
 
 /// Loads (or computes) the FE tables of `cfg`.
@@ -271,6 +415,7 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         errors: subscription(&mut node, "manufacturing_errors")?,
         measured: subscription(&mut node, "measured/bearing_loads")?,
     };
+    let twin_clock = clock::TwinClock::new(&mut node)?;
     let services = params::ParameterServices::new(&mut node)?;
     let spinner = node.spinner().map_err(dds)?;
     let spin_thread = std::thread::Builder::new()
@@ -333,6 +478,8 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
                     changes: change_rx,
                     outputs,
                     inputs,
+                    clock: twin_clock,
+                    qos: Vec::new(),
                     demo: opts.demo,
                     recording,
                     stop,
@@ -363,13 +510,12 @@ struct TwinLoop<'a> {
     changes: mpsc::Receiver<ParamChange>,
     outputs: Outputs,
     inputs: Inputs,
+    clock: clock::TwinClock,
+    /// Writers on the inputs whose QoS the readers cannot accept (last check).
+    qos: Vec<QosMismatch>,
     demo: bool,
     recording: recording::Recording,
     stop: &'a AtomicBool,
-}
-
-fn now_ns(node: &Node) -> i64 {
-    node.time_now().to_nanos()
 }
 
 fn undecodable(topic: &'static str, type_name: &str, e: impl std::fmt::Display) -> InputError {
@@ -398,6 +544,8 @@ fn publish_diagnostics(
 ) {
     let mut d = engine.diagnostics(status, hardware_id);
     d.status.extend(l.recording.status(hardware_id));
+    d.status
+        .push(qos_status("gearbox_twin", hardware_id, &l.qos));
     let logger = l.node.logging_handle();
     if let Some(e) = l.recording.write(|r| r.diagnostics(now, &d)) {
         recording_failed(&logger, &e);
@@ -435,12 +583,12 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
         }
         Ok(e)
     };
-    let mut engine = build(now_ns(l.node), &p)?;
+    let mut engine = build(l.clock.now(l.node), &p)?;
     let logger = l.node.logging_handle();
     let mut failures = 0u64;
     let mut last_diag = Instant::now() - Duration::from_secs(10);
     let mut last_summary = Instant::now();
-    let mut last_now = now_ns(l.node);
+    let mut last_now = l.clock.now(l.node);
     let demo_start = Instant::now();
     let mut next_demo = Instant::now();
     let mut last_status: Option<msgs::TwinStatus> = None;
@@ -465,7 +613,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
         publish_diagnostics(l, engine, &status, &hardware_id, now, failures);
     };
     while !l.stop.load(Ordering::SeqCst) {
-        let now = now_ns(l.node);
+        let now = l.clock.now(l.node);
         // The clock went back (use_sim_time switched on, or a bag restarted): start again.
         if now < last_now - 1_000_000_000 {
             let p = l
@@ -648,6 +796,23 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                     }
                 }
             }
+            // Writers whose QoS the input readers refuse: reported while they exist, on
+            // rosout once when they appear.
+            let mismatches = qos_mismatches(l.context, &dds_prefix);
+            for m in mismatches.iter().filter(|m| !l.qos.contains(m)) {
+                rosout!(
+                    logger,
+                    LogLevel::Warn,
+                    "gearbox_twin: `{}`: writer {} offers incompatible QoS ({}): offered {}, \
+                     requested {}; its samples never arrive",
+                    m.topic,
+                    m.writer,
+                    m.policy,
+                    m.offered,
+                    m.requested
+                );
+            }
+            l.qos = mismatches;
             let status = match (&last_status, engine.operating_point()) {
                 (Some(s), _) if now - s.header.stamp.to_nanos() < 1_000_000_000 => s.clone(),
                 _ => engine.status(now),

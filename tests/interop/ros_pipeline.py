@@ -1,0 +1,268 @@
+#!/usr/bin/env python3
+"""Issue 18 checks against an independent DDS peer (Eclipse Cyclone DDS, PyPI `cyclonedds`).
+
+Types come from msg/*.msg through ROS 2's own parser (see cyclone_peer.py, whose loader this
+reuses), so every DDS type name is the one ROS 2 uses, and Cyclone matches endpoints on type
+names (rustdds does not, which once hid a wrong /clock type). Starts the node(s) itself, so
+run it under scripts/isolated. Modes:
+
+  sim-clock: a node with use_sim_time: true; the peer publishes /clock as
+             rosgraph_msgs::msg::dds_::Clock_ with rclcpp's ClockQoS (best-effort, keep-last 1)
+             from 1000 s at half the wall rate, and operating points stamped on it. Windows
+             arrive stamped on that time line (never past the latest /clock published, nowhere
+             near the wall clock); when /clock stands still no further window comes (after the
+             in-flight ones drain); when it resumes, windows resume after the frozen time.
+  qos:       a best-effort (sensor-data) operating_point writer alone drives the node (windows
+             not flagged STALE_INPUT, status RUNNING), then, after the node went STALE, a
+             reliable one alone does; best-effort measured loads give residuals; a reliable
+             transient-local manufacturing_errors writer is accepted (its error set is
+             reported in status) with the QoS status OK; a best-effort manufacturing_errors
+             writer, which the reliable error reader must refuse, is reported on /diagnostics
+             (`<node>: qos` WARN naming the topic and RELIABILITY).
+
+Usage: ros_pipeline.py MODE NODE_BINARY CACHE_DIR
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import cyclone_peer as cp  # noqa: E402
+from cyclone_peer import T, check, Failure, ns_of, default  # noqa: E402
+
+from cyclonedds.core import Policy, Qos  # noqa: E402
+from cyclonedds.domain import DomainParticipant  # noqa: E402
+from cyclonedds.pub import DataWriter  # noqa: E402
+from cyclonedds.sub import DataReader  # noqa: E402
+from cyclonedds.topic import Topic  # noqa: E402
+from cyclonedds.util import duration  # noqa: E402
+
+# rclcpp's ClockQoS and SensorDataQoS: best-effort, volatile, keep-last 1 / 5.
+CLOCK_QOS = Qos(Policy.Reliability.BestEffort, Policy.Durability.Volatile, Policy.History.KeepLast(1))
+SENSOR_QOS = Qos(Policy.Reliability.BestEffort, Policy.Durability.Volatile, Policy.History.KeepLast(5))
+RELIABLE = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.Durability.Volatile,
+               Policy.History.KeepLast(10))
+LATCHED = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.Durability.TransientLocal,
+              Policy.History.KeepLast(1))
+READER = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.History.KeepLast(100))
+
+T0 = 1_000_000_000_000  # /clock starts at 1000 s
+TICK = 0.01  # wall seconds between ticks
+CLOCK_STEP = 5_000_000  # /clock advance per tick [ns]: half the wall rate
+
+
+def start_node(binary, cache, params, *args):
+    f = tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False)
+    f.write(params)
+    f.close()
+    return subprocess.Popen([binary, "run", "--params-file", f.name, "--cache-dir", cache, *args],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def stop_node(proc):
+    proc.send_signal(signal.SIGTERM)
+    try:
+        out, _ = proc.communicate(timeout=20)
+        return proc.returncode, out
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        out, _ = proc.communicate()
+        return "killed", out
+
+
+def op_msg(stamp_ns):
+    return T["OperatingPoint"](
+        header=T["Header"](stamp=T["Time"](sec=stamp_ns // 10**9, nanosec=stamp_ns % 10**9),
+                           frame_id=""),
+        input_speed=169.65, input_torque=1412.0)
+
+
+class Readers:
+    def __init__(self, dp, ns=""):
+        self.r = {}
+        for name, typ in [("bearing_loads", "BearingLoads"), ("status", "TwinStatus"),
+                          ("residuals", "LoadResiduals")]:
+            self.r[name] = DataReader(dp, Topic(dp, f"rt{ns}/{name}", T[typ]), qos=READER)
+        self.r["diagnostics"] = DataReader(
+            dp, Topic(dp, "rt/diagnostics", T["DiagnosticArray"]), qos=READER)
+        self.got = {k: [] for k in self.r}
+
+    def poll(self):
+        for k, r in self.r.items():
+            self.got[k].extend(r.take(N=1000))
+
+
+def sim_clock(binary, cache):
+    params = "/**:\n  ros__parameters:\n    use_sim_time: true\n    input_timeout: 60.0\n"
+    proc = start_node(binary, cache, params)
+    dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    clock_w = DataWriter(dp, Topic(dp, "rt/clock", T["Clock"], qos=CLOCK_QOS), qos=CLOCK_QOS)
+    op_w = DataWriter(dp, Topic(dp, "rt/operating_point", T["OperatingPoint"], qos=RELIABLE),
+                      qos=RELIABLE)
+    rd = Readers(dp)
+    clock = T0
+    seen = []  # (start, end, latest /clock published when received)
+
+    def tick(running):
+        nonlocal clock
+        if running:
+            clock += CLOCK_STEP
+            clock_w.write(T["Clock"](clock=T["Time"](sec=clock // 10**9, nanosec=clock % 10**9)))
+        op_w.write(op_msg(clock))
+        for m in rd.r["bearing_loads"].take(N=1000):
+            start = ns_of(m.header.stamp)
+            seen.append((start, start + ns_of(m.window.duration), clock))
+        time.sleep(TICK)
+
+    try:
+        deadline = time.time() + 120
+        while not seen and time.time() < deadline:
+            tick(True)
+        check(seen, "bearing_loads windows arrive under use_sim_time driven by a Cyclone Clock_")
+        first_clock = clock
+        while clock < first_clock + 1_500_000_000:
+            tick(True)
+        wall = time.time_ns()
+        bad = [w for w in seen if not (w[0] >= T0 and w[1] <= w[2])]
+        check(not bad, f"{len(seen)} windows stamped on /clock, none past the latest /clock "
+                       f"published (first {seen[0]}, wall {wall} ns); bad: {bad[:3]}")
+        check(abs(seen[-1][1] - wall) > 10**18, "stamps are sim time, not wall time")
+        check(seen[-1][1] - seen[0][1] > 0, "model time advances with /clock")
+        frozen = clock
+        for _ in range(100):
+            tick(False)
+        drained = len(seen)
+        for _ in range(200):
+            tick(False)
+        check(len(seen) == drained and all(w[1] <= frozen for w in seen),
+              f"no window while /clock stands still at {frozen} ns ({len(seen) - drained} came)")
+        deadline = time.time() + 60
+        while len(seen) < drained + 5 and time.time() < deadline:
+            tick(True)
+        check(len(seen) >= drained + 5 and all(w[1] > frozen and w[1] <= w[2]
+                                               for w in seen[drained:]),
+              "windows resume on /clock after it resumes")
+        code = 0
+    except Failure as f:
+        print(f"FAILED: {f}", flush=True)
+        code = 1
+    rc, out = stop_node(proc)
+    if code or rc != 0:
+        print("---- node output ----\n" + out[-4000:])
+    if code == 0 and rc == 0:
+        print("  ok: SIGTERM shuts the node down with exit code 0")
+    return code or (rc != 0)
+
+
+def qos_status(diag):
+    for s in diag.status:
+        if s.name.endswith(": qos"):
+            return s
+    return None
+
+
+def wait(rd, pred, seconds, feed=None):
+    end = time.time() + seconds
+    while time.time() < end:
+        if feed:
+            feed()
+        rd.poll()
+        for k, msgs in rd.got.items():
+            for m in msgs:
+                if pred(k, m):
+                    return m
+        time.sleep(0.02)
+    return None
+
+
+def qos(binary, cache):
+    params = "/**:\n  ros__parameters:\n    input_timeout: 0.3\n    max_lag: 0.2\n"
+    proc = start_node(binary, cache, params)
+    dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    op_topic = Topic(dp, "rt/operating_point", T["OperatingPoint"])
+    be_w = DataWriter(dp, op_topic, qos=SENSOR_QOS)
+    rd = Readers(dp)
+    try:
+        def be_feed():
+            be_w.write(op_msg(time.time_ns()))
+        w = wait(rd, lambda k, m: k == "bearing_loads" and m.window.flags & 1 == 0, 120, be_feed)
+        check(w is not None, "a best-effort (sensor-data) operating_point writer drives the node")
+        s = wait(rd, lambda k, m: k == "status" and m.state == 1, 10, be_feed)
+        check(s is not None, "status RUNNING on best-effort input")
+        # Best-effort measured loads: a residual comes back.
+        meas_w = DataWriter(dp, Topic(dp, "rt/measured/bearing_loads", T["BearingLoads"]),
+                            qos=SENSOR_QOS)
+        rd.got = {k: [] for k in rd.got}
+        w = wait(rd, lambda k, m: k == "bearing_loads", 10, be_feed)
+        check(w is not None, "windows keep coming")
+
+        def meas_feed():
+            be_feed()
+            meas_w.write(w)
+        r = wait(rd, lambda k, m: k == "residuals", 10, meas_feed)
+        check(r is not None, "best-effort measured/bearing_loads give residuals")
+        d = wait(rd, lambda k, m: k == "diagnostics" and qos_status(m) is not None, 5)
+        check(d is not None and qos_status(d).level == 0,
+              f"QoS status OK with compatible writers ({d and qos_status(d).message})")
+        # The best-effort writer stops: STALE; then a reliable writer alone drives the node.
+        rd.got = {k: [] for k in rd.got}
+        s = wait(rd, lambda k, m: k == "status" and m.state == 2, 10)
+        check(s is not None, "STALE once the best-effort writer stops")
+        rel_w = DataWriter(dp, op_topic, qos=RELIABLE)
+        rd.got = {k: [] for k in rd.got}
+
+        def rel_feed():
+            rel_w.write(op_msg(time.time_ns()))
+        s = wait(rd, lambda k, m: k == "status" and m.state == 1, 20, rel_feed)
+        check(s is not None, "a reliable operating_point writer alone drives the node (RUNNING)")
+        w = wait(rd, lambda k, m: k == "bearing_loads" and m.window.flags & 1 == 0, 10, rel_feed)
+        check(w is not None, "windows not STALE_INPUT on reliable input")
+        # A reliable transient-local error writer (latched) is accepted.
+        errors_topic = Topic(dp, "rt/manufacturing_errors", T["ManufacturingErrors"])
+        latched = DataWriter(dp, errors_topic, qos=LATCHED)
+        e = default(T["ManufacturingErrors"])
+        e.header = T["Header"](stamp=cp.stamp_now(), frame_id="")
+        e.planet_tangential = [25e-6]
+        time.sleep(0.5)
+        latched.write(e)
+        s = wait(rd, lambda k, m: k == "status" and list(m.errors.planet_tangential) == [25e-6],
+                 10, rel_feed)
+        check(s is not None, "a reliable transient-local error set is applied (status)")
+        # A best-effort error writer: refused by the reliable error reader, and reported.
+        bad = DataWriter(dp, errors_topic, qos=SENSOR_QOS)
+        d = wait(rd, lambda k, m: k == "diagnostics" and qos_status(m) is not None
+                 and qos_status(m).level == 1, 10, rel_feed)
+        check(d is not None, "a best-effort manufacturing_errors writer gives a QoS WARN")
+        msg = qos_status(d).message
+        check("`manufacturing_errors`" in msg and "RELIABILITY" in msg
+              and "offered best-effort" in msg and "requested reliable" in msg,
+              f"the QoS status names the topic and the policy: {msg}")
+        e.planet_tangential = [99e-6]
+        bad.write(e)
+        s = wait(rd, lambda k, m: k == "status" and list(m.errors.planet_tangential) == [99e-6],
+                 2, rel_feed)
+        check(s is None, "the refused writer's error set never arrives")
+        code = 0
+    except Failure as f:
+        print(f"FAILED: {f}", flush=True)
+        code = 1
+    rc, out = stop_node(proc)
+    if code or rc != 0:
+        print("---- node output ----\n" + out[-4000:])
+    if code == 0 and rc == 0:
+        print("  ok: SIGTERM shuts the node down with exit code 0")
+    return code or (rc != 0)
+
+
+def main():
+    mode, binary, cache = sys.argv[1], sys.argv[2], sys.argv[3]
+    code = {"sim-clock": sim_clock, "qos": qos}[mode](binary, cache)
+    sys.exit(1 if code else 0)
+
+
+if __name__ == "__main__":
+    main()

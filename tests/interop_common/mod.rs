@@ -1,0 +1,34 @@
+//! Runs a Cyclone DDS peer script of tests/interop inside scripts/isolated.
+#![allow(dead_code)]
+
+use std::path::Path;
+use std::process::Command;
+
+/// Runs `tests/interop/SCRIPT MODE NODE_BINARY CACHE_DIR` with `.venv`'s Python on DDS domain
+/// `domain` inside scripts/isolated, and asserts that every check passed and the node exited 0.
+pub fn run_script(script: &str, mode: &str, domain: &str) {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let python = Path::new(root).join(".venv/bin/python3");
+    assert!(
+        python.exists(),
+        "{} missing: run scripts/setup (it installs cyclonedds into .venv)",
+        python.display()
+    );
+    let out = Command::new(Path::new(root).join("scripts/isolated"))
+        .arg(&python)
+        .arg(Path::new(root).join("tests/interop").join(script))
+        .arg(mode)
+        .arg(env!("CARGO_BIN_EXE_gearbox-twin"))
+        .arg(env!("CARGO_TARGET_TMPDIR"))
+        .env("ROS_DOMAIN_ID", domain)
+        .output()
+        .expect("run the Cyclone DDS peer");
+    let text =
+        String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+    println!("{text}");
+    assert!(out.status.success(), "{script} ({mode}) failed:\n{text}");
+    assert!(
+        text.contains("ok: SIGTERM shuts the node down with exit code 0"),
+        "{text}"
+    );
+}
