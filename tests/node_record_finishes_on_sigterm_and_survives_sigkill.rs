@@ -110,7 +110,7 @@ fn sigterm_finishes_the_bag_and_sigkill_loses_at_most_the_last_chunk() {
         diags.iter().any(|(_, d)| d
             .status
             .iter()
-            .any(|s| s.name == "gearbox_twin: recording" && s.level == 0)),
+            .any(|s| s.name == "/gearbox_twin: recording" && s.level == 0)),
         "no recording status on /diagnostics"
     );
     bag_common::assert_independent_readers_agree(&finished);

@@ -137,7 +137,7 @@ fn stale_after_the_input_timeout_and_resumes() {
     assert_eq!(w.status.state, S::STATE_STALE);
     assert!(w.status.input_age > 0.03, "{}", w.status.input_age);
     assert!(w.status.message.contains("input_timeout"));
-    let diag = e.diagnostics(&w.status, "test");
+    let diag = e.diagnostics(&w.status, "/gearbox_twin", "test");
     assert_eq!(
         diag.status[0].level,
         msgs::diagnostic_msgs::DiagnosticStatus::STALE

@@ -20,6 +20,7 @@
 //! against the clock and publishes. The main thread waits for SIGINT / SIGTERM.
 
 pub mod clock;
+pub mod diagnostics;
 pub mod params;
 pub mod play;
 pub mod recording;
@@ -265,53 +266,6 @@ pub fn qos_mismatches(context: &Context, dds_prefix: &str) -> Vec<QosMismatch> {
     out
 }
 
-/// The `/diagnostics` status of the QoS check: WARN naming each incompatible writer, else OK.
-pub fn qos_status(
-    name: &str,
-    hardware_id: &str,
-    mismatches: &[QosMismatch],
-) -> msgs::diagnostic_msgs::DiagnosticStatus {
-    use msgs::diagnostic_msgs::{DiagnosticStatus as D, KeyValue};
-    let kv = |key: String, value: String| KeyValue { key, value };
-    let mut values = vec![kv(
-        "incompatible_writers".into(),
-        mismatches.len().to_string(),
-    )];
-    for (i, m) in mismatches.iter().enumerate() {
-        values.push(kv(format!("writer[{i}].topic"), m.topic.into()));
-        values.push(kv(format!("writer[{i}].guid"), m.writer.clone()));
-        values.push(kv(format!("writer[{i}].policy"), m.policy.clone()));
-        values.push(kv(format!("writer[{i}].offered"), m.offered.clone()));
-        values.push(kv(format!("writer[{i}].requested"), m.requested.clone()));
-    }
-    let message = if mismatches.is_empty() {
-        "every writer on the inputs has a compatible QoS".to_string()
-    } else {
-        mismatches
-            .iter()
-            .map(|m| {
-                format!(
-                    "`{}`: a writer offers incompatible QoS ({}): offered {}, requested {}; \
-                     its samples never arrive",
-                    m.topic, m.policy, m.offered, m.requested
-                )
-            })
-            .collect::<Vec<_>>()
-            .join("; ")
-    };
-    D {
-        level: if mismatches.is_empty() {
-            D::OK
-        } else {
-            D::WARN
-        },
-        name: format!("{name}: qos"),
-        message,
-        hardware_id: hardware_id.into(),
-        values,
-    }
-}
-
 /// Loads (or computes) the FE tables of `cfg`.
 pub fn tables(cfg: &GearboxConfig, dir: &std::path::Path) -> Result<Tables, NodeError> {
     let set = GearSet::new(cfg).map_err(|e| NodeError::Geometry(e.to_string()))?;
@@ -480,6 +434,9 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
                     inputs,
                     clock: twin_clock,
                     qos: Vec::new(),
+                    name: node.fully_qualified_name(),
+                    hardware_id: params.hardware_id.clone(),
+                    last_residual: None,
                     demo: opts.demo,
                     recording,
                     stop,
@@ -513,6 +470,12 @@ struct TwinLoop<'a> {
     clock: clock::TwinClock,
     /// Writers on the inputs whose QoS the readers cannot accept (last check).
     qos: Vec<QosMismatch>,
+    /// The node's fully qualified name, which names its /diagnostics statuses.
+    name: String,
+    /// The `hardware_id` parameter.
+    hardware_id: String,
+    /// The latest residual, for `<name>: residuals`.
+    last_residual: Option<msgs::LoadResiduals>,
     demo: bool,
     recording: recording::Recording,
     stop: &'a AtomicBool,
@@ -533,24 +496,56 @@ fn publish<T: serde::Serialize>(p: &Publisher<T>, m: T, failures: &mut u64) {
     }
 }
 
-/// Publishes `/diagnostics` for `status` (with the recording's state) and records it.
+/// Publishes `/diagnostics` for `status` (with the recording's state, the QoS check and the
+/// latest residual) and records it.
 fn publish_diagnostics(
     l: &mut TwinLoop<'_>,
     engine: &Engine,
     status: &msgs::TwinStatus,
-    hardware_id: &str,
     now: i64,
     failures: &mut u64,
 ) {
-    let mut d = engine.diagnostics(status, hardware_id);
-    d.status.extend(l.recording.status(hardware_id));
-    d.status
-        .push(qos_status("gearbox_twin", hardware_id, &l.qos));
+    let (name, hw) = (l.name.as_str(), l.hardware_id.as_str());
+    let mut d = engine.diagnostics(status, name, hw);
+    d.status.extend(l.recording.status(name, hw));
+    d.status.push(diagnostics::qos_status(name, hw, &l.qos));
+    d.status.push(diagnostics::residual_status(
+        name,
+        hw,
+        l.last_residual.as_ref(),
+    ));
     let logger = l.node.logging_handle();
     if let Some(e) = l.recording.write(|r| r.diagnostics(now, &d)) {
         recording_failed(&logger, &e);
     }
     publish(&l.outputs.diagnostics, d, failures);
+}
+
+/// Keeps `r` as the latest residual; when its alarm state changes, `/diagnostics` says so at
+/// once (and rosout, on an alarm), not only at the next 1 Hz publication.
+fn residual_breach(
+    l: &mut TwinLoop<'_>,
+    engine: &Engine,
+    r: &msgs::LoadResiduals,
+    now: i64,
+    failures: &mut u64,
+) {
+    let was = l.last_residual.as_ref().is_some_and(|p| p.alarm);
+    l.last_residual = Some(r.clone());
+    if r.alarm != was {
+        let s = diagnostics::residual_status(&l.name, &l.hardware_id, Some(r));
+        if r.alarm {
+            rosout!(
+                l.node.logging_handle(),
+                LogLevel::Warn,
+                "{}: {}",
+                s.name,
+                s.message
+            );
+        }
+        let status = engine.status(now);
+        publish_diagnostics(l, engine, &status, now, failures);
+    }
 }
 
 /// Records with `write`; a failure is logged once (recording stops, the twin goes on).
@@ -573,7 +568,6 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
         .lock()
         .map(|p| p.clone())
         .map_err(|_| NodeError::Params("poisoned".into()))?;
-    let hardware_id = l.cfg.name.clone();
     let build = |now: i64, p: &ParamSet| -> Result<Engine, NodeError> {
         let cfg = p.model.applied_to(l.cfg);
         let mut e = Engine::new(&cfg, l.tables, p.settings, &p.frame_id, now)?;
@@ -610,7 +604,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
             rosout!(logger, LogLevel::Warn, "{e}");
         }
         let status = engine.status(now);
-        publish_diagnostics(l, engine, &status, &hardware_id, now, failures);
+        publish_diagnostics(l, engine, &status, now, failures);
     };
     while !l.stop.load(Ordering::SeqCst) {
         let now = l.clock.now(l.node);
@@ -642,6 +636,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                 ParamChange::Settings => engine.set_settings(p.settings),
                 ParamChange::Model => engine.set_model_settings(p.model),
                 ParamChange::Errors => rebuild_errors = true,
+                ParamChange::Diagnostics => l.hardware_id = p.hardware_id.clone(),
                 ParamChange::Startup => {}
             }
         }
@@ -704,6 +699,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                         match engine.push_measured(m) {
                             Ok(Some(r)) => {
                                 record(&mut l, |rec| rec.residual(now, &r));
+                                residual_breach(&mut l, &engine, &r, now, &mut failures);
                                 publish(&l.outputs.residuals, r, &mut failures);
                             }
                             Ok(None) => {}
@@ -754,6 +750,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                 publish(&l.outputs.waveform, m.waveform.clone(), &mut failures);
                 publish(&l.outputs.status, w.status.clone(), &mut failures);
                 for r in &w.residuals {
+                    residual_breach(&mut l, &engine, r, now, &mut failures);
                     publish(&l.outputs.residuals, r.clone(), &mut failures);
                 }
                 last_status = Some(w.status.clone());
@@ -817,7 +814,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                 (Some(s), _) if now - s.header.stamp.to_nanos() < 1_000_000_000 => s.clone(),
                 _ => engine.status(now),
             };
-            publish_diagnostics(&mut l, &engine, &status, &hardware_id, now, &mut failures);
+            publish_diagnostics(&mut l, &engine, &status, now, &mut failures);
         }
         if l.demo
             && last_summary.elapsed() >= Duration::from_millis(if interactive { 250 } else { 1000 })
@@ -844,7 +841,10 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
         eprintln!();
     }
     if l.recording.is_on() {
-        let dir = l.recording.status(&hardware_id).map(|s| s.message);
+        let dir = l
+            .recording
+            .status(&l.name, &l.hardware_id)
+            .map(|s| s.message);
         match l.recording.finish() {
             Ok(()) => rosout!(
                 logger,

@@ -84,8 +84,13 @@ impl Recording {
         }
     }
 
-    /// The `<node>: recording` diagnostic status, when recording was asked for.
-    pub fn status(&self, hardware_id: &str) -> Option<diagnostic_msgs::DiagnosticStatus> {
+    /// The `<name>: recording` diagnostic status (`name`: the node's fully qualified name),
+    /// when recording was asked for.
+    pub fn status(
+        &self,
+        name: &str,
+        hardware_id: &str,
+    ) -> Option<diagnostic_msgs::DiagnosticStatus> {
         if self.dir.is_empty() {
             return None;
         }
@@ -99,7 +104,7 @@ impl Recording {
         };
         Some(D {
             level,
-            name: "gearbox_twin: recording".into(),
+            name: format!("{name}: recording"),
             message,
             hardware_id: hardware_id.into(),
             values: vec![

@@ -616,12 +616,15 @@ impl Engine {
     }
 
     /// /diagnostics content: the engine's state and the inputs' health.
+    /// The DiagnosticArray of `status`, its statuses named `<name>: engine` and
+    /// `<name>: inputs` (`name`: the node's fully qualified name, e.g. `/plant1/twin_a`).
     pub fn diagnostics(
         &self,
         status: &msgs::TwinStatus,
+        name: &str,
         hardware_id: &str,
     ) -> msgs::diagnostic_msgs::DiagnosticArray {
-        diagnostics(status, self, hardware_id)
+        diagnostics(status, self, name, hardware_id)
     }
 }
 
@@ -632,11 +635,13 @@ fn kv(key: &str, value: impl std::fmt::Display) -> diagnostic_msgs::KeyValue {
     }
 }
 
-/// The DiagnosticArray of a status: `<node>: engine` (level by state) and `<node>: inputs`
-/// (WARN with the last rejection, naming the field and range).
+/// The DiagnosticArray of a status: `<name>: engine` (level by state) and `<name>: inputs`
+/// (WARN with the last rejection, naming the field and range), `name` the node's fully
+/// qualified name, so that the twins of many gearboxes are told apart.
 fn diagnostics(
     status: &msgs::TwinStatus,
     engine: &Engine,
+    name: &str,
     hardware_id: &str,
 ) -> diagnostic_msgs::DiagnosticArray {
     use diagnostic_msgs::DiagnosticStatus as D;
@@ -675,7 +680,7 @@ fn diagnostics(
     };
     let engine_status = D {
         level,
-        name: "gearbox_twin: engine".into(),
+        name: format!("{name}: engine"),
         message: [
             (!status.message.is_empty()).then(|| status.message.clone()),
             incomplete,
@@ -737,7 +742,7 @@ fn diagnostics(
     let inputs = match &engine.last_rejection {
         Some(e) => D {
             level: D::WARN,
-            name: "gearbox_twin: inputs".into(),
+            name: format!("{name}: inputs"),
             message: e.to_string(),
             hardware_id: hardware_id.into(),
             values: vec![
@@ -750,7 +755,7 @@ fn diagnostics(
         },
         None => D {
             level: D::OK,
-            name: "gearbox_twin: inputs".into(),
+            name: format!("{name}: inputs"),
             message: "all inputs valid".into(),
             hardware_id: hardware_id.into(),
             values: vec![kv("rejected_inputs", 0)],

@@ -198,6 +198,13 @@ pub const SPECS: &[ParamSpec] = &[
         "a non-empty ROS frame name",
     )),
     spec(
+        "hardware_id",
+        Str,
+        "hardware_id of every /diagnostics status: which gearbox this twin watches (default: the configuration's name)",
+        None,
+        "a non-empty string",
+    ),
+    spec(
         "limits.max_input_speed",
         Double,
         "Largest accepted input_speed [rad/s]; faster is rejected as a sensor fault",
@@ -422,6 +429,8 @@ pub enum ParamChange {
     Errors,
     /// Read at start only (frame_id).
     Startup,
+    /// What `/diagnostics` says (hardware_id), from the next publication on.
+    Diagnostics,
 }
 
 /// Every parameter's current value, typed.
@@ -431,6 +440,8 @@ pub struct ParamSet {
     pub model: ModelSettings,
     pub errors: ManufacturingErrors,
     pub frame_id: String,
+    /// `hardware_id` of the `/diagnostics` statuses.
+    pub hardware_id: String,
     planets: usize,
     sun_teeth: usize,
     ring_teeth: usize,
@@ -444,6 +455,7 @@ impl ParamSet {
             model: ModelSettings::of(cfg),
             errors: ManufacturingErrors::default(),
             frame_id: "gearbox".into(),
+            hardware_id: cfg.name.clone(),
             planets,
             sun_teeth,
             ring_teeth,
@@ -476,6 +488,7 @@ impl ParamSet {
             ),
             "settle_time" => V::Double(s.settle_time),
             "frame_id" => V::String(self.frame_id.clone()),
+            "hardware_id" => V::String(self.hardware_id.clone()),
             "limits.max_input_speed" => V::Double(s.limits.max_input_speed),
             "limits.max_input_torque" => V::Double(s.limits.max_input_torque),
             "residuals.threshold" => V::Double(s.residuals.threshold),
@@ -618,6 +631,13 @@ impl ParamSet {
                         _ => return Err(out_of_range(format!("\"{v}\""))),
                     };
                     ParamChange::Settings
+                }
+                "hardware_id" => {
+                    if v.trim().is_empty() {
+                        return Err(out_of_range(format!("\"{v}\"")));
+                    }
+                    next.hardware_id = v.clone();
+                    ParamChange::Diagnostics
                 }
                 _ => {
                     if v.is_empty() || v.contains(char::is_whitespace) {

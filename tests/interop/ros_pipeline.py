@@ -20,6 +20,15 @@ run it under scripts/isolated. Modes:
              writer, which the reliable error reader must refuse, is reported on /diagnostics
              (`<node>: qos` WARN naming the topic and RELIABILITY).
 
+  names:     two nodes in two namespaces, /plant1/twin_a (hardware_id "gearbox A17" from its
+             params file) and /plant2/twin_b (hardware_id default: the configuration's name),
+             inside one network namespace. Only plant1 is fed: on /diagnostics its statuses
+             are named `/plant1/twin_a: engine` etc. with its hardware_id and it is RUNNING,
+             while `/plant2/twin_b: engine` is not; no status keeps the fixed `gearbox_twin:`
+             prefix. Measured loads with planet 1 15 % over plant1's prediction raise
+             `/plant1/twin_a: residuals` to WARN (the residual alarm threshold is 0.1), 60 %
+             over to ERROR (beyond twice it), and plant2's residual status stays OK.
+
 Usage: ros_pipeline.py MODE NODE_BINARY CACHE_DIR
 """
 
@@ -258,9 +267,101 @@ def qos(binary, cache):
     return code or (rc != 0)
 
 
+def names(binary, cache):
+    common = "    input_timeout: 0.5\n    max_lag: 0.2\n"
+    a = start_node(binary, cache,
+                   "/**:\n  ros__parameters:\n" + common + "    hardware_id: gearbox A17\n",
+                   "--namespace", "/plant1", "--name", "twin_a")
+    b = start_node(binary, cache, "/**:\n  ros__parameters:\n" + common,
+                   "--namespace", "/plant2", "--name", "twin_b")
+    dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    op_w = DataWriter(dp, Topic(dp, "rt/plant1/operating_point", T["OperatingPoint"]),
+                      qos=RELIABLE)
+    meas_w = DataWriter(dp, Topic(dp, "rt/plant1/measured/bearing_loads", T["BearingLoads"]),
+                        qos=RELIABLE)
+    rd = Readers(dp, "/plant1")
+
+    def feed():
+        op_w.write(op_msg(time.time_ns()))
+
+    def statuses(d):
+        return {s.name: s for s in d.status}
+    try:
+        w = wait(rd, lambda k, m: k == "bearing_loads" and m.window.flags & 1 == 0, 120, feed)
+        check(w is not None, "plant1's twin publishes windows under /plant1")
+        both = {}
+
+        def seen_both(k, m):
+            if k != "diagnostics":
+                return False
+            for name, st in statuses(m).items():
+                both[name] = st
+            return ("/plant1/twin_a: engine" in both and "/plant2/twin_b: engine" in both
+                    and both["/plant1/twin_a: engine"].message.startswith("RUNNING"))
+        d = wait(rd, seen_both, 30, feed)
+        check(d is not None, f"/diagnostics carries both nodes' statuses: {sorted(both)}")
+        check(not any(n.startswith("gearbox_twin:") for n in both),
+              "no status keeps the fixed `gearbox_twin:` prefix")
+        for suffix in ["engine", "inputs", "qos", "residuals"]:
+            check(f"/plant1/twin_a: {suffix}" in both and f"/plant2/twin_b: {suffix}" in both,
+                  f"`<node>: {suffix}` named after each node's fully qualified name")
+        a_engine, b_engine = both["/plant1/twin_a: engine"], both["/plant2/twin_b: engine"]
+        check(a_engine.hardware_id == "gearbox A17",
+              f"plant1's hardware_id from its params file ({a_engine.hardware_id!r})")
+        check(b_engine.hardware_id == "OH-58 Kiowa planetary, 4 planets",
+              f"plant2's hardware_id defaults to the configuration's name ({b_engine.hardware_id!r})")
+        check(a_engine.level == 0 and not b_engine.message.startswith("RUNNING"),
+              f"told apart: plant1 {a_engine.message.split(':')[0]} (fed), "
+              f"plant2 {b_engine.message.split(':')[0]} (not fed)")
+
+        def residual_level(level, factor):
+            rd.got = {k: [] for k in rd.got}
+            w = wait(rd, lambda k, m: k == "bearing_loads", 10, feed)
+            m = w
+            m.header.stamp = T["Time"](sec=m.header.stamp.sec,
+                                       nanosec=min(m.header.stamp.nanosec + 1_000_000, 999_999_999))
+            m.planets[0].mean_magnitude *= factor
+            meas_w.write(m)
+            got = {}
+
+            def pred(k, x):
+                if k != "diagnostics":
+                    return False
+                st = statuses(x)
+                if "/plant1/twin_a: residuals" in st:
+                    got["a"] = st["/plant1/twin_a: residuals"]
+                if "/plant2/twin_b: residuals" in st:
+                    got["b"] = st["/plant2/twin_b: residuals"]
+                # Each node publishes its own DiagnosticArray: wait for both.
+                return "a" in got and got["a"].level == level and "b" in got
+            d = wait(rd, pred, 10, feed)
+            return d, got
+        d, got = residual_level(1, 1.15)
+        check(d is not None, f"planet 1 15 % over: `/plant1/twin_a: residuals` WARN "
+                             f"({got.get('a') and got['a'].message})")
+        check("planet 1 normalised residual" in got["a"].message, "the breach is named")
+        d, got = residual_level(2, 1.6)
+        check(d is not None, f"planet 1 60 % over: ERROR ({got.get('a') and got['a'].message})")
+        check(got.get("b") is not None and got["b"].level == 0,
+              "plant2's residual status stays OK")
+        code = 0
+    except Failure as f:
+        print(f"FAILED: {f}", flush=True)
+        code = 1
+    rcs = []
+    for name, proc in [("twin_a", a), ("twin_b", b)]:
+        rc, out = stop_node(proc)
+        rcs.append(rc)
+        if code or rc != 0:
+            print(f"---- {name} output ----\n" + out[-3000:])
+    if code == 0 and rcs == [0, 0]:
+        print("  ok: SIGTERM shuts the node down with exit code 0")
+    return code or rcs != [0, 0]
+
+
 def main():
     mode, binary, cache = sys.argv[1], sys.argv[2], sys.argv[3]
-    code = {"sim-clock": sim_clock, "qos": qos}[mode](binary, cache)
+    code = {"sim-clock": sim_clock, "qos": qos, "names": names}[mode](binary, cache)
     sys.exit(1 if code else 0)
 
 

@@ -1,0 +1,209 @@
+//! The node's own `/diagnostics` statuses (besides the engine's `<name>: engine` and
+//! `<name>: inputs`, src/twin/mod.rs): `<name>: qos` and `<name>: residuals`. `name` is the
+//! node's fully qualified name (`/plant1/twin_a`), so that the twins of many gearboxes are told
+//! apart on the one `/diagnostics` topic; `hardware_id` is the `hardware_id` parameter.
+
+use super::QosMismatch;
+use crate::msgs::{self, diagnostic_msgs::DiagnosticStatus as D, diagnostic_msgs::KeyValue};
+
+fn kv(key: impl Into<String>, value: impl std::fmt::Display) -> KeyValue {
+    KeyValue {
+        key: key.into(),
+        value: value.to_string(),
+    }
+}
+
+/// The `/diagnostics` status of the QoS check: WARN naming each incompatible writer, else OK.
+pub fn qos_status(name: &str, hardware_id: &str, mismatches: &[QosMismatch]) -> D {
+    let mut values = vec![kv("incompatible_writers", mismatches.len())];
+    for (i, m) in mismatches.iter().enumerate() {
+        values.push(kv(format!("writer[{i}].topic"), m.topic));
+        values.push(kv(format!("writer[{i}].guid"), m.writer.clone()));
+        values.push(kv(format!("writer[{i}].policy"), m.policy.clone()));
+        values.push(kv(format!("writer[{i}].offered"), m.offered.clone()));
+        values.push(kv(format!("writer[{i}].requested"), m.requested.clone()));
+    }
+    let message = if mismatches.is_empty() {
+        "every writer on the inputs has a compatible QoS".to_string()
+    } else {
+        mismatches
+            .iter()
+            .map(|m| {
+                format!(
+                    "`{}`: a writer offers incompatible QoS ({}): offered {}, requested {}; \
+                     its samples never arrive",
+                    m.topic, m.policy, m.offered, m.requested
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
+    D {
+        level: if mismatches.is_empty() {
+            D::OK
+        } else {
+            D::WARN
+        },
+        name: format!("{name}: qos"),
+        message,
+        hardware_id: hardware_id.into(),
+        values,
+    }
+}
+
+/// How far past its alarm threshold a residual must be for ERROR rather than WARN.
+pub const RESIDUAL_ERROR_FACTOR: f64 = 2.0;
+
+/// The `/diagnostics` status of the latest residual (measured − predicted, src/twin/residuals.rs):
+/// OK when nothing alarms (or nothing was measured yet), WARN when a bearing's normalised
+/// mean-magnitude residual exceeds `threshold` or a planet's load-sharing residual exceeds
+/// `load_sharing_threshold` (the residual's alarm flags), ERROR beyond
+/// [`RESIDUAL_ERROR_FACTOR`] times the threshold. The message names each breach.
+pub fn residual_status(name: &str, hardware_id: &str, last: Option<&msgs::LoadResiduals>) -> D {
+    let Some(r) = last else {
+        return D {
+            level: D::OK,
+            name: format!("{name}: residuals"),
+            message: "no measured bearing loads yet".into(),
+            hardware_id: hardware_id.into(),
+            values: vec![kv("alarm", false)],
+        };
+    };
+    let mut breaches = Vec::new();
+    let mut level = D::OK;
+    let mut breach = |what: String, value: f64, threshold: f64, alarm: bool| {
+        if alarm {
+            let error = value.abs() > RESIDUAL_ERROR_FACTOR * threshold;
+            level = level.max(if error { D::ERROR } else { D::WARN });
+            breaches.push(format!(
+                "{what} {value:+.4} beyond ±{threshold}{}",
+                if error {
+                    " (ERROR: over twice the threshold)"
+                } else {
+                    ""
+                }
+            ));
+        }
+    };
+    for (what, b) in [("sun", &r.sun), ("carrier", &r.carrier)] {
+        breach(
+            format!("{what} normalised residual"),
+            b.normalized_mean_magnitude,
+            r.threshold,
+            b.alarm,
+        );
+    }
+    for (i, b) in r.planets.iter().enumerate() {
+        breach(
+            format!("planet {} normalised residual", i + 1),
+            b.normalized_mean_magnitude,
+            r.threshold,
+            b.alarm,
+        );
+    }
+    for (i, &ls) in r.load_sharing.iter().enumerate() {
+        breach(
+            format!("planet {} load sharing residual", i + 1),
+            ls,
+            r.load_sharing_threshold,
+            ls.abs() > r.load_sharing_threshold,
+        );
+    }
+    let stamp = format!(
+        "{:.6}",
+        r.measured_stamp.sec as f64 + r.measured_stamp.nanosec as f64 * 1e-9
+    );
+    let mut values = vec![
+        kv("alarm", r.alarm),
+        kv("measured_stamp [s]", &stamp),
+        kv("threshold", r.threshold),
+        kv("load_sharing_threshold", r.load_sharing_threshold),
+        kv("reference_load [N]", r.reference_load),
+        kv(
+            "sun.normalized_mean_magnitude",
+            r.sun.normalized_mean_magnitude,
+        ),
+        kv(
+            "carrier.normalized_mean_magnitude",
+            r.carrier.normalized_mean_magnitude,
+        ),
+    ];
+    for (i, p) in r.planets.iter().enumerate() {
+        values.push(kv(
+            format!("planet[{i}].normalized_mean_magnitude"),
+            p.normalized_mean_magnitude,
+        ));
+    }
+    for (i, ls) in r.load_sharing.iter().enumerate() {
+        values.push(kv(format!("load_sharing[{i}]"), ls));
+    }
+    D {
+        level,
+        name: format!("{name}: residuals"),
+        message: if breaches.is_empty() {
+            format!("measured loads within the alarm thresholds (measured at {stamp} s)")
+        } else {
+            format!(
+                "residual alarm (measured at {stamp} s): {}",
+                breaches.join("; ")
+            )
+        },
+        hardware_id: hardware_id.into(),
+        values,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn residual(planet1: f64, ls1: f64) -> msgs::LoadResiduals {
+        let b = |n: f64| msgs::BearingResidual {
+            normalized_mean_magnitude: n,
+            alarm: n.abs() > 0.1,
+            ..Default::default()
+        };
+        msgs::LoadResiduals {
+            threshold: 0.1,
+            load_sharing_threshold: 0.02,
+            sun: b(f64::NAN),
+            carrier: b(0.0),
+            planets: vec![b(planet1), b(0.0)],
+            load_sharing: vec![ls1, 0.0],
+            alarm: planet1.abs() > 0.1 || ls1.abs() > 0.02,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn residual_levels_follow_the_alarm_thresholds() {
+        let s = residual_status("/p/t", "hw", None);
+        assert_eq!((s.level, s.name.as_str()), (D::OK, "/p/t: residuals"));
+        assert_eq!(
+            residual_status("/p/t", "hw", Some(&residual(0.05, 0.0))).level,
+            D::OK
+        );
+        let warn = residual_status("/p/t", "hw", Some(&residual(0.15, 0.0)));
+        assert_eq!(warn.level, D::WARN);
+        assert!(
+            warn.message
+                .contains("planet 1 normalised residual +0.1500"),
+            "{}",
+            warn.message
+        );
+        let error = residual_status("/p/t", "hw", Some(&residual(-0.25, 0.0)));
+        assert_eq!(error.level, D::ERROR, "{}", error.message);
+        // The load-sharing residual alarms on its own threshold; NaN (not measured) never.
+        let ls = residual_status("/p/t", "hw", Some(&residual(0.0, 0.03)));
+        assert_eq!(ls.level, D::WARN);
+        assert!(
+            ls.message.contains("planet 1 load sharing residual"),
+            "{}",
+            ls.message
+        );
+        assert_eq!(
+            residual_status("/p/t", "hw", Some(&residual(f64::NAN, f64::NAN))).level,
+            D::OK
+        );
+    }
+}
