@@ -21,6 +21,7 @@
 
 pub mod clock;
 pub mod diagnostics;
+pub mod log;
 pub mod params;
 pub mod play;
 pub mod recording;
@@ -35,12 +36,12 @@ use crate::record::recorder::{RecordSet, TwinRecorder};
 use crate::twin::input::InputError;
 use crate::twin::params::{ParamChange, ParamSet, ParamValue};
 use crate::twin::{Engine, Progress, TwinError, WindowOutputs, demo};
+use crate::twin_log;
 use ros2_client::log::LogLevel;
 use ros2_client::{
     Context, ContextOptions, Name, Node, NodeName, NodeOptions, ParameterValue, Publisher,
     QosProfile, Subscription,
     qos::{History, WhenFull},
-    rosout,
 };
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -266,6 +267,50 @@ pub fn qos_mismatches(context: &Context, dds_prefix: &str) -> Vec<QosMismatch> {
     out
 }
 
+/// Publishes the `new_parameters` ParameterEvent of every declared parameter on
+/// `/parameter_events`, as rclcpp does when a node declares its parameters at start (ros2-client
+/// announces changes only). The writer is reliable and transient-local with depth 1, the topic's
+/// QoS in ros2-client, so that a transient-local reader that joins later still gets it (a
+/// volatile reader, like rclcpp's default, only when it was there at start); it must live as
+/// long as the node.
+fn announce_parameters(
+    node: &mut Node,
+) -> Result<Publisher<ros2_client::parameters::raw::ParameterEvent>, NodeError> {
+    use ros2_client::parameters::raw;
+    let qos = qos()
+        .durability(ros2_client::qos::Durability::TransientLocal)
+        .history(History::KeepLast { depth: 1 });
+    let topic = node
+        .create_topic(
+            &topic_name("/", "/parameter_events")?,
+            ros2_client::MessageTypeName::new("rcl_interfaces", "ParameterEvent"),
+            &qos,
+        )
+        .map_err(dds)?;
+    let writer = node
+        .create_publisher::<raw::ParameterEvent>(&topic, Some(qos))
+        .map_err(dds)?;
+    let mut names = node.list_parameters();
+    names.sort();
+    let new_parameters = names
+        .into_iter()
+        .filter_map(|name| {
+            let value = node.get_parameter(&name)?;
+            Some(raw::Parameter::from(ros2_client::Parameter { name, value }))
+        })
+        .collect();
+    writer
+        .publish(raw::ParameterEvent {
+            stamp: ros2_client::builtin_interfaces::Time::now(),
+            node: node.fully_qualified_name(),
+            new_parameters,
+            changed_parameters: Vec::new(),
+            deleted_parameters: Vec::new(),
+        })
+        .map_err(dds)?;
+    Ok(writer)
+}
+
 /// Loads (or computes) the FE tables of `cfg`.
 pub fn tables(cfg: &GearboxConfig, dir: &std::path::Path) -> Result<Tables, NodeError> {
     let set = GearSet::new(cfg).map_err(|e| NodeError::Geometry(e.to_string()))?;
@@ -369,6 +414,9 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         errors: subscription(&mut node, "manufacturing_errors")?,
         measured: subscription(&mut node, "measured/bearing_loads")?,
     };
+    let log = log::Logger::new(&node);
+    // Kept for the node's life: a transient-local writer serves its event to late joiners.
+    let _parameter_events = announce_parameters(&mut node)?;
     let twin_clock = clock::TwinClock::new(&mut node)?;
     let services = params::ParameterServices::new(&mut node)?;
     let spinner = node.spinner().map_err(dds)?;
@@ -388,7 +436,7 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         params.settings.publish_rate,
         if opts.demo { ", demo profile" } else { "" }
     );
-    rosout!(node, LogLevel::Info, "{started}");
+    twin_log!(log, LogLevel::Info, "{started}");
     eprintln!("{started}");
     let nominal_speed = opts.config.operating_point.input_speed.si();
     if let Some(n) =
@@ -407,7 +455,7 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
             // The step count scales as 1/dt.
             params.model.time_step * n / crate::twin::SUN_LOAD_STEPS_PER_THIRD_HARMONIC
         );
-        rosout!(node, LogLevel::Warn, "{text}");
+        twin_log!(log, LogLevel::Warn, "{text}");
         eprintln!("{text}");
     }
     let (services_stop, services_stopped) = futures::channel::oneshot::channel::<()>();
@@ -452,7 +500,7 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         let _ = serving.join();
         result
     });
-    rosout!(node, LogLevel::Info, "gearbox_twin: shutting down");
+    twin_log!(log, LogLevel::Info, "gearbox_twin: shutting down");
     node.stop_spinner();
     let _ = spin_thread.join();
     result
@@ -514,7 +562,7 @@ fn publish_diagnostics(
         hw,
         l.last_residual.as_ref(),
     ));
-    let logger = l.node.logging_handle();
+    let logger = log::Logger::new(l.node);
     if let Some(e) = l.recording.write(|r| r.diagnostics(now, &d)) {
         recording_failed(&logger, &e);
     }
@@ -535,8 +583,8 @@ fn residual_breach(
     if r.alarm != was {
         let s = diagnostics::residual_status(&l.name, &l.hardware_id, Some(r));
         if r.alarm {
-            rosout!(
-                l.node.logging_handle(),
+            twin_log!(
+                log::Logger::new(l.node),
                 LogLevel::Warn,
                 "{}: {}",
                 s.name,
@@ -551,14 +599,14 @@ fn residual_breach(
 /// Records with `write`; a failure is logged once (recording stops, the twin goes on).
 fn record(l: &mut TwinLoop<'_>, write: impl FnOnce(&mut TwinRecorder) -> Result<(), BagError>) {
     if let Some(e) = l.recording.write(write) {
-        recording_failed(&l.node.logging_handle(), &e);
+        recording_failed(&log::Logger::new(l.node), &e);
     }
 }
 
 /// A recording that stopped: on rosout and, for whoever started the node in a terminal, on
 /// stderr (once; /diagnostics keeps saying it).
-fn recording_failed(logger: &ros2_client::rosout::NodeLoggingHandle, e: &str) {
-    rosout!(*logger, LogLevel::Error, "gearbox_twin: {e}");
+fn recording_failed(logger: &log::Logger, e: &str) {
+    twin_log!(logger, LogLevel::Error, "gearbox_twin: {e}");
     eprintln!("gearbox_twin: error: {e}");
 }
 
@@ -578,7 +626,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
         Ok(e)
     };
     let mut engine = build(l.clock.now(l.node), &p)?;
-    let logger = l.node.logging_handle();
+    let logger = log::Logger::new(l.node);
     let mut failures = 0u64;
     let mut last_diag = Instant::now() - Duration::from_secs(10);
     let mut last_summary = Instant::now();
@@ -601,7 +649,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
     // of the same topic clears it from the inputs status.
     let report = |l: &mut TwinLoop<'_>, engine: &Engine, now: i64, failures: &mut u64| {
         if let Some(e) = engine.last_rejection() {
-            rosout!(logger, LogLevel::Warn, "{e}");
+            twin_log!(logger, LogLevel::Warn, "{e}");
         }
         let status = engine.status(now);
         publish_diagnostics(l, engine, &status, now, failures);
@@ -616,7 +664,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                 .map(|p| p.clone())
                 .map_err(|_| NodeError::Params("poisoned".into()))?;
             engine = build(now, &p)?;
-            rosout!(
+            twin_log!(
                 logger,
                 LogLevel::Warn,
                 "gearbox_twin: the clock went back by {:.3} s; the twin restarts",
@@ -797,7 +845,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
             // rosout once when they appear.
             let mismatches = qos_mismatches(l.context, &dds_prefix);
             for m in mismatches.iter().filter(|m| !l.qos.contains(m)) {
-                rosout!(
+                twin_log!(
                     logger,
                     LogLevel::Warn,
                     "gearbox_twin: `{}`: writer {} offers incompatible QoS ({}): offered {}, \
@@ -846,14 +894,14 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
             .status(&l.name, &l.hardware_id)
             .map(|s| s.message);
         match l.recording.finish() {
-            Ok(()) => rosout!(
+            Ok(()) => twin_log!(
                 logger,
                 LogLevel::Info,
                 "gearbox_twin: {} finished",
                 dir.unwrap_or_default()
             ),
             Err(e) => {
-                rosout!(
+                twin_log!(
                     logger,
                     LogLevel::Error,
                     "gearbox_twin: finishing the bag: {e}"

@@ -29,6 +29,13 @@ run it under scripts/isolated. Modes:
              `/plant1/twin_a: residuals` to WARN (the residual alarm threshold is 0.1), 60 %
              over to ERROR (beyond twice it), and plant2's residual status stays OK.
 
+  rosout:    a node /plant1/twin_a. A transient-local /parameter_events reader (types
+             rcl_interfaces::msg::dds_::ParameterEvent_ written here from rcl_interfaces' .msg)
+             gets the node's `new_parameters` event, node `/plant1/twin_a`, with every parameter
+             (ours, hardware_id among them, and use_sim_time). A NaN speed makes the node warn on
+             /rosout (rcl_interfaces::msg::dds_::Log_): logger name `plant1.twin_a` (as rcl
+             names it), function `gearbox_twin::node::twin_loop`, file src/node/mod.rs.
+
 Usage: ros_pipeline.py MODE NODE_BINARY CACHE_DIR
 """
 
@@ -359,9 +366,122 @@ def names(binary, cache):
     return code or rcs != [0, 0]
 
 
+def rcl_types():
+    """rcl_interfaces/msg/{Log, ParameterValue, Parameter, ParameterEvent}, field by field from
+    rcl_interfaces' .msg files (Jazzy), named as ROS 2 names them on DDS."""
+    import dataclasses
+    from cyclonedds.idl import IdlStruct
+    from cyclonedds.idl import types as t
+
+    @dataclasses.dataclass
+    class Log(IdlStruct, typename="rcl_interfaces::msg::dds_::Log_"):
+        stamp: T["Time"]
+        level: t.uint8
+        name: str
+        msg: str
+        file: str
+        function: str
+        line: t.uint32
+
+    @dataclasses.dataclass
+    class ParameterValue(IdlStruct, typename="rcl_interfaces::msg::dds_::ParameterValue_"):
+        type: t.uint8
+        bool_value: bool
+        integer_value: t.int64
+        double_value: t.float64
+        string_value: str
+        byte_array_value: t.sequence[t.uint8]
+        bool_array_value: t.sequence[bool]
+        integer_array_value: t.sequence[t.int64]
+        double_array_value: t.sequence[t.float64]
+        string_array_value: t.sequence[str]
+
+    @dataclasses.dataclass
+    class Parameter(IdlStruct, typename="rcl_interfaces::msg::dds_::Parameter_"):
+        name: str
+        value: ParameterValue
+
+    @dataclasses.dataclass
+    class ParameterEvent(IdlStruct, typename="rcl_interfaces::msg::dds_::ParameterEvent_"):
+        stamp: T["Time"]
+        node: str
+        new_parameters: t.sequence[Parameter]
+        changed_parameters: t.sequence[Parameter]
+        deleted_parameters: t.sequence[Parameter]
+
+    return Log, ParameterEvent
+
+
+def rosout(binary, cache):
+    Log, ParameterEvent = rcl_types()
+    dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    latched_reader = Qos(Policy.Reliability.Reliable(duration(seconds=1)),
+                         Policy.Durability.TransientLocal, Policy.History.KeepLast(1000))
+    logs = DataReader(dp, Topic(dp, "rt/rosout", Log), qos=latched_reader)
+    events = DataReader(dp, Topic(dp, "rt/parameter_events", ParameterEvent), qos=latched_reader)
+    proc = start_node(binary, cache, "/**:\n  ros__parameters:\n    input_timeout: 0.5\n",
+                      "--namespace", "/plant1", "--name", "twin_a")
+    op_w = DataWriter(dp, Topic(dp, "rt/plant1/operating_point", T["OperatingPoint"]),
+                      qos=RELIABLE)
+    rd = Readers(dp, "/plant1")
+    got_logs, got_events = [], []
+
+    def poll():
+        got_logs.extend(logs.take(N=1000))
+        got_events.extend(events.take(N=1000))
+    try:
+        def feed():
+            op_w.write(op_msg(time.time_ns()))
+            poll()
+        w = wait(rd, lambda k, m: k == "bearing_loads", 120, feed)
+        check(w is not None, "the node runs")
+        end = time.time() + 10
+        while time.time() < end and not any(e.node == "/plant1/twin_a" and e.new_parameters
+                                             for e in got_events):
+            feed()
+            time.sleep(0.05)
+        ev = [e for e in got_events if e.node == "/plant1/twin_a" and e.new_parameters]
+        check(ev, f"a new_parameters ParameterEvent from /plant1/twin_a ({len(got_events)} events)")
+        names = {p.name for p in ev[0].new_parameters}
+        check({"hardware_id", "use_sim_time", "publish_rate", "solver.time_step"} <= names
+              and len(names) == 31, f"it announces every parameter ({len(names)}: {sorted(names)})")
+        hw = [p.value for p in ev[0].new_parameters if p.name == "hardware_id"][0]
+        check(hw.type == 4 and hw.string_value == "OH-58 Kiowa planetary, 4 planets",
+              f"hardware_id announced as a string with its value ({hw.string_value!r})")
+        bad = T["OperatingPoint"](header=T["Header"](stamp=cp.stamp_now(), frame_id=""),
+                                  input_speed=float("nan"), input_torque=1412.0)
+        op_w.write(bad)
+        end = time.time() + 10
+        warn = []
+        while time.time() < end and not warn:
+            poll()
+            warn = [m for m in got_logs if "input_speed" in m.msg]
+            time.sleep(0.05)
+        check(warn, f"the rejection is logged on /rosout ({len(got_logs)} logs)")
+        m = warn[0]
+        check(m.name == "plant1.twin_a", f"logger name as rcl writes it: {m.name!r}")
+        check(m.function == "gearbox_twin::node::twin_loop", f"function field: {m.function!r}")
+        check(m.file.endswith("src/node/mod.rs") and m.line > 0 and m.level == 30,
+              f"file {m.file}:{m.line}, level WARN (30): {m.level}")
+        others = {(x.name, x.function) for x in got_logs}
+        check(all(n == "plant1.twin_a" and f.startswith("gearbox_twin::") for n, f in others),
+              f"every log of the node named so, with a real function: {sorted(others)}")
+        code = 0
+    except Failure as f:
+        print(f"FAILED: {f}", flush=True)
+        code = 1
+    rc, out = stop_node(proc)
+    if code or rc != 0:
+        print("---- node output ----\n" + out[-4000:])
+    if code == 0 and rc == 0:
+        print("  ok: SIGTERM shuts the node down with exit code 0")
+    return code or (rc != 0)
+
+
 def main():
     mode, binary, cache = sys.argv[1], sys.argv[2], sys.argv[3]
-    code = {"sim-clock": sim_clock, "qos": qos, "names": names}[mode](binary, cache)
+    code = {"sim-clock": sim_clock, "qos": qos, "names": names,
+            "rosout": rosout}[mode](binary, cache)
     sys.exit(1 if code else 0)
 
 
