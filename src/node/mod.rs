@@ -1,8 +1,9 @@
 //! The ROS 2 node (`gearbox-twin run`): ros2-client over rustdds, no ROS installation.
 //!
 //! Topics (DESIGN.md §4), relative to the node's namespace:
-//! - in ([`input_qos`]): `operating_point` and `measured/bearing_loads` are best-effort readers
-//!   (volatile, keep-last 100), which match reliable and best-effort (sensor-data) writers alike;
+//! - in ([`input_qos`]): `operating_point` and `measured/bearing_loads` each have a reliable
+//!   and a best-effort reader (volatile, keep-last 100; [`input::InputReader`]), so that
+//!   best-effort (sensor-data) writers match and reliable writers keep reliable delivery;
 //!   `manufacturing_errors` is a reliable reader (volatile, keep-last 10), because an error set
 //!   must not be lost: it matches reliable writers, volatile or transient-local, and a
 //!   best-effort writer of error sets is refused (RELIABILITY) and reported. Every writer on an
@@ -21,6 +22,7 @@
 
 pub mod clock;
 pub mod diagnostics;
+pub mod input;
 pub mod log;
 pub mod params;
 pub mod play;
@@ -143,11 +145,13 @@ pub const INPUT_TOPICS: [&str; 3] = [
 /// QoS of the reader of input `topic` (one of [`INPUT_TOPICS`]).
 ///
 /// Measurements (`operating_point`, `measured/bearing_loads`): best-effort, volatile,
-/// keep-last 100. A best-effort reader matches both reliable and best-effort writers (DDS
-/// request/offer: a writer offers at least what the reader requests), so sensor-data publishers
-/// match as well as reliable ones; a lost sample is bridged by the input hold / interpolation
-/// (operating point) or gives one residual less (measured loads). The depth covers a window's
-/// worth of samples at high rates between two polls of the twin loop.
+/// keep-last 100, the QoS that every writer must be compatible with. A best-effort reader
+/// matches both reliable and best-effort writers (DDS request/offer: a writer offers at least
+/// what the reader requests), so sensor-data publishers match as well as reliable ones; beside
+/// it a reliable reader serves the reliable writers without loss ([`input::InputReader`]). A
+/// sample a best-effort writer loses is bridged by the input hold / interpolation (operating
+/// point) or gives one residual less (measured loads). The depth covers a window's worth of
+/// samples at high rates between two polls of the twin loop.
 ///
 /// `manufacturing_errors`: reliable, volatile, keep-last 10. An error set is state, sent
 /// rarely, and one that is lost leaves the model on the wrong errors until the next one
@@ -187,9 +191,9 @@ struct Outputs {
 }
 
 struct Inputs {
-    operating_point: Subscription<msgs::OperatingPoint>,
+    operating_point: input::InputReader<msgs::OperatingPoint>,
     errors: Subscription<msgs::ManufacturingErrors>,
-    measured: Subscription<msgs::BearingLoads>,
+    measured: input::InputReader<msgs::BearingLoads>,
 }
 
 fn publisher<T: RosMessage>(node: &mut Node, path: &str) -> Result<Publisher<T>, NodeError> {
@@ -208,6 +212,29 @@ fn subscription<T: RosMessage>(node: &mut Node, path: &str) -> Result<Subscripti
         .map_err(dds)?;
     node.create_subscription::<T>(&topic, Some(qos))
         .map_err(dds)
+}
+
+/// The reader pair of measurement input `path` ([`input::InputReader`]): reliable (for
+/// reliable writers) and best-effort ([`input_qos`], for the others).
+fn input_reader<T: RosMessage + serde::de::DeserializeOwned + 'static>(
+    node: &mut Node,
+    path: &str,
+) -> Result<input::InputReader<T>, NodeError> {
+    let ns = node.namespace().to_string();
+    let name = topic_name(&ns, path)?;
+    let best_effort = input_qos(path);
+    let reliable = qos().history(History::KeepLast { depth: 100 });
+    let topic = node
+        .create_topic(&name, T::INFO.type_name(), &best_effort)
+        .map_err(dds)?;
+    let r = node
+        .create_subscription::<T>(&topic, Some(reliable))
+        .map_err(dds)?;
+    let b = node
+        .create_subscription::<T>(&topic, Some(best_effort))
+        .map_err(dds)?;
+    let dds_name = format!("rt{}/{path}", ns.trim_end_matches('/'));
+    Ok(input::InputReader::new(r, b, dds_name))
 }
 
 /// A writer on an input topic whose offered QoS the input's reader cannot accept (so DDS
@@ -410,9 +437,9 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         diagnostics: publisher(&mut node, "/diagnostics")?,
     };
     let inputs = Inputs {
-        operating_point: subscription(&mut node, "operating_point")?,
+        operating_point: input_reader(&mut node, "operating_point")?,
         errors: subscription(&mut node, "manufacturing_errors")?,
-        measured: subscription(&mut node, "measured/bearing_loads")?,
+        measured: input_reader(&mut node, "measured/bearing_loads")?,
     };
     let log = log::Logger::new(&node);
     // Kept for the node's life: a transient-local writer serves its event to late joiners.
@@ -703,7 +730,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
         let clock_started = now > 0;
         if clock_started {
             loop {
-                match l.inputs.operating_point.take() {
+                match l.inputs.operating_point.take(l.context) {
                     Ok(Some((m, _))) => {
                         record(&mut l, |r| r.operating_point(now, &m));
                         if engine.push_operating_point(&m, now).is_err() {
@@ -741,7 +768,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                 }
             }
             loop {
-                match l.inputs.measured.take() {
+                match l.inputs.measured.take(l.context) {
                     Ok(Some((m, _))) => {
                         record(&mut l, |r| r.measured(now, &m));
                         match engine.push_measured(m) {
