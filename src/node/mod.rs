@@ -1,18 +1,29 @@
 //! The ROS 2 node (`gearbox-twin run`): ros2-client over rustdds, no ROS installation.
 //!
 //! Topics (DESIGN.md §4), relative to the node's namespace:
-//! - in: `operating_point`, `manufacturing_errors`, `measured/bearing_loads` (reliable,
-//!   keep-last 10; a best-effort publisher matches too);
+//! - in ([`input_qos`]): `operating_point` and `measured/bearing_loads` each have a reliable
+//!   and a best-effort reader (volatile, keep-last 100; [`input::InputReader`]), so that
+//!   best-effort (sensor-data) writers match and reliable writers keep reliable delivery;
+//!   `manufacturing_errors` is a reliable reader (volatile, keep-last 10), because an error set
+//!   must not be lost: it matches reliable writers, volatile or transient-local, and a
+//!   best-effort writer of error sets is refused (RELIABILITY) and reported. Every writer on an
+//!   input topic whose offered QoS an input reader cannot accept is reported on `/diagnostics`
+//!   (`<node>: qos`, WARN) while it exists ([`qos_mismatches`]);
 //! - out: `bearing_loads`, `critical_stress`, `residuals`, `status` (reliable, keep-last 10),
 //!   `bearing_load_waveform` (reliable, keep-last 10), `/diagnostics` (reliable, keep-last 10;
 //!   at 1 Hz and at once when an input is rejected);
 //! - `/rosout` logging, `/parameter_events`, the six parameter services ([`params`]: with our
-//!   descriptions, read-only flags and ranges), `/clock` under `use_sim_time`.
+//!   descriptions, read-only flags and ranges), `/clock` (rosgraph_msgs/Clock, best-effort) under
+//!   `use_sim_time`, read by [`clock`] (ros2-client's own reader has the wrong type).
 //!
 //! Threads: ros2-client's spinner (discovery, `/clock`), the parameter services, and the twin
 //! thread, which owns the [`Engine`] (the real model), polls the inputs between windows, paces
 //! against the clock and publishes. The main thread waits for SIGINT / SIGTERM.
 
+pub mod clock;
+pub mod diagnostics;
+pub mod input;
+pub mod log;
 pub mod params;
 pub mod play;
 pub mod recording;
@@ -27,12 +38,12 @@ use crate::record::recorder::{RecordSet, TwinRecorder};
 use crate::twin::input::InputError;
 use crate::twin::params::{ParamChange, ParamSet, ParamValue};
 use crate::twin::{Engine, Progress, TwinError, WindowOutputs, demo};
+use crate::twin_log;
 use ros2_client::log::LogLevel;
 use ros2_client::{
     Context, ContextOptions, Name, Node, NodeName, NodeOptions, ParameterValue, Publisher,
     QosProfile, Subscription,
     qos::{History, WhenFull},
-    rosout,
 };
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -117,11 +128,44 @@ pub(crate) fn from_ros(v: &ParameterValue) -> Option<ParamValue> {
     })
 }
 
-/// QoS of every topic: reliable, volatile, keep-last 10.
+/// QoS of every output topic: reliable, volatile, keep-last 10.
 pub fn qos() -> QosProfile {
     QosProfile::publisher_default()
         .reliability_reliable(WhenFull::DEFAULT)
         .history(History::KeepLast { depth: 10 })
+}
+
+/// The node's input topics, relative to its namespace.
+pub const INPUT_TOPICS: [&str; 3] = [
+    "operating_point",
+    "manufacturing_errors",
+    "measured/bearing_loads",
+];
+
+/// QoS of the reader of input `topic` (one of [`INPUT_TOPICS`]).
+///
+/// Measurements (`operating_point`, `measured/bearing_loads`): best-effort, volatile,
+/// keep-last 100, the QoS that every writer must be compatible with. A best-effort reader
+/// matches both reliable and best-effort writers (DDS request/offer: a writer offers at least
+/// what the reader requests), so sensor-data publishers match as well as reliable ones; beside
+/// it a reliable reader serves the reliable writers without loss ([`input::InputReader`]). A
+/// sample a best-effort writer loses is bridged by the input hold / interpolation (operating
+/// point) or gives one residual less (measured loads). The depth covers a window's worth of
+/// samples at high rates between two polls of the twin loop.
+///
+/// `manufacturing_errors`: reliable, volatile, keep-last 10. An error set is state, sent
+/// rarely, and one that is lost leaves the model on the wrong errors until the next one
+/// (DESIGN.md §4: "applied at the next step, reported back"), so the reader stays reliable and
+/// a best-effort writer of error sets is refused and reported. It stays volatile: a
+/// transient-local reader would refuse every volatile writer (the ROS default), and a volatile
+/// reader matches transient-local writers too; the error set in force at start is the
+/// `errors.*` parameters (params file), and `status` reports the set in force.
+pub fn input_qos(topic: &str) -> QosProfile {
+    if topic == "manufacturing_errors" {
+        qos()
+    } else {
+        QosProfile::subscription_default().history(History::KeepLast { depth: 100 })
+    }
 }
 
 /// The absolute name of topic `path` under `namespace` (an absolute `path` stays). Resolved
@@ -147,9 +191,9 @@ struct Outputs {
 }
 
 struct Inputs {
-    operating_point: Subscription<msgs::OperatingPoint>,
+    operating_point: input::InputReader<msgs::OperatingPoint>,
     errors: Subscription<msgs::ManufacturingErrors>,
-    measured: Subscription<msgs::BearingLoads>,
+    measured: input::InputReader<msgs::BearingLoads>,
 }
 
 fn publisher<T: RosMessage>(node: &mut Node, path: &str) -> Result<Publisher<T>, NodeError> {
@@ -162,10 +206,136 @@ fn publisher<T: RosMessage>(node: &mut Node, path: &str) -> Result<Publisher<T>,
 
 fn subscription<T: RosMessage>(node: &mut Node, path: &str) -> Result<Subscription<T>, NodeError> {
     let ns = node.namespace().to_string();
+    let qos = input_qos(path);
     let topic = node
-        .create_topic(&topic_name(&ns, path)?, T::INFO.type_name(), &qos())
+        .create_topic(&topic_name(&ns, path)?, T::INFO.type_name(), &qos)
         .map_err(dds)?;
-    node.create_subscription::<T>(&topic, None).map_err(dds)
+    node.create_subscription::<T>(&topic, Some(qos))
+        .map_err(dds)
+}
+
+/// The reader pair of measurement input `path` ([`input::InputReader`]): reliable (for
+/// reliable writers) and best-effort ([`input_qos`], for the others).
+fn input_reader<T: RosMessage + serde::de::DeserializeOwned + 'static>(
+    node: &mut Node,
+    path: &str,
+) -> Result<input::InputReader<T>, NodeError> {
+    let ns = node.namespace().to_string();
+    let name = topic_name(&ns, path)?;
+    let best_effort = input_qos(path);
+    let reliable = qos().history(History::KeepLast { depth: 100 });
+    let topic = node
+        .create_topic(&name, T::INFO.type_name(), &best_effort)
+        .map_err(dds)?;
+    let r = node
+        .create_subscription::<T>(&topic, Some(reliable))
+        .map_err(dds)?;
+    let b = node
+        .create_subscription::<T>(&topic, Some(best_effort))
+        .map_err(dds)?;
+    let dds_name = format!("rt{}/{path}", ns.trim_end_matches('/'));
+    Ok(input::InputReader::new(r, b, dds_name))
+}
+
+/// A writer on an input topic whose offered QoS the input's reader cannot accept (so DDS
+/// never matches them and its samples never arrive).
+#[derive(Debug, Clone, PartialEq)]
+pub struct QosMismatch {
+    /// The input topic, relative to the namespace.
+    pub topic: &'static str,
+    /// The remote writer's GUID.
+    pub writer: String,
+    /// The first incompatible policy (DDS QosPolicyId).
+    pub policy: String,
+    pub offered: String,
+    pub requested: String,
+}
+
+fn describe(q: &QosProfile) -> String {
+    let r = match q.reliability {
+        ros2_client::qos::Reliability::BestEffort => "best-effort",
+        ros2_client::qos::Reliability::Reliable { .. } => "reliable",
+    };
+    let d = match q.durability {
+        ros2_client::qos::Durability::Volatile => "volatile",
+        ros2_client::qos::Durability::TransientLocal => "transient-local",
+    };
+    format!("{r}, {d}")
+}
+
+/// Every discovered writer on the input topics under `dds_prefix` (`rt/<namespace>`) whose
+/// offered QoS an input reader ([`input_qos`]) cannot accept: the check the DDS reader makes
+/// (rustdds `QosPolicies::compliance_failure_wrt`, offered against requested, DDS 1.4 §2.2.3),
+/// made on the discovery data, so that it is reported for as long as the writer exists.
+pub fn qos_mismatches(context: &Context, dds_prefix: &str) -> Vec<QosMismatch> {
+    use ros2_client::ros2::QosPolicies;
+    let writers = context.domain_participant().discovered_writers();
+    let mut out = Vec::new();
+    for topic in INPUT_TOPICS {
+        let dds_name = format!("{dds_prefix}/{topic}");
+        let requested_profile = input_qos(topic);
+        let requested = QosPolicies::from(&requested_profile);
+        for w in writers
+            .iter()
+            .filter(|w| w.publication_topic_data.topic_name == dds_name)
+        {
+            let offered = w.publication_topic_data.qos();
+            if let Some(policy) = offered.compliance_failure_wrt(&requested) {
+                out.push(QosMismatch {
+                    topic,
+                    writer: format!("{:?}", w.writer_proxy.remote_writer_guid),
+                    policy: format!("{policy:?}").to_uppercase(),
+                    offered: describe(&QosProfile::from(&offered)),
+                    requested: describe(&requested_profile),
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Publishes the `new_parameters` ParameterEvent of every declared parameter on
+/// `/parameter_events`, as rclcpp does when a node declares its parameters at start (ros2-client
+/// announces changes only). The writer is reliable and transient-local with depth 1, the topic's
+/// QoS in ros2-client, so that a transient-local reader that joins later still gets it (a
+/// volatile reader, like rclcpp's default, only when it was there at start); it must live as
+/// long as the node.
+fn announce_parameters(
+    node: &mut Node,
+) -> Result<Publisher<ros2_client::parameters::raw::ParameterEvent>, NodeError> {
+    use ros2_client::parameters::raw;
+    let qos = qos()
+        .durability(ros2_client::qos::Durability::TransientLocal)
+        .history(History::KeepLast { depth: 1 });
+    let topic = node
+        .create_topic(
+            &topic_name("/", "/parameter_events")?,
+            ros2_client::MessageTypeName::new("rcl_interfaces", "ParameterEvent"),
+            &qos,
+        )
+        .map_err(dds)?;
+    let writer = node
+        .create_publisher::<raw::ParameterEvent>(&topic, Some(qos))
+        .map_err(dds)?;
+    let mut names = node.list_parameters();
+    names.sort();
+    let new_parameters = names
+        .into_iter()
+        .filter_map(|name| {
+            let value = node.get_parameter(&name)?;
+            Some(raw::Parameter::from(ros2_client::Parameter { name, value }))
+        })
+        .collect();
+    writer
+        .publish(raw::ParameterEvent {
+            stamp: ros2_client::builtin_interfaces::Time::now(),
+            node: node.fully_qualified_name(),
+            new_parameters,
+            changed_parameters: Vec::new(),
+            deleted_parameters: Vec::new(),
+        })
+        .map_err(dds)?;
+    Ok(writer)
 }
 
 /// Loads (or computes) the FE tables of `cfg`.
@@ -267,10 +437,14 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         diagnostics: publisher(&mut node, "/diagnostics")?,
     };
     let inputs = Inputs {
-        operating_point: subscription(&mut node, "operating_point")?,
+        operating_point: input_reader(&mut node, "operating_point")?,
         errors: subscription(&mut node, "manufacturing_errors")?,
-        measured: subscription(&mut node, "measured/bearing_loads")?,
+        measured: input_reader(&mut node, "measured/bearing_loads")?,
     };
+    let log = log::Logger::new(&node);
+    // Kept for the node's life: a transient-local writer serves its event to late joiners.
+    let _parameter_events = announce_parameters(&mut node)?;
+    let twin_clock = clock::TwinClock::new(&mut node)?;
     let services = params::ParameterServices::new(&mut node)?;
     let spinner = node.spinner().map_err(dds)?;
     let spin_thread = std::thread::Builder::new()
@@ -289,7 +463,7 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         params.settings.publish_rate,
         if opts.demo { ", demo profile" } else { "" }
     );
-    rosout!(node, LogLevel::Info, "{started}");
+    twin_log!(log, LogLevel::Info, "{started}");
     eprintln!("{started}");
     let nominal_speed = opts.config.operating_point.input_speed.si();
     if let Some(n) =
@@ -310,7 +484,7 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
             // The step count scales as 1/dt.
             params.model.time_step * n / crate::twin::SUN_LOAD_STEPS_PER_THIRD_HARMONIC
         );
-        rosout!(node, LogLevel::Warn, "{text}");
+        twin_log!(log, LogLevel::Warn, "{text}");
         eprintln!("{text}");
     }
     let (services_stop, services_stopped) = futures::channel::oneshot::channel::<()>();
@@ -335,6 +509,11 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
                     changes: change_rx,
                     outputs,
                     inputs,
+                    clock: twin_clock,
+                    qos: Vec::new(),
+                    name: node.fully_qualified_name(),
+                    hardware_id: params.hardware_id.clone(),
+                    last_residual: None,
                     demo: opts.demo,
                     recording,
                     stop,
@@ -350,7 +529,7 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         let _ = serving.join();
         result
     });
-    rosout!(node, LogLevel::Info, "gearbox_twin: shutting down");
+    twin_log!(log, LogLevel::Info, "gearbox_twin: shutting down");
     node.stop_spinner();
     let _ = spin_thread.join();
     result
@@ -365,13 +544,18 @@ struct TwinLoop<'a> {
     changes: mpsc::Receiver<ParamChange>,
     outputs: Outputs,
     inputs: Inputs,
+    clock: clock::TwinClock,
+    /// Writers on the inputs whose QoS the readers cannot accept (last check).
+    qos: Vec<QosMismatch>,
+    /// The node's fully qualified name, which names its /diagnostics statuses.
+    name: String,
+    /// The `hardware_id` parameter.
+    hardware_id: String,
+    /// The latest residual, for `<name>: residuals`.
+    last_residual: Option<msgs::LoadResiduals>,
     demo: bool,
     recording: recording::Recording,
     stop: &'a AtomicBool,
-}
-
-fn now_ns(node: &Node) -> i64 {
-    node.time_now().to_nanos()
 }
 
 fn undecodable(topic: &'static str, type_name: &str, e: impl std::fmt::Display) -> InputError {
@@ -389,35 +573,69 @@ fn publish<T: serde::Serialize>(p: &Publisher<T>, m: T, failures: &mut u64) {
     }
 }
 
-/// Publishes `/diagnostics` for `status` (with the recording's state) and records it.
+/// Publishes `/diagnostics` for `status` (with the recording's state, the QoS check and the
+/// latest residual) and records it.
 fn publish_diagnostics(
     l: &mut TwinLoop<'_>,
     engine: &Engine,
     status: &msgs::TwinStatus,
-    hardware_id: &str,
     now: i64,
     failures: &mut u64,
 ) {
-    let mut d = engine.diagnostics(status, hardware_id);
-    d.status.extend(l.recording.status(hardware_id));
-    let logger = l.node.logging_handle();
+    let (name, hw) = (l.name.as_str(), l.hardware_id.as_str());
+    let mut d = engine.diagnostics(status, name, hw);
+    d.status.extend(l.recording.status(name, hw));
+    d.status.push(diagnostics::qos_status(name, hw, &l.qos));
+    d.status.push(diagnostics::residual_status(
+        name,
+        hw,
+        l.last_residual.as_ref(),
+    ));
+    let logger = log::Logger::new(l.node);
     if let Some(e) = l.recording.write(|r| r.diagnostics(now, &d)) {
         recording_failed(&logger, &e);
     }
     publish(&l.outputs.diagnostics, d, failures);
 }
 
+/// Keeps `r` as the latest residual; when its alarm state changes, `/diagnostics` says so at
+/// once (and rosout, on an alarm), not only at the next 1 Hz publication.
+fn residual_breach(
+    l: &mut TwinLoop<'_>,
+    engine: &Engine,
+    r: &msgs::LoadResiduals,
+    now: i64,
+    failures: &mut u64,
+) {
+    let was = l.last_residual.as_ref().is_some_and(|p| p.alarm);
+    l.last_residual = Some(r.clone());
+    if r.alarm != was {
+        let s = diagnostics::residual_status(&l.name, &l.hardware_id, Some(r));
+        if r.alarm {
+            twin_log!(
+                log::Logger::new(l.node),
+                LogLevel::Warn,
+                "{}: {}",
+                s.name,
+                s.message
+            );
+        }
+        let status = engine.status(now);
+        publish_diagnostics(l, engine, &status, now, failures);
+    }
+}
+
 /// Records with `write`; a failure is logged once (recording stops, the twin goes on).
 fn record(l: &mut TwinLoop<'_>, write: impl FnOnce(&mut TwinRecorder) -> Result<(), BagError>) {
     if let Some(e) = l.recording.write(write) {
-        recording_failed(&l.node.logging_handle(), &e);
+        recording_failed(&log::Logger::new(l.node), &e);
     }
 }
 
 /// A recording that stopped: on rosout and, for whoever started the node in a terminal, on
 /// stderr (once; /diagnostics keeps saying it).
-fn recording_failed(logger: &ros2_client::rosout::NodeLoggingHandle, e: &str) {
-    rosout!(*logger, LogLevel::Error, "gearbox_twin: {e}");
+fn recording_failed(logger: &log::Logger, e: &str) {
+    twin_log!(logger, LogLevel::Error, "gearbox_twin: {e}");
     eprintln!("gearbox_twin: error: {e}");
 }
 
@@ -427,7 +645,6 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
         .lock()
         .map(|p| p.clone())
         .map_err(|_| NodeError::Params("poisoned".into()))?;
-    let hardware_id = l.cfg.name.clone();
     let build = |now: i64, p: &ParamSet| -> Result<Engine, NodeError> {
         let cfg = p.model.applied_to(l.cfg);
         let mut e = Engine::new(&cfg, l.tables, p.settings, &p.frame_id, now)?;
@@ -437,12 +654,12 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
         }
         Ok(e)
     };
-    let mut engine = build(now_ns(l.node), &p)?;
-    let logger = l.node.logging_handle();
+    let mut engine = build(l.clock.now(l.node), &p)?;
+    let logger = log::Logger::new(l.node);
     let mut failures = 0u64;
     let mut last_diag = Instant::now() - Duration::from_secs(10);
     let mut last_summary = Instant::now();
-    let mut last_now = now_ns(l.node);
+    let mut last_now = l.clock.now(l.node);
     let demo_start = Instant::now();
     let mut next_demo = Instant::now();
     let mut last_status: Option<msgs::TwinStatus> = None;
@@ -461,13 +678,13 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
     // of the same topic clears it from the inputs status.
     let report = |l: &mut TwinLoop<'_>, engine: &Engine, now: i64, failures: &mut u64| {
         if let Some(e) = engine.last_rejection() {
-            rosout!(logger, LogLevel::Warn, "{e}");
+            twin_log!(logger, LogLevel::Warn, "{e}");
         }
         let status = engine.status(now);
-        publish_diagnostics(l, engine, &status, &hardware_id, now, failures);
+        publish_diagnostics(l, engine, &status, now, failures);
     };
     while !l.stop.load(Ordering::SeqCst) {
-        let now = now_ns(l.node);
+        let now = l.clock.now(l.node);
         // The clock went back (use_sim_time switched on, or a bag restarted): start again.
         if now < last_now - 1_000_000_000 {
             let p = l
@@ -476,7 +693,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                 .map(|p| p.clone())
                 .map_err(|_| NodeError::Params("poisoned".into()))?;
             engine = build(now, &p)?;
-            rosout!(
+            twin_log!(
                 logger,
                 LogLevel::Warn,
                 "gearbox_twin: the clock went back by {:.3} s; the twin restarts",
@@ -496,6 +713,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                 ParamChange::Settings => engine.set_settings(p.settings),
                 ParamChange::Model => engine.set_model_settings(p.model),
                 ParamChange::Errors => rebuild_errors = true,
+                ParamChange::Diagnostics => l.hardware_id = p.hardware_id.clone(),
                 ParamChange::Startup => {}
             }
         }
@@ -514,7 +732,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
         let clock_started = now > 0;
         if clock_started {
             loop {
-                match l.inputs.operating_point.take() {
+                match l.inputs.operating_point.take(l.context) {
                     Ok(Some((m, _))) => {
                         record(&mut l, |r| r.operating_point(now, &m));
                         if engine.push_operating_point(&m, now).is_err() {
@@ -552,12 +770,13 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                 }
             }
             loop {
-                match l.inputs.measured.take() {
+                match l.inputs.measured.take(l.context) {
                     Ok(Some((m, _))) => {
                         record(&mut l, |r| r.measured(now, &m));
                         match engine.push_measured(m) {
                             Ok(Some(r)) => {
                                 record(&mut l, |rec| rec.residual(now, &r));
+                                residual_breach(&mut l, &engine, &r, now, &mut failures);
                                 publish(&l.outputs.residuals, r, &mut failures);
                             }
                             Ok(None) => {}
@@ -608,6 +827,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                 publish(&l.outputs.waveform, m.waveform.clone(), &mut failures);
                 publish(&l.outputs.status, w.status.clone(), &mut failures);
                 for r in &w.residuals {
+                    residual_breach(&mut l, &engine, r, now, &mut failures);
                     publish(&l.outputs.residuals, r.clone(), &mut failures);
                 }
                 last_status = Some(w.status.clone());
@@ -650,11 +870,28 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                     }
                 }
             }
+            // Writers whose QoS the input readers refuse: reported while they exist, on
+            // rosout once when they appear.
+            let mismatches = qos_mismatches(l.context, &dds_prefix);
+            for m in mismatches.iter().filter(|m| !l.qos.contains(m)) {
+                twin_log!(
+                    logger,
+                    LogLevel::Warn,
+                    "gearbox_twin: `{}`: writer {} offers incompatible QoS ({}): offered {}, \
+                     requested {}; its samples never arrive",
+                    m.topic,
+                    m.writer,
+                    m.policy,
+                    m.offered,
+                    m.requested
+                );
+            }
+            l.qos = mismatches;
             let status = match (&last_status, engine.operating_point()) {
                 (Some(s), _) if now - s.header.stamp.to_nanos() < 1_000_000_000 => s.clone(),
                 _ => engine.status(now),
             };
-            publish_diagnostics(&mut l, &engine, &status, &hardware_id, now, &mut failures);
+            publish_diagnostics(&mut l, &engine, &status, now, &mut failures);
         }
         if l.demo
             && last_summary.elapsed() >= Duration::from_millis(if interactive { 250 } else { 1000 })
@@ -681,16 +918,19 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
         eprintln!();
     }
     if l.recording.is_on() {
-        let dir = l.recording.status(&hardware_id).map(|s| s.message);
+        let dir = l
+            .recording
+            .status(&l.name, &l.hardware_id)
+            .map(|s| s.message);
         match l.recording.finish() {
-            Ok(()) => rosout!(
+            Ok(()) => twin_log!(
                 logger,
                 LogLevel::Info,
                 "gearbox_twin: {} finished",
                 dir.unwrap_or_default()
             ),
             Err(e) => {
-                rosout!(
+                twin_log!(
                     logger,
                     LogLevel::Error,
                     "gearbox_twin: finishing the bag: {e}"
