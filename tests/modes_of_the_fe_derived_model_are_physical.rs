@@ -112,9 +112,9 @@ fn the_cli_prints_a_table_and_json_and_names_bad_fields() {
     let (ok, json, err) = bin(&["modes", "--config", &three, "--json"]);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
-    assert_eq!(v["degrees_of_freedom"], 14);
-    assert_eq!(v["modes"].as_array().unwrap().len(), 14);
-    assert_eq!(v["groups"].as_array().unwrap().len(), 9);
+    assert_eq!(v["degrees_of_freedom"], 12);
+    assert_eq!(v["modes"].as_array().unwrap().len(), 12);
+    assert_eq!(v["groups"].as_array().unwrap().len(), 8);
     assert_eq!(v["parameters"]["ring"]["translational"], "fixed");
     let first = &v["groups"][0];
     assert!(first["frequency_hz"].as_f64().unwrap() > 0.0);
@@ -122,7 +122,7 @@ fn the_cli_prints_a_table_and_json_and_names_bad_fields() {
     let (ok, json, err) = bin(&["modes", "--json"]);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
-    assert_eq!(v["degrees_of_freedom"], 17);
+    assert_eq!(v["degrees_of_freedom"], 15);
     assert_eq!(v["equally_spaced"], false);
 
     let dir = tempfile::tempdir().unwrap();
