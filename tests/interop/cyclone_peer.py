@@ -360,16 +360,23 @@ def main():
     params = "/**:\n  ros__parameters:\n    input_timeout: 0.3\n    max_lag: 0.2\n"
     proc = start_node(binary, cache, params)
     peer = Peer()
+    sys.exit(run_scenario(proc, lambda: (interop if mode == "interop" else bad_input)(peer), 10))
+
+
+def run_scenario(proc, scenario, shutdown_timeout):
+    """Runs `scenario()` against the node process `proc`, then shuts the node down with
+    SIGTERM and checks it exits 0; prints the node's output on any failure. Returns the exit
+    code for the peer (0: every check held)."""
     code = 0
     try:
-        (interop if mode == "interop" else bad_input)(peer)
+        scenario()
     except Failure as f:
         print(f"FAILED: {f}", flush=True)
         code = 1
     finally:
         proc.send_signal(signal.SIGTERM)
         try:
-            out, _ = proc.communicate(timeout=10)
+            out, _ = proc.communicate(timeout=shutdown_timeout)
             rc = proc.returncode
         except subprocess.TimeoutExpired:
             proc.kill()
@@ -383,8 +390,7 @@ def main():
         else:
             print(f"FAILED: node exit code after SIGTERM: {rc}")
             code = 1
-    sys.exit(code)
-
+    return code
 
 if __name__ == "__main__":
     main()

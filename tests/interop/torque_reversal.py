@@ -34,8 +34,6 @@ Usage: torque_reversal.py NODE_BINARY CACHE_DIR
 
 import math
 import os
-import signal
-import subprocess
 import sys
 import time
 
@@ -147,30 +145,7 @@ def main():
     params = "/**:\n  ros__parameters:\n    input_timeout: 0.3\n    max_lag: 0.2\n"
     proc = cp.start_node(binary, cache, params)
     peer = cp.Peer()
-    code = 0
-    try:
-        reversal(peer)
-    except cp.Failure as f:
-        print(f"FAILED: {f}", flush=True)
-        code = 1
-    finally:
-        proc.send_signal(signal.SIGTERM)
-        try:
-            out, _ = proc.communicate(timeout=30)
-            rc = proc.returncode
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            out, _ = proc.communicate()
-            rc = "killed"
-        if code or rc != 0:
-            print("---- node output ----\n" + out[-4000:])
-    if code == 0:
-        if rc == 0:
-            print("  ok: SIGTERM shuts the node down with exit code 0")
-        else:
-            print(f"FAILED: node exit code after SIGTERM: {rc}")
-            code = 1
-    sys.exit(code)
+    sys.exit(cp.run_scenario(proc, lambda: reversal(peer), 30))
 
 
 if __name__ == "__main__":
