@@ -7,28 +7,26 @@
 //! report and the issue note must be revisited). Reference: the paper's claims as it states
 //! them; thresholds in findings.rs, margins from the budget. The study runs at
 //! `study::STUDY_TIME_STEP` (5e-5 s). Issue 6's floor, at least 90% of the decided findings
-//! holding, is its own test below: with the held carrier and the provisional budget 26 held /
-//! 8 failed / 21 undecided of 55 (76% of the decided), so it is ignored until the model meets
+//! holding, is its own test below: with the held carrier and the per-case budget 18 held /
+//! 5 failed / 32 undecided of 55 (78% of the decided), so it is ignored until the model meets
 //! it.
 
 mod common;
 
 use gearbox_twin::study::{self, findings};
 
-/// Failed (carrier held, provisional budget): explained in study::report.
-const KNOWN_FAILED: [&str; 8] = [
+/// Failed (carrier held, per-case budget): explained in study::report.
+const KNOWN_FAILED: [&str; 5] = [
     "sun-stress-largest",
     "normal4-phases",
-    "sunpos4-much-higher",
     "sunpos4-planets-same",
-    "planetrunout-sun-carrier",
     "planetrunout4-phases",
     "sunthick4-symmetric-phases",
-    "thickness-own-gear",
 ];
 
 /// Undecided with the committed budget: each listed in the report with its margins.
-const KNOWN_UNDECIDED: [&str; 21] = [
+const KNOWN_UNDECIDED: [&str; 32] = [
+    "sunpos4-much-higher",
     "sunpos3-less-fluctuation",
     "radial-close-to-normal",
     "position-proportional",
@@ -37,19 +35,29 @@ const KNOWN_UNDECIDED: [&str; 21] = [
     "tangential4-stress",
     "four-stronger-than-three",
     "sunrunout-higher",
+    "sunrunout-planets",
+    "sunrunout3-trends",
+    "planetrunout-sun-carrier",
     "planetrunout3-phases",
     "runout-proportional",
     "runout4-own-gear",
     "runout3-planet-greatest",
     "sunthick-between",
     "sunthick-rise-new-planet",
+    "sunthick4-planets-same",
+    "sunthick3-phases",
     "ringthick-like-sunthick",
     "planetthick-between",
+    "planetthick3",
+    "thickness-own-gear",
     "thickness-least",
     "own-gear-overall",
+    "planet-errors-hinder-ls",
     "errors-stronger-with-four",
+    "planets-much-greater",
     "planet-forces-planet-errors",
     "tangential-runout-critical",
+    "several-fold",
 ];
 
 fn paper_study() -> (study::StudyResults, Vec<findings::Finding>) {
@@ -70,11 +78,11 @@ fn paper_study_at(options: study::StudyOptions) -> (study::StudyResults, Vec<fin
 }
 
 /// Issue 6's acceptance floor, on the decided findings (issue 15): at least 90% of those that
-/// held or failed held. Measured with the held carrier and the provisional budget: 26 held /
-/// 8 failed / 21 undecided of 55, 76% of the decided (on a bearing, before the carrier was
-/// held: 24 / 8 / 23). The failures are explained in study::report from their numbers.
+/// held or failed held. Measured with the held carrier and the per-case budget (each case
+/// the time-step errors measured for its kind): 18 held / 5 failed / 32 undecided of 55, 78%
+/// of the decided. The failures are explained in study::report from their numbers.
 #[test]
-#[ignore = "issue 6/15: 26 of 34 decided findings (76%) hold, below the 90% floor"]
+#[ignore = "issue 6/15: 18 of 23 decided findings (78%) hold, below the 90% floor"]
 fn at_least_90_percent_of_the_decided_findings_hold() {
     let (_, checked) = paper_study();
     let tally = findings::Tally::of(&checked);

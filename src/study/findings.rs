@@ -616,21 +616,27 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
     let mut c = Checker { out: Vec::new() };
     let n4 = s.normal(4);
     let n3 = s.normal(3);
-    // The budget's kinds of result.
-    let pm = |v: f64| Est::rel(v, b.planet_mean);
-    let pp = |v: f64| Est::rel(v, b.planet_peak);
-    let scm = |v: f64| Est::rel(v, b.sun_carrier_mean);
-    let scp = |v: f64| Est::rel(v, b.sun_carrier_peak_to_peak);
+    // The budget's kinds of result, each number with the errors of its own case (`r`).
+    let e_of = |r: &CaseResult| b.of(&r.case).0;
+    let pm = |r: &CaseResult, v: f64| Est::rel(v, e_of(r).planet_mean);
+    let pp = |r: &CaseResult, v: f64| Est::rel(v, e_of(r).planet_peak);
+    let scm = |r: &CaseResult, v: f64| Est::rel(v, e_of(r).sun_carrier_mean);
+    let scp = |r: &CaseResult, v: f64| Est::rel(v, e_of(r).sun_carrier_peak_to_peak);
+    // A force added to normal by an error (a difference of two cases): the worse case's.
+    let added = |r: &CaseResult, n: &CaseResult, v: f64| {
+        Est::rel(v, e_of(r).sun_carrier_mean.max(e_of(n).sun_carrier_mean))
+    };
     let st = |v: f64| Est::rel(v, b.stress);
-    let ls = |v: f64| Est::rel(v, b.load_sharing);
-    let lsm = |v: f64| Est::rel(v, b.planet_mean);
+    // Peak and overload sharing follow the planet peaks, mean sharing the planet means.
+    let ls = |r: &CaseResult, v: f64| Est::rel(v, e_of(r).planet_peak);
+    let lsm = |r: &CaseResult, v: f64| Est::rel(v, e_of(r).planet_mean);
     let corr = |v: f64| Est {
         v,
         e: b.correlation,
     };
     let x = Est::exact;
-    let spread_of = |v: &[f64], f: &dyn Fn(f64) -> Est| {
-        Est::spread(&v.iter().map(|&y| f(y)).collect::<Vec<_>>())
+    let spread_of = |r: &CaseResult, v: &[f64], f: &dyn Fn(&CaseResult, f64) -> Est| {
+        Est::spread(&v.iter().map(|&y| f(r, y)).collect::<Vec<_>>())
     };
     let peak_planet = |r: &CaseResult| r.metrics.planets.iter().map(|p| p.max).fold(0.0, f64::max);
     let position = [SunPosition, RingPosition, PlanetRadial, PlanetTangential];
@@ -676,7 +682,7 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let a = averaged(n, 0);
             let h = a.len() / 2;
             let (m1, m2) = (super::Stat::of(&a[..h]).mean, super::Stat::of(&a[h..]).mean);
-            let d = ((pm(m1) - pm(m2)) / pm(m2)).abs();
+            let d = ((pm(n, m1) - pm(n, m2)) / pm(n, m2)).abs();
             let mut j = Judge::default();
             j.lt("relative change of planet 1's mean between the halves", d, x(SAME_MEAN));
             (j, format!("planet 1 mean force {m1:.1} N (first half of the revolution) vs {m2:.1} N (second half)"))
@@ -689,8 +695,8 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let p = planet_mean_force(n);
             let (sm, cm) = (n.metrics.sun.max, n.metrics.carrier.max);
             let mut j = Judge::default();
-            j.gt("mean planet vs 3 × peak sun [N]", pm(p), scp(sm) * MUCH);
-            j.gt("mean planet vs 3 × peak carrier [N]", pm(p), scp(cm) * MUCH);
+            j.gt("mean planet vs 3 × peak sun [N]", pm(n, p), scp(n, sm) * MUCH);
+            j.gt("mean planet vs 3 × peak carrier [N]", pm(n, p), scp(n, cm) * MUCH);
             (j, format!("peak sun {sm:.0} N, peak carrier {cm:.0} N, mean planet {p:.0} N (much smaller: a third)"))
         }),
     );
@@ -730,11 +736,15 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             for (i, &v) in l.iter().enumerate() {
                 j.lt(
                     &format!("|LS{} − 25%|", i + 1),
-                    (lsm(v) - x(0.25)).abs(),
+                    (lsm(n, v) - x(0.25)).abs(),
                     x(0.02),
                 );
             }
-            j.lt("overload sharing", ls(n.metrics.overload_sharing), x(1.1));
+            j.lt(
+                "overload sharing",
+                ls(n, n.metrics.overload_sharing),
+                x(1.1),
+            );
             (
                 j,
                 format!(
@@ -755,7 +765,7 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let share = harmonic_share(&n.series.planets[0], n.series.dt, n.series.mesh_frequency, 5);
             let mut j = Judge::default();
             // The share is a ratio of the ripple's powers: known to the planet peaks' error.
-            j.gt("share of planet 1's variance at the mesh harmonics", Est { v: share, e: b.planet_peak }, x(0.5));
+            j.gt("share of planet 1's variance at the mesh harmonics", Est { v: share, e: e_of(n).planet_peak }, x(0.5));
             (j, format!("{:.0}% of planet 1's force variance is at the mesh frequency {:.1} Hz and its harmonics 2–5 (threshold 50%)", 100.0 * share, n.series.mesh_frequency))
         }),
     );
@@ -773,8 +783,8 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let mut j = Judge::default();
             // A symmetry of the model, which no time-step error breaks: no margin.
             j.lt("largest planet-to-planet difference at any step (relative)", x(worst), x(1e-3));
-            j.lt("peak sun vs 1% of a planet's mean [N]", scp(sm), pm(p) * ZERO);
-            j.lt("peak carrier vs 1% of a planet's mean [N]", scp(cm), pm(p) * ZERO);
+            j.lt("peak sun vs 1% of a planet's mean [N]", scp(n, sm), pm(n, p) * ZERO);
+            j.lt("peak carrier vs 1% of a planet's mean [N]", scp(n, cm), pm(n, p) * ZERO);
             (j, format!("largest planet-to-planet difference {:.4}% at any step (threshold 0.1%); peak sun {sm:.2} N, carrier {cm:.2} N (zero: below 1% of {p:.0} N)", 100.0 * worst))
         }),
     );
@@ -792,10 +802,10 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             s.normal(planets).zip(s.get(planets, SunPosition, E25)).map(|(n, e)| {
                 let (a, bb) = (&e.metrics, &n.metrics);
                 let mut j = Judge::default();
-                j.gt("sun mean vs 3 × normal [N]", scm(a.sun.mean), scm(bb.sun.mean) * MUCH);
-                j.gt("carrier mean vs 3 × normal [N]", scm(a.carrier.mean), scm(bb.carrier.mean) * MUCH);
-                j.gt("sun p-p vs 3 × normal [N]", scp(a.sun.peak_to_peak), scp(bb.sun.peak_to_peak) * MUCH);
-                j.gt("carrier p-p vs 3 × normal [N]", scp(a.carrier.peak_to_peak), scp(bb.carrier.peak_to_peak) * MUCH);
+                j.gt("sun mean vs 3 × normal [N]", scm(e, a.sun.mean), scm(n, bb.sun.mean) * MUCH);
+                j.gt("carrier mean vs 3 × normal [N]", scm(e, a.carrier.mean), scm(n, bb.carrier.mean) * MUCH);
+                j.gt("sun p-p vs 3 × normal [N]", scp(e, a.sun.peak_to_peak), scp(n, bb.sun.peak_to_peak) * MUCH);
+                j.gt("carrier p-p vs 3 × normal [N]", scp(e, a.carrier.peak_to_peak), scp(n, bb.carrier.peak_to_peak) * MUCH);
                 (
                     j,
                     format!(
@@ -813,7 +823,7 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
         n4.zip(s.get(4, SunPosition, E25)).map(|(n, e)| {
             let (a, bb) = (averaged_p2p(e, 0), averaged_p2p(n, 0));
             let mut j = Judge::default();
-            j.gt("planet 1 carrier-rate variation vs 3 × normal [N]", pp(a), pp(bb) * MUCH);
+            j.gt("planet 1 carrier-rate variation vs 3 × normal [N]", pp(e, a), pp(n, bb) * MUCH);
             (j, format!("planet 1's mesh-averaged force varies by {a:.0} N over the revolution, {bb:.0} N in normal conditions (threshold ×3)"))
         }),
     );
@@ -827,10 +837,10 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let lmean: Vec<f64> = m.load_sharing.iter().map(|l| l.mean).collect();
             let lp2p: Vec<f64> = m.load_sharing.iter().map(|l| l.peak_to_peak).collect();
             let mut j = Judge::default();
-            j.lt("spread of the planet means", spread_of(&means, &pm), x(SAME_MEAN));
-            j.lt("spread of the planet p-p", spread_of(&p2p, &pp), x(SAME_PEAK));
-            j.lt("spread of the mean LS", spread_of(&lmean, &lsm), x(SAME_MEAN));
-            j.lt("spread of the LS p-p", spread_of(&lp2p, &ls), x(SAME_PEAK));
+            j.lt("spread of the planet means", spread_of(e, &means, &pm), x(SAME_MEAN));
+            j.lt("spread of the planet p-p", spread_of(e, &p2p, &pp), x(SAME_PEAK));
+            j.lt("spread of the mean LS", spread_of(e, &lmean, &lsm), x(SAME_MEAN));
+            j.lt("spread of the LS p-p", spread_of(e, &lp2p, &ls), x(SAME_PEAK));
             (
                 j,
                 format!(
@@ -848,15 +858,15 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
         "sunpos3-less-fluctuation",
         "Sun position error, 3 planets: less fluctuation than with 4 (of the sun and carrier forces the paper's Figs 5–6 show).",
         s.get(4, SunPosition, E25).zip(s.get(3, SunPosition, E25)).map(|(e4, e3)| {
-            let f = |st: &super::Stat| scp(st.peak_to_peak) / scm(st.mean);
+            let f = |r: &CaseResult, st: &super::Stat| scp(r, st.peak_to_peak) / scm(r, st.mean);
             let mut j = Judge::default();
-            j.lt("sun p-p / mean, 3 vs 4 planets", f(&e3.metrics.sun), f(&e4.metrics.sun));
-            j.lt("carrier p-p / mean, 3 vs 4 planets", f(&e3.metrics.carrier), f(&e4.metrics.carrier));
+            j.lt("sun p-p / mean, 3 vs 4 planets", f(e3, &e3.metrics.sun), f(e4, &e4.metrics.sun));
+            j.lt("carrier p-p / mean, 3 vs 4 planets", f(e3, &e3.metrics.carrier), f(e4, &e4.metrics.carrier));
             (
                 j,
                 format!(
                     "peak-to-peak / mean of the sun force {:.0}% (3 planets) vs {:.0}% (4), of the carrier force {:.0}% vs {:.0}%",
-                    100.0 * f(&e3.metrics.sun).v, 100.0 * f(&e4.metrics.sun).v, 100.0 * f(&e3.metrics.carrier).v, 100.0 * f(&e4.metrics.carrier).v
+                    100.0 * f(e3, &e3.metrics.sun).v, 100.0 * f(e4, &e4.metrics.sun).v, 100.0 * f(e3, &e3.metrics.carrier).v, 100.0 * f(e4, &e4.metrics.carrier).v
                 ),
             )
         }),
@@ -865,13 +875,13 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
         "ringpos-like-sunpos",
         "Ring position error: qualitatively the same as sun position error.",
         s.get(4, SunPosition, E25).zip(s.get(4, RingPosition, E25)).map(|(sp, rp)| {
-            let rs = scm(rp.metrics.sun.mean) / scm(sp.metrics.sun.mean);
-            let rc = scm(rp.metrics.carrier.mean) / scm(sp.metrics.carrier.mean);
+            let rs = scm(rp, rp.metrics.sun.mean) / scm(sp, sp.metrics.sun.mean);
+            let rc = scm(rp, rp.metrics.carrier.mean) / scm(sp, sp.metrics.carrier.mean);
             let means: Vec<f64> = rp.metrics.planets.iter().map(|p| p.mean).collect();
             let mut j = Judge::default();
             j.within("ring / sun position, sun mean", rs, 1.0 / ALIKE, ALIKE);
             j.within("ring / sun position, carrier mean", rc, 1.0 / ALIKE, ALIKE);
-            j.lt("spread of the planet means", spread_of(&means, &pm), x(SAME_MEAN));
+            j.lt("spread of the planet means", spread_of(rp, &means, &pm), x(SAME_MEAN));
             (j, format!("ring/sun position: sun force mean ×{:.2}, carrier ×{:.2} (threshold ½–2); planet means spread {:.2}%", rs.v, rc.v, 100.0 * spread(&means)))
         }),
     );
@@ -884,7 +894,7 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let mut j = Judge::default();
             let mut worst: f64 = 0.0;
             for (i, (a, bb)) in e.metrics.planets.iter().zip(&n.metrics.planets).enumerate() {
-                let d = ((pm(a.mean) - pm(bb.mean)) / pm(bb.mean)).abs();
+                let d = ((pm(e, a.mean) - pm(n, bb.mean)) / pm(n, bb.mean)).abs();
                 worst = worst.max(d.v);
                 j.lt(&format!("planet {} mean, relative change from normal", i + 1), d, x(SAME_MEAN));
             }
@@ -892,7 +902,7 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             // normal case's fluctuating carrier force raises the rms but can leave the mean of
             // |F| unchanged (both are shown).
             let rms = |v: &[f64]| (v.iter().map(|y| y * y).sum::<f64>() / v.len() as f64).sqrt();
-            let rc = scm(rms(&e.series.carrier)) / scm(rms(&n.series.carrier));
+            let rc = scm(e, rms(&e.series.carrier)) / scm(n, rms(&n.series.carrier));
             let mc = e.metrics.carrier.mean / n.metrics.carrier.mean;
             j.gt("carrier rms / normal (slightly higher)", rc, x(1.0));
             j.lt("carrier rms / normal (but not much)", rc, x(MUCH));
@@ -911,7 +921,7 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
                 let means: Vec<f64> = e.metrics.planets.iter().map(|p| p.mean).collect();
                 let mut j = Judge::default();
                 for (i, &m) in means.iter().enumerate().skip(1) {
-                    j.gt(&format!("planet 1 vs planet {} mean [N]", i + 1), pm(means[0]), pm(m));
+                    j.gt(&format!("planet 1 vs planet {} mean [N]", i + 1), pm(e, means[0]), pm(e, m));
                 }
                 let series = &e.series.planets;
                 always(
@@ -919,7 +929,7 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
                     "planet 1's mesh-averaged force the highest",
                     (0..e.series.time.len()).map(|k| {
                         let m = mesh_average_at(series, e, k);
-                        m.iter().skip(1).fold(Verdict::Held, |v, &y| v.and(pm(m[0]).gt(pm(y))))
+                        m.iter().skip(1).fold(Verdict::Held, |v, &y| v.and(pm(e, m[0]).gt(pm(e, y))))
                     }),
                 );
                 (j, format!("mean planet forces {} N", list(&means, 0)))
@@ -935,7 +945,7 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             for kind in [SunPosition, RingPosition, PlanetTangential] {
                 let (a, bb) = (s.get(4, kind, E25)?, s.get(4, kind, E50)?);
                 for (body, carrier) in [("sun", false), ("carrier", true)] {
-                    let ratio = scm(added_force_rms(bb, n, carrier)) / scm(added_force_rms(a, n, carrier));
+                    let ratio = added(bb, n, added_force_rms(bb, n, carrier)) / added(a, n, added_force_rms(a, n, carrier));
                     j.within(&format!("{} {body}, 50 / 25 µm", kind.label()), ratio, PROPORTION.0, PROPORTION.1);
                     evidence.push(format!("{} {body} ×{:.2}", kind.label(), ratio.v));
                 }
@@ -951,11 +961,11 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let car: Vec<f64> = rs.iter().map(|r| r.metrics.carrier.max).collect();
             let mut j = Judge::default();
             for k in 1..4 {
-                j.gt(&format!("sun max, sun position vs {} [N]", position[k].label()), scp(sun[0]), scp(sun[k]));
+                j.gt(&format!("sun max, sun position vs {} [N]", position[k].label()), scp(rs[0], sun[0]), scp(rs[k], sun[k]));
             }
-            let pin = scp(car[2]).max(scp(car[3]));
+            let pin = scp(rs[2], car[2]).max(scp(rs[3], car[3]));
             for k in 0..2 {
-                j.gt(&format!("carrier max, larger pin error vs {} [N]", position[k].label()), pin, scp(car[k]));
+                j.gt(&format!("carrier max, larger pin error vs {} [N]", position[k].label()), pin, scp(rs[k], car[k]));
             }
             (j, format!("sun max {} N and carrier max {} N under sun / ring / radial / tangential position", list(&sun, 0), list(&car, 0)))
         }),
@@ -968,8 +978,8 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let peak: Vec<f64> = rs.iter().map(|r| peak_planet(r)).collect();
             let mut j = Judge::default();
             for k in 0..3 {
-                j.gt(&format!("overload, tangential vs {}", position[k].label()), ls(overload[3]), ls(overload[k]));
-                j.gt(&format!("peak planet force, tangential vs {} [N]", position[k].label()), pp(peak[3]), pp(peak[k]));
+                j.gt(&format!("overload, tangential vs {}", position[k].label()), ls(rs[3], overload[3]), ls(rs[k], overload[k]));
+                j.gt(&format!("peak planet force, tangential vs {} [N]", position[k].label()), pp(rs[3], peak[3]), pp(rs[k], peak[k]));
             }
             (j, format!("overload sharing {} and peak planet force {} N for sun / ring / radial / tangential position", list(&overload, 4), list(&peak, 0)))
         }),
@@ -1001,7 +1011,7 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
         let v: Vec<Est> = kinds
             .iter()
             .filter_map(|&k| s.get(planets, k, E25))
-            .map(|r| ls(r.metrics.overload_sharing) - ls(n.metrics.overload_sharing))
+            .map(|r| ls(r, r.metrics.overload_sharing) - ls(n, n.metrics.overload_sharing))
             .collect();
         (v.len() == kinds.len())
             .then(|| v.iter().fold(x(0.0), |a, &y| a + y) * (1.0 / v.len() as f64))
@@ -1025,13 +1035,13 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let mut j = Judge::default();
             j.gt(
                 "sun mean vs 3 × normal [N]",
-                scm(e.metrics.sun.mean),
-                scm(n.metrics.sun.mean) * MUCH,
+                scm(e, e.metrics.sun.mean),
+                scm(n, n.metrics.sun.mean) * MUCH,
             );
             j.gt(
                 "carrier mean vs 3 × normal [N]",
-                scm(e.metrics.carrier.mean),
-                scm(n.metrics.carrier.mean) * MUCH,
+                scm(e, e.metrics.carrier.mean),
+                scm(n, n.metrics.carrier.mean) * MUCH,
             );
             (
                 j,
@@ -1052,10 +1062,10 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let r12 = correlation(&averaged(e, 0), &averaged(e, 1));
             let (a, bb) = (averaged_p2p(e, 0), averaged_p2p(n, 0));
             let mut j = Judge::default();
-            j.lt("spread of the planet means", spread_of(&means, &pm), x(SAME_MEAN));
-            j.lt("spread of the planet peaks", spread_of(&peaks, &pp), x(SAME_PEAK));
+            j.lt("spread of the planet means", spread_of(e, &means, &pm), x(SAME_MEAN));
+            j.lt("spread of the planet peaks", spread_of(e, &peaks, &pp), x(SAME_PEAK));
             j.lt("correlation p1–p2 (different phases)", corr(r12), x(IN_PHASE));
-            j.gt("planet 1 carrier-rate variation vs 3 × normal [N]", pp(a), pp(bb) * MUCH);
+            j.gt("planet 1 carrier-rate variation vs 3 × normal [N]", pp(e, a), pp(n, bb) * MUCH);
             (j, format!("means spread {:.2}%, peaks spread {:.2}%; planets 1 and 2 correlation {r12:.2}; carrier-rate variation {a:.0} N vs {bb:.0} N normal", 100.0 * spread(&means), 100.0 * spread(&peaks)))
         }),
     );
@@ -1065,7 +1075,7 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
         s.get(4, SunRunout, E25)
             .zip(s.get(4, SunPosition, E25))
             .map(|(r, p)| {
-                let ratio = scm(r.metrics.sun.mean) / scm(p.metrics.sun.mean);
+                let ratio = scm(r, r.metrics.sun.mean) / scm(p, p.metrics.sun.mean);
                 let mut j = Judge::default();
                 j.within(
                     "sun mean, sun runout / sun position",
@@ -1089,10 +1099,10 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let means: Vec<f64> = e.metrics.planets.iter().map(|p| p.mean).collect();
             let peaks: Vec<f64> = e.metrics.planets.iter().map(|p| p.max).collect();
             let mut j = Judge::default();
-            j.gt("sun mean vs 3 × normal [N]", scm(e.metrics.sun.mean), scm(n.metrics.sun.mean) * MUCH);
-            j.gt("carrier mean vs 3 × normal [N]", scm(e.metrics.carrier.mean), scm(n.metrics.carrier.mean) * MUCH);
-            j.lt("spread of the planet means", spread_of(&means, &pm), x(SAME_MEAN));
-            j.lt("spread of the planet peaks", spread_of(&peaks, &pp), x(SAME_PEAK));
+            j.gt("sun mean vs 3 × normal [N]", scm(e, e.metrics.sun.mean), scm(n, n.metrics.sun.mean) * MUCH);
+            j.gt("carrier mean vs 3 × normal [N]", scm(e, e.metrics.carrier.mean), scm(n, n.metrics.carrier.mean) * MUCH);
+            j.lt("spread of the planet means", spread_of(e, &means, &pm), x(SAME_MEAN));
+            j.lt("spread of the planet peaks", spread_of(e, &peaks, &pp), x(SAME_PEAK));
             (j, format!("sun mean {:.0} vs {:.0} N, carrier mean {:.0} vs {:.0} N normal; planet means spread {:.2}%, peaks spread {:.2}%", e.metrics.sun.mean, n.metrics.sun.mean, e.metrics.carrier.mean, n.metrics.carrier.mean, 100.0 * spread(&means), 100.0 * spread(&peaks)))
         }),
     );
@@ -1102,8 +1112,8 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
         s.get(4, RingRunout, E25)
             .zip(s.get(4, SunRunout, E25))
             .map(|(r, sr)| {
-                let a = scm(r.metrics.sun.mean) / scm(sr.metrics.sun.mean);
-                let bb = scm(r.metrics.carrier.mean) / scm(sr.metrics.carrier.mean);
+                let a = scm(r, r.metrics.sun.mean) / scm(sr, sr.metrics.sun.mean);
+                let bb = scm(r, r.metrics.carrier.mean) / scm(sr, sr.metrics.carrier.mean);
                 let mut j = Judge::default();
                 j.within("sun mean, ring / sun runout", a, 1.0 / ALIKE, ALIKE);
                 j.within("carrier mean, ring / sun runout", bb, 1.0 / ALIKE, ALIKE);
@@ -1122,8 +1132,8 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
         s.get(4, PlanetRunout, E25).map(|e| {
             let m = &e.metrics;
             let mut j = Judge::default();
-            j.lt("sun min vs 15% of its max [N]", scp(m.sun.min), scp(m.sun.max) * FALLS_TO_ZERO);
-            j.lt("carrier min vs 15% of its max [N]", scp(m.carrier.min), scp(m.carrier.max) * FALLS_TO_ZERO);
+            j.lt("sun min vs 15% of its max [N]", scp(e, m.sun.min), scp(e, m.sun.max) * FALLS_TO_ZERO);
+            j.lt("carrier min vs 15% of its max [N]", scp(e, m.carrier.min), scp(e, m.carrier.max) * FALLS_TO_ZERO);
             (j, format!("sun force min/max {:.0}/{:.0} N, carrier {:.0}/{:.0} N (to zero: min below 15% of max)", m.sun.min, m.sun.max, m.carrier.min, m.carrier.max))
         }),
     );
@@ -1134,8 +1144,8 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let others: Vec<&CaseResult> = ErrorKind::ERRORS.iter().filter(|&&k| k != PlanetRunout).filter_map(|&k| s.get(4, k, E25)).collect();
             let mut j = Judge::default();
             for (body, f) in [("sun", (|r: &CaseResult| r.metrics.sun.peak_to_peak) as fn(&CaseResult) -> f64), ("carrier", |r: &CaseResult| r.metrics.carrier.peak_to_peak)] {
-                let top = others.iter().fold(x(0.0), |a, r| a.max(scp(f(r))));
-                j.gt(&format!("{body} p-p vs 3 × the largest of the other errors [N]"), scp(f(e)), top * MUCH);
+                let top = others.iter().fold(x(0.0), |a, r| a.max(scp(r, f(r))));
+                j.gt(&format!("{body} p-p vs 3 × the largest of the other errors [N]"), scp(e, f(e)), top * MUCH);
             }
             let sun: Vec<f64> = others.iter().map(|r| r.metrics.sun.peak_to_peak).collect();
             let car: Vec<f64> = others.iter().map(|r| r.metrics.carrier.peak_to_peak).collect();
@@ -1149,8 +1159,8 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let means: Vec<f64> = e.metrics.planets.iter().map(|p| p.mean).collect();
             let p2p: Vec<f64> = e.metrics.planets.iter().map(|p| p.peak_to_peak).collect();
             let mut j = Judge::default();
-            j.lt("spread of the planet means", spread_of(&means, &pm), x(SAME_MEAN));
-            j.gt("spread of the planet p-p (different)", spread_of(&p2p, &pp), x(SAME_PEAK));
+            j.lt("spread of the planet means", spread_of(e, &means, &pm), x(SAME_MEAN));
+            j.gt("spread of the planet p-p (different)", spread_of(e, &p2p, &pp), x(SAME_PEAK));
             (j, format!("means spread {:.2}% (threshold 1%); peak-to-peak {} N, spread {:.1}% (different: > 5%)", 100.0 * spread(&means), list(&p2p, 0), 100.0 * spread(&p2p)))
         }),
     );
@@ -1165,7 +1175,11 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             j.gt("correlation p1–p3", corr(c13), x(IN_PHASE));
             j.gt("correlation p2–p4", corr(c24), x(IN_PHASE));
             for (i, &p) in peaks.iter().enumerate().skip(1) {
-                j.gt(&format!("peak p1 vs p{} [N]", i + 1), pp(peaks[0]), pp(p));
+                j.gt(
+                    &format!("peak p1 vs p{} [N]", i + 1),
+                    pp(e, peaks[0]),
+                    pp(e, p),
+                );
             }
             (
                 j,
@@ -1185,7 +1199,11 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let mut j = Judge::default();
             j.gt("correlation p2–p3", corr(c23), x(IN_PHASE));
             for (i, &p) in peaks.iter().enumerate().skip(1) {
-                j.gt(&format!("peak p1 vs p{} [N]", i + 1), pp(peaks[0]), pp(p));
+                j.gt(
+                    &format!("peak p1 vs p{} [N]", i + 1),
+                    pp(e, peaks[0]),
+                    pp(e, p),
+                );
             }
             (
                 j,
@@ -1205,7 +1223,7 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             for kind in runouts {
                 let (a, bb) = (s.get(4, kind, E25)?, s.get(4, kind, E50)?);
                 for (body, carrier) in [("sun", false), ("carrier", true)] {
-                    let ratio = scm(added_force_rms(bb, n, carrier)) / scm(added_force_rms(a, n, carrier));
+                    let ratio = added(bb, n, added_force_rms(bb, n, carrier)) / added(a, n, added_force_rms(a, n, carrier));
                     j.within(&format!("{} {body}, 50 / 25 µm", kind.label()), ratio, PROPORTION.0, PROPORTION.1);
                     evidence.push(format!("{} {body} ×{:.2}", kind.label(), ratio.v));
                 }
@@ -1219,13 +1237,13 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
         n3.and_then(|n| {
             let p = planet_mean_force(n);
             let mut j = Judge::default();
-            j.lt("normal sun mean vs 1% of a planet's [N]", scm(n.metrics.sun.mean), pm(p) * ZERO);
-            j.lt("normal carrier mean vs 1% of a planet's [N]", scm(n.metrics.carrier.mean), pm(p) * ZERO);
+            j.lt("normal sun mean vs 1% of a planet's [N]", scm(n, n.metrics.sun.mean), pm(n, p) * ZERO);
+            j.lt("normal carrier mean vs 1% of a planet's [N]", scm(n, n.metrics.carrier.mean), pm(n, p) * ZERO);
             let mut ev = Vec::new();
             for kind in runouts {
                 let e = s.get(3, kind, E25)?;
-                j.gt(&format!("{} sun mean vs 1% of a planet's [N]", kind.label()), scm(e.metrics.sun.mean), pm(p) * ZERO);
-                j.gt(&format!("{} carrier mean vs 1% of a planet's [N]", kind.label()), scm(e.metrics.carrier.mean), pm(p) * ZERO);
+                j.gt(&format!("{} sun mean vs 1% of a planet's [N]", kind.label()), scm(e, e.metrics.sun.mean), pm(n, p) * ZERO);
+                j.gt(&format!("{} carrier mean vs 1% of a planet's [N]", kind.label()), scm(e, e.metrics.carrier.mean), pm(n, p) * ZERO);
                 ev.push(format!("{} {:.0} / {:.0} N", kind.label(), e.metrics.sun.mean, e.metrics.carrier.mean));
             }
             Some((j, format!("sun / carrier mean: normal {:.2} / {:.2} N; {} (zero: below 1% of {p:.0} N)", n.metrics.sun.mean, n.metrics.carrier.mean, ev.join(", "))))
@@ -1239,10 +1257,10 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let p1: Vec<f64> = rs.iter().map(|r| r.metrics.planets[0].max).collect();
             let mut j = Judge::default();
             for k in 1..3 {
-                j.gt(&format!("sun max, sun runout vs {} [N]", runouts[k].label()), scp(sun[0]), scp(sun[k]));
+                j.gt(&format!("sun max, sun runout vs {} [N]", runouts[k].label()), scp(rs[0], sun[0]), scp(rs[k], sun[k]));
             }
             for k in 0..2 {
-                j.gt(&format!("planet 1 max, planet runout vs {} [N]", runouts[k].label()), pp(p1[2]), pp(p1[k]));
+                j.gt(&format!("planet 1 max, planet runout vs {} [N]", runouts[k].label()), pp(rs[2], p1[2]), pp(rs[k], p1[k]));
             }
             let sp: Vec<f64> = rs.iter().map(|r| r.metrics.sun.peak_to_peak).collect();
             (j, format!("sun bearing max {} N (p-p {} N) and planet 1 bearing max {} N under sun / ring / planet runout", list(&sun, 0), list(&sp, 0), list(&p1, 0)))
@@ -1257,9 +1275,9 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let peak: Vec<f64> = rs.iter().map(|r| peak_planet(r)).collect();
             let mut j = Judge::default();
             for k in 0..2 {
-                j.gt(&format!("sun max, planet runout vs {} [N]", runouts[k].label()), scp(sun[2]), scp(sun[k]));
-                j.gt(&format!("carrier max, planet runout vs {} [N]", runouts[k].label()), scp(car[2]), scp(car[k]));
-                j.gt(&format!("peak planet force, planet runout vs {} [N]", runouts[k].label()), pp(peak[2]), pp(peak[k]));
+                j.gt(&format!("sun max, planet runout vs {} [N]", runouts[k].label()), scp(rs[2], sun[2]), scp(rs[k], sun[k]));
+                j.gt(&format!("carrier max, planet runout vs {} [N]", runouts[k].label()), scp(rs[2], car[2]), scp(rs[k], car[k]));
+                j.gt(&format!("peak planet force, planet runout vs {} [N]", runouts[k].label()), pp(rs[2], peak[2]), pp(rs[k], peak[k]));
             }
             (j, format!("sun max {} N, carrier max {} N, peak planet force {} N under sun / ring / planet runout", list(&sun, 0), list(&car, 0), list(&peak, 0)))
         }),
@@ -1281,11 +1299,15 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             ),
             ("carrier", |r: &CaseResult| r.metrics.carrier.mean),
         ] {
-            j.gt(&format!("{body} mean vs normal [N]"), scm(f(t)), scm(f(n)));
-            let low = others.iter().fold(x(f64::MAX), |a, r| a.min(scm(f(r))));
+            j.gt(
+                &format!("{body} mean vs normal [N]"),
+                scm(t, f(t)),
+                scm(n, f(n)),
+            );
+            let low = others.iter().fold(x(f64::MAX), |a, r| a.min(scm(r, f(r))));
             j.lt(
                 &format!("{body} mean vs the smallest of the position and runout errors [N]"),
-                scm(f(t)),
+                scm(t, f(t)),
                 low,
             );
             ev.push(format!(
@@ -1331,8 +1353,8 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
                     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
                     let (sa, sb) = (mean(&sun[k..k + w]), mean(&sun[k - w..k]));
                     let (ca, cb) = (mean(&car[k..k + w]), mean(&car[k - w..k]));
-                    j.gt(&format!("sun, entry at planet {} t = {:.4} s [N]", i + 1, e.series.time[k]), scm(sa), scm(sb));
-                    j.gt(&format!("carrier, entry at planet {} t = {:.4} s [N]", i + 1, e.series.time[k]), scm(ca), scm(cb));
+                    j.gt(&format!("sun, entry at planet {} t = {:.4} s [N]", i + 1, e.series.time[k]), scm(e, sa), scm(e, sb));
+                    j.gt(&format!("carrier, entry at planet {} t = {:.4} s [N]", i + 1, e.series.time[k]), scm(e, ca), scm(e, cb));
                     rises.0.push(sa - sb);
                     rises.1.push(ca - cb);
                 }
@@ -1350,8 +1372,8 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let means: Vec<f64> = e.metrics.planets.iter().map(|p| p.mean).collect();
             let peaks: Vec<f64> = e.metrics.planets.iter().map(|p| p.max).collect();
             let mut j = Judge::default();
-            j.lt("spread of the planet means", spread_of(&means, &pm), x(SAME_MEAN));
-            j.lt("spread of the planet peaks", spread_of(&peaks, &pp), x(SAME_PEAK));
+            j.lt("spread of the planet means", spread_of(e, &means, &pm), x(SAME_MEAN));
+            j.lt("spread of the planet peaks", spread_of(e, &peaks, &pp), x(SAME_PEAK));
             (j, format!("means {} N spread {:.2}%; peaks {} N spread {:.2}%", list(&means, 0), 100.0 * spread(&means), list(&peaks, 0), 100.0 * spread(&peaks)))
         }),
     );
@@ -1383,7 +1405,7 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
                     let clear = (0..n).filter(|&i| d[i] > run + 0.5 && d[i] < z - 1.5).count();
                     (inside.len() == 1 && clear == n - 1).then(|| {
                         let p = inside[0];
-                        (0..n).filter(|&i| i != p).fold(Verdict::Held, |v, i| v.and(lsm(lsa[p][k]).gt(lsm(lsa[i][k]))))
+                        (0..n).filter(|&i| i != p).fold(Verdict::Held, |v, i| v.and(lsm(e, lsa[p][k]).gt(lsm(e, lsa[i][k]))))
                     })
                 })
                 .collect();
@@ -1399,8 +1421,8 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let means: Vec<f64> = e.metrics.planets.iter().map(|p| p.mean).collect();
             let peaks: Vec<f64> = e.metrics.planets.iter().map(|p| p.max).collect();
             let mut j = Judge::default();
-            j.lt("spread of the planet means", spread_of(&means, &pm), x(SAME_MEAN));
-            j.lt("spread of the planet peaks", spread_of(&peaks, &pp), x(SAME_PEAK));
+            j.lt("spread of the planet means", spread_of(e, &means, &pm), x(SAME_MEAN));
+            j.lt("spread of the planet peaks", spread_of(e, &peaks, &pp), x(SAME_PEAK));
             let mut cs = Vec::new();
             for (a, bb) in [(0, 1), (0, 2), (1, 2)] {
                 let r = correlation(&averaged(e, a), &averaged(e, bb));
@@ -1414,7 +1436,7 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
         "ringthick-like-sunthick",
         "Ring thickness error about the same as sun thickness error.",
         s.get(4, RingThickness, E25).zip(s.get(4, SunThickness, E25)).zip(n4).map(|((r, t), n)| {
-            let inc = |y: &CaseResult| scm(y.metrics.carrier.mean) - scm(n.metrics.carrier.mean);
+            let inc = |y: &CaseResult| scm(y, y.metrics.carrier.mean) - scm(n, n.metrics.carrier.mean);
             let ratio = inc(r) / inc(t);
             let mut j = Judge::default();
             j.within("carrier increment over normal, ring / sun thickness", ratio, 1.0 / ALIKE, ALIKE);
@@ -1433,11 +1455,11 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let m: Vec<f64> = e.metrics.planets.iter().map(|p| p.mean).collect();
             let pk: Vec<f64> = e.metrics.planets.iter().map(|p| p.max).collect();
             let mut j = Judge::default();
-            j.gt("mean p1 vs p3 [N]", pm(m[0]), pm(m[2]));
-            j.gt("mean p3 vs p2 [N]", pm(m[2]), pm(m[1]));
-            j.gt("mean p3 vs p4 [N]", pm(m[2]), pm(m[3]));
-            j.lt("spread of the means of p2 and p4", spread_of(&[m[1], m[3]], &pm), x(SAME_MEAN));
-            j.lt("spread of the peaks of p2 and p4", spread_of(&[pk[1], pk[3]], &pp), x(SAME_PEAK));
+            j.gt("mean p1 vs p3 [N]", pm(e, m[0]), pm(e, m[2]));
+            j.gt("mean p3 vs p2 [N]", pm(e, m[2]), pm(e, m[1]));
+            j.gt("mean p3 vs p4 [N]", pm(e, m[2]), pm(e, m[3]));
+            j.lt("spread of the means of p2 and p4", spread_of(e, &[m[1], m[3]], &pm), x(SAME_MEAN));
+            j.lt("spread of the peaks of p2 and p4", spread_of(e, &[pk[1], pk[3]], &pp), x(SAME_PEAK));
             (j, format!("means {} N; peaks {} N", list(&m, 0), list(&pk, 0)))
         }),
     );
@@ -1450,12 +1472,12 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let mut j = Judge::default();
             j.lt(
                 "spread of the means of p2 and p3",
-                spread_of(&[a.mean, bb.mean], &pm),
+                spread_of(e, &[a.mean, bb.mean], &pm),
                 x(SAME_MEAN),
             );
             j.lt(
                 "spread of the peaks of p2 and p3",
-                spread_of(&[a.max, bb.max], &pp),
+                spread_of(e, &[a.max, bb.max], &pp),
                 x(SAME_PEAK),
             );
             j.gt("correlation p2–p3", corr(r), x(IN_PHASE));
@@ -1479,10 +1501,10 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
                     let sun: Vec<f64> = rs.iter().map(|r| r.metrics.sun.max).collect();
                     let p1: Vec<f64> = rs.iter().map(|r| r.metrics.planets[0].max).collect();
                     for k in 1..3 {
-                        j.gt(&format!("{planets}p sun max, sun thickness vs {} [N]", thicknesses[k].label()), scp(sun[0]), scp(sun[k]));
+                        j.gt(&format!("{planets}p sun max, sun thickness vs {} [N]", thicknesses[k].label()), scp(rs[0], sun[0]), scp(rs[k], sun[k]));
                     }
                     for k in 0..2 {
-                        j.gt(&format!("{planets}p planet 1 max, planet thickness vs {} [N]", thicknesses[k].label()), pp(p1[2]), pp(p1[k]));
+                        j.gt(&format!("{planets}p planet 1 max, planet thickness vs {} [N]", thicknesses[k].label()), pp(rs[2], p1[2]), pp(rs[k], p1[k]));
                     }
                     ev.push(format!("{planets} planets: sun max {} N, planet 1 max {} N", list(&sun, 0), list(&p1, 0)));
                 }
@@ -1496,7 +1518,7 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
         "thickness-least",
         "Overall: thickness errors affect bearing forces least.",
         n4.and_then(|n| {
-            let inc = |k: ErrorKind| s.get(4, k, E25).map(|r| scm(r.metrics.sun.mean) - scm(n.metrics.sun.mean) + scm(r.metrics.carrier.mean) - scm(n.metrics.carrier.mean));
+            let inc = |k: ErrorKind| s.get(4, k, E25).map(|r| scm(r, r.metrics.sun.mean) - scm(n, n.metrics.sun.mean) + scm(r, r.metrics.carrier.mean) - scm(n, n.metrics.carrier.mean));
             let thick = thicknesses.iter().map(|&k| inc(k)).collect::<Option<Vec<_>>>()?;
             let other = strong.iter().map(|&k| inc(k)).collect::<Option<Vec<_>>>()?;
             let tmax = thick.iter().copied().fold(x(f64::MIN), Est::max);
@@ -1514,8 +1536,8 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let top = |own: &dyn Fn(ErrorKind) -> bool, f: &dyn Fn(&CaseResult) -> Est, yes: bool| {
                 rs.iter().filter(|(k, _)| own(*k) == yes).fold(x(f64::MIN), |a, (_, r)| a.max(f(r)))
             };
-            let sun = |r: &CaseResult| scp(r.metrics.sun.max);
-            let p1 = |r: &CaseResult| pp(r.metrics.planets[0].max);
+            let sun = |r: &CaseResult| scp(r, r.metrics.sun.max);
+            let p1 = |r: &CaseResult| pp(r, r.metrics.planets[0].max);
             let planet_own = |k: ErrorKind| k.on_planet();
             let mut j = Judge::default();
             j.gt("sun max: largest under a sun error vs under any other [N]", top(&sun_own, &sun, true), top(&sun_own, &sun, false));
@@ -1542,7 +1564,7 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
                 let top = |planet: bool| {
                     rs.iter()
                         .filter(|r| r.case.kind.on_planet() == planet)
-                        .fold(x(f64::MIN), |a, r| a.max(ls(r.metrics.overload_sharing)))
+                        .fold(x(f64::MIN), |a, r| a.max(ls(r, r.metrics.overload_sharing)))
                 };
                 let mut j = Judge::default();
                 j.gt(
@@ -1588,7 +1610,7 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             for r in &s.results {
                 let p = r.metrics.planets.iter().map(|p| p.mean).fold(f64::MAX, f64::min);
                 let other = r.metrics.sun.max.max(r.metrics.carrier.max);
-                j.gt(&format!("{}: smallest planet mean vs 3 × larger sun / carrier peak [N]", r.case.name()), pm(p), scp(other) * MUCH);
+                j.gt(&format!("{}: smallest planet mean vs 3 × larger sun / carrier peak [N]", r.case.name()), pm(r, p), scp(r, other) * MUCH);
                 if p / other < worst.0 {
                     worst = (p / other, format!("{}: smallest planet mean {p:.0} N, sun / carrier peak {:.0} / {:.0} N", r.case.name(), r.metrics.sun.max, r.metrics.carrier.max));
                 }
@@ -1602,7 +1624,7 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
         {
             let rs: Vec<&CaseResult> = ErrorKind::ERRORS.iter().filter_map(|&k| s.get(4, k, E25)).collect();
             (rs.len() == ErrorKind::ERRORS.len()).then(|| {
-                let top = |planet: bool| rs.iter().filter(|r| r.case.kind.on_planet() == planet).fold(x(f64::MIN), |a, r| a.max(pp(peak_planet(r))));
+                let top = |planet: bool| rs.iter().filter(|r| r.case.kind.on_planet() == planet).fold(x(f64::MIN), |a, r| a.max(pp(r, peak_planet(r))));
                 let mut j = Judge::default();
                 j.gt("peak planet force: planet errors vs the others [N]", top(true), top(false));
                 (j, format!("peak planet force {} N (paper order)", list(&rs.iter().map(|r| peak_planet(r)).collect::<Vec<_>>(), 0)))
@@ -1619,8 +1641,8 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
                 let mut j = Judge::default();
                 let mut ev = Vec::new();
                 for (what, f) in [
-                    ("peak planet force [N]", (&|r: &CaseResult| pp(peak_planet(r))) as &dyn Fn(&CaseResult) -> Est),
-                    ("overload sharing", &|r: &CaseResult| ls(r.metrics.overload_sharing)),
+                    ("peak planet force [N]", (&|r: &CaseResult| pp(r, peak_planet(r))) as &dyn Fn(&CaseResult) -> Est),
+                    ("overload sharing", &|r: &CaseResult| ls(r, r.metrics.overload_sharing)),
                     ("max critical stress [MPa]", &|r: &CaseResult| st(r.metrics.max_critical_stress.abs() * 1e-6)),
                 ] {
                     let low = rs.iter().filter(|r| key(r.case.kind)).fold(x(f64::MAX), |a, r| a.min(f(r)));
@@ -1639,8 +1661,8 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
             let mut v = Verdict::Failed;
             let mut best = (0.0, String::new());
             for r in s.results.iter().filter(|r| r.case.planets == 4 && r.case.kind != Normal) {
-                let rs = scm(r.metrics.sun.mean) / scm(n.metrics.sun.mean);
-                let rc = scm(r.metrics.carrier.mean) / scm(n.metrics.carrier.mean);
+                let rs = scm(r, r.metrics.sun.mean) / scm(n, n.metrics.sun.mean);
+                let rc = scm(r, r.metrics.carrier.mean) / scm(n, n.metrics.carrier.mean);
                 v = v.or(rs.gt(x(MUCH)).and(rc.gt(x(MUCH))));
                 let m = rs.min(rc);
                 if m.v > best.0 {
@@ -1656,7 +1678,7 @@ pub fn check_all_with(s: &StudyResults, b: &AccuracyBudget) -> Vec<Finding> {
         "radial-little-effect",
         "Overall: planet radial position error has little effect.",
         n4.zip(s.get(4, PlanetRadial, E25)).zip(s.get(4, PlanetTangential, E25)).map(|((n, r), t)| {
-            let shift = |y: &CaseResult| (lsm(y.metrics.load_sharing[0].mean) - lsm(n.metrics.load_sharing[0].mean)).abs();
+            let shift = |y: &CaseResult| (lsm(y, y.metrics.load_sharing[0].mean) - lsm(n, n.metrics.load_sharing[0].mean)).abs();
             let mut j = Judge::default();
             j.lt("|planet 1 mean LS shift|, radial vs a fifth of tangential", shift(r), shift(t) * 0.2);
             (j, format!("planet 1 mean LS shift {:+.3}% (radial) vs {:+.3}% (tangential), threshold a fifth", 100.0 * (r.metrics.load_sharing[0].mean - n.metrics.load_sharing[0].mean), 100.0 * (t.metrics.load_sharing[0].mean - n.metrics.load_sharing[0].mean)))

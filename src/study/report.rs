@@ -153,7 +153,7 @@ pub fn markdown(
              0.02% and peaks within 4.1%; the sun and carrier means within 3% where an error \
              loads them, while in a balanced set (normal, planet errors) they are mostly \
              vibration that no step converges (normal 4 planets: 56% low). The budget below \
-             carries those errors."
+             gives each case the errors measured for its own kind."
         }
     );
     let tally = Tally::of(findings);
@@ -174,18 +174,13 @@ pub fn markdown(
     let _ = writeln!(
         t,
         "Each number a finding compares carries the error the accuracy budget \
-         (`docs/study/accuracy_budget.json`) gives its kind, propagated linearly (worst case) \
-         through the ratios, differences and spreads the finding forms; a comparison is \
-         decided only when its two sides differ by more than their errors together, otherwise \
-         it and its finding are undecided (?). Budget: planet mean {}, planet peak {}, sun and \
-         carrier mean {} and peak-to-peak {}, stresses {}, peak load sharing {} (relative), \
-         correlations ±{}. The budget is for dt = {:e} s{}. Provenance: {}\n",
-        pct(budget.planet_mean),
-        pct(budget.planet_peak),
-        pct(budget.sun_carrier_mean),
-        pct(budget.sun_carrier_peak_to_peak),
+         (`docs/study/accuracy_budget.json`, src/study/budget.rs) gives its kind in its own \
+         case (table below), propagated linearly (worst case) through the ratios, differences \
+         and spreads the finding forms; a comparison is decided only when its two sides differ \
+         by more than their errors together, otherwise it and its finding are undecided (?). \
+         Every case: stresses {}, correlations ±{}. The budget is for dt = {:e} s{}. \
+         Provenance: {}\n",
         pct(budget.stress),
-        pct(budget.load_sharing),
         budget.correlation,
         budget.time_step,
         if (s.time_step - budget.time_step).abs() > 0.01 * budget.time_step {
@@ -196,6 +191,7 @@ pub fn markdown(
         },
         budget.provenance
     );
+    t.push_str(&budget_table(s, &budget));
     let _ = writeln!(t, "## Results\n");
     let _ = writeln!(
         t,
@@ -288,8 +284,8 @@ pub fn markdown(
         let _ = writeln!(
             t,
             "These findings turn on differences smaller than the errors the accuracy budget \
-             gives the numbers compared (value ± error); none fails outright. A finer budget \
-             (a time-step sweep of the study's own cases) decides them.\n"
+             gives the numbers compared in their cases (value ± error); none fails outright. \
+             Smaller errors (a finer study step) would decide them.\n"
         );
         for f in undecided {
             let _ = writeln!(t, "- **{}**: {}.", f.id, open_checks(f, Verdict::Undecided));
@@ -636,6 +632,46 @@ fn sensitivity_section(findings: &[Finding], sensitivity: &Sensitivity) -> Strin
         "\n{robust} of the {} findings come out the same in every variant (not listed).",
         findings.len()
     );
+    t
+}
+
+/// The accuracy budget of each planet count and error kind of the study (relative errors),
+/// and what it was measured from.
+fn budget_table(s: &StudyResults, b: &AccuracyBudget) -> String {
+    let mut t = String::from(
+        "| planets | error | planet mean | planet peak, LS | sun, carrier mean | sun, carrier peak | measured in |\n|---|---|---|---|---|---|---|\n",
+    );
+    let mut seen = Vec::new();
+    for r in &s.results {
+        let key = (r.case.planets, r.case.kind);
+        if seen.contains(&key) {
+            continue;
+        }
+        seen.push(key);
+        let (e, measured) = b.of(&r.case);
+        let from = if measured {
+            b.cases
+                .iter()
+                .filter(|c| c.planets == key.0 && c.kind == Some(key.1))
+                .map(|c| format!("`{}`", c.name))
+                .collect::<Vec<_>>()
+                .join(", ")
+        } else {
+            "not measured: the worst of every sweep case".to_string()
+        };
+        let _ = writeln!(
+            t,
+            "| {} | {} | {} | {} | {} | {} | {} |",
+            key.0,
+            key.1.label(),
+            pct(e.planet_mean),
+            pct(e.planet_peak),
+            pct(e.sun_carrier_mean),
+            pct(e.sun_carrier_peak_to_peak),
+            from
+        );
+    }
+    t.push('\n');
     t
 }
 
