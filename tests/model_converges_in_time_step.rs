@@ -40,6 +40,9 @@ use gearbox_twin::units::Time;
 use serde_json::Value;
 
 const SWEEP: &str = include_str!("data/dt_sweep.json");
+/// The study's other error kinds (`scripts/dt-sweep study-cases`, 5e-5 … 1e-6 s): the
+/// accuracy budget's per-case errors (src/study/budget.rs).
+const STUDY_CASES_SWEEP: &str = include_str!("data/dt_sweep_study_cases.json");
 
 fn sweep() -> Value {
     serde_json::from_str(SWEEP).expect("tests/data/dt_sweep.json")
@@ -281,4 +284,32 @@ fn the_suns_third_mesh_harmonic_converges_in_the_sweep() {
         }
     }
     assert!(checked >= 20, "{checked}");
+}
+
+#[test]
+fn the_committed_study_case_sweep_is_this_models_at_the_studys_step() {
+    let sweep: Value = serde_json::from_str(STUDY_CASES_SWEEP).unwrap();
+    let cases = sweep["cases"].as_object().unwrap();
+    assert_eq!(cases.len(), 17, "every other error kind of the study");
+    for (name, case) in cases {
+        let r = case["runs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| f(&r["time_step"]) == 5e-5)
+            .unwrap_or_else(|| panic!("{name}: no run at 5e-5 s"));
+        let s = simulate_case(case, 5e-5);
+        for (live, committed) in [
+            (s.sun_bearing.mean, &r["sun"]["mean"]),
+            (s.sun_bearing.max, &r["sun"]["max"]),
+            (s.carrier_bearing.mean, &r["carrier"]["mean"]),
+            (s.planet_bearing[0].max, &r["planets"][0]["max"]),
+        ] {
+            let committed = f(committed);
+            assert!(
+                (live - committed).abs() <= 1e-9 * committed.abs().max(1.0),
+                "{name}: {live} here, {committed} in the sweep: rerun scripts/dt-sweep study-cases"
+            );
+        }
+    }
 }

@@ -149,11 +149,14 @@ pub fn markdown(
              step gets right\")."
         } else {
             "What this time step gets right, against the 1e-6 s reference of the time-step \
-             sweep (docs/model.md, tests/model_converges_in_time_step.rs): planet means within \
-             0.02% and peaks within 4.1%; the sun and carrier means within 3% where an error \
-             loads them, while in a balanced set (normal, planet errors) they are mostly \
-             vibration that no step converges (normal 4 planets: 56% low). The budget below \
-             gives each case the errors measured for its own kind."
+             sweeps (docs/model.md, tests/model_converges_in_time_step.rs, \
+             tests/data/dt_sweep_study_cases.json): planet means within 0.03% and peaks within \
+             4.6%; the sun and carrier means within 0.4–3.5% where an error makes them a load \
+             (sun position; 3 planets with a sun runout or a planet tangential, runout or \
+             thickness error), 6–37% where it loads them less, and 50–76% in a nearly \
+             balanced set (normal 4 planets, planet radial errors, sun and ring thickness with \
+             4 planets), where they are mostly vibration that no step converges. The budget \
+             below gives each case the errors measured for its own kind."
         }
     );
     let tally = Tally::of(findings);
