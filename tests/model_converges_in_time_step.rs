@@ -11,7 +11,8 @@
 //!
 //! The tests:
 //! 1. The committed sweep is this model's: the presets' step (5e-5 s) and 1e-4 s, rerun here,
-//!    reproduce their rows of the sweep to 1e-9 (relative; the runs are deterministic), so the
+//!    reproduce their rows of the sweep to 1e-6 (relative, plus 1 mN; bit-identical on the machine
+//!    that made them, the margin is for another CPU's rounding in the FE solve), so the
 //!    numbers below and in docs/model.md are the code's.
 //! 2. Planets (the decision's tolerances): at every step of the sweep each planet's mean force
 //!    is within 1% of the reference (measured ≤ 0.02%); at the presets' step each planet's peak
@@ -40,6 +41,11 @@ use gearbox_twin::units::Time;
 use serde_json::Value;
 
 const SWEEP: &str = include_str!("data/dt_sweep.json");
+/// How closely a rerun reproduces a committed row: relative, and an absolute floor [N] for the
+/// round-off-sized forces of the symmetric 3-planet set (~1e-8 N). Any change to the model moves
+/// the loads by far more; another CPU's rounding (SIMD paths of the FE solve) by far less.
+const REPRODUCED: f64 = 1e-6;
+const REPRODUCED_FLOOR: f64 = 1e-3;
 /// The study's other error kinds (`scripts/dt-sweep study-cases`, 5e-5 … 1e-6 s): the
 /// accuracy budget's per-case errors (src/study/budget.rs).
 const STUDY_CASES_SWEEP: &str = include_str!("data/dt_sweep_study_cases.json");
@@ -136,7 +142,7 @@ fn the_committed_sweep_is_this_models() {
             for (live, committed) in pairs {
                 let committed = f(committed);
                 assert!(
-                    (live - committed).abs() <= 1e-9 * committed.abs().max(1.0),
+                    (live - committed).abs() <= REPRODUCED * committed.abs() + REPRODUCED_FLOOR,
                     "{name} at {dt} s: {live} here, {committed} in the sweep: rerun scripts/dt-sweep"
                 );
                 compared += 1;
@@ -307,7 +313,7 @@ fn the_committed_study_case_sweep_is_this_models_at_the_studys_step() {
         ] {
             let committed = f(committed);
             assert!(
-                (live - committed).abs() <= 1e-9 * committed.abs().max(1.0),
+                (live - committed).abs() <= REPRODUCED * committed.abs() + REPRODUCED_FLOOR,
                 "{name}: {live} here, {committed} in the sweep: rerun scripts/dt-sweep study-cases"
             );
         }
