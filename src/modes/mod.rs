@@ -324,20 +324,38 @@ pub fn parameters(
         mass: c.mass.si(),
         polar_moment_of_inertia: c.polar_moment_of_inertia.si(),
     });
+    // (field, given, default, its source, what to say when there is no default)
+    let no_tables = "not available (no FE tables)";
     let masses = [
-        ("masses.sun", m.masses.sun, fe.map(|f| f.sun), "fe"),
-        ("masses.ring", m.masses.ring, fe.map(|f| f.ring), "fe"),
-        ("masses.carrier", m.masses.carrier, carrier_cfg, "carrier"),
-        ("masses.planet", m.masses.planet, fe.map(|f| f.planet), "fe"),
-    ]
-    .map(|(name, given, default, source)| {
-        let absent = if name == "masses.carrier" {
-            "none (the carrier is held: bearings.carrier: fixed)"
-        } else {
-            "not available (no FE tables)"
-        };
-        (name, given, default, source, absent)
-    });
+        (
+            "masses.sun",
+            m.masses.sun,
+            fe.map(|f| f.sun),
+            "fe",
+            no_tables,
+        ),
+        (
+            "masses.ring",
+            m.masses.ring,
+            fe.map(|f| f.ring),
+            "fe",
+            no_tables,
+        ),
+        (
+            "masses.carrier",
+            m.masses.carrier,
+            carrier_cfg,
+            "carrier",
+            "none (the carrier is held: bearings.carrier: fixed)",
+        ),
+        (
+            "masses.planet",
+            m.masses.planet,
+            fe.map(|f| f.planet),
+            "fe",
+            no_tables,
+        ),
+    ];
     let radii = [
         set.sun.base_radius,
         set.ring.base_radius,
