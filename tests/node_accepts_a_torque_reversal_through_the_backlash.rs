@@ -10,34 +10,14 @@
 //! +1412 N·m ones (mirror symmetry of the flanks); clean SIGTERM shutdown.
 //! Runs inside the loopback-only network namespace (scripts/isolated); its own ROS_DOMAIN_ID.
 
-use std::path::Path;
-use std::process::Command;
+mod interop_common;
 
 #[test]
 fn a_torque_reversal_is_accepted_and_loads_the_coast_flanks_within_bounds() {
-    let root = env!("CARGO_MANIFEST_DIR");
-    let python = Path::new(root).join(".venv/bin/python3");
-    assert!(
-        python.exists(),
-        "{} missing: run scripts/setup (it installs cyclonedds into .venv)",
-        python.display()
-    );
-    let out = Command::new(Path::new(root).join("scripts/isolated"))
-        .arg(&python)
-        .arg(Path::new(root).join("tests/interop/torque_reversal.py"))
-        .arg(env!("CARGO_BIN_EXE_gearbox-twin"))
-        .arg(env!("CARGO_TARGET_TMPDIR"))
-        .env("ROS_DOMAIN_ID", "36")
-        .output()
-        .expect("run the Cyclone DDS peer");
-    let text =
-        String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
-    println!("{text}");
-    assert!(out.status.success(), "torque reversal peer failed:\n{text}");
+    let text = interop_common::run_script("torque_reversal.py", "reversal", "36");
     for line in [
         "ok: no rejection of the negative torque on /diagnostics",
         "ok: every load finite through the reversal",
-        "ok: SIGTERM shuts the node down with exit code 0",
     ] {
         assert!(text.contains(line), "missing `{line}`:\n{text}");
     }

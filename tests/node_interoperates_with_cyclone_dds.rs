@@ -9,37 +9,10 @@
 //! in force (`bad-input`). Each test uses its own ROS_DOMAIN_ID, which the node honours.
 //! Runs inside the loopback-only network namespace (scripts/isolated; scripts/test does that).
 
-use std::path::Path;
-use std::process::Command;
+mod interop_common;
 
 fn run_peer(mode: &str, domain: &str) {
-    let root = env!("CARGO_MANIFEST_DIR");
-    let python = Path::new(root).join(".venv/bin/python3");
-    assert!(
-        python.exists(),
-        "{} missing: run scripts/setup (it installs cyclonedds into .venv)",
-        python.display()
-    );
-    let out = Command::new(Path::new(root).join("scripts/isolated"))
-        .arg(&python)
-        .arg(Path::new(root).join("tests/interop/cyclone_peer.py"))
-        .arg(mode)
-        .arg(env!("CARGO_BIN_EXE_gearbox-twin"))
-        .arg(env!("CARGO_TARGET_TMPDIR"))
-        .env("ROS_DOMAIN_ID", domain)
-        .output()
-        .expect("run the Cyclone DDS peer");
-    let text =
-        String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
-    println!("{text}");
-    assert!(
-        out.status.success(),
-        "cyclone peer ({mode}) failed:\n{text}"
-    );
-    assert!(
-        text.contains("ok: SIGTERM shuts the node down with exit code 0"),
-        "{text}"
-    );
+    interop_common::run_script("cyclone_peer.py", mode, domain);
 }
 
 #[test]

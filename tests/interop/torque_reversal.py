@@ -141,7 +141,8 @@ def reversal(peer):
 
 
 def main():
-    binary, cache = sys.argv[1], sys.argv[2]
+    # argv: MODE (the one scenario, `reversal`) NODE_BINARY CACHE_DIR, as tests/interop_common runs it.
+    binary, cache = sys.argv[2], sys.argv[3]
     params = "/**:\n  ros__parameters:\n    input_timeout: 0.3\n    max_lag: 0.2\n"
     proc = cp.start_node(binary, cache, params)
     peer = cp.Peer()

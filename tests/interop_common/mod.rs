@@ -5,8 +5,9 @@ use std::path::Path;
 use std::process::Command;
 
 /// Runs `tests/interop/SCRIPT MODE NODE_BINARY CACHE_DIR` with `.venv`'s Python on DDS domain
-/// `domain` inside scripts/isolated, and asserts that every check passed and the node exited 0.
-pub fn run_script(script: &str, mode: &str, domain: &str) {
+/// `domain` inside scripts/isolated, asserts that every check passed and the node exited 0, and
+/// returns what the peer printed.
+pub fn run_script(script: &str, mode: &str, domain: &str) -> String {
     let root = env!("CARGO_MANIFEST_DIR");
     let python = Path::new(root).join(".venv/bin/python3");
     assert!(
@@ -31,4 +32,5 @@ pub fn run_script(script: &str, mode: &str, domain: &str) {
         text.contains("ok: SIGTERM shuts the node down with exit code 0"),
         "{text}"
     );
+    text
 }
