@@ -90,6 +90,17 @@ def stop_node(proc):
         return "killed", out
 
 
+def finish(proc, code):
+    """Stops the node after a scenario (code 0: its checks held), prints its output if anything
+    failed, and returns the scenario's exit code (non-zero also when the node did not exit 0)."""
+    rc, out = stop_node(proc)
+    if code or rc != 0:
+        print("---- node output ----\n" + out[-4000:])
+    if code == 0 and rc == 0:
+        print("  ok: SIGTERM shuts the node down with exit code 0")
+    return code or (rc != 0)
+
+
 def op_msg(stamp_ns):
     return T["OperatingPoint"](
         header=T["Header"](stamp=T["Time"](sec=stamp_ns // 10**9, nanosec=stamp_ns % 10**9),
@@ -166,12 +177,7 @@ def sim_clock(binary, cache):
     except Failure as f:
         print(f"FAILED: {f}", flush=True)
         code = 1
-    rc, out = stop_node(proc)
-    if code or rc != 0:
-        print("---- node output ----\n" + out[-4000:])
-    if code == 0 and rc == 0:
-        print("  ok: SIGTERM shuts the node down with exit code 0")
-    return code or (rc != 0)
+    return finish(proc, code)
 
 
 def qos_status(diag):
@@ -266,12 +272,7 @@ def qos(binary, cache):
     except Failure as f:
         print(f"FAILED: {f}", flush=True)
         code = 1
-    rc, out = stop_node(proc)
-    if code or rc != 0:
-        print("---- node output ----\n" + out[-4000:])
-    if code == 0 and rc == 0:
-        print("  ok: SIGTERM shuts the node down with exit code 0")
-    return code or (rc != 0)
+    return finish(proc, code)
 
 
 def names(binary, cache):
@@ -470,12 +471,7 @@ def rosout(binary, cache):
     except Failure as f:
         print(f"FAILED: {f}", flush=True)
         code = 1
-    rc, out = stop_node(proc)
-    if code or rc != 0:
-        print("---- node output ----\n" + out[-4000:])
-    if code == 0 and rc == 0:
-        print("  ok: SIGTERM shuts the node down with exit code 0")
-    return code or (rc != 0)
+    return finish(proc, code)
 
 
 def main():
