@@ -22,25 +22,20 @@
 //! (×1…×5, Pa per N/m) against 619 now at ×3: ×2 was 4.6% off ×3 and ×1 11% off, so this test fails
 //! on that mesher.
 
-use gearbox_twin::config::{FeSettings, GearboxConfig};
+mod common;
+
+use gearbox_twin::config::GearboxConfig;
 use gearbox_twin::fe::tables::{Flank, GearModel, plane_material};
 use gearbox_twin::geometry::GearSet;
 
-fn scaled(s: &FeSettings, f: f64) -> FeSettings {
-    let sc = |n: i64| ((n as f64 * f).round() as i64).max(1);
-    FeSettings {
-        elements_across_tooth: sc(s.elements_across_tooth),
-        elements_along_flank: sc(s.elements_along_flank),
-        elements_along_fillet: sc(s.elements_along_fillet),
-        elements_on_root_land: sc(s.elements_on_root_land),
-        elements_in_rim: sc(s.elements_in_rim),
-        ..s.clone()
-    }
-}
-
 /// Stresses [Pa per N/m] at `ts` for each (load sample, fillet side), in that order.
 fn sweep_level(cfg: &GearboxConfig, set: &GearSet, f: f64, ts: &[f64]) -> Vec<Vec<f64>> {
-    let mut m = GearModel::new(&set.sun, &scaled(&cfg.fe, f), plane_material(cfg)).unwrap();
+    let mut m = GearModel::new(
+        &set.sun,
+        &common::scaled_fe(&cfg.fe, f),
+        plane_material(cfg),
+    )
+    .unwrap();
     let (_, radius) = m.roll_samples();
     let mut out = Vec::new();
     for sample in [10, 15] {

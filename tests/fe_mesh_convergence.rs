@@ -6,22 +6,12 @@
 //! interpolation: 0.043% and 0.63% between them; the whole fillet's convergence is
 //! tests/fe_fillet_stress_converges_along_the_whole_fillet.rs).
 
-use gearbox_twin::config::{FeSettings, GearboxConfig};
+mod common;
+
+use gearbox_twin::config::GearboxConfig;
 use gearbox_twin::fe::report::max_fillet_stress;
 use gearbox_twin::fe::tables::{Flank, FlankPoint, GearModel, LoadSpread, plane_material};
 use gearbox_twin::geometry::GearSet;
-
-fn scaled(s: &FeSettings, f: f64) -> FeSettings {
-    let sc = |n: i64| ((n as f64 * f).round() as i64).max(1);
-    FeSettings {
-        elements_across_tooth: sc(s.elements_across_tooth),
-        elements_along_flank: sc(s.elements_along_flank),
-        elements_along_fillet: sc(s.elements_along_fillet),
-        elements_on_root_land: sc(s.elements_on_root_land),
-        elements_in_rim: sc(s.elements_in_rim),
-        ..s.clone()
-    }
-}
 
 #[test]
 fn sun_compliance_and_fillet_stress_converge_with_the_mesh() {
@@ -40,7 +30,7 @@ fn sun_compliance_and_fillet_stress_converge_with_the_mesh() {
     };
     let mut results = Vec::new();
     for f in [1.0, 1.5] {
-        let s = scaled(&cfg.fe, f);
+        let s = common::scaled_fe(&cfg.fe, f);
         let t = GearModel::new(&set.sun, &s, material)
             .unwrap()
             .tables(set.face_width)

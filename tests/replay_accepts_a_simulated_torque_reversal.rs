@@ -62,14 +62,7 @@ fn a_torque_reversal_is_simulated_and_replayed_without_rejection() {
     assert_eq!(report.windows, 6);
     let rep = BagReader::open(&out).unwrap();
     let rep_loads = rep.decode_topic::<BearingLoads>("/bearing_loads").unwrap();
-    assert_eq!(rep_loads.len(), sim_loads.len());
-    for ((ts, s), (tr, r)) in sim_loads.iter().zip(&rep_loads) {
-        assert_eq!(ts, tr, "log time (window end)");
-        let (mut s, mut r) = (s.clone(), r.clone());
-        s.window.flags = 0;
-        r.window.flags = 0;
-        assert_eq!(s, r, "window at {ts}");
-    }
+    common::assert_same_windows(&sim_loads, &rep_loads);
 
     // The replay applies the node's range: tightened below 1412 N·m, every point is rejected.
     let mut tight = params.clone();

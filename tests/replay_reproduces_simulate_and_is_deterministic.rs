@@ -92,14 +92,7 @@ fn replay_of_a_simulate_bag_gives_the_same_windows_byte_identically_each_time() 
 
     let rep = BagReader::open(&runs[0]).unwrap();
     let rep_loads = rep.decode_topic::<BearingLoads>("/bearing_loads").unwrap();
-    assert_eq!(rep_loads.len(), sim_loads.len());
-    for ((ts, s), (tr, r)) in sim_loads.iter().zip(&rep_loads) {
-        assert_eq!(ts, tr, "log time (window end)");
-        let (mut s, mut r) = (s.clone(), r.clone());
-        s.window.flags = 0;
-        r.window.flags = 0;
-        assert_eq!(s, r, "window at {ts}");
-    }
+    common::assert_same_windows(&sim_loads, &rep_loads);
     // Planet 1 carries the most (paper §3.2): the error set reached the replayed model.
     let last = &rep_loads.last().unwrap().1;
     assert!(last.load_sharing[0] > 0.25, "{:?}", last.load_sharing);

@@ -177,3 +177,33 @@ pub fn paper_configs() -> Vec<(usize, GearboxConfig, gearbox_twin::fe::tables::T
         })
         .collect()
 }
+
+/// The FE mesh settings with every element count scaled by `f` (at least one element), for
+/// mesh-convergence sweeps.
+pub fn scaled_fe(s: &gearbox_twin::config::FeSettings, f: f64) -> gearbox_twin::config::FeSettings {
+    let sc = |n: i64| ((n as f64 * f).round() as i64).max(1);
+    gearbox_twin::config::FeSettings {
+        elements_across_tooth: sc(s.elements_across_tooth),
+        elements_along_flank: sc(s.elements_along_flank),
+        elements_along_fillet: sc(s.elements_along_fillet),
+        elements_on_root_land: sc(s.elements_on_root_land),
+        elements_in_rim: sc(s.elements_in_rim),
+        ..s.clone()
+    }
+}
+
+/// Asserts that a replay's `bearing_loads` windows equal the ones recorded beside the run
+/// (same log times and contents; the flags may differ: a replay does not settle).
+pub fn assert_same_windows(
+    sim_loads: &[(u64, gearbox_twin::msgs::BearingLoads)],
+    rep_loads: &[(u64, gearbox_twin::msgs::BearingLoads)],
+) {
+    assert_eq!(rep_loads.len(), sim_loads.len());
+    for ((ts, s), (tr, r)) in sim_loads.iter().zip(rep_loads) {
+        assert_eq!(ts, tr, "log time (window end)");
+        let (mut s, mut r) = (s.clone(), r.clone());
+        s.window.flags = 0;
+        r.window.flags = 0;
+        assert_eq!(s, r, "window at {ts}");
+    }
+}
