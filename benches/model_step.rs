@@ -1,17 +1,29 @@
 //! Real-time factor of the dynamic model (simulated seconds per wall second, one thread) for 3
-//! and 4 planets, nominal and with every error type active, at dt = 1e-4 s and 2.5e-5 s, with
-//! µs per step and per stage. Run with `scripts/bench` (or `cargo bench --bench model_step`);
+//! and 4 planets, nominal and with every error type active, for each integration scheme at the
+//! steps of [`ROWS`], with µs per step and per stage (search and LCP summed over an SDIRK
+//! step's stages). Run with `scripts/bench` (or `cargo bench --bench model_step`);
 //! under `cargo test` it only smoke-runs a few steps. Each repeat first settles the model for
 //! 0.03 s of model time (the start-up transient is not what a running twin sees), then times
 //! 0.2 s of model time (the reference tier, about 180× slower: 0.02 s). Reports medians of 5
 //! repeats, and the mean LCP size and solves.
 
-use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML, Tier};
+use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML, Scheme, Tier};
+use gearbox_twin::units::Time;
 use gearbox_twin::errors::{ManufacturingErrors, ToothRunError};
 use gearbox_twin::fe::cache;
 use gearbox_twin::geometry::GearSet;
 use gearbox_twin::model::{Model, StepInput};
 use std::time::Instant;
+
+/// The rows: (scheme, time step [s], tier).
+const ROWS: [(Scheme, f64, Tier); 6] = [
+    (Scheme::Hht, 5e-5, Tier::Realtime),
+    (Scheme::Hht, 1e-5, Tier::Realtime),
+    (Scheme::Sdirk2, 2.5e-5, Tier::Realtime),
+    (Scheme::Sdirk3, 1e-4, Tier::Realtime),
+    (Scheme::Sdirk3, 5e-5, Tier::Realtime),
+    (Scheme::Hht, 5e-5, Tier::Reference),
+];
 
 fn all_errors(planets: usize) -> ManufacturingErrors {
     let e = 25e-6;
@@ -72,6 +84,9 @@ fn main() {
     // `--tier realtime|reference`: only that tier's rows (for profiling one tier).
     let only_tier =
         value("--tier").map(|t| t.parse::<Tier>().unwrap_or_else(|e| panic!("--tier: {e}")));
+    // `--scheme hht|sdirk2|sdirk3`: only that scheme's rows.
+    let only_scheme = value("--scheme")
+        .map(|t| t.parse::<Scheme>().unwrap_or_else(|e| panic!("--scheme: {e}")));
     // The FE tables' disk cache (issue 3: a load under 0.2 s), 4-planet preset, warm page cache;
     // left out when `--planets` or `--tier` pick rows (profiling one workload).
     if only_planets.is_none() && only_tier.is_none() {
@@ -94,24 +109,25 @@ fn main() {
         );
     }
     println!(
-        "| planets | tier | errors | dt [s] | real-time factor, median (range) | on thread CPU time | µs/step | contact | LCP+W | integrate | outputs | candidates | LCP unknowns | solves/step |"
+        "| planets | tier | scheme | errors | dt [s] | real-time factor, median (range) | on thread CPU time | µs/step | contact | LCP+W | integrate | outputs | candidates | LCP unknowns | solves/step |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (name, yaml) in [("3", OH58_3PLANET_YAML), ("4", OH58_4PLANET_YAML)] {
         if only_planets.is_some_and(|p| p != name) {
             continue;
         }
-        for (dt, tier) in [
-            ("1e-4 s", Tier::Realtime),
-            ("2.5e-5 s", Tier::Realtime),
-            ("1e-4 s", Tier::Reference),
-        ] {
-            if only_tier.is_some_and(|t| t != tier) {
+        // (scheme, step, tier): the HHT-α rows the issue started from, the SDIRK schemes at
+        // the steps the integrator study (scripts/scheme-sweep) found accurate, and the
+        // reference tier at its own default.
+        for (scheme, dt, tier) in ROWS {
+            if only_tier.is_some_and(|t| t != tier) || only_scheme.is_some_and(|s| s != scheme) {
                 continue;
             }
-            let text = yaml.replace("time_step: 1e-4 s", &format!("time_step: {dt}"));
-            let mut cfg = GearboxConfig::from_yaml_str(&text).expect("preset");
+            let mut cfg = GearboxConfig::from_yaml_str(yaml).expect("preset");
             cfg.solver.tier = tier;
+            cfg.solver.scheme = scheme;
+            cfg.solver.time_step = Time(dt);
+            let dt = format!("{dt:e} s");
             let timed = if tier == Tier::Reference {
                 timed / 10.0
             } else {
@@ -179,8 +195,9 @@ fn main() {
                     (repeats * (timed / cfg.solver.time_step.si()).round() as usize).max(1) as f64;
                 let [nc, nu, nr] = sizes.map(|x| x as f64 / total_steps);
                 println!(
-                    "| {name} | {} | {} | {dt} | {:.3} ({lo:.3}–{hi:.3}) | {:.3} | {:.1} | {c:.1} | {l:.1} | {i:.1} | {o:.1} | {nc:.1} | {nu:.1} | {nr:.2} |",
+                    "| {name} | {} | {} | {} | {dt} | {:.3} ({lo:.3}–{hi:.3}) | {:.3} | {:.1} | {c:.1} | {l:.1} | {i:.1} | {o:.1} | {nc:.1} | {nu:.1} | {nr:.2} |",
                     tier.name(),
+                    scheme.name(),
                     if with_errors {
                         "all types, 25 µm"
                     } else {

@@ -368,8 +368,14 @@ pub fn in_range(v: f64, (lo, hi): (f64, f64)) -> bool {
 pub struct Solver {
     /// Internal time step of the dynamic model [s], in [1e-6, 1e-3] ([`TIME_STEP_RANGE`]).
     pub time_step: Time,
+    /// Time integration scheme (docs/model.md, "Time integration"): `hht` (HHT-α, one solve
+    /// per step) or a stiffly accurate L-stable SDIRK scheme `sdirk2` / `sdirk3` (2 and 3
+    /// stages, one contact LCP per stage).
+    #[serde(default)]
+    pub scheme: Scheme,
     /// HHT-α parameter of the time integration, in [−1/3, 0]; 0 is Newmark's average
     /// acceleration (the paper's Newmark method), negative values damp high frequencies.
+    /// Used by `scheme: hht` only.
     pub hht_alpha: f64,
     /// Contact model (DESIGN.md §3): `realtime` (default) or `reference`.
     #[serde(default)]
@@ -377,6 +383,40 @@ pub struct Solver {
     /// Settings of the reference tier (ignored by the real-time tier).
     #[serde(default)]
     pub reference: ReferenceTier,
+}
+
+/// How the model integrates in time (see [`Solver::scheme`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Scheme {
+    /// HHT-α (Hilber–Hughes–Taylor), second order, one solve and one LCP per step.
+    #[default]
+    Hht,
+    /// SDIRK, 2 stages, order 2, L-stable (Alexander 1977).
+    Sdirk2,
+    /// SDIRK, 3 stages, order 3, L-stable (Alexander 1977).
+    Sdirk3,
+}
+
+impl Scheme {
+    pub const ALL: [Scheme; 3] = [Scheme::Hht, Scheme::Sdirk2, Scheme::Sdirk3];
+    pub fn name(self) -> &'static str {
+        match self {
+            Scheme::Hht => "hht",
+            Scheme::Sdirk2 => "sdirk2",
+            Scheme::Sdirk3 => "sdirk3",
+        }
+    }
+}
+
+impl std::str::FromStr for Scheme {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Scheme, String> {
+        Scheme::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| format!("scheme `{s}`: valid are `hht`, `sdirk2` and `sdirk3`"))
+    }
 }
 
 /// How a tooth pair's contact is modelled.

@@ -10,13 +10,16 @@
 //! ring is held at its outer circle. Nominal motion follows the measured sun speed
 //! (kinematics of `geometry`); its accelerations enter as inertial loads.
 //!
-//! Step (HHT-α, α ∈ [−1/3, 0], β = (1−α)²/4, γ = 1/2 − α): bearing, damping, inertial and
-//! external forces are HHT-averaged; the contact loads λ act implicitly at the end of the step
-//! (the averaged form, weight 1 + α on λ_{n+1}, gains energy when tooth contacts switch within a
-//! step and diverges at light load, docs/model.md). With the gaps linearised about the
-//! predicted state, q = q_free + K_eff⁻¹ G λ, and the LCP
+//! Step (`solver.scheme`): HHT-α (α ∈ [−1/3, 0], β = (1−α)²/4, γ = 1/2 − α) with bearing,
+//! damping, inertial and external forces HHT-averaged and the contact loads λ implicit at the
+//! end of the step (the averaged form, weight 1 + α on λ_{n+1}, gains energy when tooth
+//! contacts switch within a step and diverges at light load, docs/model.md); or a stiffly
+//! accurate L-stable SDIRK scheme (`scheme`), one solve and one contact LCP at each stage's
+//! instant, the loads and the nominal motion evaluated there. Either way each solve is
+//! K_eff q = rhs + G λ with a constant K_eff; with the gaps linearised about the predicted
+//! state q̃, q = q_free + K_eff⁻¹ G λ, and the LCP
 //! w = g(q̃) + Gᵀ(q_free − q̃) + (Gᵀ K_eff⁻¹ G + C_el) λ ≥ 0, λ ≥ 0, λᵀw = 0.
-//! K_eff is constant, so its inverse is computed once; `step` does not allocate.
+//! K_eff⁻¹ is computed once; `step` does not allocate.
 //!
 //! Tiers (`solver.tier`): the real-time tier has one unknown per tooth pair, at its point on
 //! the line of action, with the near field of a Hertz strip linearised about the load the
@@ -30,6 +33,7 @@
 //! offset / radius of curvature, a few degrees at most: Hertz's own approximation).
 
 mod kernels;
+pub mod scheme;
 
 use crate::config::{GearboxConfig, Tier};
 use crate::contact::{
@@ -271,6 +275,53 @@ impl ContactPair {
 
 type PairKey = (usize, bool, Side, usize, u8);
 
+/// The nominal (rigid, error-free) motion at one instant of a step, and the loads it makes.
+#[derive(Debug, Clone, Copy)]
+struct NominalPose {
+    sun_angle: f64,
+    carrier_angle: f64,
+    planet_spin: f64,
+    carrier_speed: f64,
+    sun_accel: f64,
+    carrier_accel: f64,
+    /// Planet spin and carrier speed per unit sun speed.
+    spin_ratio: f64,
+    carrier_ratio: f64,
+    sun_torque: f64,
+}
+
+/// What the contact solves of one step report: the last solve's LCP, counts and the time
+/// of every stage's search and LCP.
+#[derive(Debug, Clone, Copy)]
+struct ContactSolve {
+    report: LcpReport,
+    candidates: usize,
+    unknowns: usize,
+    rounds: usize,
+    complete: bool,
+    search: Duration,
+    lcp: Duration,
+}
+
+impl Default for ContactSolve {
+    fn default() -> Self {
+        ContactSolve {
+            report: LcpReport {
+                status: LcpStatus::Solved,
+                iterations: 0,
+                residual: 0.0,
+                active: 0,
+            },
+            candidates: 0,
+            unknowns: 0,
+            rounds: 0,
+            complete: true,
+            search: Duration::ZERO,
+            lcp: Duration::ZERO,
+        }
+    }
+}
+
 /// Appends the contact points of one tooth pair to `out`, until it holds `max` (false if some
 /// did not fit): the pair itself, or (`band` = Some((strips, half-band [m]))) its strips,
 /// those whose roll positions stay on both active flanks.
@@ -447,6 +498,9 @@ pub struct Model {
     carrier_angle: f64,
     planet_spin: f64,
     speed_prev: Option<f64>,
+    torque_prev: Option<f64>,
+    /// The SDIRK scheme's stage record (`None` for HHT-α).
+    stages: Option<scheme::Stages>,
     // Scratch, sized once.
     /// Every candidate pair of the step.
     pairs: Vec<ContactPair>,
@@ -478,6 +532,9 @@ pub struct Model {
     q_free: Vec<f64>,
     rhs: Vec<f64>,
     damping_velocity: Vec<f64>,
+    /// SDIRK: a stage's V̂ and P (see `scheme`).
+    q_hat_v: Vec<f64>,
+    p_stage: Vec<f64>,
     force: Vec<f64>,
     tmp: Vec<f64>,
     stress_sun: FilletField,
@@ -555,10 +612,20 @@ impl Model {
         let alpha = cfg.solver.hht_alpha;
         let beta = (1.0 - alpha).powi(2) / 4.0;
         let gamma = 0.5 - alpha;
+        let stages = scheme::Tableau::of(cfg.solver.scheme).map(|t| scheme::Stages::new(t, n, dt));
         let k_eff = nalgebra::DMatrix::from_fn(n, n, |i, j| {
             let m = if i == j { mass[i] } else { 0.0 };
-            m / (beta * dt * dt)
-                + (1.0 + alpha) * (stiffness[i * n + j] + gamma / (beta * dt) * damping[i * n + j])
+            match &stages {
+                None => {
+                    m / (beta * dt * dt)
+                        + (1.0 + alpha)
+                            * (stiffness[i * n + j] + gamma / (beta * dt) * damping[i * n + j])
+                }
+                Some(stages) => {
+                    let (cm, cc) = stages.k_eff_coefficients();
+                    cm * m + cc * damping[i * n + j] + stiffness[i * n + j]
+                }
+            }
         });
         let held: &[usize] = if carrier_held {
             &[CARRIER, CARRIER + 1]
@@ -653,6 +720,8 @@ impl Model {
             carrier_angle: 0.0,
             planet_spin: 0.0,
             speed_prev: None,
+            torque_prev: None,
+            stages,
             pairs: Vec::with_capacity(capacity),
             free_gap: vec![0.0; capacity],
             selected: vec![false; capacity],
@@ -672,6 +741,8 @@ impl Model {
             q_free: vec![0.0; n],
             rhs: vec![0.0; n],
             damping_velocity: vec![0.0; n],
+            q_hat_v: vec![0.0; n],
+            p_stage: vec![0.0; n],
             force: vec![0.0; n],
             tmp: vec![0.0; n],
             lcp: LcpSolver::new(capacity),
@@ -766,44 +837,97 @@ impl Model {
             });
         }
         let t0 = Instant::now();
-        let (n, dt) = (self.n, self.dt);
-        let (alpha, beta, gamma) = (self.alpha, self.beta, self.gamma);
+        let dt = self.dt;
         let set = &self.set;
         let (zs, zp, zr) = (
             set.sun.teeth as f64,
             set.planet.teeth as f64,
             set.ring.teeth as f64,
         );
-
-        // Nominal motion: trapezoidal integration of the measured speed.
+        // Nominal motion: the measured speed varies linearly over the step (trapezoidal angles).
         let w0 = self.speed_prev.unwrap_or(input.sun_speed);
         let w1 = input.sun_speed;
-        let sun_accel = (w1 - w0) / dt;
+        let torque0 = self.torque_prev.unwrap_or(input.sun_torque);
         let carrier_ratio = zs / (zs + zr);
         let spin_ratio = -(1.0 - carrier_ratio) * zs / zp;
-        let sun_angle = self.sun_angle + 0.5 * dt * (w0 + w1);
-        let carrier_angle = self.carrier_angle + 0.5 * dt * (w0 + w1) * carrier_ratio;
-        let planet_spin = self.planet_spin + 0.5 * dt * (w0 + w1) * spin_ratio;
-        let carrier_speed = w1 * carrier_ratio;
-        let carrier_accel = sun_accel * carrier_ratio;
+        let start = (self.sun_angle, self.carrier_angle, self.planet_spin);
+        // The pose at instant c ∈ (0, 1] of the step; at c = 1 every figure is the one the
+        // HHT step has always used, to the bit.
+        let pose_at = |c: f64| {
+            let accel = (w1 - w0) / dt;
+            let speed = (1.0 - c) * w0 + c * w1;
+            let sun_turn = 0.5 * (c * dt) * (w0 + speed);
+            NominalPose {
+                sun_angle: start.0 + sun_turn,
+                carrier_angle: start.1 + sun_turn * carrier_ratio,
+                planet_spin: start.2 + sun_turn * spin_ratio,
+                carrier_speed: speed * carrier_ratio,
+                sun_accel: accel,
+                carrier_accel: accel * carrier_ratio,
+                spin_ratio,
+                carrier_ratio,
+                sun_torque: (1.0 - c) * torque0 + c * input.sun_torque,
+            }
+        };
+        let end = pose_at(1.0);
+        let mut solve = ContactSolve::default();
+        match self.stages.as_ref().map(|s| s.tableau) {
+            None => self.hht_step(&end, &mut solve)?,
+            Some(tableau) => {
+                for i in 0..tableau.stages {
+                    self.sdirk_stage(i, &pose_at(tableau.c[i]), &mut solve)?;
+                }
+                let stages = self.stages.as_ref().expect("an SDIRK scheme");
+                let last = tableau.stages - 1;
+                self.v.copy_from_slice(stages.velocity(last));
+                self.a.copy_from_slice(stages.acceleration(last));
+                self.q.copy_from_slice(&self.tmp);
+            }
+        }
+        self.time += dt;
+        self.sun_angle = end.sun_angle;
+        self.carrier_angle = end.carrier_angle;
+        self.planet_spin = end.planet_spin;
+        self.speed_prev = Some(w1);
+        self.torque_prev = Some(input.sun_torque);
+        let t4 = Instant::now();
 
-        // External and inertial loads at the end of the step.
+        self.fill_outputs(solve.report, end.carrier_angle);
+        self.output.contact_candidates = solve.candidates;
+        self.output.contact_incomplete = !solve.complete;
+        self.output.lcp_unknowns = solve.unknowns;
+        self.output.lcp_rounds = solve.rounds;
+        let t5 = Instant::now();
+        let contact = solve.search + solve.lcp;
+        self.output.times = StageTimes {
+            contact_search: solve.search,
+            lcp: solve.lcp,
+            integration: (t4 - t0).saturating_sub(contact),
+            outputs: t5 - t4,
+        };
+        Ok(&self.output)
+    }
+
+    /// External and inertial loads at `pose` into `self.force`.
+    fn load_at(&mut self, pose: &NominalPose) {
+        let set = &self.set;
         self.force.iter_mut().for_each(|f| *f = 0.0);
-        self.force[SUN + 2] = input.sun_torque - self.mass[SUN + 2] * sun_accel;
+        self.force[SUN + 2] = pose.sun_torque - self.mass[SUN + 2] * pose.sun_accel;
         let (mp, jp, kp) = (
             self.mass[planet_dof(0)],
             self.mass[planet_dof(0) + 2],
             self.bearing[2],
         );
+        let (w, dw) = (pose.carrier_speed, pose.carrier_accel);
         for (i, planet) in set.planets.iter().enumerate() {
             let p = planet_dof(i);
-            let phi = carrier_angle + planet.angle;
+            let phi = pose.carrier_angle + planet.angle;
             let (s, c) = phi.sin_cos();
             let a = set.centre_distance;
             // Centrifugal and Euler loads of the nominal pin motion.
-            self.force[p] += mp * (carrier_speed.powi(2) * a * c + carrier_accel * a * s);
-            self.force[p + 1] += mp * (carrier_speed.powi(2) * a * s - carrier_accel * a * c);
-            self.force[p + 2] = -jp * carrier_accel * (1.0 + spin_ratio / carrier_ratio);
+            self.force[p] += mp * (w * w * a * c + dw * a * s);
+            self.force[p + 1] += mp * (w * w * a * s - dw * a * c);
+            self.force[p + 2] = -jp * dw * (1.0 + pose.spin_ratio / pose.carrier_ratio);
             // Pin position error: the bearing's unstretched position moves with the carrier.
             let e = pin_offset(&self.errors, i, phi);
             for d in 0..2 {
@@ -811,13 +935,20 @@ impl Model {
                 self.force[CARRIER + d] -= kp * e[d];
             }
         }
+    }
 
+    /// One HHT-α step (α ∈ [−1/3, 0], β = (1−α)²/4, γ = 1/2 − α): the state at the end of
+    /// the step into q, v, a.
+    #[allow(clippy::needless_range_loop)]
+    fn hht_step(&mut self, end: &NominalPose, solve: &mut ContactSolve) -> Result<(), ModelError> {
+        let (n, dt) = (self.n, self.dt);
+        let (alpha, beta, gamma) = (self.alpha, self.beta, self.gamma);
+        self.load_at(end);
         // Predicted state and the free (contact-less) solution.
         for i in 0..n {
             self.q_pred[i] = self.q[i] + dt * self.v[i] + 0.5 * dt * dt * self.a[i];
         }
         // rhs = M q̂/(β dt²) + (1+α) C (γ/(β dt) q̂ − v̂) + α (C v_n + K q_n) + (1+α) f − α f_n
-        //       − (c − 1) G_n λ_n
         for i in 0..n {
             let q_hat = self.q[i] + dt * self.v[i] + dt * dt * (0.5 - beta) * self.a[i];
             self.tmp[i] = q_hat;
@@ -830,19 +961,106 @@ impl Model {
             self.damping_velocity[j] =
                 (1.0 + alpha) * (gamma / (beta * dt) * self.tmp[j] - v_hat) + alpha * self.v[j];
         }
-        let dot = |row: &[f64], x: &[f64]| row.iter().zip(x).map(|(a, b)| a * b).sum::<f64>();
         for i in 0..n {
             self.rhs[i] += self.damping.row_dot(i, &self.damping_velocity)
                 + alpha * self.stiffness.row_dot(i, &self.q);
         }
+        self.free_solution();
+        self.solve_contact(end, solve);
+        // q = q_free + K_eff⁻¹ G λ.
+        self.constrained_position()?;
         for i in 0..n {
-            self.q_free[i] = dot(&self.k_eff_inv[i * n..(i + 1) * n], &self.rhs);
+            let q_hat = self.q[i] + dt * self.v[i] + dt * dt * (0.5 - beta) * self.a[i];
+            let a_new = (self.tmp[i] - q_hat) / (beta * dt * dt);
+            self.v[i] += dt * ((1.0 - gamma) * self.a[i] + gamma * a_new);
+            self.a[i] = a_new;
+            self.q[i] = self.tmp[i];
         }
+        self.force_prev.copy_from_slice(&self.force);
+        Ok(())
+    }
 
+    /// Stage `i` of an SDIRK step (see `scheme`): its position into `tmp`, its velocity and
+    /// acceleration into the stage record; q, v stay those of the step's start.
+    #[allow(clippy::needless_range_loop)]
+    fn sdirk_stage(
+        &mut self,
+        i: usize,
+        pose: &NominalPose,
+        solve: &mut ContactSolve,
+    ) -> Result<(), ModelError> {
+        let n = self.n;
+        self.load_at(pose);
+        let stages = self.stages.as_ref().expect("an SDIRK scheme");
+        let gh = stages.gamma_h();
+        stages.start(
+            i,
+            &self.q,
+            &self.v,
+            &mut self.damping_velocity,
+            &mut self.q_hat_v,
+            &mut self.p_stage,
+        );
+        // rhs = f_i + M P_i/(γh)² + C Q̂_i/(γh); the contact search linearises about
+        // P_i + (γh)² a, a the latest stage acceleration.
+        for d in 0..n {
+            self.rhs[d] = self.force[d]
+                + self.mass[d] * self.p_stage[d] / (gh * gh)
+                + self.damping.row_dot(d, &self.damping_velocity) / gh;
+            self.q_pred[d] = self.p_stage[d] + gh * gh * self.a[d];
+        }
+        self.free_solution();
+        self.solve_contact(pose, solve);
+        self.constrained_position()?;
+        let stages = self.stages.as_mut().expect("an SDIRK scheme");
+        stages.finish(i, &self.tmp, &self.q_hat_v, &self.p_stage);
+        self.a.copy_from_slice(stages.acceleration(i));
+        Ok(())
+    }
+
+    /// q_free = K_eff⁻¹ rhs.
+    fn free_solution(&mut self) {
+        let n = self.n;
+        for i in 0..n {
+            let row = &self.k_eff_inv[i * n..(i + 1) * n];
+            self.q_free[i] = row.iter().zip(&self.rhs).map(|(a, b)| a * b).sum();
+        }
+    }
+
+    /// tmp = q_free + K_eff⁻¹ G λ; a non-finite result is rejected naming the body (the
+    /// state is kept).
+    fn constrained_position(&mut self) -> Result<(), ModelError> {
+        for i in 0..self.n {
+            self.tmp[i] = self.q_free[i] + self.contact_disp[i];
+        }
+        if let Some(i) = self.tmp.iter().position(|x| !x.is_finite()) {
+            let body = match i {
+                0..=2 => "the sun".to_string(),
+                3 | 4 => "the carrier".to_string(),
+                _ => format!("planet {}", (i - 5) / 3 + 1),
+            };
+            self.contact_disp.iter_mut().for_each(|x| *x = 0.0);
+            return Err(ModelError::NonFinite {
+                body,
+                time: self.time + self.dt,
+            });
+        }
+        Ok(())
+    }
+
+    /// The contact problem at `pose` about the predicted state `q_pred`, with the free
+    /// solution `q_free`: the candidate pairs, the LCP, K_eff⁻¹ G λ into `contact_disp` and
+    /// the loaded pairs for the next solve's warm start; counts and times into `solve`.
+    #[allow(clippy::needless_range_loop)]
+    fn solve_contact(&mut self, pose: &NominalPose, solve: &mut ContactSolve) {
+        let t0 = Instant::now();
+        let n = self.n;
+        let set = &self.set;
+        let zr = set.ring.teeth as f64;
         // Contact search at the predicted state.
         self.pairs.clear();
         let e = &self.errors;
-        let sun_phi = sun_angle + self.q_pred[SUN + 2];
+        let sun_phi = pose.sun_angle + self.q_pred[SUN + 2];
         let sun_centre = [
             self.q_pred[SUN] + e.sun_position_x + e.sun_runout * sun_phi.cos(),
             self.q_pred[SUN + 1] + e.sun_runout * sun_phi.sin(),
@@ -853,11 +1071,12 @@ impl Model {
             e.ring_runout * ring_phi.sin(),
         ];
         let mut complete = true;
+        let carrier_angle = pose.carrier_angle;
         for (i, planet) in set.planets.iter().enumerate() {
             let p = planet_dof(i);
             let phi = carrier_angle + planet.angle;
             let b_angle =
-                carrier_angle + planet.tooth_axis_angle + planet_spin + self.q_pred[p + 2];
+                carrier_angle + planet.tooth_axis_angle + pose.planet_spin + self.q_pred[p + 2];
             let ro = ManufacturingErrors::of(&e.planet_runout, i);
             let b_centre = [
                 set.centre_distance * phi.cos() + self.q_pred[p] + ro * b_angle.cos(),
@@ -1003,60 +1222,21 @@ impl Model {
             }
         };
         let t3 = Instant::now();
-
-        // Integrate: q = q_free + K_eff⁻¹ G λ.
+        // The pairs that carry load, for the next solve's warm start.
         let mu = self.lcp.lambda(s);
-        for i in 0..n {
-            self.tmp[i] = self.q_free[i] + self.contact_disp[i];
-        }
-        // Quarantine: reject a non-finite state and say which body.
-        if let Some(i) = self.tmp.iter().position(|x| !x.is_finite()) {
-            let body = match i {
-                0..=2 => "the sun".to_string(),
-                3 | 4 => "the carrier".to_string(),
-                _ => format!("planet {}", (i - 5) / 3 + 1),
-            };
-            self.contact_disp.iter_mut().for_each(|x| *x = 0.0);
-            return Err(ModelError::NonFinite {
-                body,
-                time: self.time + dt,
-            });
-        }
-        for i in 0..n {
-            let q_hat = self.q[i] + dt * self.v[i] + dt * dt * (0.5 - beta) * self.a[i];
-            let a_new = (self.tmp[i] - q_hat) / (beta * dt * dt);
-            self.v[i] += dt * ((1.0 - gamma) * self.a[i] + gamma * a_new);
-            self.a[i] = a_new;
-            self.q[i] = self.tmp[i];
-        }
-        // The pairs that carry load, for the next step's warm start.
         self.loaded_prev.clear();
         for (c, pair) in self.active.iter().enumerate() {
             if mu[c] > 0.0 {
                 self.loaded_prev.push((pair.key(), mu[c]));
             }
         }
-        self.force_prev.copy_from_slice(&self.force);
-        self.time += dt;
-        self.sun_angle = sun_angle;
-        self.carrier_angle = carrier_angle;
-        self.planet_spin = planet_spin;
-        self.speed_prev = Some(w1);
-        let t4 = Instant::now();
-
-        self.fill_outputs(report, carrier_angle);
-        self.output.contact_candidates = m_all;
-        self.output.contact_incomplete = !complete;
-        self.output.lcp_unknowns = s;
-        self.output.lcp_rounds = rounds;
-        let t5 = Instant::now();
-        self.output.times = StageTimes {
-            contact_search: t1 - t0,
-            lcp: t3 - t1,
-            integration: t4 - t3,
-            outputs: t5 - t4,
-        };
-        Ok(&self.output)
+        solve.report = report;
+        solve.candidates = m_all;
+        solve.unknowns = s;
+        solve.rounds += rounds;
+        solve.complete &= complete;
+        solve.search += t1 - t0;
+        solve.lcp += t3 - t1;
     }
 
     /// The LCP of the `s` active pairs: K_eff⁻¹ G (n × s, in `kg`),
