@@ -70,7 +70,9 @@ fn stages_advance_an_oscillator_by_the_tableaus_stability_function() {
             for zeta in [0.0, 0.02, 0.3] {
                 let got = amplification(scheme, omega_h, zeta);
                 let z = Complex::new(-zeta, (1.0 - zeta * zeta).sqrt()) * omega_h;
-                let want = stability_function(&t, z);
+                // The amplification matrix is real: its eigenvalues are R(z) and its conjugate.
+                let r = stability_function(&t, z);
+                let want = if r.im >= 0.0 { r } else { r.conj() };
                 assert!(
                     (got - want).norm() < 1e-12,
                     "{scheme:?} at Ωh = {omega_h}, ζ = {zeta}: {got} against R = {want}"
