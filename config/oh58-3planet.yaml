@@ -81,14 +81,15 @@ operating_point:
   input_torque: 1412 N*m
 
 solver:
-  # 5e-5 s: planet loads and load sharing within 1% of the converged sweep, the sun force's mean
-  # about +10% (docs/model.md, "What the time step gets right", from scripts/dt-sweep).
-  time_step: 5e-5 s
-  # HHT-alpha integration (not in the paper, which names Newmark), with the contact loads
-  # implicit at the end of each step (docs/model.md). At dt = 1e-4 s the tooth contacts switch
-  # faster than the step resolves: with alpha = -0.05 the model gains energy and diverges at
-  # light load (10% torque); -0.15 is the least damping that stays bounded at every load we
-  # tried, -0.2 keeps a margin (spectral radius 0.67 at high frequency).
+  # SDIRK3 (3 stages, order 3, L-stable; one contact LCP per stage) at 1e-4 s: against the
+  # converged sweep the planet means are within 0.03%, the peaks within 4%, the sun force's
+  # mean to 4 kHz and its 3rd mesh harmonic within 3%, at about 3x real time on one core
+  # (docs/model.md, "Time integration", from scripts/scheme-sweep and scripts/bench).
+  time_step: 1e-4 s
+  scheme: sdirk3
+  # HHT-alpha, for `scheme: hht` only (one solve per step; at 1e-4 s the sun's 3rd mesh
+  # harmonic comes out 86% high, at 5e-5 s 33% low): -0.15 is the least damping that stays
+  # bounded at light load, -0.2 keeps a margin (docs/model.md).
   hht_alpha: -0.2
 
 # Finite-element model of the gear bodies (not in the paper; see src/fe). Element counts per

@@ -331,6 +331,13 @@ pub struct Summary {
     /// translational modes (docs/model.md).
     pub sun_bearing_third_mesh_harmonic: f64,
     pub carrier_bearing: Stats,
+    /// The sun and carrier bearing forces resolved to [`RESOLVED_BAND`] Hz: magnitude of the
+    /// force vector through a zero-phase low-pass ([`low_pass_zero_phase`]). In a balanced set
+    /// the full-band mean |F| is set by the ~11 kHz sun translational modes resonating with a
+    /// high mesh harmonic (19 f_m for the OH-58), lightly damped (ζ ≈ 0.35%) and converged at
+    /// no real-time step; this band is what the twin resolves (docs/model.md).
+    pub sun_bearing_resolved: Stats,
+    pub carrier_bearing_resolved: Stats,
     pub planet_bearing: Vec<Stats>,
     pub load_sharing: Vec<Stats>,
     /// Peak LS over 1/N (paper §2).
@@ -350,6 +357,59 @@ pub struct Summary {
     pub contact_incomplete_steps: usize,
     /// Simulated seconds per wall-clock second.
     pub real_time_factor: f64,
+}
+
+/// The band [Hz] of [`Summary::sun_bearing_resolved`]: below the OH-58's planet modes
+/// (6.8–8.2 kHz) and sun translational modes (11 kHz), above 5 f_m (2.9 kHz), and below the
+/// Nyquist frequency of the coarsest step that gets it right (1e-4 s: 5 kHz).
+pub const RESOLVED_BAND: f64 = 4000.0;
+
+/// Zero-phase low-pass of a signal sampled every `dt` [s]: a second-order Butterworth biquad
+/// (bilinear transform, pre-warped to `cutoff` [Hz]) run forward and then backward, so that
+/// the response is |H|² (−6 dB at the cutoff, 4th-order roll-off) with no delay. Starts from
+/// the first (last) sample as a steady state, so a constant passes unchanged. A cutoff at or
+/// above the Nyquist frequency returns the signal.
+pub fn low_pass_zero_phase(signal: &[f64], dt: f64, cutoff: f64) -> Vec<f64> {
+    let nyquist = 0.5 / dt;
+    if signal.is_empty() || cutoff >= nyquist {
+        return signal.to_vec();
+    }
+    let k = (std::f64::consts::PI * cutoff * dt).tan();
+    let q = std::f64::consts::FRAC_1_SQRT_2;
+    let norm = 1.0 / (1.0 + k / q + k * k);
+    let b0 = k * k * norm;
+    let (b1, b2) = (2.0 * b0, b0);
+    let a1 = 2.0 * (k * k - 1.0) * norm;
+    let a2 = (1.0 - k / q + k * k) * norm;
+    let pass = |x: &mut Vec<f64>| {
+        // Direct form II transposed, its state at rest for the first sample's constant.
+        let x0 = x[0];
+        let (mut z1, mut z2) = (x0 * (1.0 - b0), x0 * (b2 - a2));
+        for v in x.iter_mut() {
+            let input = *v;
+            let y = b0 * input + z1;
+            z1 = b1 * input - a1 * y + z2;
+            z2 = b2 * input - a2 * y;
+            *v = y;
+        }
+    };
+    let mut y = signal.to_vec();
+    pass(&mut y);
+    y.reverse();
+    pass(&mut y);
+    y.reverse();
+    y
+}
+
+/// Magnitudes of force vectors after [`low_pass_zero_phase`] of each component.
+fn resolved_magnitudes(vectors: impl Iterator<Item = [f64; 2]> + Clone, dt: f64) -> Vec<f64> {
+    let x: Vec<f64> = vectors.clone().map(|v| v[0]).collect();
+    let y: Vec<f64> = vectors.map(|v| v[1]).collect();
+    let (x, y) = (
+        low_pass_zero_phase(&x, dt, RESOLVED_BAND),
+        low_pass_zero_phase(&y, dt, RESOLVED_BAND),
+    );
+    x.iter().zip(&y).map(|(a, b)| a.hypot(*b)).collect()
 }
 
 /// The semi-major axis of the ellipse a force vector sampled every `dt` traces at
@@ -486,6 +546,12 @@ pub fn run(
         steps,
         sun_bearing: Stats::of(recorded.iter().map(|o| o.sun.magnitude)),
         carrier_bearing: Stats::of(recorded.iter().map(|o| o.carrier.magnitude)),
+        sun_bearing_resolved: Stats::of(
+            resolved_magnitudes(recorded.iter().map(|o| o.sun.vector), dt).into_iter(),
+        ),
+        carrier_bearing_resolved: Stats::of(
+            resolved_magnitudes(recorded.iter().map(|o| o.carrier.vector), dt).into_iter(),
+        ),
         planet_bearing: (0..planets)
             .map(|i| Stats::of(recorded.iter().map(|o| o.planets[i].magnitude)))
             .collect(),
@@ -818,6 +884,35 @@ mod tests {
     /// the closed form of a synthetic vector, a mean offset + an ellipse (semi-axes 3 and 1 N,
     /// tilted 0.4 rad) at 2 kHz + a circle of 5 N at 500 Hz, over whole periods of both;
     /// tolerance 1e-9 N (round-off).
+    /// TEST GOAL: the zero-phase low-pass passes a constant unchanged and scales a sine by the
+    /// closed form of a bilinear second-order Butterworth run twice,
+    /// |H|² = 1 / (1 + (tan(π f dt) / tan(π f_c dt))⁴), with no phase shift. Reference: that
+    /// formula; tolerance 2e-3 of the amplitude away from the ends (the start-up transient of
+    /// the steady-state initial condition decays within a few periods of the cutoff).
+    #[test]
+    fn low_pass_matches_the_butterworth_closed_form() {
+        let dt = 1e-5;
+        let n = 20_000;
+        let constant = low_pass_zero_phase(&vec![3.5; n], dt, RESOLVED_BAND);
+        assert!(constant.iter().all(|v| (v - 3.5).abs() < 1e-9));
+        for f in [500.0, 1718.0, 4000.0, 11_000.0] {
+            let x: Vec<f64> = (0..n)
+                .map(|k| (2.0 * std::f64::consts::PI * f * k as f64 * dt).sin())
+                .collect();
+            let y = low_pass_zero_phase(&x, dt, RESOLVED_BAND);
+            let ratio = ((std::f64::consts::PI * f * dt).tan()
+                / (std::f64::consts::PI * RESOLVED_BAND * dt).tan())
+            .powi(4);
+            let gain = 1.0 / (1.0 + ratio);
+            let worst = (n / 4..3 * n / 4)
+                .map(|k| (y[k] - gain * x[k]).abs())
+                .fold(0.0, f64::max);
+            assert!(worst < 2e-3, "{f} Hz: gain {gain}, worst deviation {worst}");
+        }
+        // At or above the Nyquist frequency there is nothing to remove.
+        assert_eq!(low_pass_zero_phase(&[1.0, -1.0], 1e-4, 6000.0), vec![1.0, -1.0]);
+    }
+
     #[test]
     fn whirl_amplitude_is_the_ellipses_semi_major_axis() {
         let (f, g, dt) = (2000.0, 500.0, 1e-6);

@@ -1,5 +1,7 @@
-//! TEST GOAL: what each time step gets right, against the convergence reference of a sweep
-//! (issue 15, decision 3), never against one other coarse step.
+//! TEST GOAL: what each time step of HHT-α gets right, against the convergence reference of a
+//! sweep (issue 15, decision 3), never against one other coarse step. (The presets' SDIRK
+//! scheme is held to the same reference in tests/model_default_scheme_meets_the_real_time_floor.rs;
+//! this file pins `solver.scheme: hht`, the scheme of the sweep and of the study.)
 //!
 //! Reference: `tests/data/dt_sweep.json`, made by `scripts/dt-sweep`: `simulate` (real-time
 //! tier, the presets with the carrier held) over one carrier revolution after 0.03 s, at 12
@@ -10,7 +12,8 @@
 //! where HHT-α's period error is below 0.1% and its numerical damping nil.
 //!
 //! The tests:
-//! 1. The committed sweep is this model's: the presets' step (5e-5 s) and 1e-4 s, rerun here,
+//! 1. The committed sweep is this model's: HHT-α's former preset step (5e-5 s, still the study's)
+//!    and 1e-4 s, rerun here,
 //!    reproduce their rows of the sweep to 1e-6 (relative, plus 1 mN; bit-identical on the machine
 //!    that made them, the margin is for another CPU's rounding in the FE solve), so the
 //!    numbers below and in docs/model.md are the code's.
@@ -32,7 +35,7 @@
 //! Measured at 5e-5 s: planet means ≤ 0.02%, planet peaks ≤ 2.2% (4 planets) and 4.1% (3);
 //! sun mean −2.6% (sun position 50 µm), −1.6% (every error), −0.9% (3 planets, sun position).
 
-use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML};
+use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML, Scheme};
 use gearbox_twin::errors::ErrorsFile;
 use gearbox_twin::fe::cache;
 use gearbox_twin::geometry::GearSet;
@@ -41,6 +44,9 @@ use gearbox_twin::units::Time;
 use serde_json::Value;
 
 const SWEEP: &str = include_str!("data/dt_sweep.json");
+/// HHT-α's step in the presets before the SDIRK scheme (and the study's step): the rows the
+/// sun and carrier statements below are about.
+const HHT_STEP: f64 = 5e-5;
 /// How closely a rerun reproduces a committed row: relative, and an absolute floor [N] for the
 /// round-off-sized forces of the symmetric 3-planet set (~1e-8 N). Any change to the model moves
 /// the loads by far more; another CPU's rounding (SIMD paths of the FE solve) by far less.
@@ -98,6 +104,7 @@ fn simulate_case(case: &Value, dt: f64) -> Summary {
     };
     let mut cfg = GearboxConfig::from_yaml_str(text).expect("preset");
     cfg.solver.time_step = Time(dt);
+    cfg.solver.scheme = Scheme::Hht;
     let set = GearSet::new(&cfg).unwrap();
     let errors: ErrorsFile = serde_yaml_ng::from_str(case["errors"].as_str().unwrap()).unwrap();
     let errors = errors.to_errors(set.sun.teeth, set.ring.teeth);
@@ -115,11 +122,9 @@ fn simulate_case(case: &Value, dt: f64) -> Summary {
 #[test]
 fn the_committed_sweep_is_this_models() {
     let sweep = sweep();
-    let presets_dt = GearboxConfig::default_preset().solver.time_step.si();
-    assert_eq!(presets_dt, 5e-5);
     let mut compared = 0;
     for (name, case) in cases(&sweep) {
-        for dt in [presets_dt, 1e-4] {
+        for dt in [HHT_STEP, 1e-4] {
             let s = simulate_case(case, dt);
             let r = row(case, dt);
             let pairs = [
@@ -176,7 +181,7 @@ fn planet_loads_are_within_the_decisions_tolerances() {
                     "{name}, planet {}, {dt} s: mean {mean:+.4}",
                     i + 1
                 );
-                if dt == 5e-5 {
+                if dt == HHT_STEP {
                     let peak = rel(c.1, x.1);
                     eprintln!("{name}, planet {}: mean {mean:+.4}, peak {peak:+.4}", i + 1);
                     assert!(
@@ -230,7 +235,7 @@ fn sun_and_carrier_errors_at_the_presets_step_are_as_stated() {
             .iter()
             .find(|(n, _)| n == name)
             .unwrap_or_else(|| panic!("{name} not stated"));
-        let (r, x) = (row(case, 5e-5), reference(case));
+        let (r, x) = (row(case, HHT_STEP), reference(case));
         let mean = |r: &Value, body: &str| f(&r[body]["mean"]);
         let (sun, carrier) = (
             rel(mean(r, "sun"), mean(x, "sun")),
@@ -281,7 +286,7 @@ fn the_suns_third_mesh_harmonic_converges_in_the_sweep() {
                 assert!(e.abs() <= 0.05, "{name} at {dt} s: {e:+.3}");
                 checked += 1;
             }
-            if dt == 5e-5 {
+            if dt == HHT_STEP {
                 assert!(
                     (e + 0.33).abs() <= 0.03,
                     "{name} at {dt} s: {e:+.3}, stated −0.33"

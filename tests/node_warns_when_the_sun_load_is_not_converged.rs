@@ -2,8 +2,9 @@
 //! stderr (and /rosout), naming the step count, what the step gets right (from the committed
 //! time-step sweep, docs/model.md) and the time step that would do; one that resolves them does
 //! not. Reference: the closed form 1 / (3 f_mesh dt) at the configured 1620 rpm (f_mesh =
-//! 572.8 Hz): 5.8 steps at dt = 1e-4 s, below the 11 the planet peaks need, and 11.6 at 5e-5 s
-//! (the presets'). Inside scripts/isolated (scripts/test), domains 33, 34.
+//! 572.8 Hz): 2.9 steps at dt = 2e-4 s, below the 5.5 at which the presets' SDIRK3 was
+//! measured within the floor (5.8 at their 1e-4 s, which does not warn). Inside
+//! scripts/isolated (scripts/test), domains 33, 34.
 
 mod common;
 
@@ -47,10 +48,10 @@ fn startup_lines(params: &str, domain: &str) -> Vec<String> {
 }
 
 #[test]
-fn the_node_warns_at_1e_4_s_and_not_at_5e_5_s() {
+fn the_node_warns_at_2e_4_s_and_not_at_1e_4_s() {
     common::require_isolated();
     let coarse = startup_lines(
-        "/**:\n  ros__parameters:\n    publish_rate: 100.0\n    solver: {time_step: 1.0e-4}\n",
+        "/**:\n  ros__parameters:\n    publish_rate: 100.0\n    solver: {time_step: 2.0e-4}\n",
         "33",
     );
     let warning: Vec<&String> = coarse
@@ -60,24 +61,24 @@ fn the_node_warns_at_1e_4_s_and_not_at_5e_5_s() {
     assert_eq!(warning.len(), 1, "{coarse:?}");
     let w = warning[0];
     for part in [
-        "at dt 1e-4 s",
-        "5.8 steps per period of the third mesh harmonic",
-        "planet means are within",
+        "at dt 2e-4 s",
+        "2.9 steps per period of the third mesh harmonic",
+        "SDIRK3 gets the planet means within",
         "1620 rpm",
-        "Set solver.time_step to 5.3e-5 s or less",
+        "Set solver.time_step to 1.1e-4 s or less",
     ] {
         assert!(w.contains(part), "`{part}` missing from: {w}");
     }
     assert!(
         coarse
             .iter()
-            .any(|l| l.contains("dt 1e-4 s, 100 Hz windows"))
+            .any(|l| l.contains("dt 2e-4 s, 100 Hz windows"))
     );
     let fine = startup_lines(
-        "/**:\n  ros__parameters:\n    solver: {time_step: 5.0e-5}\n",
+        "/**:\n  ros__parameters:\n    solver: {time_step: 1.0e-4}\n",
         "34",
     );
-    assert!(fine.iter().any(|l| l.contains("dt 5e-5 s")), "{fine:?}");
+    assert!(fine.iter().any(|l| l.contains("dt 1e-4 s")), "{fine:?}");
     assert!(
         !fine.iter().any(|l| l.contains("may not be converged")),
         "{fine:?}"

@@ -162,6 +162,7 @@ fn the_papers_findings_hold_or_are_explained() {
 fn every_disagreement_is_explained_at_the_papers_time_step_too() {
     let options = study::StudyOptions {
         time_step: Some(1e-4),
+        scheme: Some(study::STUDY_SCHEME),
         ..study::StudyOptions::default()
     };
     let (results, checked) = paper_study_at(options);

@@ -390,11 +390,11 @@ pub struct Solver {
 #[serde(rename_all = "snake_case")]
 pub enum Scheme {
     /// HHT-α (Hilber–Hughes–Taylor), second order, one solve and one LCP per step.
-    #[default]
     Hht,
     /// SDIRK, 2 stages, order 2, L-stable (Alexander 1977).
     Sdirk2,
-    /// SDIRK, 3 stages, order 3, L-stable (Alexander 1977).
+    /// SDIRK, 3 stages, order 3, L-stable (Alexander 1977): the default (issue 16).
+    #[default]
     Sdirk3,
 }
 

@@ -466,23 +466,37 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
     twin_log!(log, LogLevel::Info, "{started}");
     eprintln!("{started}");
     let nominal_speed = opts.config.operating_point.input_speed.si();
+    let scheme = opts.config.solver.scheme;
+    let needed = crate::twin::steps_needed(scheme);
     if let Some(n) =
         crate::twin::steps_per_third_mesh_harmonic(&set, nominal_speed, params.model.time_step)
-        && n < crate::twin::SUN_LOAD_STEPS_PER_THIRD_HARMONIC
+        && n < needed
     {
+        let measured = match scheme {
+            crate::config::Scheme::Sdirk3 => {
+                "SDIRK3 gets the planet means within 0.03%, their peaks within 4% and the sun \
+                 force (mean to 4 kHz, third harmonic) within 3% at 5.8 steps (1e-4 s); fewer \
+                 steps were not measured"
+            }
+            crate::config::Scheme::Sdirk2 => {
+                "SDIRK2 needs 23 steps (2.5e-5 s) for the sun's third harmonic within 5%"
+            }
+            crate::config::Scheme::Hht => {
+                "HHT-alpha gets planet means within 0.1% and peaks within 4.5% at 11.6 steps \
+                 (5e-5 s) and peaks within 7% at 5.8 (1e-4 s), but the sun force's third \
+                 harmonic needs 1e-5 s for 5% (33% low at 5e-5 s); solver.scheme: sdirk3 \
+                 gets it at 1e-4 s"
+            }
+        };
         let text = format!(
             "gearbox_twin: at dt {:e} s the bearing loads may not be converged: {n:.1} steps per \
              period of the third mesh harmonic at the configured {:.0} rpm. On the OH-58 sweep \
-             against 1e-6 s (docs/model.md): at 11.6 steps (5e-5 s) planet means are within \
-             0.1% and peaks within 4.5%, at 5.8 (1e-4 s) peaks within 7%; the sun force's third \
-             harmonic needs 1e-5 s for 5%; sun and carrier mean loads converge within 3% only \
-             where an error makes them a load (their vibration in a nearly balanced set \
-             converges at no step). Set solver.time_step to {:.1e} s or \
-             less for the planet peaks",
+             against 1e-6 s (docs/model.md): {measured}. Set solver.time_step to {:.1e} s or \
+             less",
             params.model.time_step,
             nominal_speed * 30.0 / std::f64::consts::PI,
             // The step count scales as 1/dt.
-            params.model.time_step * n / crate::twin::SUN_LOAD_STEPS_PER_THIRD_HARMONIC
+            params.model.time_step * n / needed
         );
         twin_log!(log, LogLevel::Warn, "{text}");
         eprintln!("{text}");

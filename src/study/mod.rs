@@ -296,6 +296,11 @@ pub struct CaseResult {
 /// of which compare sun and carrier forces, are judged on a converged model. The whole study
 /// takes a few seconds either way; `study --time-step` overrides it.
 pub const STUDY_TIME_STEP: f64 = 5e-5;
+/// The study's scheme: HHT-α, the scheme its findings, its accuracy budget
+/// (docs/study/accuracy_budget.json) and the study-case sweep (`scripts/dt-sweep
+/// study-cases`) were judged with; the presets' SDIRK scheme gets the same loads within the
+/// budget at 1e-4 s (docs/model.md, "Time integration").
+pub const STUDY_SCHEME: crate::config::Scheme = crate::config::Scheme::Hht;
 
 /// How long each case runs, and on which time step.
 #[derive(Debug, Clone, Copy)]
@@ -306,6 +311,8 @@ pub struct StudyOptions {
     pub revolutions: f64,
     /// Time step [s]; `None`: the configuration's.
     pub time_step: Option<f64>,
+    /// Integration scheme; `None`: the configuration's.
+    pub scheme: Option<crate::config::Scheme>,
 }
 
 impl Default for StudyOptions {
@@ -315,6 +322,7 @@ impl Default for StudyOptions {
             settle: 0.05,
             revolutions: 1.0,
             time_step: None,
+            scheme: None,
         }
     }
 }
@@ -324,6 +332,7 @@ impl StudyOptions {
     pub fn paper() -> Self {
         StudyOptions {
             time_step: Some(STUDY_TIME_STEP),
+            scheme: Some(STUDY_SCHEME),
             ..StudyOptions::default()
         }
     }
@@ -340,6 +349,9 @@ pub fn run_case(
     let mut cfg = cfg.clone();
     if let Some(dt) = options.time_step {
         cfg.solver.time_step = crate::units::Time(dt);
+    }
+    if let Some(scheme) = options.scheme {
+        cfg.solver.scheme = scheme;
     }
     let cfg = &cfg;
     let mut model = Model::new(cfg, tables)?;

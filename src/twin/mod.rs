@@ -67,9 +67,19 @@ pub fn steps_per_third_mesh_harmonic(
     (f > 0.0).then(|| 1.0 / (3.0 * f * dt))
 }
 
-/// Fewer steps than this per third-harmonic period leave the peak loads unconverged (the
-/// presets' step has 11.6).
-pub const SUN_LOAD_STEPS_PER_THIRD_HARMONIC: f64 = 11.0;
+/// Fewest steps per third-mesh-harmonic period at which a scheme's loads were measured within
+/// the real-time floor of issue 16 (planet means 1%, peaks 5%; the sun's mean to 4 kHz and its
+/// third harmonic 5%) on the OH-58 sweep (docs/model.md, "Time integration"): SDIRK3 at 1e-4 s
+/// (5.8 steps at 1620 rpm); SDIRK2 from 2.5e-5 s (23); HHT-α's planet peaks from 5e-5 s (11.6),
+/// its sun harmonic only from 1e-5 s (58).
+pub fn steps_needed(scheme: crate::config::Scheme) -> f64 {
+    use crate::config::Scheme;
+    match scheme {
+        Scheme::Sdirk3 => 5.5,
+        Scheme::Sdirk2 => 23.0,
+        Scheme::Hht => 11.0,
+    }
+}
 
 /// Why the engine could not be built or reconfigured.
 #[derive(Debug, thiserror::Error)]

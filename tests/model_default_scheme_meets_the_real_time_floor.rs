@@ -1,0 +1,183 @@
+//! TEST GOAL: the presets' integration scheme and step (issue 16) get the loads a twin needs
+//! right against the convergence reference, with the floor's tolerances.
+//!
+//! Reference: the finest step (1e-6 s, HHT-α) of `tests/data/dt_sweep.json` (scripts/dt-sweep:
+//! `simulate`, real-time tier, one carrier revolution after 0.03 s, 12 steps from 1e-4 s; at
+//! 1e-6 s the fastest modes, ≈ 14 kHz, have Ωh < 0.09). The presets' rows come from
+//! `tests/data/scheme_sweep.json` (scripts/scheme-sweep, the same runs per scheme and step),
+//! and the first test reruns them here, so the numbers are the code's.
+//!
+//! Tolerances (the issue's floor): for every 4-planet case (nominal, planet 1 tangential
+//! 25 µm, sun position 50 µm, every error type at 25 µm) and the 3-planet sun position case,
+//! - the sun force's mean |F| resolved to 4 kHz (`Summary::sun_bearing_resolved`) within 5%,
+//!   and (4 planets) its third-mesh-harmonic amplitude in the carrier frame within 5%;
+//! - the carrier's resolved mean and every planet's mean within 1%, every planet's peak
+//!   within 5%.
+//! The full-band sun and carrier mean |F| of a balanced set is not a floor quantity: above
+//! 4 kHz it is the ~11 kHz sun translational modes resonating with the 19th mesh harmonic
+//! (ζ ≈ 0.35%), which grows at every step down to 1e-6 s (4 planets nominal: 257 N at 1e-5 s,
+//! 531 N at 1e-6 s, while the resolved mean stays at 233–234 N from 1.25e-5 s down).
+//! 3 equally spaced planets without errors: sun and carrier zero by symmetry (below 1e-9 of a
+//! planet's load).
+
+use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML};
+use gearbox_twin::errors::ErrorsFile;
+use gearbox_twin::fe::cache;
+use gearbox_twin::geometry::GearSet;
+use gearbox_twin::simulate::{self, SimulateOptions, Summary};
+use serde_json::Value;
+
+const REFERENCE: &str = include_str!("data/dt_sweep.json");
+const SCHEMES: &str = include_str!("data/scheme_sweep.json");
+/// How closely a rerun reproduces a committed row (as in model_converges_in_time_step.rs).
+const REPRODUCED: f64 = 1e-6;
+const REPRODUCED_FLOOR: f64 = 1e-3;
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().expect("a number")
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b) / b
+}
+
+fn preset(name: &str) -> GearboxConfig {
+    let text = match name {
+        "oh58-4planet" => OH58_4PLANET_YAML,
+        "oh58-3planet" => OH58_3PLANET_YAML,
+        other => panic!("unknown preset {other}"),
+    };
+    GearboxConfig::from_yaml_str(text).expect("preset")
+}
+
+/// The presets' row of `case` in the scheme sweep.
+fn presets_row<'a>(schemes: &'a Value, name: &str, cfg: &GearboxConfig) -> &'a Value {
+    schemes["cases"][name]["runs"]
+        .as_array()
+        .expect("runs")
+        .iter()
+        .find(|r| {
+            r["scheme"].as_str() == Some(cfg.solver.scheme.name())
+                && (f(&r["time_step"]) / cfg.solver.time_step.si() - 1.0).abs() < 1e-9
+        })
+        .unwrap_or_else(|| {
+            panic!(
+                "{name}: no run of {} at {} s in tests/data/scheme_sweep.json: rerun scripts/scheme-sweep",
+                cfg.solver.scheme.name(),
+                cfg.solver.time_step.si()
+            )
+        })
+}
+
+fn simulate_case(cfg: &GearboxConfig, errors: &str) -> Summary {
+    let set = GearSet::new(cfg).unwrap();
+    let errors: ErrorsFile = serde_yaml_ng::from_str(errors).unwrap();
+    let errors = errors.to_errors(set.sun.teeth, set.ring.teeth);
+    let (tables, _) = cache::load_or_compute(cfg, &set, &cache::default_dir()).unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let options = SimulateOptions {
+        settle: 0.03,
+        duration: set.kinematics.carrier_period,
+        profile: None,
+        bag: false,
+    };
+    simulate::run(cfg, &tables, &errors, options, out.path(), |_| {}).unwrap()
+}
+
+#[test]
+fn the_committed_rows_of_the_presets_scheme_are_this_models() {
+    let (reference, schemes): (Value, Value) = (
+        serde_json::from_str(REFERENCE).unwrap(),
+        serde_json::from_str(SCHEMES).unwrap(),
+    );
+    let mut compared = 0;
+    for (name, case) in reference["cases"].as_object().unwrap() {
+        let cfg = preset(case["preset"].as_str().unwrap());
+        let s = simulate_case(&cfg, case["errors"].as_str().unwrap());
+        let r = presets_row(&schemes, name, &cfg);
+        let pairs = [
+            (s.sun_bearing_resolved.mean, &r["sun_resolved"]["mean"]),
+            (s.sun_bearing.max, &r["sun"]["max"]),
+            (
+                s.sun_bearing_third_mesh_harmonic,
+                &r["sun_third_mesh_harmonic"],
+            ),
+            (s.carrier_bearing_resolved.mean, &r["carrier_resolved"]["mean"]),
+        ]
+        .into_iter()
+        .chain(
+            s.planet_bearing
+                .iter()
+                .zip(r["planets"].as_array().unwrap())
+                .flat_map(|(p, q)| [(p.mean, &q["mean"]), (p.max, &q["max"])]),
+        );
+        for (live, committed) in pairs {
+            let committed = f(committed);
+            assert!(
+                (live - committed).abs() <= REPRODUCED * committed.abs() + REPRODUCED_FLOOR,
+                "{name}: {live} here, {committed} committed: rerun scripts/scheme-sweep"
+            );
+            compared += 1;
+        }
+    }
+    assert!(compared >= 6 * 10, "{compared}");
+}
+
+#[test]
+fn the_presets_scheme_meets_the_floor_against_the_fine_reference() {
+    let (reference, schemes): (Value, Value) = (
+        serde_json::from_str(REFERENCE).unwrap(),
+        serde_json::from_str(SCHEMES).unwrap(),
+    );
+    let mut judged = 0;
+    for (name, case) in reference["cases"].as_object().unwrap() {
+        let cfg = preset(case["preset"].as_str().unwrap());
+        let r = presets_row(&schemes, name, &cfg);
+        let runs = case["runs"].as_array().unwrap();
+        let x = runs.last().unwrap();
+        assert!(f(&x["time_step"]) <= 1e-6 * (1.0 + 1e-9), "{name}: the reference step");
+        let planet = f(&x["planets"][0]["mean"]);
+        if name == "3p_nominal" {
+            for body in ["sun", "carrier"] {
+                assert!(f(&r[body]["max"]) <= 1e-9 * planet, "{name}: {body}");
+            }
+        } else {
+            let sun = rel(f(&r["sun_resolved"]["mean"]), f(&x["sun_resolved"]["mean"]));
+            let carrier = rel(
+                f(&r["carrier_resolved"]["mean"]),
+                f(&x["carrier_resolved"]["mean"]),
+            );
+            eprintln!("{name}: sun resolved mean {sun:+.4}, carrier {carrier:+.4}");
+            assert!(sun.abs() <= 0.05, "{name}: sun resolved mean {sun:+.4}");
+            assert!(carrier.abs() <= 0.01, "{name}: carrier resolved mean {carrier:+.4}");
+            judged += 2;
+            if name.starts_with("4p") {
+                let h = rel(
+                    f(&r["sun_third_mesh_harmonic"]),
+                    f(&x["sun_third_mesh_harmonic"]),
+                );
+                eprintln!("{name}: sun 3 f_m amplitude {h:+.4}");
+                assert!(h.abs() <= 0.05, "{name}: sun 3 f_m amplitude {h:+.4}");
+                judged += 1;
+            }
+        }
+        for (i, (p, q)) in r["planets"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(x["planets"].as_array().unwrap())
+            .enumerate()
+        {
+            let (mean, peak) = (
+                rel(f(&p["mean"]), f(&q["mean"])),
+                rel(f(&p["max"]), f(&q["max"])),
+            );
+            eprintln!("{name}, planet {}: mean {mean:+.4}, peak {peak:+.4}", i + 1);
+            assert!(mean.abs() <= 0.01, "{name}, planet {}: mean {mean:+.4}", i + 1);
+            assert!(peak.abs() <= 0.05, "{name}, planet {}: peak {peak:+.4}", i + 1);
+            judged += 2;
+        }
+    }
+    // 5 loaded cases × 2 + 4 harmonics + 22 planets × 2.
+    assert_eq!(judged, 10 + 4 + 44);
+}
