@@ -1,4 +1,4 @@
-//! TEST GOAL: the real-time tier (dt = 1e-4 s) stays stable and accurate at light load, where
+//! TEST GOAL: the real-time tier (the presets: SDIRK3, dt = 1e-4 s) stays stable and accurate at light load, where
 //! tooth pairs come in and out of contact within a step (issue 7 found the model diverging at
 //! 10% torque with α = −0.05 and HHT-averaged contact loads). Reference: the same model at
 //! dt = 2.5e-5 s (a finer model). Tolerances: planet 1's mean bearing force within 1%, its
