@@ -478,6 +478,8 @@ pub struct Model {
     stiffness: SparseRows,
     damping: SparseRows,
     k_eff_inv: Vec<f64>,
+    /// The non-zeros of K_eff⁻¹ by column: row j holds (i, K_eff⁻¹[i][j]).
+    k_eff_inv_columns: SparseRows,
     bearing: [f64; 3],
     /// The carrier is held in translation (`bearings.carrier: fixed`): its x, y stay zero.
     carrier_held: bool,
@@ -705,6 +707,12 @@ impl Model {
             mass,
             stiffness: SparseRows::of(&stiffness, n),
             damping: SparseRows::of(&damping, n),
+            k_eff_inv_columns: SparseRows::of(
+                &(0..n * n)
+                    .map(|k| k_eff_inv[(k % n) * n + k / n])
+                    .collect::<Vec<_>>(),
+                n,
+            ),
             k_eff_inv,
             bearing: [bs, bc, bp],
             carrier_held,
@@ -1244,11 +1252,18 @@ impl Model {
     #[allow(clippy::needless_range_loop)]
     fn assemble_lcp(&mut self, s: usize) {
         let n = self.n;
+        // K_eff⁻¹ couples only the bodies a bearing path joins (with the carrier held, none:
+        // it is block-diagonal per body), so each column of K_eff⁻¹ G has a few non-zeros; the
+        // sum runs over the non-zeros of K_eff⁻¹'s columns in the same order as the dense sum.
         for c in 0..s {
             let (dofs, gr, nd) = self.active[c].dofs();
             for i in 0..n {
-                let row = &self.k_eff_inv[i * n..(i + 1) * n];
-                self.kg[i * s + c] = (0..nd).map(|d| row[dofs[d]] * gr[d]).sum();
+                self.kg[i * s + c] = 0.0;
+            }
+            for d in 0..nd {
+                for &(i, v) in self.k_eff_inv_columns.row(dofs[d]) {
+                    self.kg[i * s + c] += v * gr[d];
+                }
             }
         }
         for r in 0..s {
@@ -1548,6 +1563,11 @@ impl SparseRows {
             start.push(entries.len());
         }
         SparseRows { start, entries }
+    }
+
+    /// Row `i`'s non-zeros (column, value).
+    fn row(&self, i: usize) -> &[(usize, f64)] {
+        &self.entries[self.start[i]..self.start[i + 1]]
     }
 
     /// Row `i` times `x`.
