@@ -282,15 +282,32 @@ impl GearTables {
             let x = (i0 + a) as f64 + offset;
             (0.0..=last).contains(&x)
         });
+        // Index of sample (lf, i, k, rf, j) is base + i·stride + j (see `dc`): the row's four
+        // samples are contiguous, so each row is one slice (one bounds check, no index
+        // arithmetic per read). Runs for every coupled pair of pairs of every contact solve.
+        let stride = TEETH * 2 * n;
+        let base = (lf * n * TEETH + k) * 2 * n + rf * n;
         let mut v = 0.0;
         for (a, &w) in wl.iter().enumerate() {
             let i = i0 + a;
             let x = if sheared { i as f64 + offset } else { sa };
             let (j0, wr) = self.cubic_stencil(x);
-            let row: f64 = (0..4).map(|b| wr[b] * self.dc(lf, i, k, rf, j0 + b)).sum();
+            let start = base + i * stride + j0;
+            let samples = &self.depth_compliance[start..start + 4];
+            let row: f64 = (0..4).map(|b| wr[b] * samples[b]).sum();
             v += w * row;
         }
         v / self.face_width
+    }
+
+    /// The largest magnitude of the structural compliance samples [m/N] (per unit total
+    /// force, over the face width): with the interpolation's weights it bounds
+    /// [`GearTables::structural_compliance`].
+    pub fn largest_structural_compliance(&self) -> f64 {
+        self.depth_compliance
+            .iter()
+            .fold(0.0_f64, |m, v| m.max(v.abs()))
+            / self.face_width
     }
 
     /// Half-plane approach between the surface and depth h [m/N] at flank distance `d` [m]

@@ -480,6 +480,9 @@ pub struct Model {
     k_eff_inv: Vec<f64>,
     /// The non-zeros of K_eff⁻¹ by column: row j holds (i, K_eff⁻¹[i][j]).
     k_eff_inv_columns: SparseRows,
+    /// 3 × the largest structural compliance sample of the sun, the ring and the planet
+    /// [m/N] (see `coupling_bound`).
+    structural_bound: [f64; 3],
     bearing: [f64; 3],
     /// The carrier is held in translation (`bearings.carrier: fixed`): its x, y stay zero.
     carrier_held: bool,
@@ -707,6 +710,8 @@ impl Model {
             mass,
             stiffness: SparseRows::of(&stiffness, n),
             damping: SparseRows::of(&damping, n),
+            structural_bound: [&tables.sun, &tables.ring, &tables.planet]
+                .map(|t| 3.0 * t.largest_structural_compliance()),
             k_eff_inv_columns: SparseRows::of(
                 &(0..n * n)
                     .map(|k| k_eff_inv[(k % n) * n + k / n])
@@ -1205,6 +1210,18 @@ impl Model {
                 for d in 0..nd {
                     w += gr[d] * self.contact_disp[dofs[d]];
                 }
+                // The elastic coupling to the loaded pairs is at least −bound (see
+                // `coupling_bound`): a candidate open by more than that cannot touch, and
+                // its coupling need not be read from the tables (most candidates are the
+                // open coast flanks). The test is exact: it skips only candidates that the
+                // full sum would leave out.
+                let bound: f64 = (0..before)
+                    .filter(|&c| mu[c] > 0.0)
+                    .map(|c| mu[c] * self.coupling_bound(&pair, &self.active[c]))
+                    .sum();
+                if w - bound >= -tolerance {
+                    continue;
+                }
                 for c in 0..before {
                     let other = &self.active[c];
                     if mu[c] > 0.0 && (other.ring == pair.ring || other.planet == pair.planet) {
@@ -1321,6 +1338,30 @@ impl Model {
     /// (see [`Model::with_spread`]).
     fn hertz_tangent(&self) -> f64 {
         1.0 / (PI * self.contact_modulus * self.set.face_width)
+    }
+
+    /// An upper bound of |`pair_compliance(at, load)`| [m/N] without reading the tables: the
+    /// largest structural sample of each shared gear times 3 (the two nested four-point
+    /// Lagrange stencils sum their weights' magnitudes to at most 1.63² = 2.7), and no bound
+    /// (infinity) where the near field could enter (same tooth and flank of a shared gear: the
+    /// reference tier's strips of one pair).
+    fn coupling_bound(&self, at: &ContactPair, load: &ContactPair) -> f64 {
+        let (at_a, at_b) = at.flanks();
+        let (load_a, load_b) = load.flanks();
+        let mut bound = 0.0;
+        if at.ring == load.ring {
+            if at.sep.a_tooth == load.sep.a_tooth && at_a == load_a {
+                return f64::INFINITY;
+            }
+            bound += self.structural_bound[usize::from(at.ring)];
+        }
+        if at.planet == load.planet {
+            if at.sep.b_tooth == load.sep.b_tooth && at_b == load_b {
+                return f64::INFINITY;
+            }
+            bound += self.structural_bound[2];
+        }
+        bound
     }
 
     /// Elastic compliance [m/N] of pair `at` under a unit load on pair `load`: the sum over
