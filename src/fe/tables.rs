@@ -287,11 +287,23 @@ impl GearTables {
         // arithmetic per read). Runs for every coupled pair of pairs of every contact solve.
         let stride = TEETH * 2 * n;
         let base = (lf * n * TEETH + k) * 2 * n + rf * n;
+        // Read along the diagonal, row a's stencil sits at i0 + a + offset: the same weights
+        // shifted by a, unless it is clamped at an end of the table (then each row its own).
+        let first = self.cubic_stencil(if sheared { i0 as f64 + offset } else { sa });
+        let shifted = sheared && {
+            let j_last = (i0 as f64 + 3.0 + offset) as usize;
+            first.0 + 1 == (i0 as f64 + offset) as usize && j_last < n - 2
+        };
         let mut v = 0.0;
         for (a, &w) in wl.iter().enumerate() {
             let i = i0 + a;
-            let x = if sheared { i as f64 + offset } else { sa };
-            let (j0, wr) = self.cubic_stencil(x);
+            let (j0, wr) = if !sheared {
+                first
+            } else if shifted {
+                (first.0 + a, first.1)
+            } else {
+                self.cubic_stencil(i as f64 + offset)
+            };
             let start = base + i * stride + j0;
             let samples = &self.depth_compliance[start..start + 4];
             let row: f64 = (0..4).map(|b| wr[b] * samples[b]).sum();
