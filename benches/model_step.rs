@@ -16,7 +16,8 @@ use gearbox_twin::model::{Model, StepInput};
 use std::time::Instant;
 
 /// The rows: (scheme, time step [s], tier).
-const ROWS: [(Scheme, f64, Tier); 6] = [
+const ROWS: [(Scheme, f64, Tier); 7] = [
+    (Scheme::Hht, 1e-4, Tier::Realtime),
     (Scheme::Hht, 5e-5, Tier::Realtime),
     (Scheme::Hht, 1e-5, Tier::Realtime),
     (Scheme::Sdirk2, 2.5e-5, Tier::Realtime),
