@@ -8,11 +8,11 @@
 //! repeats, and the mean LCP size and solves.
 
 use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML, Scheme, Tier};
-use gearbox_twin::units::Time;
 use gearbox_twin::errors::{ManufacturingErrors, ToothRunError};
 use gearbox_twin::fe::cache;
 use gearbox_twin::geometry::GearSet;
 use gearbox_twin::model::{Model, StepInput};
+use gearbox_twin::units::Time;
 use std::time::Instant;
 
 /// The rows: (scheme, time step [s], tier).
@@ -86,8 +86,10 @@ fn main() {
     let only_tier =
         value("--tier").map(|t| t.parse::<Tier>().unwrap_or_else(|e| panic!("--tier: {e}")));
     // `--scheme hht|sdirk2|sdirk3`: only that scheme's rows.
-    let only_scheme = value("--scheme")
-        .map(|t| t.parse::<Scheme>().unwrap_or_else(|e| panic!("--scheme: {e}")));
+    let only_scheme = value("--scheme").map(|t| {
+        t.parse::<Scheme>()
+            .unwrap_or_else(|e| panic!("--scheme: {e}"))
+    });
     // The FE tables' disk cache (issue 3: a load under 0.2 s), 4-planet preset, warm page cache;
     // left out when `--planets` or `--tier` pick rows (profiling one workload).
     if only_planets.is_none() && only_tier.is_none() {

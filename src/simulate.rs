@@ -910,7 +910,10 @@ mod tests {
             assert!(worst < 2e-3, "{f} Hz: gain {gain}, worst deviation {worst}");
         }
         // At or above the Nyquist frequency there is nothing to remove.
-        assert_eq!(low_pass_zero_phase(&[1.0, -1.0], 1e-4, 6000.0), vec![1.0, -1.0]);
+        assert_eq!(
+            low_pass_zero_phase(&[1.0, -1.0], 1e-4, 6000.0),
+            vec![1.0, -1.0]
+        );
     }
 
     #[test]

@@ -13,10 +13,12 @@
 //!   and (4 planets) its third-mesh-harmonic amplitude in the carrier frame within 5%;
 //! - the carrier's resolved mean and every planet's mean within 1%, every planet's peak
 //!   within 5%.
+//!
 //! One exception, stated rather than passed: the 4-planet nominal carrier, whose resolved mean
 //! |F| (452 N, 2.4% of a planet's load: the vibration of a force whose mean vector is zero) is
 //! +1.9% at 1e-4 s (8.6 N, 0.05% of a planet's load); the test holds it to ±1 point so it cannot
 //! grow unnoticed.
+//!
 //! The full-band sun and carrier mean |F| of a balanced set is not a floor quantity: above
 //! 4 kHz it is the ~11 kHz sun translational modes resonating with the 19th mesh harmonic
 //! (ζ ≈ 0.35%), which grows at every step down to 1e-6 s (4 planets nominal: 257 N at 1e-5 s,
@@ -106,7 +108,10 @@ fn the_committed_rows_of_the_presets_scheme_are_this_models() {
                 s.sun_bearing_third_mesh_harmonic,
                 &r["sun_third_mesh_harmonic"],
             ),
-            (s.carrier_bearing_resolved.mean, &r["carrier_resolved"]["mean"]),
+            (
+                s.carrier_bearing_resolved.mean,
+                &r["carrier_resolved"]["mean"],
+            ),
         ]
         .into_iter()
         .chain(
@@ -139,7 +144,10 @@ fn the_presets_scheme_meets_the_floor_against_the_fine_reference() {
         let r = presets_row(&schemes, name, &cfg);
         let runs = case["runs"].as_array().unwrap();
         let x = runs.last().unwrap();
-        assert!(f(&x["time_step"]) <= 1e-6 * (1.0 + 1e-9), "{name}: the reference step");
+        assert!(
+            f(&x["time_step"]) <= 1e-6 * (1.0 + 1e-9),
+            "{name}: the reference step"
+        );
         let planet = f(&x["planets"][0]["mean"]);
         if name == "3p_nominal" {
             for body in ["sun", "carrier"] {
@@ -159,7 +167,10 @@ fn the_presets_scheme_meets_the_floor_against_the_fine_reference() {
                     "{name}: carrier resolved mean {carrier:+.4}, stated +0.019"
                 );
             } else {
-                assert!(carrier.abs() <= 0.01, "{name}: carrier resolved mean {carrier:+.4}");
+                assert!(
+                    carrier.abs() <= 0.01,
+                    "{name}: carrier resolved mean {carrier:+.4}"
+                );
             }
             judged += 2;
             if name.starts_with("4p") {
@@ -184,8 +195,16 @@ fn the_presets_scheme_meets_the_floor_against_the_fine_reference() {
                 rel(f(&p["max"]), f(&q["max"])),
             );
             eprintln!("{name}, planet {}: mean {mean:+.4}, peak {peak:+.4}", i + 1);
-            assert!(mean.abs() <= 0.01, "{name}, planet {}: mean {mean:+.4}", i + 1);
-            assert!(peak.abs() <= 0.05, "{name}, planet {}: peak {peak:+.4}", i + 1);
+            assert!(
+                mean.abs() <= 0.01,
+                "{name}, planet {}: mean {mean:+.4}",
+                i + 1
+            );
+            assert!(
+                peak.abs() <= 0.05,
+                "{name}, planet {}: peak {peak:+.4}",
+                i + 1
+            );
             judged += 2;
         }
     }

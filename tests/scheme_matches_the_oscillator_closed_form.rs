@@ -51,10 +51,7 @@ fn stability_function(t: &Tableau, z: Complex<f64>) -> Complex<f64> {
     let s = t.stages;
     let mut y = [Complex::new(0.0, 0.0); 3];
     for i in 0..s {
-        let mut r = Complex::new(1.0, 0.0);
-        for j in 0..i {
-            r += z * t.a[i][j] * y[j];
-        }
+        let r = Complex::new(1.0, 0.0) + (0..i).map(|j| z * t.a[i][j] * y[j]).sum::<Complex<f64>>();
         y[i] = r / (Complex::new(1.0, 0.0) - z * t.a[i][i]);
     }
     let b = &t.a[s - 1];

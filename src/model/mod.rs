@@ -922,6 +922,7 @@ impl Model {
     }
 
     /// External and inertial loads at `pose` into `self.force`.
+    #[allow(clippy::needless_range_loop)]
     fn load_at(&mut self, pose: &NominalPose) {
         let set = &self.set;
         self.force.iter_mut().for_each(|f| *f = 0.0);

@@ -158,7 +158,11 @@ mod tests {
             let s = t.stages;
             let b = &t.a[s - 1][..s];
             let c = &t.c[..s];
-            assert!((c[s - 1] - 1.0).abs() < 1e-12, "{scheme:?}: c_s = {}", c[s - 1]);
+            assert!(
+                (c[s - 1] - 1.0).abs() < 1e-12,
+                "{scheme:?}: c_s = {}",
+                c[s - 1]
+            );
             let sum = |f: &dyn Fn(usize) -> f64| (0..s).map(f).sum::<f64>();
             let ac = |i: usize| sum(&|j| t.a[i][j] * c[j]);
             let mut conditions = vec![(sum(&|i| b[i]), 1.0), (sum(&|i| b[i] * c[i]), 0.5)];
