@@ -105,11 +105,11 @@ fn simulate_writes_steps_and_summary_and_rejects_bad_flags() {
     assert!(ok, "{stderr}");
     assert!(stdout.contains("planet 1 LS [%]"), "{stdout}");
     let csv = std::fs::read_to_string(out.join("steps.csv")).unwrap();
-    // 5 ms at the presets' 5e-5 s.
-    assert_eq!(csv.lines().count(), 1 + 100, "header and 100 steps");
+    // 5 ms at the presets' 1e-4 s.
+    assert_eq!(csv.lines().count(), 1 + 50, "header and 50 steps");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(summary["steps"], 100);
+    assert_eq!(summary["steps"], 50);
     assert_eq!(summary["planet_bearing"].as_array().unwrap().len(), 4);
     assert_eq!(summary["tier"], "realtime");
 

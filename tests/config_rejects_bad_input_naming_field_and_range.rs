@@ -26,7 +26,7 @@ fn presets_are_valid_and_carry_the_papers_data() {
         assert_eq!(cfg.material.youngs_modulus.si(), 207e9);
         assert_eq!(cfg.gears.face_width.si(), 0.0254);
         assert_eq!(cfg.operating_point.input_torque.si(), 1412.0);
-        assert_eq!(cfg.solver.time_step.si(), 5e-5);
+        assert_eq!(cfg.solver.time_step.si(), 1e-4);
     }
     assert_eq!(four_planet().layout.planet_angles.len(), 4);
     assert_eq!(three_planet().layout.planet_angles.len(), 3);
@@ -115,7 +115,7 @@ fn modules_and_pressure_angles_with_different_base_pitches() {
 #[test]
 fn out_of_range_values_are_all_reported_at_once() {
     let text = preset_with("poissons_ratio: 0.3", "poissons_ratio: 0.5").replacen(
-        "time_step: 5e-5 s",
+        "time_step: 1e-4 s",
         "time_step: 0 s",
         1,
     );
@@ -187,7 +187,7 @@ fn overflowing_and_unphysical_values_are_refused_with_the_one_range() {
             "config field `damping.mass_coefficient` = 1e300 1/s is out of range: valid range is a finite value in [0, 1e5] 1/s",
         ),
         (
-            "time_step: 5e-5 s",
+            "time_step: 1e-4 s",
             "time_step: 1.5e-10 s",
             "config field `solver.time_step` = 1.5e-10 s is out of range: valid range is a finite value in [1e-6, 0.001] s",
         ),
@@ -212,8 +212,8 @@ fn overflowing_and_unphysical_values_are_refused_with_the_one_range() {
     }
     // The edges are valid.
     for (from, to) in [
-        ("time_step: 5e-5 s", "time_step: 1e-6 s"),
-        ("time_step: 5e-5 s", "time_step: 1e-3 s"),
+        ("time_step: 1e-4 s", "time_step: 1e-6 s"),
+        ("time_step: 1e-4 s", "time_step: 1e-3 s"),
         ("mass_coefficient: 479 1/s", "mass_coefficient: 1e5 1/s"),
         ("youngs_modulus: 207 GPa", "youngs_modulus: 1200 GPa"),
         ("input_speed: 1620 rpm", "input_speed: 10000 rad/s"),

@@ -274,18 +274,18 @@ fn parameters_get_and_set_through_the_services_from_a_second_node() {
         while let Ok(Some((m, _))) = loads.take() {
             counts.push(m.window.step_count);
         }
-        if counts.iter().rev().take(5).filter(|&&c| c == 100).count() == 5 {
+        if counts.iter().rev().take(5).filter(|&&c| c == 50).count() == 5 {
             break;
         }
         std::thread::sleep(Duration::from_millis(20));
     }
     assert!(
-        counts.contains(&200),
-        "windows of 200 steps (5e-5 s at 100 Hz) before: {counts:?}"
+        counts.contains(&100),
+        "windows of 100 steps (1e-4 s at 100 Hz) before: {counts:?}"
     );
     assert_eq!(
         counts.iter().rev().take(5).collect::<Vec<_>>(),
-        vec![&100; 5],
+        vec![&50; 5],
         "{counts:?}"
     );
 }

@@ -61,8 +61,8 @@ fn replay_of_a_simulate_bag_gives_the_same_windows_byte_identically_each_time() 
     let ops = sim
         .decode_topic::<OperatingPoint>("/operating_point")
         .unwrap();
-    // 0.05 s at the presets' 5e-5 s.
-    assert_eq!(ops.len(), 1001, "one per step plus one at 0");
+    // 0.05 s at the presets' 1e-4 s.
+    assert_eq!(ops.len(), 501, "one per step plus one at 0");
     let sim_loads = sim.decode_topic::<BearingLoads>("/bearing_loads").unwrap();
     assert_eq!(sim_loads.len(), 5, "5 windows of 10 ms");
 

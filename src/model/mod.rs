@@ -517,6 +517,8 @@ pub struct Model {
     active_gap: Vec<f64>,
     /// Pairs that carried load last step (warm start) and the displacement K_eff⁻¹ G μ.
     loaded_prev: Vec<(PairKey, f64)>,
+    /// `loaded_prev` at the start of the step, restored when the step is rejected.
+    loaded_at_start: Vec<(PairKey, f64)>,
     contact_disp: Vec<f64>,
     /// [`SCREEN_GAP`]; a test sets it to infinity (every candidate in the LCP).
     screen_gap: f64,
@@ -741,6 +743,7 @@ impl Model {
             active: Vec::with_capacity(capacity),
             active_gap: vec![0.0; capacity],
             loaded_prev: Vec::with_capacity(capacity),
+            loaded_at_start: Vec::with_capacity(capacity),
             contact_disp: vec![0.0; n],
             screen_gap: SCREEN_GAP,
             max_unknowns: capacity,
@@ -884,18 +887,26 @@ impl Model {
         };
         let end = pose_at(1.0);
         let mut solve = ContactSolve::default();
-        match self.stages.as_ref().map(|s| s.tableau) {
-            None => self.hht_step(&end, &mut solve)?,
-            Some(tableau) => {
-                for i in 0..tableau.stages {
-                    self.sdirk_stage(i, &pose_at(tableau.c[i]), &mut solve)?;
-                }
-                let stages = self.stages.as_ref().expect("an SDIRK scheme");
-                let last = tableau.stages - 1;
-                self.v.copy_from_slice(stages.velocity(last));
-                self.a.copy_from_slice(stages.acceleration(last));
-                self.q.copy_from_slice(&self.tmp);
-            }
+        // A rejected step keeps the state, and with it the loads the next step's contact
+        // linearises about (the stages update them as they go).
+        self.loaded_at_start.clear();
+        self.loaded_at_start.extend_from_slice(&self.loaded_prev);
+        let integrated = match self.stages.as_ref().map(|s| s.tableau) {
+            None => self.hht_step(&end, &mut solve),
+            Some(tableau) => (0..tableau.stages)
+                .try_for_each(|i| self.sdirk_stage(i, &pose_at(tableau.c[i]), &mut solve))
+                .map(|()| {
+                    let stages = self.stages.as_ref().expect("an SDIRK scheme");
+                    let last = tableau.stages - 1;
+                    self.v.copy_from_slice(stages.velocity(last));
+                    self.a.copy_from_slice(stages.acceleration(last));
+                    self.q.copy_from_slice(&self.tmp);
+                }),
+        };
+        if let Err(e) = integrated {
+            self.loaded_prev.clear();
+            self.loaded_prev.extend_from_slice(&self.loaded_at_start);
+            return Err(e);
         }
         self.time += dt;
         self.sun_angle = end.sun_angle;
@@ -1016,19 +1027,23 @@ impl Model {
             &mut self.p_stage,
         );
         // rhs = f_i + M P_i/(γh)² + C Q̂_i/(γh); the contact search linearises about
-        // P_i + (γh)² a, a the latest stage acceleration.
+        // P_i + (γh)² a, a the latest stage acceleration (the last step's for the first stage).
+        let latest = if i == 0 {
+            &self.a
+        } else {
+            stages.acceleration(i - 1)
+        };
         for d in 0..n {
             self.rhs[d] = self.force[d]
                 + self.mass[d] * self.p_stage[d] / (gh * gh)
                 + self.damping.row_dot(d, &self.damping_velocity) / gh;
-            self.q_pred[d] = self.p_stage[d] + gh * gh * self.a[d];
+            self.q_pred[d] = self.p_stage[d] + gh * gh * latest[d];
         }
         self.free_solution();
         self.solve_contact(pose, solve);
         self.constrained_position()?;
         let stages = self.stages.as_mut().expect("an SDIRK scheme");
         stages.finish(i, &self.tmp, &self.q_hat_v, &self.p_stage);
-        self.a.copy_from_slice(stages.acceleration(i));
         Ok(())
     }
 

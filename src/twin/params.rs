@@ -903,7 +903,7 @@ mod tests {
             assert!(!s.description.is_empty() && !s.constraints.is_empty());
         }
         assert_eq!(p.values().len(), SPECS.len());
-        assert_eq!(p.get("solver.time_step"), Some(ParamValue::Double(5e-5)));
+        assert_eq!(p.get("solver.time_step"), Some(ParamValue::Double(1e-4)));
     }
 
     /// The parameters that set a configuration quantity take the config's one range (issue 20,

@@ -234,7 +234,7 @@ def interop(peer):
     p1 = last.planets[0].mean_magnitude
     check(5e3 < p1 < 5e4, f"planet 1 mean bearing load at 1412 N·m is {p1:.0f} N")
     check(last.planets[0].frame == 1 and last.sun.frame == 0, "frames PLANET_PIN / GLOBAL")
-    check(last.window.step_size == 5e-5, "step_size 5e-5 s (the presets')")
+    check(last.window.step_size == 1e-4, "step_size 1e-4 s (the presets')")
     wf = peer.got["bearing_load_waveform"][0][-1]
     check(len(wf.time_offset) == wf.window.step_count and len(wf.planets[0].x) == wf.window.step_count,
           f"waveform carries every step ({wf.window.step_count})")
