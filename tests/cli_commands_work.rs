@@ -199,8 +199,8 @@ fn simulate_writes_steps_and_summary_and_rejects_bad_flags() {
         .collect();
     assert_eq!(
         rows.len(),
-        200,
-        "default duration: to the profile's last point (10 ms at 5e-5 s)"
+        100,
+        "default duration: to the profile's last point (10 ms at 1e-4 s)"
     );
     for r in &rows {
         let (t, speed, torque) = (r[0], r[1], r[2]);

@@ -74,7 +74,7 @@ fn replay_of_a_simulate_bag_gives_the_same_windows_byte_identically_each_time() 
         let report = replay::replay(&sim, None, &cfg, &tables, &params, &out, |_| {}, |_| {})
             .expect("replays");
         assert_eq!(report.namespace, "/");
-        assert_eq!(report.operating_points, 1001);
+        assert_eq!(report.operating_points, 501);
         assert_eq!(report.error_sets, 1);
         assert!(report.rejected.is_empty(), "{:?}", report.rejected);
         assert_eq!(report.windows, 5);
