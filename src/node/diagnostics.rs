@@ -153,9 +153,178 @@ pub fn residual_status(name: &str, hardware_id: &str, last: Option<&msgs::LoadRe
     }
 }
 
+/// How often, at most, rejected inputs are reported on `/diagnostics` and `/rosout` beyond the
+/// regular 1 Hz publication: the first rejection after a quiet interval is reported at once,
+/// those that follow it within the interval are counted and reported together when it ends
+/// (as diagnostic_updater aggregates a status over its period).
+pub const REJECTION_REPORT_INTERVAL: std::time::Duration = std::time::Duration::from_secs(1);
+
+/// Rate limit of the rejection reports (see [`REJECTION_REPORT_INTERVAL`]), so that no input
+/// rate is amplified into a flood of `/diagnostics` and `/rosout` messages: at most one report
+/// per interval, whatever the rejection rate, and no rejection goes uncounted.
+#[derive(Debug, Clone)]
+pub struct RejectionLimiter {
+    interval: std::time::Duration,
+    /// When the last report went out.
+    last_report: Option<std::time::Instant>,
+    /// Rejections since then, not yet reported, per topic.
+    held: Vec<(&'static str, u64)>,
+    /// The newest of them.
+    last: Option<crate::twin::input::InputError>,
+}
+
+/// What a [`RejectionLimiter`] decided about one rejection, or a held batch.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RejectionReport {
+    /// Report this rejection now (the first after a quiet interval).
+    Now,
+    /// Counted; reported with the others when the interval ends.
+    Held,
+}
+
+/// The rejections held over one interval.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeldRejections {
+    /// Per topic, in order of first appearance.
+    pub counts: Vec<(&'static str, u64)>,
+    /// Over how long [s].
+    pub over: f64,
+    /// The newest one.
+    pub last: crate::twin::input::InputError,
+}
+
+impl HeldRejections {
+    /// Their total count.
+    pub fn total(&self) -> u64 {
+        self.counts.iter().map(|(_, n)| n).sum()
+    }
+
+    /// One `/rosout` line for all of them.
+    pub fn message(&self) -> String {
+        let per_topic: Vec<String> = self
+            .counts
+            .iter()
+            .map(|(t, n)| format!("{n} on `{t}`"))
+            .collect();
+        format!(
+            "gearbox_twin: {} more inputs rejected in {:.1} s ({}); reports are limited to one \
+             per {} s; the newest: {}",
+            self.total(),
+            self.over,
+            per_topic.join(", "),
+            REJECTION_REPORT_INTERVAL.as_secs_f64(),
+            self.last
+        )
+    }
+}
+
+impl Default for RejectionLimiter {
+    fn default() -> Self {
+        RejectionLimiter::new(REJECTION_REPORT_INTERVAL)
+    }
+}
+
+impl RejectionLimiter {
+    pub fn new(interval: std::time::Duration) -> Self {
+        RejectionLimiter {
+            interval,
+            last_report: None,
+            held: Vec::new(),
+            last: None,
+        }
+    }
+
+    /// A rejection `e` at `now`: report it now, or hold it for the end of the interval.
+    pub fn rejected(
+        &mut self,
+        e: &crate::twin::input::InputError,
+        now: std::time::Instant,
+    ) -> RejectionReport {
+        if self
+            .last_report
+            .is_none_or(|t| now.duration_since(t) >= self.interval)
+            && self.held.is_empty()
+        {
+            self.last_report = Some(now);
+            return RejectionReport::Now;
+        }
+        match self.held.iter_mut().find(|(t, _)| *t == e.topic) {
+            Some((_, n)) => *n += 1,
+            None => self.held.push((e.topic, 1)),
+        }
+        self.last = Some(e.clone());
+        RejectionReport::Held
+    }
+
+    /// The held rejections once the interval since the last report has passed (then that is
+    /// the last report), else `None`. Call it often (every loop of the twin).
+    pub fn due(&mut self, now: std::time::Instant) -> Option<HeldRejections> {
+        let since = now.duration_since(self.last_report?);
+        if self.held.is_empty() || since < self.interval {
+            return None;
+        }
+        self.last_report = Some(now);
+        Some(HeldRejections {
+            counts: std::mem::take(&mut self.held),
+            over: since.as_secs_f64(),
+            last: self.last.take()?,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn nan_speed() -> crate::twin::input::InputError {
+        crate::twin::input::InputError {
+            topic: "operating_point",
+            field: "input_speed".into(),
+            value: "NaN rad/s".into(),
+            range: "a finite value in [0, 1000] rad/s".into(),
+        }
+    }
+
+    #[test]
+    fn rejections_are_reported_at_most_once_per_interval_and_all_counted() {
+        use std::time::{Duration, Instant};
+        let mut l = RejectionLimiter::new(Duration::from_secs(1));
+        let t0 = Instant::now();
+        let ms = |k: u64| t0 + Duration::from_millis(k);
+        // A flood: one rejection every 0.1 ms for 3.5 s (35 000 rejections).
+        let (mut now, mut held, mut reported, mut batches) = (0u64, 0u64, 0u64, Vec::new());
+        for k in 0..35_000u64 {
+            let t = t0 + Duration::from_micros(100 * k);
+            match l.rejected(&nan_speed(), t) {
+                RejectionReport::Now => now += 1,
+                RejectionReport::Held => held += 1,
+            }
+            if let Some(b) = l.due(t) {
+                reported += b.total();
+                batches.push(b);
+            }
+        }
+        // Reports: the first at once, then one batch per second: 1 + 3 in 3.5 s.
+        assert_eq!((now, batches.len()), (1, 3), "{batches:?}");
+        // The rest of the interval comes out after it ends.
+        let b = l.due(ms(4_000)).expect("the last batch");
+        reported += b.total();
+        assert_eq!(reported, held);
+        assert_eq!(now + held, 35_000);
+        assert!(
+            b.message().contains("on `operating_point`"),
+            "{}",
+            b.message()
+        );
+        assert!(b.message().contains("`input_speed`"), "{}", b.message());
+        // Quiet for an interval: the next rejection is reported at once again.
+        assert_eq!(l.due(ms(6_000)), None);
+        assert_eq!(l.rejected(&nan_speed(), ms(6_000)), RejectionReport::Now);
+        // One more within the interval waits for its end, not longer.
+        assert_eq!(l.rejected(&nan_speed(), ms(6_500)), RejectionReport::Held);
+        assert_eq!(l.due(ms(6_999)), None);
+        assert_eq!(l.due(ms(7_000)).map(|b| b.total()), Some(1));
+    }
 
     fn residual(planet1: f64, ls1: f64) -> msgs::LoadResiduals {
         let b = |n: f64| msgs::BearingResidual {

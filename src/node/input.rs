@@ -17,6 +17,12 @@
 use ros2_client::{Context, Gid, MessageInfo, QosProfile, Subscription};
 use std::collections::BTreeSet;
 
+/// How many samples of one input topic the twin takes between two polls of its model: a
+/// window's worth at a 1 kHz input takes 10, the readers' keep-last depth is 100 each; a flood
+/// beyond this is left to the readers' depth (their oldest samples are dropped), never allowed
+/// to hold the model back.
+pub const MAX_TAKES_PER_POLL: usize = 256;
+
 /// A measurement input's pair of readers (see the module docs).
 pub struct InputReader<T> {
     reliable: Subscription<T>,

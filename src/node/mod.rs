@@ -11,7 +11,9 @@
 //!   (`<node>: qos`, WARN) while it exists ([`qos_mismatches`]);
 //! - out: `bearing_loads`, `critical_stress`, `residuals`, `status` (reliable, keep-last 10),
 //!   `bearing_load_waveform` (reliable, keep-last 10), `/diagnostics` (reliable, keep-last 10;
-//!   at 1 Hz and at once when an input is rejected);
+//!   at 1 Hz and at once when an input is rejected, at most once a second beyond that:
+//!   [`diagnostics::RejectionLimiter`]); each input topic is taken at most
+//!   [`input::MAX_TAKES_PER_POLL`] samples between two polls of the model;
 //! - `/rosout` logging, `/parameter_events`, the six parameter services ([`params`]: with our
 //!   descriptions, read-only flags and ranges), `/clock` (rosgraph_msgs/Clock, best-effort) under
 //!   `use_sim_time`, read by [`clock`] (ros2-client's own reader has the wrong type).
@@ -674,14 +676,24 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
             .map(|(ns, _)| ns)
             .unwrap_or("")
     );
-    // Each rejection goes to /diagnostics (and rosout) at once, before a later valid message
-    // of the same topic clears it from the inputs status.
-    let report = |l: &mut TwinLoop<'_>, engine: &Engine, now: i64, failures: &mut u64| {
-        if let Some(e) = engine.last_rejection() {
+    // A rejection goes to /diagnostics (and rosout) at once, before a later valid message
+    // of the same topic clears it from the inputs status, unless another was reported less
+    // than a second ago: then it is counted and reported with the others of that second
+    // (diagnostics::RejectionLimiter), so that no input rate floods the outputs.
+    let mut limiter = diagnostics::RejectionLimiter::default();
+    let report = |l: &mut TwinLoop<'_>,
+                  limiter: &mut diagnostics::RejectionLimiter,
+                  engine: &Engine,
+                  now: i64,
+                  failures: &mut u64| {
+        let Some(e) = engine.last_rejection() else {
+            return;
+        };
+        if limiter.rejected(e, Instant::now()) == diagnostics::RejectionReport::Now {
             twin_log!(logger, LogLevel::Warn, "{e}");
+            let status = engine.status(now);
+            publish_diagnostics(l, engine, &status, now, failures);
         }
-        let status = engine.status(now);
-        publish_diagnostics(l, engine, &status, now, failures);
     };
     while !l.stop.load(Ordering::SeqCst) {
         let now = l.clock.now(l.node);
@@ -731,12 +743,14 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
         // stamped on.
         let clock_started = now > 0;
         if clock_started {
-            loop {
+            // At most MAX_TAKES_PER_POLL per topic between two steps of the model, so
+            // that no input rate starves it (the readers' keep-last depth drops the excess).
+            for _ in 0..input::MAX_TAKES_PER_POLL {
                 match l.inputs.operating_point.take(l.context) {
                     Ok(Some((m, _))) => {
                         record(&mut l, |r| r.operating_point(now, &m));
                         if engine.push_operating_point(&m, now).is_err() {
-                            report(&mut l, &engine, now, &mut failures);
+                            report(&mut l, &mut limiter, &engine, now, &mut failures);
                         }
                     }
                     Ok(None) => break,
@@ -746,16 +760,18 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                             msgs::OperatingPoint::INFO.ros_name,
                             e,
                         ));
-                        report(&mut l, &engine, now, &mut failures);
+                        report(&mut l, &mut limiter, &engine, now, &mut failures);
                     }
                 }
             }
-            loop {
+            // At most MAX_TAKES_PER_POLL per topic between two steps of the model, so
+            // that no input rate starves it (the readers' keep-last depth drops the excess).
+            for _ in 0..input::MAX_TAKES_PER_POLL {
                 match l.inputs.errors.take() {
                     Ok(Some((m, _))) => {
                         record(&mut l, |r| r.errors(now, &m));
                         if engine.push_errors(&m).is_err() {
-                            report(&mut l, &engine, now, &mut failures);
+                            report(&mut l, &mut limiter, &engine, now, &mut failures);
                         }
                     }
                     Ok(None) => break,
@@ -765,11 +781,13 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                             msgs::ManufacturingErrors::INFO.ros_name,
                             e,
                         ));
-                        report(&mut l, &engine, now, &mut failures);
+                        report(&mut l, &mut limiter, &engine, now, &mut failures);
                     }
                 }
             }
-            loop {
+            // At most MAX_TAKES_PER_POLL per topic between two steps of the model, so
+            // that no input rate starves it (the readers' keep-last depth drops the excess).
+            for _ in 0..input::MAX_TAKES_PER_POLL {
                 match l.inputs.measured.take(l.context) {
                     Ok(Some((m, _))) => {
                         record(&mut l, |r| r.measured(now, &m));
@@ -780,7 +798,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                                 publish(&l.outputs.residuals, r, &mut failures);
                             }
                             Ok(None) => {}
-                            Err(_) => report(&mut l, &engine, now, &mut failures),
+                            Err(_) => report(&mut l, &mut limiter, &engine, now, &mut failures),
                         }
                     }
                     Ok(None) => break,
@@ -790,7 +808,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                             msgs::BearingLoads::INFO.ros_name,
                             e,
                         ));
-                        report(&mut l, &engine, now, &mut failures);
+                        report(&mut l, &mut limiter, &engine, now, &mut failures);
                     }
                 }
             }
@@ -808,6 +826,11 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
             record(&mut l, |r| r.operating_point(now, &op));
             let _ = engine.push_operating_point(&op, now);
             next_demo += Duration::from_secs_f64(demo::PERIOD);
+        }
+        if let Some(held) = limiter.due(Instant::now()) {
+            twin_log!(logger, LogLevel::Warn, "{}", held.message());
+            let status = engine.status(now);
+            publish_diagnostics(&mut l, &engine, &status, now, &mut failures);
         }
         // Step.
         let sleep = match engine.advance(now) {
@@ -866,7 +889,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                             range: format!("{} ({expected})", info.ros_name),
                         };
                         engine.reject(e);
-                        report(&mut l, &engine, now, &mut failures);
+                        report(&mut l, &mut limiter, &engine, now, &mut failures);
                     }
                 }
             }

@@ -9,7 +9,14 @@
 //! as `epoch + t`, where the epoch is the first operating point's stamp, so stamps are in
 //! model time and on the clock's time line. Input stamps must be on that time line: one more
 //! than [`MAX_STAMP_LEAD`] ahead of the clock is rejected (naming `header.stamp`), since the
-//! model would wait for it.
+//! model would wait for it. That holds for every input (operating points, error sets, measured
+//! loads), against the clock as the engine last saw it (`Engine::new`, `advance`,
+//! `push_operating_point`).
+//!
+//! Bounded state (docs/reliability.md): the operating-point track keeps 64 samples, error sets
+//! waiting for their stamps at most [`MAX_PENDING_ERRORS`] (a further one is rejected, naming
+//! the queue), measurements waiting for their window 200 (src/twin/residuals.rs). With the
+//! stamp lead bounded, nothing waits longer than [`MAX_STAMP_LEAD`] of clock time.
 //!
 //! Determinism: what the model computes depends only on the inputs' stamps, never on when
 //! they arrived. Model time 0 is the first operating point's stamp (the step grid and the
@@ -49,6 +56,11 @@ const NS: f64 = 1e9;
 /// early; a larger lead means the publisher stamps on another time line (wall clock against
 /// `use_sim_time`, or the reverse).
 pub const MAX_STAMP_LEAD: i64 = 2_000_000_000;
+/// How many accepted error sets may wait for their stamps at once: far more than a publisher
+/// that changes errors at 1 kHz with stamps on the clock ever has waiting (it has none: each
+/// applies at the next step), few enough that a flood of future-stamped sets holds a few
+/// hundred kB at most.
+pub const MAX_PENDING_ERRORS: usize = 64;
 /// Clock span over which the real-time factor is measured [ns].
 const RTF_SPAN: i64 = 500_000_000;
 
@@ -112,7 +124,15 @@ pub struct Counters {
     /// Steps that left a contact candidate out (`StepOutput::contact_incomplete`).
     pub incomplete_contact_steps: u64,
     pub windows: u64,
+    /// Every rejected input, of any topic (the sum of the three below and of rejections on
+    /// other grounds, e.g. another message type on an input topic).
     pub rejected_inputs: u64,
+    /// Rejected `operating_point` messages.
+    pub rejected_operating_points: u64,
+    /// Rejected `manufacturing_errors` messages.
+    pub rejected_error_sets: u64,
+    /// Rejected `measured/bearing_loads` messages.
+    pub rejected_measured: u64,
 }
 
 /// The twin engine: the real model plus pacing, inputs, windows and residuals.
@@ -141,8 +161,12 @@ pub struct Engine {
     window_step_time: (f64, f64),
     steps_per_window: usize,
     track: OperatingTrack,
-    /// Accepted error sets waiting for their stamp [ns of ROS time], in arrival order.
+    /// Accepted error sets waiting for their stamp [ns of ROS time], in stamp order (sets of
+    /// equal stamps in arrival order); at most [`MAX_PENDING_ERRORS`].
     pending_errors: VecDeque<(i64, ManufacturingErrors)>,
+    /// The pacing clock's time when the engine last saw it [ns]: the reference of the stamp
+    /// checks of error sets and measured loads, which carry no receipt time.
+    clock_seen: i64,
     pending_model: Option<ModelSettings>,
     errors_msg: msgs::ManufacturingErrors,
     aligner: ResidualAligner,
@@ -207,7 +231,8 @@ impl Engine {
             window_step_time: (0.0, 0.0),
             steps_per_window: spw,
             track: OperatingTrack::default(),
-            pending_errors: VecDeque::new(),
+            pending_errors: VecDeque::with_capacity(MAX_PENDING_ERRORS),
+            clock_seen: clock_now,
             pending_model: None,
             errors_msg: Default::default(),
             aligner: ResidualAligner::default(),
@@ -283,7 +308,18 @@ impl Engine {
     /// Records an input rejected before it reached the engine (e.g. undecodable).
     pub fn reject(&mut self, e: InputError) {
         self.counters.rejected_inputs += 1;
+        match e.topic {
+            "operating_point" => self.counters.rejected_operating_points += 1,
+            "manufacturing_errors" => self.counters.rejected_error_sets += 1,
+            "measured/bearing_loads" => self.counters.rejected_measured += 1,
+            _ => {}
+        }
         self.last_rejection = Some(e);
+    }
+
+    /// Error sets waiting for their stamps (at most [`MAX_PENDING_ERRORS`]).
+    pub fn pending_error_sets(&self) -> usize {
+        self.pending_errors.len()
     }
 
     /// Records a rejection; an accepted message clears the last rejection of its topic from
@@ -311,6 +347,7 @@ impl Engine {
         msg: &msgs::OperatingPoint,
         now: i64,
     ) -> Result<(), InputError> {
+        self.clock_seen = now;
         let stamp = msg.header.stamp.to_nanos();
         let r = input::validate_operating_point(msg, &self.settings.limits)
             .and_then(|()| input::check_stamp("operating_point", stamp, now, MAX_STAMP_LEAD));
@@ -325,14 +362,37 @@ impl Engine {
     }
 
     /// Takes an error set; it applies from the first internal step that ends after its
-    /// stamp (at the next step when the stamp is zero or already past).
+    /// stamp (at the next step when the stamp is zero or already past). Sets apply in stamp
+    /// order, so one stamped ahead never holds back a later one stamped before it. Rejected:
+    /// a stamp more than [`MAX_STAMP_LEAD`] ahead of the clock (as for an operating point;
+    /// stamp 0, e.g. a set given as parameters, applies at once), and a set that finds
+    /// [`MAX_PENDING_ERRORS`] sets already waiting.
     pub fn push_errors(&mut self, msg: &msgs::ManufacturingErrors) -> Result<(), InputError> {
-        let r = input::errors_from_msg(msg, self.planets, self.sun_teeth, self.ring_teeth);
-        let set = self.checked("manufacturing_errors", r)?;
-        // Unlike an operating point, a set is not checked against the clock here: it may be
-        // given as a parameter (stamp 0), and one stamped far ahead only waits.
-        self.pending_errors
-            .push_back((msg.header.stamp.to_nanos(), set));
+        const TOPIC: &str = "manufacturing_errors";
+        let stamp = msg.header.stamp.to_nanos();
+        let r = input::errors_from_msg(msg, self.planets, self.sun_teeth, self.ring_teeth)
+            .and_then(|set| {
+                input::check_stamp(TOPIC, stamp, self.clock_seen, MAX_STAMP_LEAD)?;
+                if self.pending_errors.len() >= MAX_PENDING_ERRORS {
+                    return Err(InputError {
+                        topic: TOPIC,
+                        field: "header.stamp".into(),
+                        value: format!(
+                            "{:.3} s, with {} sets already waiting for their stamps",
+                            stamp as f64 / NS,
+                            self.pending_errors.len()
+                        ),
+                        range: format!(
+                            "at most {MAX_PENDING_ERRORS} error sets waiting for their stamps \
+                             (stamp 0 or on the clock's time line applies at the next step)"
+                        ),
+                    });
+                }
+                Ok(set)
+            });
+        let set = self.checked(TOPIC, r)?;
+        let at = self.pending_errors.partition_point(|(s, _)| *s <= stamp);
+        self.pending_errors.insert(at, (stamp, set));
         Ok(())
     }
 
@@ -348,8 +408,11 @@ impl Engine {
         &mut self,
         msg: msgs::BearingLoads,
     ) -> Result<Option<msgs::LoadResiduals>, InputError> {
-        let r = input::validate_measured(&msg, self.planets);
-        self.checked("measured/bearing_loads", r)?;
+        const TOPIC: &str = "measured/bearing_loads";
+        let stamp = msg.header.stamp.to_nanos();
+        let r = input::validate_measured(&msg, self.planets)
+            .and_then(|()| input::check_stamp(TOPIC, stamp, self.clock_seen, MAX_STAMP_LEAD));
+        self.checked(TOPIC, r)?;
         Ok(self.aligner.add_measured(msg, &self.settings.residuals))
     }
 
@@ -364,6 +427,7 @@ impl Engine {
 
     /// Steps the model up to clock time `now` [ns], at most one window per call.
     pub fn advance(&mut self, now: i64) -> Progress {
+        self.clock_seen = now;
         if !self.started {
             if self.track.latest().is_none() {
                 return Progress::Idle;
@@ -563,6 +627,14 @@ impl Engine {
                 "no valid operating_point for {input_age:.3} s (input_timeout {} s): the model runs on the last one",
                 self.settings.input_timeout
             ));
+            // A skip in the same window is said too (the state can name only one).
+            if flags & W::FLAG_SKIPPED_AHEAD != 0 {
+                let (behind, steps) = self.last_skip.unwrap_or((0.0, 0));
+                notes.push(format!(
+                    "and fell {behind:.3} s behind the clock (max_lag {} s): skipped {steps} steps ahead",
+                    self.settings.max_lag
+                ));
+            }
             S::STATE_STALE
         } else if flags & W::FLAG_SKIPPED_AHEAD != 0 {
             let (behind, steps) = self.last_skip.unwrap_or((0.0, 0));
@@ -739,26 +811,53 @@ fn diagnostics(
             ),
         ],
     };
+    let counts = [
+        kv("rejected_inputs", c.rejected_inputs),
+        kv(
+            "rejected_inputs.operating_point",
+            c.rejected_operating_points,
+        ),
+        kv(
+            "rejected_inputs.manufacturing_errors",
+            c.rejected_error_sets,
+        ),
+        kv(
+            "rejected_inputs.measured/bearing_loads",
+            c.rejected_measured,
+        ),
+        kv("pending_error_sets", engine.pending_errors.len()),
+    ];
     let inputs = match &engine.last_rejection {
         Some(e) => D {
             level: D::WARN,
             name: format!("{name}: inputs"),
             message: e.to_string(),
             hardware_id: hardware_id.into(),
-            values: vec![
+            values: [
                 kv("topic", e.topic),
                 kv("field", &e.field),
                 kv("value", &e.value),
                 kv("valid_range", &e.range),
-                kv("rejected_inputs", c.rejected_inputs),
-            ],
+            ]
+            .into_iter()
+            .chain(counts)
+            .collect(),
         },
+        // The counts are since start: an input accepted after a rejection clears the
+        // rejection's WARN, never the count.
         None => D {
             level: D::OK,
             name: format!("{name}: inputs"),
-            message: "all inputs valid".into(),
+            message: if c.rejected_inputs == 0 {
+                "all inputs valid".into()
+            } else {
+                format!(
+                    "the latest inputs are valid ({} rejected since start)",
+                    c.rejected_inputs
+                )
+            },
             hardware_id: hardware_id.into(),
-            values: vec![kv("rejected_inputs", 0)],
+            values: counts.to_vec(),
         },
     };
     diagnostic_msgs::DiagnosticArray {
