@@ -837,20 +837,60 @@ pub(crate) fn scan_file(path: &Path, skip_corrupt: bool) -> Result<Scan, BagErro
     })
 }
 
+/// The largest uncompressed chunk accepted [bytes]: ours are 256 KiB (`BagOptions`), rosbag2's
+/// and the mcap writers' defaults are below 1 MiB; a larger declared size is damage.
+pub const MAX_CHUNK_BYTES: u64 = 256 << 20;
+
 /// Decompresses a chunk (checking its CRC) and takes its records; on any error nothing of the
 /// chunk is taken.
 fn read_chunk(body: &[u8], acc: &mut Accumulator) -> Result<(), String> {
-    let Record::Chunk { header, data } = mcap::parse_record(op::CHUNK, body)
+    let Record::Chunk { header, .. } = mcap::parse_record(op::CHUNK, body)
         .map_err(|e| format!("chunk record does not parse: {e}"))?
     else {
         return Err("chunk record does not parse".into());
     };
     let compression = header.compression.clone();
-    let reader = mcap::read::ChunkReader::new(header, &data)
-        .map_err(|e| format!("chunk ({compression}) cannot be read: {e}"))?;
+    // mcap's ChunkReader trusts every length inside a chunk and reserves it before reading: a
+    // damaged record length (found by fuzzing: 7.3e18 bytes) aborted the process instead of
+    // failing the chunk. The sans-io reader takes a record length limit: the chunk record is
+    // fed to it whole, and it decompresses the chunk (checking its CRC) within the limit.
+    if header.uncompressed_size > MAX_CHUNK_BYTES {
+        return Err(format!(
+            "chunk ({compression}) declares {} uncompressed bytes: valid is at most \
+             {MAX_CHUNK_BYTES}",
+            header.uncompressed_size
+        ));
+    }
+    let mut framed = Vec::with_capacity(9 + body.len());
+    framed.push(op::CHUNK);
+    framed.extend_from_slice(&(body.len() as u64).to_le_bytes());
+    framed.extend_from_slice(body);
+    let mut reader = mcap::sans_io::LinearReader::new_with_options(
+        mcap::sans_io::LinearReaderOptions::default()
+            .with_skip_start_magic(true)
+            .with_skip_end_magic(true)
+            .with_validate_chunk_crcs(true)
+            .with_record_length_limit(MAX_CHUNK_BYTES as usize),
+    );
+    let damaged = |e: mcap::McapError| format!("chunk ({compression}) content is damaged: {e}");
+    let mut input: &[u8] = &framed;
     let mut records = Vec::new();
-    for r in reader {
-        records.push(r.map_err(|e| format!("chunk ({compression}) content is damaged: {e}"))?);
+    while let Some(event) = reader.next_event() {
+        match event.map_err(damaged)? {
+            mcap::sans_io::LinearReadEvent::ReadRequest(need) => {
+                let n = need.min(input.len());
+                reader.insert(n).copy_from_slice(&input[..n]);
+                reader.notify_read(n);
+                input = &input[n..];
+            }
+            mcap::sans_io::LinearReadEvent::Record { data, opcode } => {
+                records.push(
+                    mcap::parse_record(opcode, data)
+                        .map_err(damaged)?
+                        .into_owned(),
+                );
+            }
+        }
     }
     let mut staged = Accumulator {
         schemas: acc.schemas.clone(),
