@@ -586,10 +586,7 @@ struct Stats {
 
 /// Fuzzes `t` from `seed` for `budget` executions or until `deadline`.
 fn fuzz_target(t: &Target, seed: u64, budget: u64, deadline: Option<Instant>) -> Stats {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("fuzz")
-        .join(t.name);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch(t.name);
     let mut pool = seeds(t.name);
     assert!(!pool.is_empty(), "{}: no seeds", t.name);
     let mut seen: BTreeMap<String, ()> = BTreeMap::new();
@@ -633,7 +630,22 @@ fn fuzz_target(t: &Target, seed: u64, budget: u64, deadline: Option<Instant>) ->
         }
     }
     s.outcomes = seen.len();
+    let _ = std::fs::remove_dir_all(&dir);
     s
+}
+
+/// A scratch directory for a target's input files: in memory (/dev/shm) where there is one,
+/// since writing the file is most of an execution's time on a disk.
+fn scratch(target: &str) -> PathBuf {
+    let shm = Path::new("/dev/shm");
+    let base = if shm.is_dir() {
+        shm.join(format!("gearbox-twin-fuzz-{}", std::process::id()))
+    } else {
+        Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzz")
+    };
+    let dir = base.join(target);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
 }
 
 fn quiet_panics<R>(f: impl FnOnce() -> R) -> R {
