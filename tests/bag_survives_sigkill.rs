@@ -2,9 +2,12 @@
 //! reader reads the file without summary up to the cut (reporting the bytes lost), and
 //! `recover` rewrites it into a finished bag that our reader, Foxglove's mcap and rosbags read.
 //!
-//! The recorder is this test binary run again as a child (`BAG_SIGKILL_CHILD=DIR`), writing
-//! OperatingPoint messages 1 ms of log time apart and printing each message's index once
-//! written. Bound: lost ≤ one chunk's messages (chunk_size / message record size + 1).
+//! The recorder is this test binary run again as a child (its ignored test
+//! `sigkill_child_records_until_killed`, run with `--ignored --exact` and
+//! `BAG_SIGKILL_CHILD=DIR`), writing OperatingPoint messages 1 ms of log time apart and
+//! printing each message's index once written. It is ignored so that it never counts as a
+//! passing test of its own. Bound: lost ≤ one chunk's messages (chunk_size / message record
+//! size + 1).
 
 mod bag_common;
 
@@ -31,10 +34,10 @@ fn message(i: u64) -> OperatingPoint {
 
 /// The child: records until killed.
 #[test]
+#[ignore = "the recorder child of sigkill_loses_at_most_the_open_chunk_and_recover_finishes_the_bag"]
 fn sigkill_child_records_until_killed() {
-    let Some(dir) = std::env::var_os("BAG_SIGKILL_CHILD") else {
-        return; // Only runs as the child of the test below.
-    };
+    let dir = std::env::var_os("BAG_SIGKILL_CHILD")
+        .expect("BAG_SIGKILL_CHILD=DIR: this runs only as the child of the test below");
     let options = BagOptions {
         chunk_size: CHUNK,
         chunk_duration_ns: 3_600_000_000_000,
@@ -62,6 +65,7 @@ fn sigkill_loses_at_most_the_open_chunk_and_recover_finishes_the_bag() {
     let dir = tmp.path().join("killed");
     let mut child = Command::new(std::env::current_exe().expect("test binary"))
         .args([
+            "--ignored",
             "--exact",
             "sigkill_child_records_until_killed",
             "--nocapture",

@@ -113,9 +113,11 @@ fn simulate_writes_steps_and_summary_and_rejects_bad_flags() {
     assert_eq!(summary["planet_bearing"].as_array().unwrap().len(), 4);
     assert_eq!(summary["tier"], "realtime");
 
-    // `--tier reference` runs the same case on the reference tier and says so. Reference: the
-    // real-time run above; the tiers' planet forces agree within 0.1% (tests/
-    // verify_real_time_tier_against_reference.rs), so 1% here.
+    // `--tier reference` runs the same case on the reference tier and says so. This checks the
+    // command, not the tier's accuracy: the reference tier must give a different (not the
+    // real-time tier's own) but comparable planet 1 mean, within 1% of the real-time run above.
+    // The tiers' agreement itself is tested against each other over a quarter revolution in
+    // tests/verify_real_time_tier_against_reference.rs (planet forces within 3%).
     let out_ref = dir.path().join("run_ref");
     let (ok, stdout, stderr) = run(&[
         "simulate",
@@ -138,6 +140,11 @@ fn simulate_writes_steps_and_summary_and_rejects_bad_flags() {
             .unwrap();
     assert_eq!(reference["tier"], "reference");
     let mean = |s: &serde_json::Value| s["planet_bearing"][0]["mean"].as_f64().unwrap();
+    assert_ne!(
+        mean(&reference),
+        mean(&summary),
+        "the reference tier ran, not the real-time tier again"
+    );
     assert!(
         (mean(&reference) / mean(&summary) - 1.0).abs() < 0.01,
         "planet 1 mean {} (reference) vs {} N (real-time)",

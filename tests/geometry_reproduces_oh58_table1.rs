@@ -1,8 +1,13 @@
 //! TEST GOAL: the derived gear geometry (generating rack and profile shifts computed from the
 //! configuration, DESIGN.md §3) reproduces the OH-58 data of the paper's Table 1, its profiles
 //! have the involute property, the fillets join the flanks smoothly, and the meshes are tight.
-//! References: Table 1 of the paper (diameters, 0.05 mm as the issue sets: the table lists
-//! them to 0.01 mm); involute geometry (normal tangent to the base circle); the meshes'
+//! References: Table 1 of the paper (the root diameters, which the generating tools cut, to
+//! 0.05 mm as the issue sets: the table lists them to 0.01 mm; the outer diameters of sun and
+//! planet and the ring's minor diameter are configuration inputs, blank dimensions, so they are
+//! checked against the configuration, not counted as reproduced); the base pitch of Table 1's
+//! operating modules and pressure angles, π·m_w·cos α_w of each mesh (their 1.5e-4 disagreement
+//! as the tolerance), and measured on the drawn profiles as the normal distance between two
+//! successive flanks; involute geometry (normal tangent to the base circle); the meshes'
 //! backlash measured on the drawn profiles, not from the formula that derived the shifts.
 
 mod common;
@@ -21,18 +26,17 @@ fn outline_radii(gear: &gearbox_twin::geometry::Gear) -> (f64, f64) {
 }
 
 #[test]
-fn every_table1_diameter_is_reproduced_within_0_05_mm() {
+fn every_generated_table1_diameter_is_reproduced_within_0_05_mm() {
     let set = gear_set(&four_planet());
     let tol = 0.05e-3;
-    let (sun_min, sun_max) = outline_radii(&set.sun);
-    let (planet_min, planet_max) = outline_radii(&set.planet);
-    let (ring_min, ring_max) = outline_radii(&set.ring);
+    let (sun_min, _) = outline_radii(&set.sun);
+    let (planet_min, _) = outline_radii(&set.planet);
+    let (_, ring_max) = outline_radii(&set.ring);
+    // The root diameters come out of simulating the tools (the sun-planet difference of the
+    // listed roots fixes x_s - x_p; each root itself, and the ring's, is generated).
     let cases = [
-        ("sun outer", 2.0 * sun_max, 84.07e-3),
         ("sun root", 2.0 * sun_min, 70.55e-3),
-        ("planet outer", 2.0 * planet_max, 105.0e-3),
         ("planet root", 2.0 * planet_min, 91.54e-3),
-        ("ring minor", 2.0 * ring_min, 271.8e-3),
         ("ring root", 2.0 * ring_max, 284.1e-3),
     ];
     for (name, got, table) in cases {
@@ -41,6 +45,29 @@ fn every_table1_diameter_is_reproduced_within_0_05_mm() {
             "{name}: {:.4} mm vs Table 1 {:.4} mm",
             got * 1e3,
             table * 1e3
+        );
+    }
+}
+
+#[test]
+fn blank_diameters_are_cut_where_the_configuration_puts_them() {
+    // Not a reproduction of Table 1 (these are the configuration's values, copied from it):
+    // the drawn outline's tips and the ring's minor circle lie where configured.
+    let cfg = four_planet();
+    let set = gear_set(&cfg);
+    let (_, sun_max) = outline_radii(&set.sun);
+    let (_, planet_max) = outline_radii(&set.planet);
+    let (ring_min, _) = outline_radii(&set.ring);
+    for (name, got, configured) in [
+        ("sun outer", 2.0 * sun_max, 84.07e-3),
+        ("planet outer", 2.0 * planet_max, 105.0e-3),
+        ("ring minor", 2.0 * ring_min, 271.8e-3),
+    ] {
+        assert!(
+            (got - configured).abs() < 1e-9,
+            "{name}: {:.6} mm drawn vs {:.6} mm configured",
+            got * 1e3,
+            configured * 1e3
         );
     }
 }
@@ -68,21 +95,93 @@ fn generating_rack_is_9_diametral_pitch_and_reference_diameters_are_round_inches
     );
 }
 
+/// The active flank's radial range [form circle, tip] (the ring's tip is its minor circle).
+fn flank_range(g: &gearbox_twin::geometry::Gear) -> (f64, f64) {
+    (
+        g.form_radius.min(g.tip_radius),
+        g.form_radius.max(g.tip_radius),
+    )
+}
+
+/// The normal distance between two successive same-hand flanks of the drawn profile (teeth 0
+/// and 1), measured from the point at radius `r0` of tooth 0's flank along that flank's normal,
+/// the normal found by finite differences of the drawn flank (not from the code's normals or
+/// radii); `None` when the normal leaves tooth 1's active flank.
+fn drawn_normal_pitch(g: &gearbox_twin::geometry::Gear, r0: f64) -> Option<f64> {
+    let flank = |tooth: usize, r: f64| {
+        let p = g.profile.involute_point(r);
+        let a = tooth as f64 * g.angular_pitch() + p.angle;
+        [r * a.cos(), r * a.sin()]
+    };
+    let p0 = flank(0, r0);
+    let h = 1e-7;
+    let (a, b) = (flank(0, r0 - h), flank(0, r0 + h));
+    let t = [b[0] - a[0], b[1] - a[1]];
+    let n = [-t[1] / t[0].hypot(t[1]), t[0] / t[0].hypot(t[1])];
+    // Tooth 1's flank crosses the normal line where the cross product changes sign.
+    let cross = |r: f64| {
+        let q = flank(1, r);
+        (q[0] - p0[0]) * n[1] - (q[1] - p0[1]) * n[0]
+    };
+    let (lo_r, hi_r) = flank_range(g);
+    let k = 400;
+    let rs: Vec<f64> = (0..=k)
+        .map(|i| lo_r + (hi_r - lo_r) * i as f64 / k as f64)
+        .collect();
+    let w = rs
+        .windows(2)
+        .find(|w| cross(w[0]).signum() != cross(w[1]).signum())?;
+    let (mut lo, mut hi) = (w[0], w[1]);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if cross(mid).signum() == cross(lo).signum() {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let q = flank(1, 0.5 * (lo + hi));
+    Some((q[0] - p0[0]).hypot(q[1] - p0[1]))
+}
+
 #[test]
-fn all_three_gears_have_the_same_base_pitch() {
+fn all_three_gears_have_table1s_base_pitch_on_the_drawn_profiles() {
     let set = gear_set(&four_planet());
-    let pitch = |g: &gearbox_twin::geometry::Gear| 2.0 * PI * g.base_radius / g.teeth as f64;
-    let p = pitch(&set.sun);
-    for g in [&set.planet, &set.ring] {
+    // Table 1: operating module and pressure angle of each mesh.
+    let sun_planet = PI * 2.868e-3 * 24.6f64.to_radians().cos();
+    let ring_planet = PI * 2.778e-3 * 20.19f64.to_radians().cos();
+    assert!((sun_planet - ring_planet).abs() < 2e-4 * sun_planet);
+    let table = 0.5 * (sun_planet + ring_planet);
+    assert!(
+        (set.base_pitch - table).abs() < 2e-4 * table,
+        "base pitch {} m vs Table 1 {table} m",
+        set.base_pitch
+    );
+    for g in [&set.sun, &set.planet, &set.ring] {
+        let (a, b) = flank_range(g);
+        let mut measured = 0;
+        for i in 0..10 {
+            let r0 = a + (0.05 + 0.1 * i as f64) * (b - a);
+            let Some(pitch) = drawn_normal_pitch(g, r0) else {
+                continue;
+            };
+            assert!(
+                (pitch - table).abs() < 2e-4 * table,
+                "{} at r = {:.3} mm: drawn normal pitch {:.6} mm vs Table 1 {:.6} mm",
+                g.name,
+                r0 * 1e3,
+                pitch * 1e3,
+                table * 1e3
+            );
+            measured += 1;
+        }
+        // The active flank is longer than a base pitch: several points have both ends on it.
         assert!(
-            (pitch(g) - p).abs() < 1e-12 * p,
-            "{}: {} vs {}",
-            g.name,
-            pitch(g),
-            p
+            measured >= 3,
+            "{}: only {measured} pitches measured",
+            g.name
         );
     }
-    assert!((set.base_pitch - p).abs() < 1e-12);
 }
 
 #[test]

@@ -9,7 +9,13 @@
 //! the module); the 4-planet preset (0°, 91.43°, 180°, 271.43°) is reported as not equally
 //! spaced, and, its planets being diametrically opposed pairs, keeps the classes with every
 //! translational pair split (4 + 10 + 3 frequencies of multiplicity 1). The CLI prints the same analysis as a table and as JSON. References: the model's
-//! own parameter sources (equality, the same code path), Lin & Parker 1999 for the structure.
+//! own parameter sources (equality, the same code path), Lin & Parker 1999 for the structure,
+//! and, for the frequencies themselves (not only finite and positive): in a planet mode the
+//! sun, ring and carrier stand still (Lin & Parker), so its frequencies are those of one planet
+//! between a held sun and a held ring: the 3×3 eigenproblem written out here from Lin &
+//! Parker's mesh deflections (δ_s = −ζ sin α_s − η cos α_s + u, δ_r = ζ sin α_r − η cos α_r − u,
+//! bearing k_p on ζ and η, u = r_b θ), with the analysis' own stiffnesses, masses and angles as
+//! inputs; tolerance 1e-6 relative on each of the 4-planet preset's 3 planet-mode frequencies.
 
 mod common;
 
@@ -83,6 +89,53 @@ fn the_presets_modes_use_the_models_parameters_and_are_positive_and_finite() {
             assert_eq!(count(ModeClass::Translational, 1), 8);
             assert_eq!(count(ModeClass::Planet, 1), 3);
         }
+    }
+}
+
+#[test]
+fn planet_mode_frequencies_are_those_of_one_planet_between_held_sun_and_ring() {
+    use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+    let cfg = four_planet();
+    let set = gear_set(&cfg);
+    let (tables, _) =
+        cache::load_or_compute(&cfg, &set, Path::new(env!("CARGO_TARGET_TMPDIR"))).unwrap();
+    let a = modes::run(&cfg, Some(&tables)).unwrap();
+    let p = &a.parameters;
+    let Hold::Spring(kp) = p.planet.translational else {
+        panic!("planet bearing: {:?}", p.planet.translational)
+    };
+    let m = p.planet.mass.expect("planet mass");
+    let j = p.planet.polar_moment_of_inertia.expect("planet inertia");
+    let rb = p.planet.radius;
+    let (sa, ca) = (p.sun_pressure_angle.sin(), p.sun_pressure_angle.cos());
+    let (sr, cr) = (p.ring_pressure_angle.sin(), p.ring_pressure_angle.cos());
+    let gs = Vector3::new(-sa, -ca, 1.0);
+    let gr = Vector3::new(sr, -cr, -1.0);
+    let k = Matrix3::from_diagonal(&Vector3::new(kp, kp, 0.0))
+        + p.sun_planet_stiffness * gs * gs.transpose()
+        + p.ring_planet_stiffness * gr * gr.transpose();
+    // M^(-1/2) K M^(-1/2), M = diag(m, m, J / rb²).
+    let s = Vector3::new(1.0 / m.sqrt(), 1.0 / m.sqrt(), rb / j.sqrt());
+    let d = Matrix3::from_diagonal(&s);
+    let mut expected: Vec<f64> = SymmetricEigen::new(d * k * d)
+        .eigenvalues
+        .iter()
+        .map(|l| l.sqrt() / (2.0 * std::f64::consts::PI))
+        .collect();
+    expected.sort_by(f64::total_cmp);
+    let mut planet: Vec<f64> = a
+        .groups
+        .iter()
+        .filter(|g| g.class == ModeClass::Planet)
+        .map(|g| g.frequency_hz)
+        .collect();
+    planet.sort_by(f64::total_cmp);
+    assert_eq!(planet.len(), 3, "{planet:?}");
+    for (got, want) in planet.iter().zip(&expected) {
+        assert!(
+            (got / want - 1.0).abs() < 1e-6,
+            "planet modes {planet:?} Hz vs one planet between held sun and ring {expected:?} Hz"
+        );
     }
 }
 

@@ -76,17 +76,30 @@ fn gaps_agree_with_the_drawn_outlines_under_backlash_and_rotation() {
         let mate_gear = if ring { &set.ring } else { &set.sun };
         let mate = placed_outline(mate_gear, pose.a_centre, pose.a_angle, 400);
         let planet = placed_outline(&set.planet, pose.b_centre, pose.b_angle, 400);
-        for p in &pairs(&set, ring, &pose) {
+        let found = pairs(&set, ring, &pose);
+        // Count guard: both flanks of this mesh are compared (the loop cannot pass empty).
+        assert!(
+            found.iter().any(|p| p.side == Side::Drive)
+                && found.iter().any(|p| p.side == Side::Coast),
+            "ring={ring}: drive and coast pairs expected, found {found:?}"
+        );
+        for p in &found {
             // The outline distance near the analytic contact point.
             let near = |q: &[f64; 2]| (q[0] - p.point[0]).hypot(q[1] - p.point[1]) < 1.0e-3;
             let edges = edges_where(&mate, |q| {
                 (q[0] - p.point[0]).hypot(q[1] - p.point[1]) < 2.0e-3
             });
-            let drawn = planet
+            let drawn: Vec<f64> = planet
                 .iter()
                 .filter(|q| near(q))
                 .map(|q| signed_distance(*q, &edges, !ring))
-                .fold(f64::INFINITY, f64::min);
+                .collect();
+            assert!(
+                !drawn.is_empty() && !edges.is_empty(),
+                "ring={ring}: no drawn outline near the contact point {:?}",
+                p.point
+            );
+            let drawn = drawn.into_iter().fold(f64::INFINITY, f64::min);
             assert!(
                 (drawn - p.gap).abs() < 0.5e-6,
                 "ring={ring} {:?} pair {}/{}: analytic {:e} m, drawn {drawn:e} m",
@@ -153,6 +166,11 @@ fn gradient_matches_finite_differences_of_the_exact_gap() {
     for ring in [false, true] {
         let base = pose(&set, ring, 0.17 * set.sun.angular_pitch());
         let reference = pairs(&set, ring, &base);
+        assert!(
+            reference.iter().any(|p| p.side == Side::Drive)
+                && reference.iter().any(|p| p.side == Side::Coast),
+            "ring={ring}: both flanks' gradients are checked: {reference:?}"
+        );
         for p in &reference {
             let gap_at = |q: &MeshPose| {
                 pairs(&set, ring, q)
@@ -215,7 +233,16 @@ fn thickness_error_moves_the_flank_along_the_line_of_action() {
     assert_eq!(thick.len(), nominal.len());
     assert!(!thick.is_empty());
     let expected = set.planet.base_radius * 25e-6 / (2.0 * set.planet.reference_radius);
+    assert!(
+        thick.iter().any(|p| p.side == Side::Drive) && thick.iter().any(|p| p.side == Side::Coast),
+        "both flanks move: {thick:?}"
+    );
     for (n, t) in nominal.iter().zip(&thick) {
+        // The same pair, nominal and thick.
+        assert_eq!(
+            (n.side, n.a_tooth, n.b_tooth),
+            (t.side, t.a_tooth, t.b_tooth)
+        );
         assert!((n.gap - t.gap - expected).abs() < 1e-12, "{n:?} vs {t:?}");
     }
 }

@@ -36,7 +36,30 @@ fn real_time_tier_matches_the_reference_tier() {
     )
     .unwrap();
     assert_eq!(v.cases.len(), 3);
-    for c in v.comparisons.iter().filter(|c| c.source == Source::Tier) {
+    // Count guard: one tier comparison per case, each with every quantity the tolerances
+    // name (sun, carrier, 4 planets, the sun's max and min critical stress), so that the loop below cannot pass on nothing.
+    let tier: Vec<_> = v
+        .comparisons
+        .iter()
+        .filter(|c| c.source == Source::Tier)
+        .collect();
+    assert_eq!(tier.len(), 3, "one tier comparison per case");
+    for c in &tier {
+        let has = |q: &str| c.differences.iter().any(|d| d.quantity == q);
+        for q in [
+            "sun bearing",
+            "carrier bearing",
+            "planet 1 bearing",
+            "planet 2 bearing",
+            "planet 3 bearing",
+            "planet 4 bearing",
+            "sun max critical stress",
+            "sun min critical stress",
+        ] {
+            assert!(has(q), "{}: no `{q}` compared", c.case);
+        }
+    }
+    for c in tier {
         let planet = c
             .differences
             .iter()
