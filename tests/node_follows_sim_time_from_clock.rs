@@ -3,9 +3,13 @@
 //! publishes `/clock` from 1000 s at half the wall rate and an operating point; the node's
 //! bearing_loads windows are stamped on that time line (about 1000 s, while the wall clock says
 //! ~1.7e9 s), never ahead of the latest published clock, and model time advances with it
-//! (within 0.3 s over ≥ 1 s of clock, i.e. at ~half the wall rate; max_lag 0.1 s bounds how far
-//! the model may fall behind). When `/clock` stops, the model stops (no window for 2 s while the
-//! operating point keeps coming); when it resumes, windows resume on the clock.
+//! (within 0.6 s over 1.5 s of clock; following the wall clock instead, at twice the rate,
+//! would be 1.5 s off; max_lag 0.1 s bounds how far the model may fall behind before it skips
+//! ahead). When `/clock` stops, the model stops: once the windows in flight have drained (no
+//! window for 1 s of ticks, however long a loaded machine takes to get there), no window for
+//! 2 s more while the operating point keeps coming; when it resumes, windows resume on the
+//! clock. Deadlines are generous (they only bound a hung node; the suite must pass beside two
+//! CPU hogs).
 //! Inside scripts/isolated (scripts/test), domain 25.
 
 mod common;
@@ -39,7 +43,7 @@ fn model_time_follows_clock_and_stops_when_clock_stops() {
     let params = dir.path().join("params.yaml");
     std::fs::write(
         &params,
-        "/**:\n  ros__parameters:\n    use_sim_time: true\n    input_timeout: 60.0\n",
+        "/**:\n  ros__parameters:\n    use_sim_time: true\n    input_timeout: 60.0\n    max_lag: 0.1\n",
     )
     .unwrap();
     let _node = common::Terminated(
@@ -120,11 +124,11 @@ fn model_time_follows_clock_and_stops_when_clock_stops() {
     };
 
     // Running: wait for windows (discovery, FE tables), then watch ≥ 1 s of /clock.
-    let deadline = Instant::now() + Duration::from_secs(60);
+    let deadline = Instant::now() + Duration::from_secs(180);
     while seen.is_empty() && Instant::now() < deadline {
         tick(&mut clock, true, &mut seen);
     }
-    assert!(!seen.is_empty(), "no bearing_loads window within 60 s");
+    assert!(!seen.is_empty(), "no bearing_loads window within 180 s");
     let first = seen.len() - 1;
     let clock_at_first = clock;
     while clock < clock_at_first + 1_500_000_000 {
@@ -145,21 +149,29 @@ fn model_time_follows_clock_and_stops_when_clock_stops() {
     }
     let last = *seen.last().unwrap();
     assert!(
-        clock - last.end < 600_000_000,
+        clock - last.end < 1_000_000_000,
         "model at {} ns, /clock at {clock} ns",
         last.end
     );
     let model_advance = last.end - seen[first].end;
     let clock_advance = last.clock - seen[first].clock;
     assert!(
-        (model_advance - clock_advance).abs() < 300_000_000,
+        (model_advance - clock_advance).abs() < 600_000_000,
         "model time advanced {model_advance} ns while /clock advanced {clock_advance} ns"
     );
 
     // /clock stops (the operating point keeps coming): after draining, no more windows.
     let frozen = clock;
-    for _ in 0..100 {
+    let deadline = Instant::now() + Duration::from_secs(60);
+    let mut quiet = 0;
+    while quiet < 100 {
+        let before = seen.len();
         tick(&mut clock, false, &mut seen);
+        quiet = if seen.len() == before { quiet + 1 } else { 0 };
+        assert!(
+            Instant::now() < deadline,
+            "windows kept coming after /clock stopped"
+        );
     }
     let drained = seen.len();
     for _ in 0..200 {
@@ -174,7 +186,7 @@ fn model_time_follows_clock_and_stops_when_clock_stops() {
     assert!(seen.iter().all(|w| w.end <= frozen));
 
     // /clock resumes: so does the model, on the clock.
-    let deadline = Instant::now() + Duration::from_secs(20);
+    let deadline = Instant::now() + Duration::from_secs(60);
     while seen.len() < drained + 5 && Instant::now() < deadline {
         tick(&mut clock, true, &mut seen);
     }

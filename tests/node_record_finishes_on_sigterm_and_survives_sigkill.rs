@@ -7,7 +7,9 @@
 //! References: the node's own publish rates (100 Hz windows: the three window topics and the
 //! status have the same count, ±1 for the window in flight at the signal); the recorder's
 //! flush period (0.5 s, src/node/recording.rs) and chunk duration (1 s of log time) bound the
-//! loss after SIGKILL to the last ≤ 1 s: at least 100 windows of the ≥ 3 s run survive.
+//! loss after SIGKILL to the last ≤ 1 s: the node is signalled once its unfinished bag reads
+//! back 150 windows (polled, not after a fixed sleep, so a node slowed by a loaded machine is
+//! given the time it needs), and at least 100 windows survive.
 //! Inside scripts/isolated (scripts/test), domains 27 and 28.
 
 mod bag_common;
@@ -37,7 +39,10 @@ fn start(dir: &Path, domain: &str) -> Child {
         .unwrap()
 }
 
-/// Waits until the bag's MCAP file holds `bytes`, at most 60 s.
+/// Generous deadlines: they only bound a hung node (two CPU hogs may slow it severalfold).
+const DEADLINE: Duration = Duration::from_secs(180);
+
+/// Waits until the bag's MCAP file holds `bytes`.
 fn wait_for_bytes(dir: &Path, bytes: u64) {
     let file = dir.join(format!(
         "{}_0.mcap",
@@ -45,11 +50,24 @@ fn wait_for_bytes(dir: &Path, bytes: u64) {
     ));
     let t = Instant::now();
     while std::fs::metadata(&file).map(|m| m.len()).unwrap_or(0) < bytes {
-        assert!(
-            t.elapsed() < Duration::from_secs(60),
-            "the node never recorded"
-        );
+        assert!(t.elapsed() < DEADLINE, "the node never recorded");
         std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+/// Waits until the (unfinished) bag in `dir` reads back at least `n` bearing_loads windows.
+fn wait_for_windows(dir: &Path, n: usize) {
+    let t = Instant::now();
+    loop {
+        let read = BagReader::open(dir)
+            .ok()
+            .and_then(|r| r.decode_topic::<BearingLoads>("/bearing_loads").ok())
+            .map_or(0, |w| w.len());
+        if read >= n {
+            return;
+        }
+        assert!(t.elapsed() < DEADLINE, "only {read} windows recorded");
+        std::thread::sleep(Duration::from_millis(500));
     }
 }
 
@@ -65,9 +83,7 @@ fn sigterm_finishes_the_bag_and_sigkill_loses_at_most_the_last_chunk() {
     // SIGTERM: a finished bag.
     let finished = tmp.path().join("finished");
     let node = start(&finished, "27");
-    wait_for_bytes(&finished, 200_000);
-    // 3 s at real time: ~300 windows (100 Hz) after the first 200 kB.
-    std::thread::sleep(Duration::from_secs(3));
+    wait_for_windows(&finished, 150);
     // SAFETY: kill(2) on our own child's pid.
     unsafe { libc::kill(node.id() as i32, libc::SIGTERM) };
     let out = node.wait_with_output().unwrap();
@@ -160,9 +176,7 @@ fn sigterm_finishes_the_bag_and_sigkill_loses_at_most_the_last_chunk() {
     // SIGKILL: the file has no summary; what was flushed is read and recovered.
     let killed = tmp.path().join("killed");
     let mut node = start(&killed, "28");
-    wait_for_bytes(&killed, 200_000);
-    // 3 s at real time: ~300 windows (100 Hz) after the first 200 kB.
-    std::thread::sleep(Duration::from_secs(3));
+    wait_for_windows(&killed, 150);
     node.kill().unwrap();
     let _ = node.wait();
     let r = BagReader::open(&killed).unwrap();
@@ -228,20 +242,43 @@ fn a_failing_write_stops_the_recording_not_the_twin() {
             Ok(())
         });
     }
-    let node = cmd.spawn().unwrap();
+    let mut node = cmd.spawn().unwrap();
     wait_for_bytes(&dir, 200_000);
-    // Well past the limit: about 3 s of 100 Hz windows.
-    std::thread::sleep(Duration::from_secs(4));
-    let mut node = node;
+    // Until the node says the recording stopped (polled, no fixed sleep), then a while longer.
+    let stderr_pipe = node.stderr.take().unwrap();
+    let text = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
+    let reader = {
+        let text = std::sync::Arc::clone(&text);
+        std::thread::spawn(move || {
+            use std::io::BufRead;
+            for line in std::io::BufReader::new(stderr_pipe).lines() {
+                let Ok(line) = line else { break };
+                let mut t = text.lock().unwrap();
+                t.push_str(&line);
+                t.push('\n');
+            }
+        })
+    };
+    let t = Instant::now();
+    while !text.lock().unwrap().contains("stopped") {
+        assert!(
+            t.elapsed() < DEADLINE,
+            "no failure reported: {}",
+            text.lock().unwrap()
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    std::thread::sleep(Duration::from_secs(1));
     assert!(
         node.try_wait().unwrap().is_none(),
         "the node must keep running after the recording failed"
     );
     // SAFETY: kill(2) on our own child's pid.
     unsafe { libc::kill(node.id() as i32, libc::SIGTERM) };
-    let out = node.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{stderr}");
+    let status = node.wait().unwrap();
+    reader.join().unwrap();
+    let stderr = text.lock().unwrap().clone();
+    assert!(status.success(), "{stderr}");
     assert!(
         stderr.contains("recording to") && stderr.contains("stopped"),
         "the failure is reported: {stderr}"

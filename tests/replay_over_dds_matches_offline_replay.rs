@@ -10,6 +10,10 @@
 //! floating point may legitimately reorder), and the node computed at least all but the last
 //! two of the offline windows, with the same flags. The node's bag is decoded by the independent readers to our
 //! values (bag_common: Python mcap + mcap-ros2-support and rosbags, exact).
+//! Under load (two CPU hogs beside the suite) the node may fall behind `/clock`: it runs with
+//! `max_lag` 10 s (the parameter's maximum), so it computes every window late instead of
+//! skipping ahead, and it is stopped only once it has gone idle (its CPU time stops growing)
+//! after `play` ended, not after a fixed sleep.
 //! Inside scripts/isolated (scripts/test), domain 26.
 
 mod bag_common;
@@ -102,6 +106,41 @@ fn stress_close(a: &CriticalStress, b: &CriticalStress) -> bool {
         && a.planets.iter().zip(&b.planets).all(|(x, y)| g(x, y))
 }
 
+/// User + system CPU time of process `pid` [clock ticks] (/proc/PID/stat fields 14 and 15).
+fn cpu_ticks(pid: u32) -> u64 {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
+    let after = stat.rsplit_once(')').map(|(_, s)| s).unwrap_or("");
+    let f: Vec<u64> = after
+        .split_whitespace()
+        .map(|x| x.parse().unwrap_or(0))
+        .collect();
+    f.get(11).copied().unwrap_or(0) + f.get(12).copied().unwrap_or(0)
+}
+
+/// Waits (up to 120 s) until the node has caught up with the last `/clock`: its CPU time grew
+/// by less than a tenth of the wall time over two successive half seconds (a node computing
+/// windows uses most of a core; an idle one polls its inputs).
+fn wait_until_idle(pid: u32) {
+    let hz = 100.0; // USER_HZ on Linux
+    let started = Instant::now();
+    let mut quiet = 0;
+    let mut last = cpu_ticks(pid);
+    while quiet < 2 {
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "the node did not go idle after play"
+        );
+        std::thread::sleep(Duration::from_millis(500));
+        let now = cpu_ticks(pid);
+        quiet = if ((now - last) as f64 / hz) < 0.05 {
+            quiet + 1
+        } else {
+            0
+        };
+        last = now;
+    }
+}
+
 #[test]
 fn a_bag_played_into_a_live_node_gives_the_offline_replay_predictions() {
     common::require_isolated();
@@ -143,7 +182,7 @@ fn a_bag_played_into_a_live_node_gives_the_offline_replay_predictions() {
     let params_file = tmp.path().join("params.yaml");
     std::fs::write(
         &params_file,
-        "/**:\n  ros__parameters:\n    use_sim_time: true\n",
+        "/**:\n  ros__parameters:\n    use_sim_time: true\n    max_lag: 10.0\n",
     )
     .unwrap();
     let recorded = tmp.path().join("live");
@@ -175,7 +214,7 @@ fn a_bag_played_into_a_live_node_gives_the_offline_replay_predictions() {
         "{play_out}"
     );
     assert!(!play_out.contains("no subscriber"), "{play_out}");
-    std::thread::sleep(Duration::from_millis(500));
+    wait_until_idle(node.0.id());
     // SIGINT: the node finishes its bag and exits 0.
     // SAFETY: kill(2) on our own child's pid.
     unsafe { libc::kill(node.0.id() as i32, libc::SIGINT) };

@@ -218,6 +218,32 @@ impl HeldRejections {
     }
 }
 
+/// Turns the engine's `<name>: inputs` status into the report of `held`: WARN, the newest
+/// held rejection's message (field, value, valid range) with how many were held, its topic,
+/// field, value and range as values, the engine's counts kept.
+pub fn show_held(status: &mut D, held: &HeldRejections) {
+    let e = &held.last;
+    status.level = D::WARN;
+    status.message = format!(
+        "{e} ({} rejected in the last {:.1} s, reported together)",
+        held.total(),
+        held.over
+    );
+    let counts: Vec<KeyValue> = status
+        .values
+        .drain(..)
+        .filter(|kv| kv.key.starts_with("rejected_inputs") || kv.key == "pending_error_sets")
+        .collect();
+    status.values = vec![
+        kv("topic", e.topic),
+        kv("field", &e.field),
+        kv("value", &e.value),
+        kv("valid_range", &e.range),
+        kv("rejected_in_interval", held.total()),
+    ];
+    status.values.extend(counts);
+}
+
 impl Default for RejectionLimiter {
     fn default() -> Self {
         RejectionLimiter::new(REJECTION_REPORT_INTERVAL)
@@ -324,6 +350,41 @@ mod tests {
         assert_eq!(l.rejected(&nan_speed(), ms(6_500)), RejectionReport::Held);
         assert_eq!(l.due(ms(6_999)), None);
         assert_eq!(l.due(ms(7_000)).map(|b| b.total()), Some(1));
+    }
+
+    #[test]
+    fn a_held_rejection_is_shown_with_its_field_and_range_and_the_counts_stay() {
+        let mut s = D {
+            level: D::OK,
+            name: "/t: inputs".into(),
+            message: "the latest inputs are valid (9 rejected since start)".into(),
+            hardware_id: "hw".into(),
+            values: vec![kv("rejected_inputs", 9), kv("pending_error_sets", 0)],
+        };
+        let held = HeldRejections {
+            counts: vec![("operating_point", 8)],
+            over: 1.0,
+            last: nan_speed(),
+        };
+        show_held(&mut s, &held);
+        assert_eq!(s.level, D::WARN);
+        assert!(
+            s.message.contains("`input_speed`")
+                && s.message
+                    .contains("valid range is a finite value in [0, 1000] rad/s")
+                && s.message.contains("8 rejected in the last 1.0 s"),
+            "{}",
+            s.message
+        );
+        let v = |k: &str| {
+            s.values
+                .iter()
+                .find(|kv| kv.key == k)
+                .map(|kv| kv.value.clone())
+        };
+        assert_eq!(v("rejected_inputs").as_deref(), Some("9"));
+        assert_eq!(v("field").as_deref(), Some("input_speed"));
+        assert_eq!(v("rejected_in_interval").as_deref(), Some("8"));
     }
 
     fn residual(planet1: f64, ls1: f64) -> msgs::LoadResiduals {

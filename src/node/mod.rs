@@ -584,8 +584,28 @@ fn publish_diagnostics(
     now: i64,
     failures: &mut u64,
 ) {
+    publish_diagnostics_with(l, engine, status, now, failures, None);
+}
+
+/// [`publish_diagnostics`], with the rejections held by the rate limit (if any) as the
+/// `<name>: inputs` status: a WARN naming the newest one's field and range, even when a valid
+/// input has cleared it from the engine since.
+fn publish_diagnostics_with(
+    l: &mut TwinLoop<'_>,
+    engine: &Engine,
+    status: &msgs::TwinStatus,
+    now: i64,
+    failures: &mut u64,
+    held: Option<&diagnostics::HeldRejections>,
+) {
     let (name, hw) = (l.name.as_str(), l.hardware_id.as_str());
     let mut d = engine.diagnostics(status, name, hw);
+    if let Some(held) = held {
+        let inputs = format!("{name}: inputs");
+        for s in d.status.iter_mut().filter(|s| s.name == inputs) {
+            diagnostics::show_held(s, held);
+        }
+    }
     d.status.extend(l.recording.status(name, hw));
     d.status.push(diagnostics::qos_status(name, hw, &l.qos));
     d.status.push(diagnostics::residual_status(
@@ -830,7 +850,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
         if let Some(held) = limiter.due(Instant::now()) {
             twin_log!(logger, LogLevel::Warn, "{}", held.message());
             let status = engine.status(now);
-            publish_diagnostics(&mut l, &engine, &status, now, &mut failures);
+            publish_diagnostics_with(&mut l, &engine, &status, now, &mut failures, Some(&held));
         }
         // Step.
         let sleep = match engine.advance(now) {
