@@ -127,19 +127,26 @@ pub enum InputMode {
     Interpolate,
 }
 
-/// The accepted operating points, newest last (a short history for interpolation).
+/// The accepted operating points, newest last: every sample the model may still need (those
+/// whose successor is not yet behind model time, [`OperatingTrack::prune_before`]), at most
+/// [`MAX_TRACK_LEN`].
 #[derive(Debug, Clone)]
 pub struct OperatingTrack {
     samples: std::collections::VecDeque<OperatingSample>,
 }
 
-/// How many accepted samples the track keeps for interpolation.
-const TRACK_LEN: usize = 64;
+/// How many accepted samples the track keeps at most: 16 s of a 1 kHz input (the stamp lead,
+/// 2 s, plus the largest `max_lag`, 10 s, is all a model behind its clock can still need), in
+/// 512 kB. Kept by model time, not by count, so that a model that lags behind its clock takes
+/// the same samples as a replay that does not (it once kept 64, 0.32 s of the demo's 200 Hz,
+/// and a node lagging more than that held the oldest kept one instead: a loaded machine made
+/// a live run differ from its replay).
+pub const MAX_TRACK_LEN: usize = 16_384;
 
 impl Default for OperatingTrack {
     fn default() -> Self {
         OperatingTrack {
-            samples: std::collections::VecDeque::with_capacity(TRACK_LEN),
+            samples: std::collections::VecDeque::with_capacity(256),
         }
     }
 }
@@ -151,10 +158,29 @@ impl OperatingTrack {
         if self.samples.back().is_some_and(|b| sample.stamp < b.stamp) {
             self.samples.clear();
         }
-        if self.samples.len() == TRACK_LEN {
+        if self.samples.len() == MAX_TRACK_LEN {
             self.samples.pop_front();
         }
         self.samples.push_back(sample);
+    }
+
+    /// Drops the samples that no time at or after `t` [ns] needs: those followed by a sample
+    /// stamped at or before `t` (hold and interpolation at any t' ≥ t use the last sample
+    /// stamped at or before t' and the next one).
+    pub fn prune_before(&mut self, t: i64) {
+        while self.samples.len() >= 2 && self.samples[1].stamp <= t {
+            self.samples.pop_front();
+        }
+    }
+
+    /// How many samples are kept.
+    pub fn len(&self) -> usize {
+        self.samples.len()
+    }
+
+    /// Whether no sample is kept.
+    pub fn is_empty(&self) -> bool {
+        self.samples.is_empty()
     }
 
     /// The oldest sample kept.
@@ -460,6 +486,34 @@ mod tests {
         // A stamp that goes back restarts the history.
         t.push(sample(100, 5.0));
         assert_eq!(t.at(1_500, InputMode::Interpolate), Some((5.0, 10.0)));
+    }
+
+    #[test]
+    fn the_track_keeps_what_a_lagging_model_still_needs_and_drops_the_rest() {
+        let mut t = OperatingTrack::default();
+        // 1000 samples 1 ms apart (more than the 64 the track once kept by count).
+        for k in 0..1000 {
+            t.push(sample(k * 1_000_000, k as f64));
+        }
+        assert_eq!(t.len(), 1000);
+        // A model still at 0.1 s finds the sample of 0.1 s, not the oldest kept one.
+        assert_eq!(t.at(100_000_000, InputMode::Hold), Some((100.0, 200.0)));
+        t.prune_before(100_500_000);
+        assert_eq!(t.len(), 900);
+        assert_eq!(t.first().map(|s| s.stamp), Some(100_000_000));
+        assert_eq!(t.at(100_500_000, InputMode::Hold), Some((100.0, 200.0)));
+        assert_eq!(
+            t.at(100_500_000, InputMode::Interpolate),
+            Some((100.5, 201.0))
+        );
+        // The newest is always kept.
+        t.prune_before(i64::MAX);
+        assert_eq!((t.len(), t.latest().map(|s| s.speed)), (1, Some(999.0)));
+        // Memory stays bounded whatever the rate.
+        for k in 0..(MAX_TRACK_LEN as i64 + 10) {
+            t.push(sample(2_000_000_000 + k, 1.0));
+        }
+        assert_eq!(t.len(), MAX_TRACK_LEN);
     }
 
     #[test]

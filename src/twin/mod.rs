@@ -13,7 +13,8 @@
 //! loads), against the clock as the engine last saw it (`Engine::new`, `advance`,
 //! `push_operating_point`).
 //!
-//! Bounded state (docs/reliability.md): the operating-point track keeps 64 samples, error sets
+//! Bounded state (docs/reliability.md): the operating-point track keeps the samples model time
+//! has not passed yet, at most [`input::MAX_TRACK_LEN`], error sets
 //! waiting for their stamps at most [`MAX_PENDING_ERRORS`] (a further one is rejected, naming
 //! the queue), measurements waiting for their window 200 (src/twin/residuals.rs). With the
 //! stamp lead bounded, nothing waits longer than [`MAX_STAMP_LEAD`] of clock time.
@@ -58,8 +59,8 @@ const NS: f64 = 1e9;
 pub const MAX_STAMP_LEAD: i64 = 2_000_000_000;
 /// How many accepted error sets may wait for their stamps at once: far more than a publisher
 /// that changes errors at 1 kHz with stamps on the clock ever has waiting (it has none: each
-/// applies at the next step), few enough that a flood of future-stamped sets holds a few
-/// hundred kB at most.
+/// applies at the next step), few enough that a flood of future-stamped sets holds tens of
+/// kB at most (a set has at most one entry per planet in each list).
 pub const MAX_PENDING_ERRORS: usize = 64;
 /// Clock span over which the real-time factor is measured [ns].
 const RTF_SPAN: i64 = 500_000_000;
@@ -535,6 +536,9 @@ impl Engine {
                 Err(err) => self.last_model_error = Some(err.to_string()),
             }
         }
+        // Samples older than this step are needed by no later one (bounded by model time, so
+        // a model behind its clock takes the same samples as a replay).
+        self.track.prune_before(stamp_end);
         let (speed, torque) = self
             .track
             .at(stamp_end, self.settings.input_mode)
