@@ -314,7 +314,9 @@ fn cdr(data: &[u8], _: &Path) -> Outcome {
 
 /// Opens the bag directory, decodes every message as its type, prints its info.
 fn read_bag(dir: &Path) -> Outcome {
-    let bag = BagReader::open(dir).map_err(kind)?;
+    // The outcome without the scratch path (which would make every error look alike).
+    let bag = BagReader::open(dir)
+        .map_err(|e| kind(e.to_string().replace(&*dir.to_string_lossy(), "")))?;
     for m in bag.messages() {
         let t = &m.topic.type_name;
         let _ = if t.ends_with("OperatingPoint") {
