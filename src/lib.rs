@@ -10,6 +10,7 @@ pub mod errors;
 pub mod fe;
 pub mod files;
 pub mod geometry;
+pub mod identify;
 pub mod model;
 pub mod modes;
 pub mod msgs;

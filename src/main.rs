@@ -49,6 +49,10 @@ enum Command {
     /// Make SYNTHETIC measured bearing loads from a reference run's bag (a load-sensor model:
     /// bandwidth and noise), with its operating points, for testing replay and compare.
     Measure(MeasureArgs),
+    /// Identify the manufacturing errors from a bag's inputs and measured bearing loads: each
+    /// with a standard deviation, or "not identifiable" with the evidence; report.md and
+    /// report.json. Exit 0 done, 1 input error, 2 usage error, 3 an error outside its tolerance.
+    Identify(IdentifyArgs),
     /// Inspect and repair rosbag2 MCAP bags (`info`, `recover`).
     #[command(subcommand)]
     Bag(gearbox_twin::bag::cli::BagCommand),
@@ -172,6 +176,47 @@ struct ReplayArgs {
     /// its comparison could check no threshold.
     #[arg(long)]
     allow_nothing_judged: bool,
+}
+
+#[derive(Args)]
+struct IdentifyArgs {
+    /// The bag: a rosbag2 directory or an .mcap file with operating points and measured
+    /// bearing loads under one namespace.
+    bag: PathBuf,
+    #[command(flatten)]
+    config: ConfigArg,
+    /// ROS-2-style params YAML file, as for `run` (the model's solver.* and damping.*).
+    #[arg(long, value_name = "FILE")]
+    params_file: Option<PathBuf>,
+    /// Namespace of the input topics (found from the bag when it has one twin).
+    #[arg(long, value_name = "NS")]
+    namespace: Option<String>,
+    /// Tolerance bands (YAML, e.g. `planet_tangential: 20 um`, `default: 50 um`,
+    /// `confidence: 0.95`): exit 3 when an error is outside its band with confidence.
+    #[arg(long, value_name = "FILE")]
+    tolerances: Option<PathBuf>,
+    /// Output directory (must not exist): report.md, report.json.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// FE table cache directory (default as for `fe`).
+    #[arg(long, value_name = "DIR")]
+    cache_dir: Option<PathBuf>,
+    /// Leave out the windows within this time of the first operating point [s] (start-up).
+    #[arg(long, default_value_t = 0.1, value_name = "S")]
+    skip: f64,
+    /// Largest standard deviation of an error fitted alone for it to count as identifiable [m].
+    #[arg(long, default_value_t = 1e-6, value_name = "M")]
+    resolution: f64,
+    /// χ² improvement (in units of the reduced χ²) an error must bring to be selected.
+    #[arg(long, default_value_t = 25.0, value_name = "X")]
+    detection: f64,
+    /// The model's own error as a fraction of each feature's nominal value, added in
+    /// quadrature to the measured noise floor.
+    #[arg(long, default_value_t = 1e-3, value_name = "X")]
+    model_error: f64,
+    /// Threads for the model runs of the sensitivities (default: the cores, at most 2).
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
 }
 
 #[derive(Args)]
@@ -872,6 +917,7 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
         Command::Replay(args) => return replay(args),
         Command::Play(args) => play(args),
         Command::Measure(args) => measure(args),
+        Command::Identify(args) => return identify(args),
         Command::Bag(command) => run_bag(&command),
         Command::Modes(args) => run_modes(args),
         Command::Geometry(args) => {
@@ -1054,6 +1100,49 @@ fn replay(args: ReplayArgs) -> Result<ExitCode, Failure> {
     Ok(compare_outcome(gearbox_twin::record::compare::cli::run_on(
         &compare, &predicted, &measured, sources,
     )))
+}
+
+/// `gearbox-twin identify` (src/identify/cli.rs): 0 done, 1 input error, 2 usage error, 3 an
+/// error outside its tolerance with confidence.
+fn identify(args: IdentifyArgs) -> Result<ExitCode, Failure> {
+    use gearbox_twin::identify::{IdentifyOptions, cli};
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get().min(2)));
+    let options = IdentifyOptions {
+        skip: args.skip,
+        resolution: args.resolution,
+        detection: args.detection,
+        model_error: args.model_error,
+        threads,
+    };
+    if let Err(e) = options.validate() {
+        eprintln!("error: {e}");
+        return Ok(ExitCode::from(e.exit_code()));
+    }
+    let config = load(&args.config)?;
+    let run = cli::IdentifyArgs {
+        bag: args.bag,
+        config,
+        params_file: args.params_file,
+        namespace: args.namespace,
+        tolerances: args.tolerances,
+        out: args.out,
+        cache_dir: args
+            .cache_dir
+            .unwrap_or_else(gearbox_twin::fe::cache::default_dir),
+        options,
+    };
+    match cli::run(&run) {
+        Ok(outcome) => {
+            emit(&outcome.text);
+            Ok(ExitCode::from(outcome.exit_code()))
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            Ok(ExitCode::from(e.exit_code()))
+        }
+    }
 }
 
 fn measure(args: MeasureArgs) -> Result<(), Failure> {

@@ -1,0 +1,758 @@
+//! `gearbox-twin identify BAG`: which manufacturing errors, how large and how sure, from a
+//! bag's inputs and measured bearing loads (issue 17; method in docs/identify.md).
+//!
+//! 1. [`data`]: the bag's operating points and measured windows, checked; the measured
+//!    channels (each bearing's mean force components, planets in their pin frame).
+//! 2. [`predict`]: the twin's own engine and real-time-tier model replays the same operating
+//!    points with a trial error set, window for window.
+//! 3. [`features`]: each channel's window series projected onto a constant and the harmonics
+//!    of the carrier, sun and planet rotations (orthonormal, so white window noise stays white
+//!    and the noise floor σ of each channel is measured from the data).
+//! 4. [`Sensitivity`]: the features' derivatives by every error (forward differences of the
+//!    model, one run per error; a runout's quadrature by shifting its gear's harmonics by 90°).
+//! 5. [`solve`]: forward selection of the errors the data demand (each a 5σ improvement),
+//!    Gauss–Newton refinement on the model, covariance scaled by the fit's reduced χ², and
+//!    for every other error either "consistent with zero" with its σ or "not identifiable"
+//!    with its sensitivity against the noise floor.
+
+pub mod cli;
+pub mod data;
+pub mod features;
+pub mod report;
+pub mod solve;
+pub mod tolerances;
+
+use crate::bag::BagError;
+use crate::config::GearboxConfig;
+use crate::errors::{ManufacturingErrors, ToothRunError};
+use crate::fe::tables::Tables;
+use crate::geometry::GearSet;
+use crate::msgs::{BearingLoads, OperatingPoint};
+use crate::record::replay::ReplayError;
+use crate::twin::params::TwinSettings;
+use crate::twin::{Engine, Progress, TwinError};
+use nalgebra::{DMatrix, DVector};
+
+/// Why identification could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum IdentifyError {
+    #[error(transparent)]
+    Bag(#[from] BagError),
+    #[error(transparent)]
+    Inputs(#[from] ReplayError),
+    #[error(transparent)]
+    Twin(#[from] TwinError),
+    /// The bag's data: names the field and the valid range.
+    #[error("{0}")]
+    Input(String),
+    /// Options: names the option and its valid range.
+    #[error("{0}")]
+    Usage(String),
+}
+
+impl IdentifyError {
+    /// Exit code: 2 for a usage error, else 1.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            IdentifyError::Usage(_) => 2,
+            _ => 1,
+        }
+    }
+}
+
+/// What an identification parameter is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Kind {
+    PlanetRadial,
+    PlanetTangential,
+    PlanetRunout,
+    PlanetThickness,
+    SunPosition,
+    RingPosition,
+    SunRunout,
+    RingRunout,
+    SunThickness,
+    RingThickness,
+    /// Nuisance: the measured input torque's scale error (relative, dimensionless).
+    TorqueScale,
+}
+
+impl Kind {
+    /// The errors-file field (and tolerance-file key) of this kind.
+    pub fn key(&self) -> &'static str {
+        match self {
+            Kind::PlanetRadial => "planet_radial",
+            Kind::PlanetTangential => "planet_tangential",
+            Kind::PlanetRunout => "planet_runout",
+            Kind::PlanetThickness => "planet_thickness",
+            Kind::SunPosition => "sun_position_x",
+            Kind::RingPosition => "ring_position_x",
+            Kind::SunRunout => "sun_runout",
+            Kind::RingRunout => "ring_runout",
+            Kind::SunThickness => "sun_thickness",
+            Kind::RingThickness => "ring_thickness",
+            Kind::TorqueScale => "torque_scale",
+        }
+    }
+
+    /// Every error kind (not the nuisance).
+    pub const ERRORS: [Kind; 10] = [
+        Kind::PlanetRadial,
+        Kind::PlanetTangential,
+        Kind::PlanetRunout,
+        Kind::PlanetThickness,
+        Kind::SunPosition,
+        Kind::RingPosition,
+        Kind::SunRunout,
+        Kind::RingRunout,
+        Kind::SunThickness,
+        Kind::RingThickness,
+    ];
+
+    fn per_planet(&self) -> bool {
+        matches!(
+            self,
+            Kind::PlanetRadial
+                | Kind::PlanetTangential
+                | Kind::PlanetRunout
+                | Kind::PlanetThickness
+        )
+    }
+}
+
+/// One estimated quantity. A runout is two: its component along the gear's tooth-0 axis
+/// (`quadrature` false, what the model represents) and the one 90° ahead of it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub struct Param {
+    pub kind: Kind,
+    pub planet: Option<usize>,
+    pub quadrature: bool,
+}
+
+impl Param {
+    /// e.g. `planet_tangential[0]`, `sun_runout.quadrature`.
+    pub fn name(&self) -> String {
+        let mut s = self.kind.key().to_string();
+        if let Some(i) = self.planet {
+            s.push_str(&format!("[{i}]"));
+        }
+        if self.quadrature {
+            s.push_str(".quadrature");
+        }
+        s
+    }
+
+    /// Plain words, e.g. "planet 2 tangential position error".
+    pub fn describe(&self) -> String {
+        let p = self.planet.map(|i| format!("planet {}", i + 1));
+        let base = match self.kind {
+            Kind::PlanetRadial => format!("{} radial position error", p.unwrap_or_default()),
+            Kind::PlanetTangential => {
+                format!("{} tangential position error", p.unwrap_or_default())
+            }
+            Kind::PlanetRunout => format!("{} runout", p.unwrap_or_default()),
+            Kind::PlanetThickness => format!("{} tooth thickness error", p.unwrap_or_default()),
+            Kind::SunPosition => "sun position error (x)".into(),
+            Kind::RingPosition => "ring position error (x)".into(),
+            Kind::SunRunout => "sun runout".into(),
+            Kind::RingRunout => "ring runout".into(),
+            Kind::SunThickness => "sun tooth thickness error (quarter from tooth 0)".into(),
+            Kind::RingThickness => "ring tooth thickness error (quarter from tooth 0)".into(),
+            Kind::TorqueScale => "input torque scale (nuisance)".into(),
+        };
+        if self.quadrature {
+            format!("{base}, 90° component")
+        } else {
+            base
+        }
+    }
+
+    /// Finite-difference step (and unit of the value): 10 µm for errors, 1% for the torque.
+    fn step(&self) -> f64 {
+        if self.kind == Kind::TorqueScale {
+            0.01
+        } else {
+            10e-6
+        }
+    }
+
+    /// The prior standard deviation (a weak regularisation): the largest error accepted
+    /// (errors::MAX_ERROR) for errors, 10% for the torque scale.
+    pub fn prior_sigma(&self) -> f64 {
+        if self.kind == Kind::TorqueScale {
+            0.1
+        } else {
+            crate::errors::MAX_ERROR
+        }
+    }
+}
+
+/// Every parameter of a gear set with `planets` planets; runouts of the sun and the planets
+/// as in-phase and quadrature pairs (the ring is fixed: its runout is one fixed offset).
+pub fn parameters(planets: usize) -> Vec<Param> {
+    let mut v = Vec::new();
+    let p = |kind, planet, quadrature| Param {
+        kind,
+        planet,
+        quadrature,
+    };
+    for kind in Kind::ERRORS {
+        if kind.per_planet() {
+            for i in 0..planets {
+                v.push(p(kind, Some(i), false));
+                if kind == Kind::PlanetRunout {
+                    v.push(p(kind, Some(i), true));
+                }
+            }
+        } else {
+            v.push(p(kind, None, false));
+            if kind == Kind::SunRunout {
+                v.push(p(kind, None, true));
+            }
+        }
+    }
+    v.push(p(Kind::TorqueScale, None, false));
+    v
+}
+
+/// The error set with the in-phase parameters at `values` (quadratures and the torque scale
+/// are not errors of the model's set). Thickness runs: a quarter of the teeth from tooth 0.
+pub fn error_set(
+    params: &[Param],
+    values: &[f64],
+    planets: usize,
+    sun_teeth: usize,
+    ring_teeth: usize,
+) -> ManufacturingErrors {
+    let mut e = ManufacturingErrors {
+        planet_radial: vec![0.0; planets],
+        planet_tangential: vec![0.0; planets],
+        planet_runout: vec![0.0; planets],
+        planet_thickness: vec![0.0; planets],
+        ..Default::default()
+    };
+    let run = |t: f64, teeth: usize| ToothRunError {
+        thickness: t,
+        first_tooth: 0,
+        tooth_count: ((teeth as f64) / 4.0).round() as usize,
+    };
+    for (p, &v) in params.iter().zip(values) {
+        if p.quadrature {
+            continue;
+        }
+        let i = p.planet.unwrap_or(0);
+        match p.kind {
+            Kind::PlanetRadial => e.planet_radial[i] += v,
+            Kind::PlanetTangential => e.planet_tangential[i] += v,
+            Kind::PlanetRunout => e.planet_runout[i] += v,
+            Kind::PlanetThickness => e.planet_thickness[i] += v,
+            Kind::SunPosition => e.sun_position_x += v,
+            Kind::RingPosition => e.ring_position_x += v,
+            Kind::SunRunout => e.sun_runout += v,
+            Kind::RingRunout => e.ring_runout += v,
+            Kind::SunThickness => e.sun_thickness = run(e.sun_thickness.thickness + v, sun_teeth),
+            Kind::RingThickness => {
+                e.ring_thickness = run(e.ring_thickness.thickness + v, ring_teeth)
+            }
+            Kind::TorqueScale => {}
+        }
+    }
+    e
+}
+
+/// The torque scale among `values` (1 + ε).
+fn torque_factor(params: &[Param], values: &[f64]) -> f64 {
+    1.0 + params
+        .iter()
+        .zip(values)
+        .filter(|(p, _)| p.kind == Kind::TorqueScale)
+        .map(|(_, v)| v)
+        .sum::<f64>()
+}
+
+/// The twin's windows for the operating points `ops` (log time [ns], message) with the error
+/// set `errors` and the input torque scaled by `torque_scale`: the same engine and model as
+/// the node and `replay`, with the bag's time line as the clock.
+pub fn predict(
+    cfg: &GearboxConfig,
+    tables: &Tables,
+    ops: &[(u64, OperatingPoint)],
+    errors: &ManufacturingErrors,
+    torque_scale: f64,
+) -> Result<Vec<BearingLoads>, IdentifyError> {
+    let Some(first) = ops.first() else {
+        return Ok(Vec::new());
+    };
+    let settings = TwinSettings {
+        max_lag: f64::INFINITY,
+        ..TwinSettings::default()
+    };
+    let mut engine = Engine::new(cfg, tables, settings, "gearbox", first.0 as i64)?;
+    engine
+        .set_errors(errors)
+        .map_err(|e| IdentifyError::Input(format!("trial error set: {e}")))?;
+    let mut out = Vec::new();
+    let mut drain = |engine: &mut Engine, until: i64| {
+        while let Progress::Window(w) = engine.advance(until) {
+            out.push(w.messages.bearing_loads);
+        }
+    };
+    for (t, op) in ops {
+        let now = *t as i64;
+        drain(&mut engine, now - 1);
+        let mut op = op.clone();
+        op.input_torque *= torque_scale;
+        engine.push_operating_point(&op, now).map_err(|e| {
+            IdentifyError::Input(format!("operating point at log time {t} ns: {e}"))
+        })?;
+    }
+    if let Some(last) = ops.last() {
+        drain(&mut engine, last.0 as i64);
+    }
+    Ok(out)
+}
+
+/// Options of an identification.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IdentifyOptions {
+    /// Measured windows that start within this time of the first operating point are left
+    /// out (the start-up transient) [s], in [0, 60] (default 0.1).
+    pub skip: f64,
+    /// An error whose standard deviation (fitted alone, or beside the estimated errors) is
+    /// larger than this is reported as not identifiable, and an error smaller than this is
+    /// not claimed [m], in (0, 1e-3] (default 1 µm: a 3σ band of ±3 µm).
+    pub resolution: f64,
+    /// Forward selection: the χ² improvement, in units of the reduced χ², an error must bring
+    /// to enter the fit [-] (default 25: 5σ for one parameter), in [1, 1e6].
+    pub detection: f64,
+    /// The model's own error as a fraction of each feature (the larger of its nominal and
+    /// measured value) [-], added in
+    /// quadrature to the noise, in [0, 0.5] (default 1e-3: 2.5× the 0.04% by which the
+    /// real-time tier's planet forces differ from the reference tier's, docs/verify.md).
+    pub model_error: f64,
+    /// Worker threads for the sensitivity runs, in [1, 256].
+    pub threads: usize,
+}
+
+impl Default for IdentifyOptions {
+    fn default() -> Self {
+        IdentifyOptions {
+            skip: 0.1,
+            resolution: 1e-6,
+            detection: 25.0,
+            model_error: 1e-3,
+            threads: 1,
+        }
+    }
+}
+
+impl IdentifyOptions {
+    /// Checks every option against its range; the message names it.
+    pub fn validate(&self) -> Result<(), IdentifyError> {
+        let check = |name: &str, v: f64, ok: bool, range: &str| {
+            crate::record::check_option(name, v, ok, range).map_err(IdentifyError::Usage)
+        };
+        check(
+            "skip",
+            self.skip,
+            (0.0..=60.0).contains(&self.skip),
+            "0 <= value <= 60 s",
+        )?;
+        check(
+            "resolution",
+            self.resolution,
+            self.resolution > 0.0 && self.resolution <= 1e-3,
+            "0 < value <= 1e-3 m",
+        )?;
+        check(
+            "detection",
+            self.detection,
+            (1.0..=1e6).contains(&self.detection),
+            "1 <= value <= 1e6",
+        )?;
+        check(
+            "model-error",
+            self.model_error,
+            (0.0..=0.5).contains(&self.model_error),
+            "0 <= value <= 0.5",
+        )?;
+        if !(1..=256).contains(&self.threads) {
+            return Err(IdentifyError::Usage(format!(
+                "--threads = {}: valid range is 1 <= value <= 256",
+                self.threads
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// The measured features and the model's sensitivities of one analysis.
+#[derive(Debug, Clone)]
+pub struct Sensitivity {
+    pub params: Vec<Param>,
+    pub basis: features::Basis,
+    /// The measured channels the features are of, in order.
+    pub channels: Vec<data::Channel>,
+    /// Stamps of the analysed windows [ns].
+    pub stamps: Vec<i64>,
+    /// Operating points the model runs were made with (to check a reuse).
+    ops: Vec<(u64, OperatingPoint)>,
+    /// Model features at zero errors (unwhitened, channel-major) [N].
+    pub nominal: DVector<f64>,
+    /// Derivative of the features by each parameter [N/m, or N for the torque scale].
+    pub jacobian: DMatrix<f64>,
+    /// Model runs made.
+    pub runs: usize,
+}
+
+/// The gear set's kinematic ratios: ω_c/ω_s and ω_pr/(ω_s − ω_c).
+fn ratios(set: &GearSet) -> (f64, f64) {
+    let k = &set.kinematics;
+    (
+        k.carrier_speed / k.sun_speed,
+        k.planet_speed_relative / (k.sun_speed - k.carrier_speed),
+    )
+}
+
+/// Series of `channels` at `stamps` from model windows; an error names the missing window.
+fn series(
+    windows: &[BearingLoads],
+    stamps: &[i64],
+    channels: &[data::Channel],
+    m: usize,
+    basis: &features::Basis,
+) -> Result<DVector<f64>, IdentifyError> {
+    let by_stamp: std::collections::HashMap<i64, &BearingLoads> = windows
+        .iter()
+        .map(|w| (w.header.stamp.to_nanos(), w))
+        .collect();
+    let mut z = DVector::zeros(channels.len() * m);
+    for (c, ch) in channels.iter().enumerate() {
+        let mut y = DVector::zeros(stamps.len());
+        for (k, s) in stamps.iter().enumerate() {
+            let w = by_stamp.get(s).ok_or_else(|| {
+                IdentifyError::Input(format!(
+                    "the model computed no window at stamp {s} ns, which the measured loads have; the measured windows must lie on the twin's window grid (publish_rate, time step) from the first operating point"
+                ))
+            })?;
+            y[k] = ch.of(w);
+        }
+        z.rows_mut(c * m, m).copy_from(&basis.project(&y));
+    }
+    Ok(z)
+}
+
+/// The stamps (after `skip`) of the measured windows, the basis over them, and the nominal
+/// model's features; then one model run per in-phase parameter.
+pub fn sensitivity(
+    cfg: &GearboxConfig,
+    tables: &Tables,
+    measured: &data::Measured,
+    options: &IdentifyOptions,
+) -> Result<Sensitivity, IdentifyError> {
+    options.validate()?;
+    let set = GearSet::new(cfg).map_err(|e| IdentifyError::Input(e.to_string()))?;
+    let planets = set.planets.len();
+    let params = parameters(planets);
+    let ops = measured.operating_points.clone();
+    let nominal_windows = predict(cfg, tables, &ops, &ManufacturingErrors::default(), 1.0)?;
+    let model_stamps: std::collections::HashSet<i64> = nominal_windows
+        .iter()
+        .map(|w| w.header.stamp.to_nanos())
+        .collect();
+    let t0 = ops.first().map_or(0, |o| o.1.header.stamp.to_nanos());
+    let t0 = if t0 == 0 {
+        ops.first().map_or(0, |o| o.0 as i64)
+    } else {
+        t0
+    };
+    let skip_until = t0 + (options.skip * 1e9) as i64;
+    let used: Vec<&BearingLoads> = measured
+        .windows
+        .iter()
+        .filter(|w| w.header.stamp.to_nanos() >= skip_until)
+        .filter(|w| model_stamps.contains(&w.header.stamp.to_nanos()))
+        .collect();
+    let stamps: Vec<i64> = used.iter().map(|w| w.header.stamp.to_nanos()).collect();
+    let duration = used
+        .first()
+        .map_or(0.01, |w| w.window.duration.to_nanos() as f64 * 1e-9);
+    let (cps, ppr) = ratios(&set);
+    let speeds: Vec<(i64, f64)> = ops
+        .iter()
+        .map(|(t, o)| {
+            let s = o.header.stamp.to_nanos();
+            (if s == 0 { *t as i64 } else { s }, o.input_speed)
+        })
+        .collect();
+    let centres: Vec<i64> = stamps
+        .iter()
+        .map(|s| s + (duration * 0.5e9) as i64)
+        .collect();
+    let angles = features::angles(&speeds, &centres, cps, ppr);
+    let span = stamps.len() as f64 * duration;
+    let mean_speed = speeds.iter().map(|s| s.1).sum::<f64>() / speeds.len().max(1) as f64;
+    let rates = [
+        mean_speed * cps,
+        mean_speed * (1.0 - cps),
+        mean_speed * (1.0 - cps) * ppr,
+    ];
+    let basis = features::Basis::new(&angles, rates, span, 1.0 / duration);
+    let m = basis.len();
+    if stamps.len() < 2 * m + 10 {
+        return Err(IdentifyError::Input(format!(
+            "{} measured windows after the first {} s (and on the twin's window grid): identify needs at least {} ({:.2} s of steady measured loads at this window rate) to fit {} features per channel",
+            stamps.len(),
+            options.skip,
+            2 * m + 10,
+            (2 * m + 10) as f64 * duration,
+            m
+        )));
+    }
+    let channels = measured.channels.clone();
+    let nominal = series(&nominal_windows, &stamps, &channels, m, &basis)?;
+    // One run per in-phase parameter, spread over the threads.
+    let runs: Vec<usize> = (0..params.len())
+        .filter(|&j| !params[j].quadrature)
+        .collect();
+    let (zs, zr) = (set.sun.teeth, set.ring.teeth);
+    let column = |j: usize| -> Result<DVector<f64>, IdentifyError> {
+        let p = params[j];
+        let mut values = vec![0.0; params.len()];
+        values[j] = p.step();
+        let e = error_set(&params, &values, planets, zs, zr);
+        let w = predict(cfg, tables, &ops, &e, torque_factor(&params, &values))?;
+        let z = series(&w, &stamps, &channels, m, &basis)?;
+        Ok((z - &nominal) / p.step())
+    };
+    let mut columns: Vec<Option<DVector<f64>>> = vec![None; params.len()];
+    let threads = options.threads.min(runs.len()).max(1);
+    let results: Vec<Result<(usize, DVector<f64>), IdentifyError>> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads)
+            .map(|t| {
+                let runs = &runs;
+                let column = &column;
+                s.spawn(move || {
+                    runs.iter()
+                        .skip(t)
+                        .step_by(threads)
+                        .map(|&j| column(j).map(|c| (j, c)))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_default())
+            .collect()
+    });
+    for r in results {
+        let (j, c) = r?;
+        columns[j] = Some(c);
+    }
+    // Quadratures: the in-phase column with its gear's harmonics advanced by 90°, channel by
+    // channel (sun: the sun's angle relative to the carrier; planets: their own angle).
+    for j in 0..params.len() {
+        let p = params[j];
+        if !p.quadrature {
+            continue;
+        }
+        let base = params
+            .iter()
+            .position(|q| q.kind == p.kind && q.planet == p.planet && !q.quadrature)
+            .expect("every quadrature has its in-phase parameter");
+        let which = if p.kind == Kind::SunRunout { 1 } else { 2 };
+        let src = columns[base].clone().unwrap_or_else(|| DVector::zeros(0));
+        let mut col = DVector::zeros(src.len());
+        for c in 0..channels.len() {
+            let z = src.rows(c * m, m).into_owned();
+            col.rows_mut(c * m, m).copy_from(&basis.shifted(
+                &z,
+                which,
+                std::f64::consts::FRAC_PI_2,
+            ));
+        }
+        columns[j] = Some(col);
+    }
+    let n = channels.len() * m;
+    let mut jacobian = DMatrix::zeros(n, params.len());
+    for (j, c) in columns.into_iter().enumerate() {
+        if let Some(c) = c {
+            jacobian.set_column(j, &c);
+        }
+    }
+    Ok(Sensitivity {
+        params,
+        basis,
+        channels,
+        stamps,
+        ops,
+        nominal,
+        jacobian,
+        runs: runs.len() + 1,
+    })
+}
+
+impl Sensitivity {
+    /// Whether this sensitivity was made from the same inputs, windows and channels as
+    /// `measured` needs (so it can be reused for another bag of the same run).
+    pub fn fits(&self, measured: &data::Measured, options: &IdentifyOptions) -> bool {
+        let t0 = self.ops.first().map_or(0, |o| o.1.header.stamp.to_nanos());
+        let skip_until = t0 + (options.skip * 1e9) as i64;
+        let stamps: Vec<i64> = measured
+            .windows
+            .iter()
+            .map(|w| w.header.stamp.to_nanos())
+            .filter(|&s| s >= skip_until)
+            .filter(|s| self.stamps.binary_search(s).is_ok())
+            .collect();
+        self.ops == measured.operating_points
+            && stamps == self.stamps
+            && self.channels == measured.channels
+    }
+
+    /// The measured features of `measured` and each channel's noise floor σ [N].
+    pub fn measured_features(
+        &self,
+        measured: &data::Measured,
+    ) -> Result<(DVector<f64>, Vec<f64>), IdentifyError> {
+        let m = self.basis.len();
+        let z = series(
+            &measured.windows,
+            &self.stamps,
+            &self.channels,
+            m,
+            &self.basis,
+        )?;
+        let by_stamp: std::collections::HashMap<i64, &BearingLoads> = measured
+            .windows
+            .iter()
+            .map(|w| (w.header.stamp.to_nanos(), w))
+            .collect();
+        let sigmas = self
+            .channels
+            .iter()
+            .map(|ch| {
+                let y = DVector::from_iterator(
+                    self.stamps.len(),
+                    self.stamps.iter().map(|s| ch.of(by_stamp[s])),
+                );
+                self.basis.residual_sigma(&y)
+            })
+            .collect();
+        Ok((z, sigmas))
+    }
+}
+
+/// The result of one identification.
+#[derive(Debug, Clone)]
+pub struct Identification {
+    pub solution: solve::Solution,
+    /// Each channel's noise floor: the window-mean scatter the basis leaves over [N].
+    pub noise: Vec<(data::Channel, f64)>,
+    pub regressors: Vec<features::Regressor>,
+    /// Windows analysed, their span [s] and the model runs made.
+    pub windows: usize,
+    pub span: f64,
+    pub runs: usize,
+    pub planets: usize,
+    /// Measured and model (before: nominal; after: estimated) features, unwhitened.
+    pub measured_features: DVector<f64>,
+    pub nominal_features: DVector<f64>,
+    pub fitted_features: DVector<f64>,
+}
+
+/// Identifies the errors of `measured` with the model of `cfg`; `reuse` is a sensitivity of
+/// the same inputs (see [`Sensitivity::fits`]), else one is computed (one model run per
+/// error). Returns the identification and the sensitivity used.
+pub fn identify(
+    cfg: &GearboxConfig,
+    tables: &Tables,
+    measured: &data::Measured,
+    options: &IdentifyOptions,
+    reuse: Option<Sensitivity>,
+) -> Result<(Identification, Sensitivity), IdentifyError> {
+    options.validate()?;
+    let sens = match reuse {
+        Some(s) if s.fits(measured, options) => s,
+        _ => sensitivity(cfg, tables, measured, options)?,
+    };
+    let set = GearSet::new(cfg).map_err(|e| IdentifyError::Input(e.to_string()))?;
+    let planets = set.planets.len();
+    let (zs, zr) = (set.sun.teeth, set.ring.teeth);
+    let m = sens.basis.len();
+    let (z_meas, sigmas) = sens.measured_features(measured)?;
+    // Whitening: each feature over its standard deviation: the channel's noise floor and,
+    // in quadrature, the model's own error as a fraction of the feature (nominal or measured)
+    // (never zero: a noise-free series still has round-off and mesh leakage).
+    let w: Vec<f64> = (0..z_meas.len())
+        .map(|i| {
+            let c = i / m;
+            let floor = 1e-9 * z_meas.rows(c * m, m).amax().max(1.0);
+            let model = options.model_error * sens.nominal[i].abs().max(z_meas[i].abs());
+            1.0 / sigmas[c].hypot(model).max(floor)
+        })
+        .collect();
+    let whiten =
+        |v: &DVector<f64>| DVector::from_iterator(v.len(), (0..v.len()).map(|i| v[i] * w[i]));
+    let mut jw = sens.jacobian.clone();
+    for (i, &wi) in w.iter().enumerate() {
+        jw.row_mut(i).scale_mut(wi);
+    }
+    let measured_w = whiten(&z_meas);
+    let residual = &measured_w - whiten(&sens.nominal);
+    let quadratures: Vec<usize> = (0..sens.params.len())
+        .filter(|&j| sens.params[j].quadrature)
+        .collect();
+    let mut runs = sens.runs;
+    let mut fitted_raw: Option<DVector<f64>> = None;
+    let mut evaluate = |values: &[f64]| -> Option<DVector<f64>> {
+        let e = error_set(&sens.params, values, planets, zs, zr);
+        let windows = predict(
+            cfg,
+            tables,
+            &sens.ops,
+            &e,
+            torque_factor(&sens.params, values),
+        )
+        .ok()?;
+        runs += 1;
+        let mut z = series(&windows, &sens.stamps, &sens.channels, m, &sens.basis).ok()?;
+        for &q in &quadratures {
+            z += sens.jacobian.column(q) * values[q];
+        }
+        fitted_raw = Some(z.clone());
+        Some(whiten(&z))
+    };
+    let problem = solve::Problem {
+        params: &sens.params,
+        jacobian: &jw,
+        residual: &residual,
+        resolution: options.resolution,
+        detection: options.detection,
+    };
+    let solution = solve::solve(&problem, Some(&mut evaluate), &measured_w);
+    // The features of the accepted estimate (the last evaluation may have been a rejected
+    // trial; the linear model gives the accepted one exactly enough for the report).
+    let x = DVector::from_column_slice(&solution.values);
+    let fitted = &sens.nominal + &sens.jacobian * x;
+    let _ = fitted_raw;
+    let duration = measured
+        .windows
+        .first()
+        .map_or(0.01, |w| w.window.duration.to_nanos() as f64 * 1e-9);
+    let ident = Identification {
+        noise: sens.channels.iter().copied().zip(sigmas).collect(),
+        regressors: sens.basis.regressors.clone(),
+        windows: sens.stamps.len(),
+        span: sens.stamps.len() as f64 * duration,
+        runs,
+        planets,
+        measured_features: z_meas,
+        nominal_features: sens.nominal.clone(),
+        fitted_features: fitted,
+        solution,
+    };
+    Ok((ident, sens))
+}
