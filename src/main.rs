@@ -214,6 +214,10 @@ struct IdentifyArgs {
     /// quadrature to the measured noise floor.
     #[arg(long, default_value_t = 1e-3, value_name = "X")]
     model_error: f64,
+    /// The model's error in its response to errors, as a fraction of each feature's measured
+    /// change from nominal, added in quadrature too.
+    #[arg(long, default_value_t = 0.03, value_name = "X")]
+    response_error: f64,
     /// Threads for the model runs of the sensitivities (default: the cores, at most 2).
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
@@ -1114,6 +1118,7 @@ fn identify(args: IdentifyArgs) -> Result<ExitCode, Failure> {
         resolution: args.resolution,
         detection: args.detection,
         model_error: args.model_error,
+        response_error: args.response_error,
         threads,
     };
     if let Err(e) = options.validate() {

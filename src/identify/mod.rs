@@ -326,11 +326,15 @@ pub struct IdentifyOptions {
     /// Forward selection: the χ² improvement, in units of the reduced χ², an error must bring
     /// to enter the fit [-] (default 25: 5σ for one parameter), in [1, 1e6].
     pub detection: f64,
-    /// The model's own error as a fraction of each feature (the larger of its nominal and
-    /// measured value) [-], added in
-    /// quadrature to the noise, in [0, 0.5] (default 1e-3: 2.5× the 0.04% by which the
-    /// real-time tier's planet forces differ from the reference tier's, docs/verify.md).
+    /// The model's own error as a fraction of each feature's nominal value [-], in [0, 0.5]
+    /// (default 1e-3: 2.5× the 0.04% by which the real-time tier's planet forces differ from
+    /// the reference tier's, docs/verify.md).
     pub model_error: f64,
+    /// The model's error in its response to the errors, as a fraction of each feature's
+    /// measured change from nominal [-], in [0, 0.5] (default 0.03: the sun and carrier forces
+    /// where an error loads them are within 3%, docs/model.md). Both are added in quadrature
+    /// to the measured noise floor.
+    pub response_error: f64,
     /// Worker threads for the sensitivity runs, in [1, 256].
     pub threads: usize,
 }
@@ -342,6 +346,7 @@ impl Default for IdentifyOptions {
             resolution: 1e-6,
             detection: 25.0,
             model_error: 1e-3,
+            response_error: 0.03,
             threads: 1,
         }
     }
@@ -375,6 +380,12 @@ impl IdentifyOptions {
             "model-error",
             self.model_error,
             (0.0..=0.5).contains(&self.model_error),
+            "0 <= value <= 0.5",
+        )?;
+        check(
+            "response-error",
+            self.response_error,
+            (0.0..=0.5).contains(&self.response_error),
             "0 <= value <= 0.5",
         )?;
         if !(1..=256).contains(&self.threads) {
@@ -684,13 +695,15 @@ pub fn identify(
     let m = sens.basis.len();
     let (z_meas, sigmas) = sens.measured_features(measured)?;
     // Whitening: each feature over its standard deviation: the channel's noise floor and,
-    // in quadrature, the model's own error as a fraction of the feature (nominal or measured)
+    // in quadrature, the model's own error: a fraction of the feature's nominal value and a
+    // fraction of its measured change from nominal
     // (never zero: a noise-free series still has round-off and mesh leakage).
     let w: Vec<f64> = (0..z_meas.len())
         .map(|i| {
             let c = i / m;
             let floor = 1e-9 * z_meas.rows(c * m, m).amax().max(1.0);
-            let model = options.model_error * sens.nominal[i].abs().max(z_meas[i].abs());
+            let model = options.model_error * sens.nominal[i].abs()
+                + options.response_error * (z_meas[i] - sens.nominal[i]).abs();
             1.0 / sigmas[c].hypot(model).max(floor)
         })
         .collect();

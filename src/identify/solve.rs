@@ -240,11 +240,14 @@ pub fn solve(
                 continue;
             }
             let cols: Vec<usize> = selected.iter().chain(b.iter()).copied().collect();
-            let Some((dx, _, c2)) = lsq(j, &residual, &cols, &prior) else {
+            let Some((dx, hinv, c2)) = lsq(j, &residual, &cols, &prior) else {
                 continue;
             };
             let dof = (n as f64 - cols.len() as f64).max(1.0);
             let s2 = (c2 / dof).max(1.0);
+            // Resolvable beside the errors already selected, too.
+            let resolved = (selected.len()..cols.len())
+                .all(|i| (s2 * hinv[(i, i)]).sqrt() <= problem.resolution);
             let stat = (chi2 - c2) / s2;
             // Its size: an error smaller than the resolution is not claimed however
             // significant (that is the model's own accuracy, e.g. tier mismatch).
@@ -255,6 +258,7 @@ pub fn solve(
                 .sqrt();
             if stat > threshold(problem.detection, b.len())
                 && size > problem.resolution
+                && resolved
                 && best.as_ref().is_none_or(|x| c2 < x.3)
             {
                 best = Some((b, dx, cols, c2));
