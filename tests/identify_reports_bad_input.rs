@@ -133,7 +133,7 @@ fn bad_input_is_named_and_nothing_is_written() {
     assert!(!out.exists());
 
     // Bad flags: usage errors, exit 2, naming the flag and its range.
-    let (code, err) = identify(&[MEASURED_BAG, "--resolution", "-1e-6", "--out", out_s]);
+    let (code, err) = identify(&[MEASURED_BAG, "--resolution=-1e-6", "--out", out_s]);
     assert_eq!(code, 2, "{err}");
     assert!(
         err.contains("--resolution = -0.000001") && err.contains("valid range"),
