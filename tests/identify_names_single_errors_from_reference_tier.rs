@@ -12,7 +12,8 @@
 //! and its position error are the same geometry, as are a planet's tangential pin error and
 //! twice its tooth thickness error), no other error estimated, its size within
 //! ±3 µm of 25 µm and a runout's phase within 15°; OR the true error reported as not
-//! identifiable, which counts only with its evidence (its σ, alone or beside the estimated
+//! identifiable (any error estimated in its place listing it as indistinguishable, with its
+//! size within ±3 µm), which counts only with its evidence (its σ, alone or beside the estimated
 //! errors, above the 1 µm resolution, so ±3 µm cannot be promised). The error-free gearbox: nothing estimated and every
 //! resolvable error consistent with zero (within 3σ, or under the 1 µm resolution). Measured
 //! numbers: docs/identify.md.
@@ -124,17 +125,28 @@ fn check(case: &Case, est: &[ErrorEstimate], resolution: f64) -> Result<String, 
         .find(|e| e.name == name)
         .expect("every error is reported");
     if truth.status == Status::NotIdentifiable {
-        // Counts only with the evidence.
-        return if truth.evidence_sigma.is_some_and(|s| s > resolution) && truth.value.is_none() {
-            Ok(format!(
-                "not identifiable, with evidence: {}; estimated {all:?}",
-                truth.verdict
-            ))
-        } else {
-            Err(format!(
+        // Counts only with the evidence, and nothing else may be claimed in its place: an
+        // estimated error must list the true one as indistinguishable, with its size.
+        if !(truth.evidence_sigma.is_some_and(|s| s > resolution) && truth.value.is_none()) {
+            return Err(format!(
                 "{name} not identifiable without evidence: {truth:?}"
-            ))
-        };
+            ));
+        }
+        for e in &estimated {
+            match e.alternatives.iter().find(|(n, _, _)| n == name) {
+                Some((_, _, v)) if (v.abs() - value).abs() <= 3e-6 => {}
+                _ => {
+                    return Err(format!(
+                        "{name} not identifiable, but {} is claimed in its place without listing it (within ±3 µm) as indistinguishable",
+                        line(e)
+                    ));
+                }
+            }
+        }
+        return Ok(format!(
+            "not identifiable, with evidence: {}; estimated {all:?}",
+            truth.verdict
+        ));
     }
     if estimated.len() != 1 {
         return Err(format!(
