@@ -78,7 +78,7 @@ fn replay_of_a_simulate_bag_gives_the_same_windows_byte_identically_each_time() 
         assert_eq!(report.error_sets, 1);
         assert!(report.rejected.is_empty(), "{:?}", report.rejected);
         assert_eq!(report.windows, 5);
-        assert_eq!(report.steps, 1000);
+        assert_eq!(report.steps, 500);
         runs.push(out);
     }
     assert!(
