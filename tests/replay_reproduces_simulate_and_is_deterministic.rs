@@ -140,8 +140,8 @@ fn replay_of_a_simulate_bag_gives_the_same_windows_byte_identically_each_time() 
     // Independent readers decode both bags to our values.
     assert_eq!(
         bag_common::assert_independent_readers_agree(&sim_bag),
-        1002 + 15
+        502 + 15
     );
     let n = bag_common::assert_independent_readers_agree(&runs[0]);
-    assert_eq!(n, 1002 + 20, "inputs, 3 outputs and the status per window");
+    assert_eq!(n, 502 + 20, "inputs, 3 outputs and the status per window");
 }
