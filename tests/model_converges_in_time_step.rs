@@ -35,11 +35,10 @@
 //! Measured at 5e-5 s: planet means ≤ 0.02%, planet peaks ≤ 2.2% (4 planets) and 4.1% (3);
 //! sun mean −2.6% (sun position 50 µm), −1.6% (every error), −0.9% (3 planets, sun position).
 
+mod common;
+
 use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML, Scheme};
-use gearbox_twin::errors::ErrorsFile;
-use gearbox_twin::fe::cache;
-use gearbox_twin::geometry::GearSet;
-use gearbox_twin::simulate::{self, SimulateOptions, Summary};
+use gearbox_twin::simulate::Summary;
 use gearbox_twin::units::Time;
 use serde_json::Value;
 
@@ -47,11 +46,6 @@ const SWEEP: &str = include_str!("data/dt_sweep.json");
 /// HHT-α's step in the presets before the SDIRK scheme (and the study's step): the rows the
 /// sun and carrier statements below are about.
 const HHT_STEP: f64 = 5e-5;
-/// How closely a rerun reproduces a committed row: relative, and an absolute floor [N] for the
-/// round-off-sized forces of the symmetric 3-planet set (~1e-8 N). Any change to the model moves
-/// the loads by far more; another CPU's rounding (SIMD paths of the FE solve) by far less.
-const REPRODUCED: f64 = 1e-6;
-const REPRODUCED_FLOOR: f64 = 1e-3;
 /// The study's other error kinds (`scripts/dt-sweep study-cases`, 5e-5 … 1e-6 s): the
 /// accuracy budget's per-case errors (src/study/budget.rs).
 const STUDY_CASES_SWEEP: &str = include_str!("data/dt_sweep_study_cases.json");
@@ -95,7 +89,7 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b) / b
 }
 
-/// Reruns `simulate` for `case` at `dt` as scripts/dt-sweep does.
+/// Reruns `simulate` for `case` at `dt` (HHT-α) as scripts/dt-sweep does.
 fn simulate_case(case: &Value, dt: f64) -> Summary {
     let text = match case["preset"].as_str().unwrap() {
         "oh58-4planet" => OH58_4PLANET_YAML,
@@ -105,18 +99,7 @@ fn simulate_case(case: &Value, dt: f64) -> Summary {
     let mut cfg = GearboxConfig::from_yaml_str(text).expect("preset");
     cfg.solver.time_step = Time(dt);
     cfg.solver.scheme = Scheme::Hht;
-    let set = GearSet::new(&cfg).unwrap();
-    let errors: ErrorsFile = serde_yaml_ng::from_str(case["errors"].as_str().unwrap()).unwrap();
-    let errors = errors.to_errors(set.sun.teeth, set.ring.teeth);
-    let (tables, _) = cache::load_or_compute(&cfg, &set, &cache::default_dir()).unwrap();
-    let out = tempfile::tempdir().unwrap();
-    let options = SimulateOptions {
-        settle: 0.03,
-        duration: set.kinematics.carrier_period,
-        profile: None,
-        bag: false,
-    };
-    simulate::run(&cfg, &tables, &errors, options, out.path(), |_| {}).unwrap()
+    common::simulate_sweep_case(&cfg, case["errors"].as_str().unwrap())
 }
 
 #[test]
@@ -127,7 +110,7 @@ fn the_committed_sweep_is_this_models() {
         for dt in [HHT_STEP, 1e-4] {
             let s = simulate_case(case, dt);
             let r = row(case, dt);
-            let pairs = [
+            let mut pairs = vec![
                 (s.sun_bearing.mean, &r["sun"]["mean"]),
                 (s.sun_bearing.max, &r["sun"]["max"]),
                 (
@@ -136,22 +119,10 @@ fn the_committed_sweep_is_this_models() {
                 ),
                 (s.carrier_bearing.mean, &r["carrier"]["mean"]),
                 (s.carrier_bearing.max, &r["carrier"]["max"]),
-            ]
-            .into_iter()
-            .chain(
-                s.planet_bearing
-                    .iter()
-                    .zip(r["planets"].as_array().unwrap())
-                    .flat_map(|(p, q)| [(p.mean, &q["mean"]), (p.max, &q["max"])]),
-            );
-            for (live, committed) in pairs {
-                let committed = f(committed);
-                assert!(
-                    (live - committed).abs() <= REPRODUCED * committed.abs() + REPRODUCED_FLOOR,
-                    "{name} at {dt} s: {live} here, {committed} in the sweep: rerun scripts/dt-sweep"
-                );
-                compared += 1;
-            }
+            ];
+            pairs.extend(common::planet_rows(&s, r));
+            compared +=
+                common::assert_reproduces(&pairs, &format!("{name} at {dt} s"), "scripts/dt-sweep");
         }
     }
     assert!(compared > 100, "{compared}");
@@ -310,17 +281,15 @@ fn the_committed_study_case_sweep_is_this_models_at_the_studys_step() {
             .find(|r| f(&r["time_step"]) == 5e-5)
             .unwrap_or_else(|| panic!("{name}: no run at 5e-5 s"));
         let s = simulate_case(case, 5e-5);
-        for (live, committed) in [
-            (s.sun_bearing.mean, &r["sun"]["mean"]),
-            (s.sun_bearing.max, &r["sun"]["max"]),
-            (s.carrier_bearing.mean, &r["carrier"]["mean"]),
-            (s.planet_bearing[0].max, &r["planets"][0]["max"]),
-        ] {
-            let committed = f(committed);
-            assert!(
-                (live - committed).abs() <= REPRODUCED * committed.abs() + REPRODUCED_FLOOR,
-                "{name}: {live} here, {committed} in the sweep: rerun scripts/dt-sweep study-cases"
-            );
-        }
+        common::assert_reproduces(
+            &[
+                (s.sun_bearing.mean, &r["sun"]["mean"]),
+                (s.sun_bearing.max, &r["sun"]["max"]),
+                (s.carrier_bearing.mean, &r["carrier"]["mean"]),
+                (s.planet_bearing[0].max, &r["planets"][0]["max"]),
+            ],
+            name,
+            "scripts/dt-sweep study-cases",
+        );
     }
 }

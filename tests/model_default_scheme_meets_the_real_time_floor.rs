@@ -26,18 +26,13 @@
 //! 3 equally spaced planets without errors: sun and carrier zero by symmetry (below 1e-9 of a
 //! planet's load).
 
+mod common;
+
 use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML};
-use gearbox_twin::errors::ErrorsFile;
-use gearbox_twin::fe::cache;
-use gearbox_twin::geometry::GearSet;
-use gearbox_twin::simulate::{self, SimulateOptions, Summary};
 use serde_json::Value;
 
 const REFERENCE: &str = include_str!("data/dt_sweep.json");
 const SCHEMES: &str = include_str!("data/scheme_sweep.json");
-/// How closely a rerun reproduces a committed row (as in model_converges_in_time_step.rs).
-const REPRODUCED: f64 = 1e-6;
-const REPRODUCED_FLOOR: f64 = 1e-3;
 
 fn f(v: &Value) -> f64 {
     v.as_f64().expect("a number")
@@ -75,21 +70,6 @@ fn presets_row<'a>(schemes: &'a Value, name: &str, cfg: &GearboxConfig) -> &'a V
         })
 }
 
-fn simulate_case(cfg: &GearboxConfig, errors: &str) -> Summary {
-    let set = GearSet::new(cfg).unwrap();
-    let errors: ErrorsFile = serde_yaml_ng::from_str(errors).unwrap();
-    let errors = errors.to_errors(set.sun.teeth, set.ring.teeth);
-    let (tables, _) = cache::load_or_compute(cfg, &set, &cache::default_dir()).unwrap();
-    let out = tempfile::tempdir().unwrap();
-    let options = SimulateOptions {
-        settle: 0.03,
-        duration: set.kinematics.carrier_period,
-        profile: None,
-        bag: false,
-    };
-    simulate::run(cfg, &tables, &errors, options, out.path(), |_| {}).unwrap()
-}
-
 #[test]
 fn the_committed_rows_of_the_presets_scheme_are_this_models() {
     let (reference, schemes): (Value, Value) = (
@@ -99,9 +79,9 @@ fn the_committed_rows_of_the_presets_scheme_are_this_models() {
     let mut compared = 0;
     for (name, case) in reference["cases"].as_object().unwrap() {
         let cfg = preset(case["preset"].as_str().unwrap());
-        let s = simulate_case(&cfg, case["errors"].as_str().unwrap());
+        let s = common::simulate_sweep_case(&cfg, case["errors"].as_str().unwrap());
         let r = presets_row(&schemes, name, &cfg);
-        let pairs = [
+        let mut pairs = vec![
             (s.sun_bearing_resolved.mean, &r["sun_resolved"]["mean"]),
             (s.sun_bearing.max, &r["sun"]["max"]),
             (
@@ -112,22 +92,9 @@ fn the_committed_rows_of_the_presets_scheme_are_this_models() {
                 s.carrier_bearing_resolved.mean,
                 &r["carrier_resolved"]["mean"],
             ),
-        ]
-        .into_iter()
-        .chain(
-            s.planet_bearing
-                .iter()
-                .zip(r["planets"].as_array().unwrap())
-                .flat_map(|(p, q)| [(p.mean, &q["mean"]), (p.max, &q["max"])]),
-        );
-        for (live, committed) in pairs {
-            let committed = f(committed);
-            assert!(
-                (live - committed).abs() <= REPRODUCED * committed.abs() + REPRODUCED_FLOOR,
-                "{name}: {live} here, {committed} committed: rerun scripts/scheme-sweep"
-            );
-            compared += 1;
-        }
+        ];
+        pairs.extend(common::planet_rows(&s, r));
+        compared += common::assert_reproduces(&pairs, name, "scripts/scheme-sweep");
     }
     assert!(compared >= 6 * 10, "{compared}");
 }

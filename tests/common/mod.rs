@@ -207,3 +207,57 @@ pub fn assert_same_windows(
         assert_eq!(s, r, "window at {ts}");
     }
 }
+
+/// How closely a rerun reproduces a committed sweep row (`tests/data/*sweep*.json`): relative,
+/// and an absolute floor [N] for the round-off-sized forces of the symmetric 3-planet set
+/// (~1e-8 N). Any change to the model moves the loads by far more; another CPU's rounding (SIMD
+/// paths of the FE solve) by far less.
+pub const REPRODUCED: f64 = 1e-6;
+pub const REPRODUCED_FLOOR: f64 = 1e-3;
+
+/// `simulate` (real-time tier) of `cfg` with the errors of a sweep case (YAML with units) over
+/// one carrier revolution after 0.03 s, as scripts/dt-sweep and scripts/scheme-sweep run it.
+pub fn simulate_sweep_case(cfg: &GearboxConfig, errors: &str) -> gearbox_twin::simulate::Summary {
+    let set = GearSet::new(cfg).unwrap();
+    let errors: gearbox_twin::errors::ErrorsFile = serde_yaml_ng::from_str(errors).unwrap();
+    let errors = errors.to_errors(set.sun.teeth, set.ring.teeth);
+    let (tables, _) = gearbox_twin::fe::cache::load_or_compute(
+        cfg,
+        &set,
+        &gearbox_twin::fe::cache::default_dir(),
+    )
+    .unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let options = gearbox_twin::simulate::SimulateOptions {
+        settle: 0.03,
+        duration: set.kinematics.carrier_period,
+        profile: None,
+        bag: false,
+    };
+    gearbox_twin::simulate::run(cfg, &tables, &errors, options, out.path(), |_| {}).unwrap()
+}
+
+/// Each planet's mean and peak of a run beside its committed row's.
+pub fn planet_rows<'a>(
+    s: &gearbox_twin::simulate::Summary,
+    row: &'a serde_json::Value,
+) -> Vec<(f64, &'a serde_json::Value)> {
+    s.planet_bearing
+        .iter()
+        .zip(row["planets"].as_array().expect("planets"))
+        .flat_map(|(p, q)| [(p.mean, &q["mean"]), (p.max, &q["max"])])
+        .collect()
+}
+
+/// Asserts that every (live, committed) figure agrees to [`REPRODUCED`]; `rerun` names what
+/// makes the committed file. Returns how many were compared.
+pub fn assert_reproduces(pairs: &[(f64, &serde_json::Value)], context: &str, rerun: &str) -> usize {
+    for (live, committed) in pairs {
+        let committed = committed.as_f64().expect("a number");
+        assert!(
+            (live - committed).abs() <= REPRODUCED * committed.abs() + REPRODUCED_FLOOR,
+            "{context}: {live} here, {committed} committed: rerun {rerun}"
+        );
+    }
+    pairs.len()
+}
