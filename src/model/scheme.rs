@@ -11,7 +11,7 @@
 //!   A_i = (Q_i − P_i)/(γh)²,  V_i = V̂_i + γh A_i.
 //! Stiffly accurate: q_{n+1} = Q_s, v_{n+1} = V_s, so the last stage's contact complementarity
 //! holds at the end of the step, and an L-stable tableau damps the unresolved high modes
-//! (the ~14 kHz planet modes) to nothing while the band around the sun modes keeps its
+//! (the 6.8–14 kHz planet and sun modes, `gearbox-twin modes`) to nothing while the band around the sun modes keeps its
 //! frequency (docs/model.md, "Time integration").
 
 use crate::config::Scheme;
