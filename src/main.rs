@@ -299,6 +299,33 @@ struct RunArgs {
     /// Record inputs and outputs into this rosbag2 directory (MCAP, zstd; must not exist).
     #[arg(long, value_name = "DIR")]
     record: Option<PathBuf>,
+    /// With --record: start the bag's next MCAP file when the open one spans this many seconds
+    /// (as `ros2 bag record -d`), an integer in [0, 86400], 0 = never. Each file is finished
+    /// when it is closed, and the recorder's index memory is freed with it.
+    #[arg(long, value_name = "SECONDS", default_value_t = 300,
+          value_parser = clap::value_parser!(u64).range(0..=86_400))]
+    max_bag_duration: u64,
+    /// With --record: start the bag's next MCAP file when the open one reaches this many bytes
+    /// (as `ros2 bag record -b`): 0 = no limit, else in [1048576, 1099511627776].
+    #[arg(long, value_name = "BYTES", default_value_t = 0, value_parser = bag_size)]
+    max_bag_size: u64,
+}
+
+/// `--max-bag-size`: 0, or 1 MiB to 1 TiB.
+fn bag_size(text: &str) -> Result<u64, String> {
+    const RANGE: std::ops::RangeInclusive<u64> = (1 << 20)..=(1 << 40);
+    let bytes: u64 = text
+        .parse()
+        .map_err(|_| format!("`{text}` is not an integer number of bytes"))?;
+    if bytes == 0 || RANGE.contains(&bytes) {
+        Ok(bytes)
+    } else {
+        Err(format!(
+            "{bytes} bytes: valid is 0 (no limit) or [{}, {}]",
+            RANGE.start(),
+            RANGE.end()
+        ))
+    }
 }
 
 /// A ROS 2 name's rule (rcl's validation): tokens of letters, digits and `_`, not starting
@@ -375,6 +402,11 @@ fn run_node(args: RunArgs) -> Result<(), Failure> {
             .cache_dir
             .unwrap_or_else(gearbox_twin::fe::cache::default_dir),
         record: args.record,
+        record_options: gearbox_twin::bag::BagOptions {
+            max_file_duration_ns: args.max_bag_duration * 1_000_000_000,
+            max_file_bytes: args.max_bag_size,
+            ..Default::default()
+        },
     };
     gearbox_twin::node::run(opts, stop).map_err(|e| Failure(format!("error: {e}")))
 }

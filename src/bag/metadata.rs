@@ -68,6 +68,40 @@ struct Document<'a> {
 }
 
 impl BagMetadata {
+    /// The metadata of a bag of `files` (in order) holding `topics`: the bag's start, duration
+    /// and message count are the files'.
+    pub fn of_files(
+        topics: Vec<TopicWithMessageCount>,
+        files: Vec<FileInformation>,
+        custom_data: Option<std::collections::BTreeMap<String, String>>,
+    ) -> Self {
+        let spans = files.iter().filter(|f| f.message_count > 0).map(|f| {
+            let start = f.starting_time.nanoseconds_since_epoch;
+            (start, start + f.duration.nanoseconds)
+        });
+        let (start, end) = spans
+            .reduce(|(a, b), (c, d)| (a.min(c), b.max(d)))
+            .unwrap_or((0, 0));
+        BagMetadata {
+            version: VERSION,
+            storage_identifier: "mcap".to_string(),
+            duration: Nanoseconds {
+                nanoseconds: end - start,
+            },
+            starting_time: SinceEpoch {
+                nanoseconds_since_epoch: start,
+            },
+            message_count: files.iter().map(|f| f.message_count).sum(),
+            topics_with_message_count: topics,
+            compression_format: String::new(),
+            compression_mode: String::new(),
+            relative_file_paths: files.iter().map(|f| f.path.clone()).collect(),
+            files,
+            custom_data,
+            ros_distro: String::new(),
+        }
+    }
+
     /// The `metadata.yaml` text.
     pub fn to_yaml(&self) -> Result<String, String> {
         serde_yaml_ng::to_string(&Document {

@@ -170,6 +170,8 @@ pub struct FileReport {
     /// The `library` of its MCAP header.
     pub library: String,
     pub profile: String,
+    /// First and last log time of its messages [ns since the epoch], if it has any.
+    pub log_time_range: Option<(u64, u64)>,
 }
 
 /// Per topic: what it is and how many messages it has.
@@ -661,6 +663,7 @@ pub(crate) fn scan_file(path: &Path, skip_corrupt: bool) -> Result<Scan, BagErro
         lost_bytes: 0,
         library: String::new(),
         profile: String::new(),
+        log_time_range: None,
     };
     let mut offset = 8u64;
     let mut record = 0u64;
@@ -829,6 +832,11 @@ pub(crate) fn scan_file(path: &Path, skip_corrupt: bool) -> Result<Scan, BagErro
         record += 1;
     }
     report.messages = acc.messages.len() as u64;
+    report.log_time_range = acc
+        .messages
+        .iter()
+        .map(|m| (m.log_time, m.log_time))
+        .reduce(|(a, b), (c, d)| (a.min(c), b.max(d)));
     Ok(Scan {
         channels: acc.channels,
         messages: acc.messages,

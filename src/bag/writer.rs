@@ -1,4 +1,6 @@
-//! [`BagWriter`]: a rosbag2 bag directory with one MCAP file and `metadata.yaml`.
+//! [`BagWriter`]: a rosbag2 bag directory of MCAP files (`<name>_0.mcap`, split into
+//! `<name>_1.mcap`, … by size or duration as `ros2 bag record -b / -d` splits) and
+//! `metadata.yaml`.
 
 use super::error::BagError;
 use super::metadata::{
@@ -23,9 +25,14 @@ pub const LIBRARY: &str = concat!(
 /// The MCAP profile of ROS 2 bags.
 pub const PROFILE: &str = "ros2";
 
-/// How chunks are cut. A chunk is written (compressed, indexed and handed to the OS) when its
-/// uncompressed size reaches `chunk_size` or its messages span `chunk_duration_ns` of log time,
-/// so a recorder killed with SIGKILL loses at most the open chunk.
+/// How chunks are cut and files split. A chunk is written (compressed, indexed and handed to
+/// the OS) when its uncompressed size reaches `chunk_size` or its messages span
+/// `chunk_duration_ns` of log time, so a recorder killed with SIGKILL loses at most the open
+/// chunk. When a chunk is cut and the file has reached `max_file_bytes` or its messages span
+/// `max_file_duration_ns`, the file is finished (summary, index, footer) and the next one
+/// opened: the MCAP writer keeps one index entry per chunk in memory until its file is
+/// finished, so splitting is what bounds a long recording's memory, and each file stays a size
+/// that readers (which hold a file's messages in memory) can open.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BagOptions {
     /// Uncompressed bytes per chunk (default 256 KiB).
@@ -34,6 +41,12 @@ pub struct BagOptions {
     pub chunk_duration_ns: u64,
     /// zstd level (0 = zstd's default, 3).
     pub compression_level: u32,
+    /// Split when a file reaches this many bytes on disk (0: no limit; rosbag2's
+    /// `max_bagfile_size`).
+    pub max_file_bytes: u64,
+    /// Split when a file's messages span this much log time [ns] (0: no limit; rosbag2's
+    /// `max_bagfile_duration`).
+    pub max_file_duration_ns: u64,
 }
 
 impl Default for BagOptions {
@@ -42,6 +55,8 @@ impl Default for BagOptions {
             chunk_size: 256 * 1024,
             chunk_duration_ns: 1_000_000_000,
             compression_level: 0,
+            max_file_bytes: 0,
+            max_file_duration_ns: 0,
         }
     }
 }
@@ -91,13 +106,51 @@ struct TopicState {
     /// REP 2011 `RIHS01_…` when the type is ours (same schema text), else empty.
     hash: String,
     count: u64,
+    /// What each file of a split bag declares again, under the same ids (the handles keep the
+    /// channel id).
+    schema_encoding: String,
+    schema: Vec<u8>,
+    schema_id: u16,
+    channel_id: u16,
+    channel_metadata: BTreeMap<String, String>,
+}
+
+/// Log-time bounds and message count of one file.
+#[derive(Debug, Clone, Copy, Default)]
+struct FileTally {
+    bounds: Option<(u64, u64)>,
+    count: u64,
+}
+
+impl FileTally {
+    fn add(&mut self, log_time_ns: u64) {
+        self.count += 1;
+        self.bounds = Some(match self.bounds {
+            None => (log_time_ns, log_time_ns),
+            Some((a, b)) => (a.min(log_time_ns), b.max(log_time_ns)),
+        });
+    }
+
+    fn information(&self, path: &str) -> FileInformation {
+        let (start, end) = self.bounds.unwrap_or((0, 0));
+        FileInformation {
+            path: path.to_string(),
+            starting_time: SinceEpoch {
+                nanoseconds_since_epoch: start,
+            },
+            duration: Nanoseconds {
+                nanoseconds: end - start,
+            },
+            message_count: self.count,
+        }
+    }
 }
 
 static NEXT_WRITER: AtomicU64 = AtomicU64::new(1);
 
-/// Writes a rosbag2 bag directory: `DIR/<dirname>_0.mcap` (profile `ros2`, `ros2msg` schemas,
-/// `cdr` messages, channel metadata `offered_qos_profiles`, zstd chunks, summary and indexes)
-/// and, on [`finish`](Self::finish), `DIR/metadata.yaml`.
+/// Writes a rosbag2 bag directory: `DIR/<dirname>_0.mcap`, `_1.mcap`, … when split (profile
+/// `ros2`, `ros2msg` schemas, `cdr` messages, channel metadata `offered_qos_profiles`, zstd
+/// chunks, summary and indexes) and, on [`finish`](Self::finish), `DIR/metadata.yaml`.
 ///
 /// ```no_run
 /// use gearbox_twin::bag::{BagWriter, QosProfile};
@@ -110,8 +163,13 @@ static NEXT_WRITER: AtomicU64 = AtomicU64::new(1);
 /// ```
 pub struct BagWriter {
     dir: PathBuf,
+    stem: String,
+    /// The open file: its path, its name in the directory, its tally.
     file: PathBuf,
     file_name: String,
+    file_tally: FileTally,
+    /// The files finished before it (a split bag).
+    finished_files: Vec<FileInformation>,
     mcap: Option<mcap::Writer<BufWriter<File>>>,
     id: u64,
     options: BagOptions,
@@ -119,8 +177,7 @@ pub struct BagWriter {
     by_name: BTreeMap<String, usize>,
     chunk_bytes: u64,
     chunk_start: Option<u64>,
-    bounds: Option<(u64, u64)>,
-    count: u64,
+    bag_tally: FileTally,
     /// `custom_data` of metadata.yaml: what made the bag (rosbag2's free-form key-value map).
     custom_data: BTreeMap<String, String>,
 }
@@ -129,7 +186,7 @@ impl std::fmt::Debug for BagWriter {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("BagWriter")
             .field("file", &self.file)
-            .field("count", &self.count)
+            .field("count", &self.bag_tally.count)
             .finish_non_exhaustive()
     }
 }
@@ -201,31 +258,14 @@ impl BagWriter {
         }
         let file_name = format!("{stem}_0.mcap");
         let file = dir.join(&file_name);
-        let handle = File::create_new(&file).map_err(|source| BagError::Io {
-            path: file.clone(),
-            action: "create the MCAP file",
-            source,
-        })?;
-        let mcap = mcap::WriteOptions::new()
-            .profile(PROFILE)
-            .library(LIBRARY)
-            .compression(Some(mcap::Compression::Zstd))
-            .compression_level(options.compression_level)
-            // One thread: the recorder runs next to the model, and output is deterministic.
-            .compression_threads(0)
-            // Chunks are cut here (size or time), and flushed to the OS when cut.
-            .chunk_size(None)
-            .create(BufWriter::with_capacity(64 * 1024, handle))
-            .map_err(|source| BagError::Mcap {
-                path: file.clone(),
-                action: "header",
-                topic: None,
-                source,
-            })?;
+        let mcap = open_mcap(&file, &options)?;
         Ok(BagWriter {
             dir: dir.to_path_buf(),
+            stem: stem.to_string(),
             file,
             file_name,
+            file_tally: FileTally::default(),
+            finished_files: Vec::new(),
             mcap: Some(mcap),
             id: NEXT_WRITER.fetch_add(1, Ordering::Relaxed),
             options,
@@ -233,8 +273,7 @@ impl BagWriter {
             by_name: BTreeMap::new(),
             chunk_bytes: 0,
             chunk_start: None,
-            bounds: None,
-            count: 0,
+            bag_tally: FileTally::default(),
             custom_data: BTreeMap::new(),
         })
     }
@@ -249,9 +288,14 @@ impl BagWriter {
         &self.file
     }
 
+    /// Files of the bag so far, the open one included.
+    pub fn file_count(&self) -> usize {
+        self.finished_files.len() + 1
+    }
+
     /// Messages written so far.
     pub fn message_count(&self) -> u64 {
-        self.count
+        self.bag_tally.count
     }
 
     /// Adds topic `name` (fully qualified, e.g. `/gearbox/operating_point`) of type `T`, offered
@@ -311,10 +355,7 @@ impl BagWriter {
         let schema_id = mcap
             .add_schema(type_name, schema_encoding, schema)
             .map_err(|e| err("schema", e))?;
-        let hash = crate::msgs::find(type_name)
-            .filter(|info| info.schema.as_bytes() == schema)
-            .map(super::rihs::type_hash)
-            .unwrap_or_default();
+        let hash = type_hash(type_name, schema);
         let mut metadata = BTreeMap::from([(
             "offered_qos_profiles".to_string(),
             offered_qos_profiles.to_string(),
@@ -334,6 +375,11 @@ impl BagWriter {
             qos: offered_qos_profiles.to_string(),
             hash,
             count: 0,
+            schema_encoding: schema_encoding.to_string(),
+            schema: schema.to_vec(),
+            schema_id,
+            channel_id: channel,
+            channel_metadata: metadata,
         });
         self.by_name.insert(name.to_string(), slot);
         Ok(RawTopic {
@@ -421,11 +467,8 @@ impl BagWriter {
                 source,
             })?;
         self.topics[topic.slot].count += 1;
-        self.count += 1;
-        self.bounds = Some(match self.bounds {
-            None => (log_time_ns, log_time_ns),
-            Some((a, b)) => (a.min(log_time_ns), b.max(log_time_ns)),
-        });
+        self.bag_tally.add(log_time_ns);
+        self.file_tally.add(log_time_ns);
         // Opcode, length, channel, sequence, two times: 31 bytes before the data.
         self.chunk_bytes += 31 + cdr.len() as u64;
         let start = *self.chunk_start.get_or_insert(log_time_ns);
@@ -438,7 +481,8 @@ impl BagWriter {
     }
 
     /// Closes the open chunk (compressed, with its message index) and hands the file's bytes to
-    /// the OS, so that a crash after it loses nothing written before. Cheap when no chunk is
+    /// the OS, so that a crash after it loses nothing written before; then splits the bag if
+    /// the file has reached its size or duration ([`BagOptions`]). Cheap when no chunk is
     /// open; a recorder may call it on a timer.
     pub fn flush(&mut self) -> Result<(), BagError> {
         let Some(mcap) = self.mcap.as_mut() else {
@@ -454,6 +498,72 @@ impl BagWriter {
         })?;
         self.chunk_bytes = 0;
         self.chunk_start = None;
+        if self.split_due()? {
+            self.split()?;
+        }
+        Ok(())
+    }
+
+    /// The open file has reached `max_file_bytes` or `max_file_duration_ns` (and holds a
+    /// message: a file is never left empty by a split).
+    fn split_due(&self) -> Result<bool, BagError> {
+        let Some((start, end)) = self.file_tally.bounds else {
+            return Ok(false);
+        };
+        let o = &self.options;
+        if o.max_file_duration_ns > 0 && end - start >= o.max_file_duration_ns {
+            return Ok(true);
+        }
+        if o.max_file_bytes > 0 {
+            let size = std::fs::metadata(&self.file)
+                .map_err(|source| BagError::Io {
+                    path: self.file.clone(),
+                    action: "read the MCAP file's size",
+                    source,
+                })?
+                .len();
+            return Ok(size >= o.max_file_bytes);
+        }
+        Ok(false)
+    }
+
+    /// Finishes the open file and opens `<stem>_<n+1>.mcap` with every schema and channel
+    /// declared again under the same ids.
+    fn split(&mut self) -> Result<(), BagError> {
+        self.close_file()?;
+        self.finished_files
+            .push(self.file_tally.information(&self.file_name));
+        self.file_name = format!("{}_{}.mcap", self.stem, self.finished_files.len());
+        self.file = self.dir.join(&self.file_name);
+        self.file_tally = FileTally::default();
+        let mut mcap = open_mcap(&self.file, &self.options)?;
+        for t in &self.topics {
+            let err = |action, source| BagError::Mcap {
+                path: self.file.clone(),
+                action,
+                topic: Some(t.name.clone()),
+                source,
+            };
+            mcap.add_schema_with_id(t.schema_id, &t.type_name, &t.schema_encoding, &t.schema)
+                .map_err(|e| err("schema", e))?;
+            self.chunk_bytes += (t.schema.len() + t.qos.len() + 64) as u64;
+        }
+        for t in &self.topics {
+            mcap.add_channel_with_id(
+                t.channel_id,
+                t.schema_id,
+                &t.name,
+                MESSAGE_ENCODING,
+                &t.channel_metadata,
+            )
+            .map_err(|source| BagError::Mcap {
+                path: self.file.clone(),
+                action: "channel",
+                topic: Some(t.name.clone()),
+                source,
+            })?;
+        }
+        self.mcap = Some(mcap);
         Ok(())
     }
 
@@ -465,50 +575,28 @@ impl BagWriter {
 
     /// The bag's metadata as it stands.
     pub fn metadata(&self) -> BagMetadata {
-        let (start, end) = self.bounds.unwrap_or((0, 0));
-        BagMetadata {
-            version: super::metadata::VERSION,
-            storage_identifier: "mcap".to_string(),
-            duration: Nanoseconds {
-                nanoseconds: end - start,
-            },
-            starting_time: SinceEpoch {
-                nanoseconds_since_epoch: start,
-            },
-            message_count: self.count,
-            topics_with_message_count: self
-                .topics
-                .iter()
-                .map(|t| TopicWithMessageCount {
-                    topic_metadata: TopicMetadata {
-                        name: t.name.clone(),
-                        type_name: t.type_name.clone(),
-                        serialization_format: MESSAGE_ENCODING.to_string(),
-                        offered_qos_profiles: parse_qos(&serde_yaml_ng::Value::String(
-                            t.qos.clone(),
-                        ))
+        let mut files = self.finished_files.clone();
+        files.push(self.file_tally.information(&self.file_name));
+        let topics = self
+            .topics
+            .iter()
+            .map(|t| TopicWithMessageCount {
+                topic_metadata: TopicMetadata {
+                    name: t.name.clone(),
+                    type_name: t.type_name.clone(),
+                    serialization_format: MESSAGE_ENCODING.to_string(),
+                    offered_qos_profiles: parse_qos(&serde_yaml_ng::Value::String(t.qos.clone()))
                         .unwrap_or_default(),
-                        type_description_hash: t.hash.clone(),
-                    },
-                    message_count: t.count,
-                })
-                .collect(),
-            compression_format: String::new(),
-            compression_mode: String::new(),
-            relative_file_paths: vec![self.file_name.clone()],
-            files: vec![FileInformation {
-                path: self.file_name.clone(),
-                starting_time: SinceEpoch {
-                    nanoseconds_since_epoch: start,
+                    type_description_hash: t.hash.clone(),
                 },
-                duration: Nanoseconds {
-                    nanoseconds: end - start,
-                },
-                message_count: self.count,
-            }],
-            custom_data: (!self.custom_data.is_empty()).then(|| self.custom_data.clone()),
-            ros_distro: String::new(),
-        }
+                message_count: t.count,
+            })
+            .collect();
+        BagMetadata::of_files(
+            topics,
+            files,
+            (!self.custom_data.is_empty()).then(|| self.custom_data.clone()),
+        )
     }
 
     /// Writes the last chunk, the summary and index, the `rosbag2` metadata record and
@@ -518,6 +606,15 @@ impl BagWriter {
     }
 
     fn finish_in_place(&mut self) -> Result<BagMetadata, BagError> {
+        self.close_file()?;
+        let metadata = self.metadata();
+        write_metadata_yaml(&self.dir, &metadata)?;
+        Ok(metadata)
+    }
+
+    /// Writes the open file's `rosbag2` metadata record (the bag as it stands, as rosbag2's
+    /// MCAP storage does), summary, index and footer, and syncs it.
+    fn close_file(&mut self) -> Result<(), BagError> {
         let metadata = self.metadata();
         let file = self.file.clone();
         let mut mcap = self
@@ -530,11 +627,12 @@ impl BagWriter {
             topic: None,
             source,
         };
-        let yaml_err = |what: String| BagError::Metadata {
-            path: self.dir.join("metadata.yaml"),
-            what,
-        };
-        let inner = metadata.to_inner_yaml().map_err(yaml_err)?;
+        let inner = metadata
+            .to_inner_yaml()
+            .map_err(|what| BagError::Metadata {
+                path: self.dir.join("metadata.yaml"),
+                what,
+            })?;
         mcap.write_metadata(&mcap::records::Metadata {
             name: "rosbag2".to_string(),
             metadata: BTreeMap::from([("serialized_metadata".to_string(), inner)]),
@@ -551,10 +649,42 @@ impl BagWriter {
             path: file.clone(),
             action: "sync the MCAP file",
             source,
-        })?;
-        write_metadata_yaml(&self.dir, &metadata)?;
-        Ok(metadata)
+        })
     }
+}
+
+/// REP 2011 `RIHS01_…` of `type_name` when it is one of ours with exactly our `schema` text,
+/// else empty.
+pub(crate) fn type_hash(type_name: &str, schema: &[u8]) -> String {
+    crate::msgs::find(type_name)
+        .filter(|info| info.schema.as_bytes() == schema)
+        .map(super::rihs::type_hash)
+        .unwrap_or_default()
+}
+
+/// Creates the MCAP file `file` (it must not exist) and writes its header.
+fn open_mcap(file: &Path, options: &BagOptions) -> Result<mcap::Writer<BufWriter<File>>, BagError> {
+    let handle = File::create_new(file).map_err(|source| BagError::Io {
+        path: file.to_path_buf(),
+        action: "create the MCAP file",
+        source,
+    })?;
+    mcap::WriteOptions::new()
+        .profile(PROFILE)
+        .library(LIBRARY)
+        .compression(Some(mcap::Compression::Zstd))
+        .compression_level(options.compression_level)
+        // One thread: the recorder runs next to the model, and output is deterministic.
+        .compression_threads(0)
+        // Chunks are cut here (size or time), and flushed to the OS when cut.
+        .chunk_size(None)
+        .create(BufWriter::with_capacity(64 * 1024, handle))
+        .map_err(|source| BagError::Mcap {
+            path: file.to_path_buf(),
+            action: "header",
+            topic: None,
+            source,
+        })
 }
 
 /// Writes `dir/metadata.yaml` through a temporary file, so it is whole or absent.

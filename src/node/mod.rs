@@ -70,6 +70,8 @@ pub struct RunOptions {
     pub cache_dir: PathBuf,
     /// Record inputs and outputs into this bag directory (`run --record DIR`).
     pub record: Option<PathBuf>,
+    /// How the recording's chunks are cut and its files split.
+    pub record_options: crate::bag::BagOptions,
 }
 
 /// Why the node could not start.
@@ -368,13 +370,14 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
     // Created before DDS starts, so that a bad directory fails the command at once.
     let recording = match &opts.record {
         Some(dir) => recording::Recording::on(
-            TwinRecorder::create(
+            TwinRecorder::create_with(
                 dir,
                 &opts.namespace,
                 RecordSet {
                     status: true,
                     diagnostics: true,
                 },
+                opts.record_options,
             )
             .map_err(|e| NodeError::Record(e.to_string()))?,
         ),

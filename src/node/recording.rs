@@ -16,6 +16,7 @@ pub struct Recording {
     recorder: Option<TwinRecorder>,
     dir: String,
     written: u64,
+    files: usize,
     failure: Option<String>,
     last_flush: Instant,
 }
@@ -27,6 +28,7 @@ impl Recording {
             recorder: None,
             dir: String::new(),
             written: 0,
+            files: 0,
             failure: None,
             last_flush: Instant::now(),
         }
@@ -61,6 +63,7 @@ impl Recording {
         match result {
             Ok(()) => {
                 self.written = r.message_count();
+                self.files = r.file_count();
                 None
             }
             Err(e) => {
@@ -110,6 +113,7 @@ impl Recording {
             values: vec![
                 kv("bag", self.dir.clone()),
                 kv("messages_written", self.written.to_string()),
+                kv("files", self.files.to_string()),
                 kv("recording", self.is_on().to_string()),
             ],
         })

@@ -3,7 +3,7 @@
 //! `replay`, so that their bags have the same topics, types and QoS and any of them can be
 //! replayed or compared.
 
-use crate::bag::{BagError, BagWriter, QosProfile, Topic};
+use crate::bag::{BagError, BagOptions, BagWriter, QosProfile, Topic};
 use crate::msgs::{self, diagnostic_msgs};
 use crate::twin::WindowOutputs;
 use std::path::Path;
@@ -73,7 +73,17 @@ impl TwinRecorder {
     /// Creates bag directory `dir` with the twin's topics under `namespace`, offered with the
     /// node's QoS (reliable, keep-last 10, volatile).
     pub fn create(dir: &Path, namespace: &str, set: RecordSet) -> Result<Self, BagError> {
-        let mut bag = BagWriter::create(dir)?;
+        Self::create_with(dir, namespace, set, BagOptions::default())
+    }
+
+    /// [`create`](Self::create) with the bag's chunk and split options.
+    pub fn create_with(
+        dir: &Path,
+        namespace: &str,
+        set: RecordSet,
+        options: BagOptions,
+    ) -> Result<Self, BagError> {
+        let mut bag = BagWriter::create_with(dir, options)?;
         let qos = QosProfile::reliable(10);
         let name = |t| qualified(namespace, t);
         use topics::*;
@@ -105,6 +115,11 @@ impl TwinRecorder {
     /// Messages written so far.
     pub fn message_count(&self) -> u64 {
         self.bag.message_count()
+    }
+
+    /// MCAP files of the bag so far (more than one once split).
+    pub fn file_count(&self) -> usize {
+        self.bag.file_count()
     }
 
     /// An operating point received at `now` [ns].
