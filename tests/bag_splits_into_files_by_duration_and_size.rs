@@ -179,11 +179,12 @@ fn recover_rewrites_only_the_cut_file_of_a_split_bag() {
     assert!(files >= 3, "{files} files");
     let paths = mcap_files(&dir);
     let before: Vec<Vec<u8>> = paths.iter().map(|p| std::fs::read(p).unwrap()).collect();
-    // As a SIGKILL leaves it: no metadata.yaml, the open file cut inside its data.
+    // As a SIGKILL leaves it: no metadata.yaml, the open file cut inside its data (its first
+    // third: the index and summary after the chunks are a large part of a short file).
     std::fs::remove_file(dir.join("metadata.yaml")).unwrap();
     let last = paths.last().unwrap();
     let bytes = &before[before.len() - 1];
-    std::fs::write(last, &bytes[..bytes.len() * 2 / 3]).unwrap();
+    std::fs::write(last, &bytes[..bytes.len() / 3]).unwrap();
     let cut = BagReader::open(&dir).expect("reads the cut bag");
     let readable = cut.message_count();
     assert!(readable < 7_000 && readable > 7_000 - 2_000, "{readable}");

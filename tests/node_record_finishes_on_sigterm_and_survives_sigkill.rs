@@ -33,6 +33,8 @@ fn start(dir: &Path, domain: &str) -> Child {
         .arg(&params)
         .arg("--record")
         .arg(dir)
+        // A new file every second of recording: the bags below are split bags.
+        .args(["--max-bag-duration", "1"])
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -95,6 +97,13 @@ fn sigterm_finishes_the_bag_and_sigkill_loses_at_most_the_last_chunk() {
     let r = BagReader::open(&finished).unwrap();
     assert!(r.warnings().is_empty(), "{:?}", r.warnings());
     assert!(finished.join("metadata.yaml").exists());
+    // ≥ 1.5 s of recording split every second: every file finished, metadata.yaml lists all.
+    assert!(r.files().len() >= 2, "{} files", r.files().len());
+    assert!(r.files().iter().all(|f| f.finished));
+    assert_eq!(
+        r.metadata().unwrap().relative_file_paths.len(),
+        r.files().len()
+    );
     let windows = count::<BearingLoads>(&r, "/bearing_loads");
     assert!(windows >= 100, "{windows} windows");
     for (topic, n) in [
@@ -199,6 +208,15 @@ fn sigterm_finishes_the_bag_and_sigkill_loses_at_most_the_last_chunk() {
     let rec = BagReader::open(&killed).unwrap();
     assert!(rec.warnings().is_empty(), "{:?}", rec.warnings());
     assert_eq!(count::<BearingLoads>(&rec, "/bearing_loads"), read);
+    // Only the file open at the kill was rewritten; the finished ones were left as they were.
+    let backups: Vec<String> = std::fs::read_dir(&killed)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".mcap.orig"))
+        .collect();
+    // (None when the kill fell between closing one file and writing into the next.)
+    assert!(rec.files().len() >= 2, "{} files", rec.files().len());
+    assert!(backups.len() <= 1, "{backups:?}");
 
     // An existing --record directory is refused at once.
     let o = common::twin_run("27")

@@ -563,6 +563,14 @@ impl BagWriter {
                 source,
             })?;
         }
+        // Header, schemas and channels on disk now: a file killed before its first chunk is
+        // then a readable file without messages, not an empty one.
+        mcap.flush().map_err(|source| BagError::Mcap {
+            path: self.file.clone(),
+            action: "chunk flush",
+            topic: None,
+            source,
+        })?;
         self.mcap = Some(mcap);
         Ok(())
     }

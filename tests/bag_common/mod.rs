@@ -138,12 +138,20 @@ pub fn assert_independent_readers_agree(bag: &Path) -> usize {
     let theirs = independent_read(bag);
     let mut failures = Vec::new();
     for reader in ["mcap", "rosbags"] {
-        let messages = if reader == "mcap" {
-            theirs["mcap"][0]["messages"].as_array()
+        // mcap reads each file of a split bag on its own: its messages, file after file.
+        let messages: Vec<Value> = if reader == "mcap" {
+            theirs["mcap"]
+                .as_array()
+                .unwrap_or_else(|| panic!("mcap: no files in {theirs}"))
+                .iter()
+                .flat_map(|f| f["messages"].as_array().cloned().unwrap_or_default())
+                .collect()
         } else {
-            theirs["rosbags"]["messages"].as_array()
-        }
-        .unwrap_or_else(|| panic!("{reader}: no messages in {theirs}"));
+            theirs["rosbags"]["messages"]
+                .as_array()
+                .cloned()
+                .unwrap_or_else(|| panic!("{reader}: no messages in {theirs}"))
+        };
         assert_eq!(messages.len(), ours.len(), "{reader}: message count");
         for (m, (topic, log_time, value)) in messages.iter().zip(&ours) {
             assert_eq!(m["topic"], *topic, "{reader}");

@@ -179,7 +179,8 @@ def write_foreign(bag, msg_file, cases_file):
 def main():
     if len(sys.argv) >= 3 and sys.argv[1] == "read":
         bag = Path(sys.argv[2])
-        files = sorted(bag.glob("*.mcap"))
+        # Split files in rosbag2's order: `name_0.mcap`, `name_1.mcap`, … `name_10.mcap`.
+        files = sorted(bag.glob("*.mcap"), key=lambda p: (len(p.stem), p.stem))
         print(json.dumps({
             "mcap": [read_mcap(f) for f in files],
             "rosbags": read_rosbags(bag),
