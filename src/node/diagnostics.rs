@@ -232,7 +232,11 @@ pub fn show_held(status: &mut D, held: &HeldRejections) {
     let counts: Vec<KeyValue> = status
         .values
         .drain(..)
-        .filter(|kv| kv.key.starts_with("rejected_inputs") || kv.key == "pending_error_sets")
+        .filter(|kv| {
+            kv.key.starts_with("rejected_inputs")
+                || kv.key.starts_with("lost_inputs")
+                || kv.key == "pending_error_sets"
+        })
         .collect();
     status.values = vec![
         kv("topic", e.topic),

@@ -197,6 +197,7 @@ struct Outputs {
 struct Inputs {
     operating_point: input::InputReader<msgs::OperatingPoint>,
     errors: Subscription<msgs::ManufacturingErrors>,
+    errors_gaps: input::SequenceGaps,
     measured: input::InputReader<msgs::BearingLoads>,
 }
 
@@ -444,6 +445,7 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
     let inputs = Inputs {
         operating_point: input_reader(&mut node, "operating_point")?,
         errors: subscription(&mut node, "manufacturing_errors")?,
+        errors_gaps: input::SequenceGaps::default(),
         measured: input_reader(&mut node, "measured/bearing_loads")?,
     };
     let log = log::Logger::new(&node);
@@ -805,7 +807,8 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
             // that no input rate starves it (the readers' keep-last depth drops the excess).
             for _ in 0..input::MAX_TAKES_PER_POLL {
                 match l.inputs.errors.take() {
-                    Ok(Some((m, _))) => {
+                    Ok(Some((m, info))) => {
+                        l.inputs.errors_gaps.note(&info);
                         record(&mut l, |r| r.errors(now, &m));
                         if engine.push_errors(&m).is_err() {
                             report(&mut l, &mut limiter, &engine, now, &mut failures);
@@ -850,6 +853,11 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                 }
             }
         }
+        engine.set_lost_inputs(crate::twin::LostInputs {
+            operating_points: l.inputs.operating_point.lost(),
+            error_sets: l.inputs.errors_gaps.lost(),
+            measured: l.inputs.measured.lost(),
+        });
         if l.demo && clock_started && Instant::now() >= next_demo {
             let (w, m) = demo::operating_point(demo_start.elapsed().as_secs_f64());
             let op = msgs::OperatingPoint {

@@ -144,6 +144,24 @@ pub struct Counters {
     pub rejected_error_sets: u64,
     /// Rejected `measured/bearing_loads` messages.
     pub rejected_measured: u64,
+    /// Input samples lost below the twin (DDS), as the node counts them.
+    pub lost: LostInputs,
+}
+
+/// Input samples their writers sent that never reached the twin, per topic: gaps in each
+/// writer's sequence numbers (a best-effort writer's samples lost on the wire, a reader's
+/// keep-last depth overflowing under a flood), counted by the node (src/node/input.rs).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LostInputs {
+    pub operating_points: u64,
+    pub error_sets: u64,
+    pub measured: u64,
+}
+
+impl LostInputs {
+    pub fn total(&self) -> u64 {
+        self.operating_points + self.error_sets + self.measured
+    }
 }
 
 /// The twin engine: the real model plus pacing, inputs, windows and residuals.
@@ -314,6 +332,11 @@ impl Engine {
         if m != self.model_settings {
             self.pending_model = Some(m);
         }
+    }
+
+    /// The input samples lost below the twin since start (the node's count).
+    pub fn set_lost_inputs(&mut self, lost: LostInputs) {
+        self.counters.lost = lost;
     }
 
     /// Records an input rejected before it reached the engine (e.g. undecodable).
@@ -840,6 +863,10 @@ fn diagnostics(
             c.rejected_measured,
         ),
         kv("pending_error_sets", engine.pending_errors.len()),
+        kv("lost_inputs", c.lost.total()),
+        kv("lost_inputs.operating_point", c.lost.operating_points),
+        kv("lost_inputs.manufacturing_errors", c.lost.error_sets),
+        kv("lost_inputs.measured/bearing_loads", c.lost.measured),
     ];
     let inputs = match &engine.last_rejection {
         Some(e) => D {
@@ -862,13 +889,22 @@ fn diagnostics(
         None => D {
             level: D::OK,
             name: format!("{name}: inputs"),
-            message: if c.rejected_inputs == 0 {
-                "all inputs valid".into()
-            } else {
-                format!(
-                    "the latest inputs are valid ({} rejected since start)",
-                    c.rejected_inputs
-                )
+            message: {
+                let mut m = if c.rejected_inputs == 0 {
+                    "all inputs valid".to_string()
+                } else {
+                    format!(
+                        "the latest inputs are valid ({} rejected since start)",
+                        c.rejected_inputs
+                    )
+                };
+                if c.lost.total() > 0 {
+                    m.push_str(&format!(
+                        "; {} input samples lost before reaching the twin",
+                        c.lost.total()
+                    ));
+                }
+                m
             },
             hardware_id: hardware_id.into(),
             values: counts.to_vec(),

@@ -12,7 +12,8 @@ run it under scripts/isolated. Modes:
            (at least one per second: the model is not starved; no rate is asserted); the
            rosout summary names the count and the field; afterwards, with valid inputs only, the
            inputs status is OK and its `rejected_inputs` is the node's count (> 0, at most what
-           was sent), not 0.
+           was sent), not 0, and with `lost_inputs` (the gaps in the writers' sequence numbers:
+           what DDS dropped below the node) it accounts for 95% to 100% of what was sent.
   future:  an error set stamped 1e6 s ahead is rejected on /diagnostics naming `header.stamp`
            and "at most 2 s ahead"; a valid set stamped now, sent after it, is in force (status
            `errors`) within 10 s instead of waiting behind it; then 2000 sets stamped 1e6 s
@@ -76,9 +77,11 @@ def flood(binary, cache):
     bad_w = DataWriter(dp, op_topic, qos=rp.SENSOR_QOS)
     rd = rp.Readers(dp)
     got_logs = []
+    good_sent = [0]
 
     def feed():
         good.write(rp.op_msg(time.time_ns()))
+        good_sent[0] += 1
         got_logs.extend(logs.take(N=100000))
     try:
         w = rp.wait(rd, lambda k, m: k == "bearing_loads", START_S, feed)
@@ -137,6 +140,18 @@ def flood(binary, cache):
         check(0 < n <= sent and int(v["rejected_inputs.operating_point"]) == n,
               f"rejected_inputs = {n} after valid inputs (not 0; at most the {sent} sent; "
               f"DDS keeps the rest from the node: best-effort, keep-last 100)")
+        # What DDS kept from the node is counted too: the gaps in the writers' sequence
+        # numbers (the flooding writer's, and the valid writer's samples the flood pushed out
+        # of the reader's history). Rejected + lost is at least 95% of the flood (its tail
+        # that never arrived shows no gap: no later sample) and at most the flood plus the
+        # valid samples.
+        lost = int(v["lost_inputs.operating_point"])
+        print(f"  rejected {n} + lost {lost} = {n + lost} of {sent} NaN and "
+              f"{good_sent[0]} valid sent", flush=True)
+        check(int(v["lost_inputs"]) == lost, f"lost_inputs = {v['lost_inputs']} is the sum")
+        check(0.95 * sent <= n + lost <= sent + good_sent[0],
+              f"rejected {n} + lost {lost} accounts for the {sent} NaN sent (at least 95%, "
+              f"at most with the {good_sent[0]} valid ones)")
         code = 0
     except Failure as f:
         print(f"FAILED: {f}", flush=True)
