@@ -197,6 +197,9 @@ def main():
         rc = "killed"
     bag_mb = sum(os.path.getsize(os.path.join(d, f)) for d, _, fs in os.walk(bag)
                  for f in fs) / 1e6 if os.path.exists(bag) else 0.0
+    # `run --record` splits the bag (--max-bag-duration, default 300 s): its MCAP files.
+    bag_files = len([f for f in os.listdir(bag) if f.endswith(".mcap")]) \
+        if os.path.exists(bag) else 0
     if os.environ.get("SOAK_KEEP_BAG") != "1" and os.path.exists(bag):
         shutil.rmtree(bag)
     warm = [s for s in samples if s[0] >= min(WARMUP_S, 0.1 * dur)]
@@ -231,7 +234,7 @@ def main():
         f"  machine load (1-min load average, {os.cpu_count()} cores): median "
         f"{pct([s[8] for s in samples], 0.5):.1f}, max {max(s[8] for s in samples):.1f}"
         if samples else "  machine load: no samples",
-        (f"  bag: {bag_mb:.0f} MB ({bag_mb / wall * 60:.1f} MB/min)"
+        (f"  bag: {bag_mb:.0f} MB ({bag_mb / wall * 60:.1f} MB/min) in {bag_files} files"
          + ("" if os.environ.get("SOAK_KEEP_BAG") == "1" else ", removed"))
         if record else "  recording off (SOAK_RECORD=0)",
         f"  samples: {out}/samples.csv, node log: {out}/node.log",
