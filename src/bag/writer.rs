@@ -530,7 +530,10 @@ impl BagWriter {
     /// Finishes the open file and opens `<stem>_<n+1>.mcap` with every schema and channel
     /// declared again under the same ids.
     fn split(&mut self) -> Result<(), BagError> {
-        self.close_file()?;
+        // No fsync here: a split happens inside the node's real-time loop, and syncing a file
+        // of several hundred MB can stall it for seconds. The closed file is in the OS's
+        // hands (a killed process loses none of it); finishing the bag syncs.
+        self.close_file(false)?;
         self.finished_files
             .push(self.file_tally.information(&self.file_name));
         self.file_name = format!("{}_{}.mcap", self.stem, self.finished_files.len());
@@ -614,15 +617,15 @@ impl BagWriter {
     }
 
     fn finish_in_place(&mut self) -> Result<BagMetadata, BagError> {
-        self.close_file()?;
+        self.close_file(true)?;
         let metadata = self.metadata();
         write_metadata_yaml(&self.dir, &metadata)?;
         Ok(metadata)
     }
 
     /// Writes the open file's `rosbag2` metadata record (the bag as it stands, as rosbag2's
-    /// MCAP storage does), summary, index and footer, and syncs it.
-    fn close_file(&mut self) -> Result<(), BagError> {
+    /// MCAP storage does), summary, index and footer, and with `sync` syncs it to the disk.
+    fn close_file(&mut self, sync: bool) -> Result<(), BagError> {
         let metadata = self.metadata();
         let file = self.file.clone();
         let mut mcap = self
@@ -653,6 +656,9 @@ impl BagWriter {
             action: "flush the MCAP file",
             source: e.into_error(),
         })?;
+        if !sync {
+            return Ok(());
+        }
         handle.sync_all().map_err(|source| BagError::Io {
             path: file.clone(),
             action: "sync the MCAP file",
