@@ -618,6 +618,17 @@ impl BagWriter {
 
     fn finish_in_place(&mut self) -> Result<BagMetadata, BagError> {
         self.close_file(true)?;
+        // The files closed at splits were not synced then (see `split`).
+        for f in &self.finished_files {
+            let path = self.dir.join(&f.path);
+            File::open(&path)
+                .and_then(|h| h.sync_all())
+                .map_err(|source| BagError::Io {
+                    path,
+                    action: "sync the MCAP file",
+                    source,
+                })?;
+        }
         let metadata = self.metadata();
         write_metadata_yaml(&self.dir, &metadata)?;
         Ok(metadata)
