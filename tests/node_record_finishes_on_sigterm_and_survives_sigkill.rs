@@ -233,8 +233,8 @@ fn sigterm_finishes_the_bag_and_sigkill_loses_at_most_the_last_chunk() {
 /// node's process, 400 kB, so that a write fails with EFBIG as on a full disk) stops the
 /// recording, not the twin: the node keeps running, exits 0 on SIGTERM, says so on stderr
 /// (and rosout, /diagnostics), and what was written before the failure is still read (reference: the
-/// "loses nothing already recorded" rule; at least the 200 kB written before are read back,
-/// i.e. ≥ 10 windows). Domain 29.
+/// "loses nothing already recorded" rule: every window the bag held on disk once it reached
+/// 200 kB, read back then, is read back after the failure). Domain 29.
 #[test]
 fn a_failing_write_stops_the_recording_not_the_twin() {
     use std::os::unix::process::CommandExt;
@@ -262,6 +262,11 @@ fn a_failing_write_stops_the_recording_not_the_twin() {
     }
     let mut node = cmd.spawn().unwrap();
     wait_for_bytes(&dir, 200_000);
+    // What is on disk now, before the limit: the bag must still hold it after the failure.
+    let before = count::<BearingLoads>(
+        &BagReader::open(&dir).expect("the open bag reads"),
+        "/bearing_loads",
+    );
     // Until the node says the recording stopped (polled, no fixed sleep), then a while longer.
     let stderr_pipe = node.stderr.take().unwrap();
     let text = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
@@ -301,7 +306,13 @@ fn a_failing_write_stops_the_recording_not_the_twin() {
         stderr.contains("recording to") && stderr.contains("stopped"),
         "the failure is reported: {stderr}"
     );
+    // Nothing already recorded is lost: at least the windows that were on disk at 200 kB
+    // (a count that depends on how fast the node ran, so the test compares with it instead of
+    // a fixed number, which failed under load when the first chunks were small).
     let r = BagReader::open(&dir).expect("what was written is read");
     let windows = count::<BearingLoads>(&r, "/bearing_loads");
-    assert!(windows >= 10, "{windows} windows survived");
+    assert!(
+        before >= 1 && windows >= before,
+        "{windows} windows survived of {before} on disk before the failure"
+    );
 }
