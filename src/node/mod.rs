@@ -132,7 +132,22 @@ pub(crate) fn from_ros(v: &ParameterValue) -> Option<ParamValue> {
     })
 }
 
-/// QoS of every output topic: reliable, volatile, keep-last 10.
+/// QoS of the node's output topics: reliable, volatile, keep-last 100, and a write never
+/// waits. rustdds keeps a reliable writer's samples until every reliable reader has
+/// acknowledged them, at most the history depth, and a write into a full window waits
+/// (ros2-client's default: up to 100 ms). In the twin's loop that wait stalled the model
+/// whenever a subscriber lagged ten samples behind, and the model skipped ahead (the soak's
+/// 0.1 s skips beside a busy peer). So a write into a full window fails at once: the sample is
+/// dropped and counted (`publications_dropped` on `<node>: engine`), and a depth of 100 (1 s
+/// of windows) leaves a subscriber that much room to lag.
+pub fn output_qos() -> QosProfile {
+    qos()
+        .reliability_reliable(WhenFull::Fail)
+        .history(History::KeepLast { depth: 100 })
+}
+
+/// Reliable, volatile, keep-last 10 (a write waits up to 100 ms for a lagging reader): the
+/// error-set input and `play`'s publishers, which must not lose a sample.
 pub fn qos() -> QosProfile {
     QosProfile::publisher_default()
         .reliability_reliable(WhenFull::DEFAULT)
@@ -204,7 +219,7 @@ struct Inputs {
 fn publisher<T: RosMessage>(node: &mut Node, path: &str) -> Result<Publisher<T>, NodeError> {
     let ns = node.namespace().to_string();
     let topic = node
-        .create_topic(&topic_name(&ns, path)?, T::INFO.type_name(), &qos())
+        .create_topic(&topic_name(&ns, path)?, T::INFO.type_name(), &output_qos())
         .map_err(dds)?;
     node.create_publisher::<T>(&topic, None).map_err(dds)
 }
@@ -619,6 +634,13 @@ fn publish_diagnostics_with(
 ) {
     let (name, hw) = (l.name.as_str(), l.hardware_id.as_str());
     let mut d = engine.diagnostics(status, name, hw);
+    let engine_status = format!("{name}: engine");
+    for s in d.status.iter_mut().filter(|s| s.name == engine_status) {
+        s.values.push(msgs::diagnostic_msgs::KeyValue {
+            key: "publications_dropped".into(),
+            value: failures.to_string(),
+        });
+    }
     if let Some(held) = held {
         let inputs = format!("{name}: inputs");
         for s in d.status.iter_mut().filter(|s| s.name == inputs) {
