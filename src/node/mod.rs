@@ -24,6 +24,7 @@
 
 pub mod clock;
 pub mod diagnostics;
+pub mod discovery;
 pub mod input;
 pub mod log;
 pub mod params;
@@ -43,8 +44,8 @@ use crate::twin::{Engine, Progress, TwinError, WindowOutputs, demo};
 use crate::twin_log;
 use ros2_client::log::LogLevel;
 use ros2_client::{
-    Context, ContextOptions, Name, Node, NodeName, NodeOptions, ParameterValue, Publisher,
-    QosProfile, Subscription,
+    Context, Name, Node, NodeName, NodeOptions, ParameterValue, Publisher, QosProfile,
+    Subscription,
     qos::{History, WhenFull},
 };
 use std::path::PathBuf;
@@ -79,6 +80,8 @@ pub struct RunOptions {
 pub enum NodeError {
     #[error("ROS_DOMAIN_ID = `{0}`: valid range is an integer in [0, 232]")]
     DomainId(String),
+    #[error("{0}")]
+    Discovery(String),
     #[error("invalid node name or namespace `{0}`: {1}")]
     Name(String, String),
     #[error("DDS: {0}")]
@@ -437,7 +440,10 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         Ok(())
     }));
 
-    let context = Context::with_options(ContextOptions::new().domain_id(domain)).map_err(dds)?;
+    for w in discovery::warnings() {
+        eprintln!("warning: {w}");
+    }
+    let context = discovery::context(domain)?;
     let node_name = NodeName::new(&opts.namespace, &opts.node_name).map_err(|e| {
         NodeError::Name(
             format!("{}/{}", opts.namespace, opts.node_name),

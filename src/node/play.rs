@@ -14,9 +14,7 @@
 use super::{NodeError, dds, domain_id, qos};
 use crate::bag::{BagMessage, BagReader};
 use crate::msgs::{self, RosMessage, rosgraph_msgs};
-use ros2_client::{
-    Context, ContextOptions, MessageTypeName, Name, NodeName, NodeOptions, Publisher,
-};
+use ros2_client::{MessageTypeName, Name, NodeName, NodeOptions, Publisher};
 use serde::ser::{Serialize, SerializeTuple, Serializer};
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -138,7 +136,7 @@ pub fn play(bag: &BagReader, opts: &PlayOptions, stop: &AtomicBool) -> Result<St
             opts.topics.iter().any(|t| t == name)
         }
     };
-    let context = Context::with_options(ContextOptions::new().domain_id(domain)).map_err(dds)?;
+    let context = super::discovery::context(domain)?;
     let mut node = context
         .new_node(
             NodeName::new("/", "gearbox_twin_player")
