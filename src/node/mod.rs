@@ -22,6 +22,7 @@
 //! thread, which owns the [`Engine`] (the real model), polls the inputs between windows, paces
 //! against the clock and publishes. The main thread waits for SIGINT / SIGTERM.
 
+pub mod args;
 pub mod clock;
 pub mod diagnostics;
 pub mod input;
@@ -447,7 +448,7 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
     // Kept for the node's life: a transient-local writer serves its event to late joiners.
     let _parameter_events = announce_parameters(&mut node)?;
     let twin_clock = clock::TwinClock::new(&mut node)?;
-    let services = params::ParameterServices::new(&mut node)?;
+    let services = params::ParameterServices::new(&context, &node)?;
     let spinner = node.spinner().map_err(dds)?;
     let spin_thread = std::thread::Builder::new()
         .name("ros2-spinner".into())

@@ -757,9 +757,11 @@ impl ParamSet {
         Ok(use_sim_time)
     }
 
-    /// Applies a params YAML file: the `ros__parameters` of the section `/**`, `/<name>`,
-    /// `<name>` or `/<namespace>/<name>` (all that match, in file order), nested mappings
-    /// joined with `.`. Unknown parameters and bad values are errors naming the parameter.
+    /// Applies a params YAML file: the `ros__parameters` of every section whose node-name key
+    /// matches the node as rcl matches it ([`node_key_matches`]: `/**`, `/**/<name>`,
+    /// `/<ns>/*`, `/<ns>/<name>`, a bare `<name>` only in the root namespace; nested namespace
+    /// keys joined with `/`), in file order, nested parameter mappings joined with `.`.
+    /// Unknown parameters and bad values are errors naming the parameter.
     pub fn apply_yaml(
         &mut self,
         text: &str,
@@ -785,61 +787,172 @@ impl ParamSet {
             message,
         };
         crate::files::check_yaml_nesting(text).map_err(file_err)?;
-        let mut use_sim_time = None;
         let doc: serde_yaml_ng::Value =
             serde_yaml_ng::from_str(text).map_err(|e| file_err(e.to_string()))?;
-        let map = doc
-            .as_mapping()
-            .ok_or_else(|| file_err("expected a mapping of node names".into()))?;
-        let ns = namespace.trim_end_matches('/');
-        let full = format!("{ns}/{node_name}");
+        let fqn = fully_qualified(namespace, node_name);
+        let mut sections = Vec::new();
+        node_sections("", &doc, &mut sections).map_err(file_err)?;
         let mut set = Vec::new();
+        let mut use_sim_time = None;
         let mut matched = false;
-        for (key, section) in map {
-            let key = key.as_str().unwrap_or_default();
-            let ours = key == "/**"
-                || key == node_name
-                || key == format!("/{node_name}")
-                || key == full
-                || key == full.trim_start_matches('/');
-            if !ours {
+        for (key, params) in sections {
+            if !node_key_matches(&key, &fqn).map_err(file_err)? {
                 continue;
             }
             matched = true;
-            let params = section
-                .get("ros__parameters")
-                .ok_or_else(|| file_err(format!("section `{key}` has no `ros__parameters`")))?;
-            let mut flat = Vec::new();
-            flatten("", params, &mut flat);
-            for (name, value) in flat {
-                if name == "use_sim_time" {
-                    // ros2-client's own parameter: the node applies it; its type is ours to
-                    // check (a YAML boolean: true / false).
-                    use_sim_time = Some(value.as_bool().ok_or_else(|| ParamError::Type {
-                        name: name.clone(),
-                        expected: ParamKind::Bool,
-                        got: format!("{value:?} (valid: true or false)"),
-                    })?);
-                    continue;
-                }
-                let value = yaml_value(&value).ok_or_else(|| ParamError::Type {
-                    name: name.clone(),
-                    expected: spec_of(&name).map(|s| s.kind).unwrap_or(ParamKind::String),
-                    got: format!("{value:?}"),
-                })?;
-                self.apply(&name, &value)?;
-                if let Some(s) = spec_of(&name) {
-                    set.push(s.name);
-                }
-            }
+            let (names, sim) = self.apply_values(params, &[])?;
+            set.extend(names);
+            use_sim_time = sim.or(use_sim_time);
         }
         if !matched {
             return Err(file_err(format!(
-                "no section for this node: expected `/**`, `{node_name}` or `{full}` with `ros__parameters`"
+                "no section for node `{fqn}`: expected a key that matches it as rcl matches \
+                 node names (`/**`, `/**/{node_name}`, `{ns}/*` or `{fqn}`; a bare \
+                 `{node_name}` matches only in the root namespace) with `ros__parameters`",
+                ns = namespace.trim_end_matches('/'),
             )));
         }
         Ok((set, use_sim_time))
     }
+
+    /// Applies the parameter mapping `params` (a section's `ros__parameters`, or the YAML value
+    /// of a `-p` override, whose name is `prefix`); returns the names set and `use_sim_time`.
+    pub fn apply_values(
+        &mut self,
+        params: &serde_yaml_ng::Value,
+        prefix: &[&str],
+    ) -> Result<(Vec<&'static str>, Option<bool>), ParamError> {
+        let mut flat = Vec::new();
+        flatten(&prefix.join("."), params, &mut flat);
+        let mut set = Vec::new();
+        let mut use_sim_time = None;
+        for (name, value) in flat {
+            if name == "use_sim_time" {
+                // ros2-client's own parameter: the node applies it; its type is ours to
+                // check (a YAML boolean: true / false).
+                use_sim_time = Some(value.as_bool().ok_or_else(|| ParamError::Type {
+                    name: name.clone(),
+                    expected: ParamKind::Bool,
+                    got: format!("{value:?} (valid: true or false)"),
+                })?);
+                continue;
+            }
+            let value = yaml_value(&value).ok_or_else(|| ParamError::Type {
+                name: name.clone(),
+                expected: spec_of(&name).map(|s| s.kind).unwrap_or(ParamKind::String),
+                got: format!("{value:?}"),
+            })?;
+            self.apply(&name, &value)?;
+            if let Some(s) = spec_of(&name) {
+                set.push(s.name);
+            }
+        }
+        Ok((set, use_sim_time))
+    }
+}
+
+/// The fully qualified name of node `name` in `namespace` (`/` or `/a/b`).
+pub fn fully_qualified(namespace: &str, name: &str) -> String {
+    format!("{}/{name}", namespace.trim_end_matches('/'))
+}
+
+/// The node sections of a params file: every `ros__parameters` mapping with the node-name
+/// key above it, nested keys joined with `/` as rcl_yaml_param_parser joins a namespace and a
+/// node name (`/plant7: {gearbox_twin: {ros__parameters: ...}}` is `/plant7/gearbox_twin`).
+fn node_sections<'a>(
+    prefix: &str,
+    v: &'a serde_yaml_ng::Value,
+    out: &mut Vec<(String, &'a serde_yaml_ng::Value)>,
+) -> Result<(), String> {
+    let map = v.as_mapping().ok_or_else(|| {
+        if prefix.is_empty() {
+            "expected a mapping of node names".to_string()
+        } else {
+            format!("section `{prefix}` has no `ros__parameters`")
+        }
+    })?;
+    for (key, child) in map {
+        let key = key
+            .as_str()
+            .ok_or_else(|| format!("a node-name key under `{prefix}` is not a string: {key:?}"))?;
+        if key == "ros__parameters" {
+            if prefix.is_empty() {
+                return Err(
+                    "`ros__parameters` at the top level: put it under a node name \
+                            (e.g. `/**:`)"
+                        .into(),
+                );
+            }
+            out.push((prefix.to_string(), child));
+            continue;
+        }
+        let name = if prefix.is_empty() {
+            key.to_string()
+        } else {
+            format!(
+                "{}/{}",
+                prefix.trim_end_matches('/'),
+                key.trim_start_matches('/')
+            )
+        };
+        node_sections(&name, child, out)?;
+    }
+    Ok(())
+}
+
+/// Whether the node-name key `key` of a params file (or of a `-p node:name:=value` override)
+/// selects the node `fqn` (fully qualified, e.g. `/plant7/gearbox_twin`), as rclcpp and rclpy
+/// select it (rclcpp `parameter_map_from`, rclpy `_rclpy.cpp`, both on rcl's parsed file):
+///
+/// > Make sure there is a leading slash on the fully qualified node name
+/// > Update the regular expression ["/*" -> "(/\\w+)" and "/**" -> "(/\\w+)*"]
+///
+/// and the key's expression must match the whole name (`std::regex_match`). So `/**` matches
+/// every node, `/**/gearbox_twin` a `gearbox_twin` in any namespace (the root one too),
+/// `/plant7/*` any node directly in `/plant7`, and a bare `gearbox_twin` becomes
+/// `/gearbox_twin`: only the node in the root namespace. ROS 2's documentation ("Passing ROS
+/// arguments to nodes via the command-line", parameters from YAML files): "`*` matches a
+/// single token delimited by slashes (`/`)", "`**` matches zero or more tokens delimited by
+/// slashes", "Partial matches are not allowed (e.g. `foo*`)": such a key is an error here.
+pub fn node_key_matches(key: &str, fqn: &str) -> Result<bool, String> {
+    #[derive(Clone, Copy)]
+    enum Tok<'a> {
+        One,
+        Any,
+        Name(&'a str),
+    }
+    let body = key.strip_prefix('/').unwrap_or(key);
+    let mut pattern = Vec::new();
+    for token in body.split('/') {
+        pattern.push(match token {
+            "*" => Tok::One,
+            "**" => Tok::Any,
+            t if t.is_empty() => {
+                return Err(format!(
+                    "node-name key `{key}`: empty token (`//` or a trailing `/`); valid are \
+                     `/`-separated tokens, each a name, `*` (one token) or `**` (any number)"
+                ));
+            }
+            t if t.contains('*') => {
+                return Err(format!(
+                    "node-name key `{key}`: token `{t}` is a partial wildcard; valid are \
+                     whole-token wildcards, `*` (one token) or `**` (any number), as in \
+                     `/**/gearbox_twin` or `/plant7/*`"
+                ));
+            }
+            t => Tok::Name(t),
+        });
+    }
+    let name: Vec<&str> = fqn.trim_start_matches('/').split('/').collect();
+    fn matches(p: &[Tok<'_>], n: &[&str]) -> bool {
+        match p.split_first() {
+            None => n.is_empty(),
+            Some((Tok::Any, rest)) => (0..=n.len()).any(|k| matches(rest, &n[k..])),
+            Some((Tok::One, rest)) => !n.is_empty() && matches(rest, &n[1..]),
+            Some((Tok::Name(t), rest)) => n.first() == Some(t) && matches(rest, &n[1..]),
+        }
+    }
+    Ok(matches(&pattern, &name))
 }
 
 /// `use_sim_time` from a params file, if given (ros2-client owns that parameter).
@@ -1151,6 +1264,122 @@ mod tests {
         let deep = format!("/**:\n  ros__parameters:\n    x: {}\n", "[".repeat(100_000));
         let e = run(&deep).unwrap_err().to_string();
         assert!(e.contains("nested deeper than 64"), "{e}");
+    }
+
+    /// rclcpp's `parameter_map_from` (and rclpy's `_rclpy.cpp`): "Make sure there is a leading
+    /// slash on the fully qualified node name", then `"/*" -> "(/\\w+)"` and `"/**" ->
+    /// "(/\\w+)*"`, matched against the whole name. ROS 2's documentation: "`*` matches a
+    /// single token delimited by slashes (`/`)", "`**` matches zero or more tokens delimited by
+    /// slashes", "Partial matches are not allowed (e.g. `foo*`)".
+    #[test]
+    fn node_keys_match_as_rcl_matches_them() {
+        let m = |key: &str, fqn: &str| node_key_matches(key, fqn).unwrap();
+        // `/**`: zero or more tokens, then nothing: every node.
+        for fqn in ["/gearbox_twin", "/plant7/gearbox_twin", "/a/b/c/other"] {
+            assert!(m("/**", fqn), "{fqn}");
+        }
+        // `/**/gearbox_twin`: the node of that name in any namespace, the root one too.
+        assert!(m("/**/gearbox_twin", "/gearbox_twin"));
+        assert!(m("/**/gearbox_twin", "/plant7/gearbox_twin"));
+        assert!(m("/**/gearbox_twin", "/site/plant7/gearbox_twin"));
+        assert!(!m("/**/gearbox_twin", "/plant7/twin_b"));
+        assert!(!m("/**/gearbox_twin", "/gearbox_twin_2"));
+        // `/plant7/*`: one token under /plant7, not deeper, not elsewhere.
+        assert!(m("/plant7/*", "/plant7/gearbox_twin"));
+        assert!(m("/plant7/*", "/plant7/twin_b"));
+        assert!(!m("/plant7/*", "/plant7/sub/gearbox_twin"));
+        assert!(!m("/plant7/*", "/plant8/gearbox_twin"));
+        assert!(!m("/plant7/*", "/gearbox_twin"));
+        // `/plant7/**`: any depth under /plant7 ("(/\w+)*" after /plant7 may be empty, so
+        // regex_match also takes a node named plant7 in the root namespace).
+        assert!(m("/plant7/**", "/plant7/sub/gearbox_twin"));
+        assert!(m("/plant7/**", "/plant7"));
+        // `/*/gearbox_twin`: exactly one namespace token.
+        assert!(m("/*/gearbox_twin", "/plant7/gearbox_twin"));
+        assert!(!m("/*/gearbox_twin", "/gearbox_twin"));
+        // Exact names.
+        assert!(m("/plant7/gearbox_twin", "/plant7/gearbox_twin"));
+        assert!(!m("/plant7/gearbox_twin", "/plant8/gearbox_twin"));
+        // A bare name gets the leading slash: only the node in the root namespace.
+        assert!(m("gearbox_twin", "/gearbox_twin"));
+        assert!(!m("gearbox_twin", "/plant7/gearbox_twin"));
+        // A key without the leading slash is the same key.
+        assert!(m("plant7/gearbox_twin", "/plant7/gearbox_twin"));
+        // Partial wildcards and empty tokens are refused, naming the key and the valid forms.
+        let e = node_key_matches("/plant*/gearbox_twin", "/plant7/gearbox_twin").unwrap_err();
+        assert!(
+            e.contains("`/plant*/gearbox_twin`") && e.contains("`*` (one token)"),
+            "{e}"
+        );
+        let e = node_key_matches("/plant7//gearbox_twin", "/plant7/gearbox_twin").unwrap_err();
+        assert!(e.contains("empty token"), "{e}");
+    }
+
+    #[test]
+    fn params_file_sections_select_nodes_as_rcl_does() {
+        let text = "\
+/**:
+  ros__parameters:
+    publish_rate: 20
+/**/gearbox_twin:
+  ros__parameters:
+    input_timeout: 2.0
+/plant7/*:
+  ros__parameters:
+    max_lag: 0.5
+/plant7:
+  gearbox_twin:
+    ros__parameters:
+      settle_time: 0.25
+gearbox_twin:
+  ros__parameters:
+    publish_rate: 40
+/plant8/gearbox_twin:
+  ros__parameters:
+    publish_rate: 80
+";
+        let names = |ns: &str, name: &str| set().apply_yaml(text, "p.yaml", name, ns).unwrap();
+        // In /plant7: `/**`, `/**/gearbox_twin`, `/plant7/*` and the nested
+        // `/plant7: gearbox_twin:`; not the bare `gearbox_twin:` (root only), not /plant8's.
+        let mut p = set();
+        let got = p
+            .apply_yaml(text, "p.yaml", "gearbox_twin", "/plant7")
+            .unwrap();
+        assert_eq!(
+            got,
+            vec!["publish_rate", "input_timeout", "max_lag", "settle_time"]
+        );
+        assert_eq!(p.settings.publish_rate, 20.0);
+        assert_eq!(p.settings.input_timeout, 2.0);
+        assert_eq!(p.settings.max_lag, 0.5);
+        assert_eq!(p.settings.settle_time, 0.25);
+        // In the root namespace: the bare key matches and, later in the file, wins.
+        let mut p = set();
+        p.apply_yaml(text, "p.yaml", "gearbox_twin", "/").unwrap();
+        assert_eq!(p.settings.publish_rate, 40.0);
+        assert_eq!(p.settings.input_timeout, 2.0);
+        assert_eq!(p.settings.max_lag, set().settings.max_lag);
+        // Another node in /plant7: `/**` and `/plant7/*` only.
+        assert_eq!(names("/plant7", "twin_b"), vec!["publish_rate", "max_lag"]);
+        // /plant8/gearbox_twin: `/**`, `/**/gearbox_twin`, its own.
+        let mut p = set();
+        p.apply_yaml(text, "p.yaml", "gearbox_twin", "/plant8")
+            .unwrap();
+        assert_eq!(p.settings.publish_rate, 80.0);
+        // No section for a node: the error names the node and the forms that would match.
+        let e = set()
+            .apply_yaml(
+                "gearbox_twin:\n  ros__parameters: {}\n",
+                "p.yaml",
+                "gearbox_twin",
+                "/plant7",
+            )
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("/plant7/gearbox_twin") && e.contains("only in the root namespace"),
+            "{e}"
+        );
     }
 
     #[test]
