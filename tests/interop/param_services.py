@@ -169,7 +169,7 @@ def cyclone(binary, cache):
             self.r = DataReader(dp, Topic(dp, f"rr{NODE}/{name}Reply", resp), qos=qos)
             self.req = req
             # rmw_cyclonedds: the request writer's instance handle.
-            self.guid = self.w.get_instance_handle()
+            self.guid = self.w.get_instance_handle() & 0xFFFF_FFFF_FFFF_FFFF
 
     seq = [0]
 
