@@ -299,6 +299,10 @@ struct RunArgs {
     /// Record inputs and outputs into this rosbag2 directory (MCAP, zstd; must not exist).
     #[arg(long, value_name = "DIR")]
     record: Option<PathBuf>,
+    /// The ROS arguments: every `--ros-args ... [--]` set of the command line (split out before
+    /// clap parses the rest; gearbox_twin::node::args).
+    #[arg(skip)]
+    ros_args: Vec<String>,
 }
 
 /// A ROS 2 name's rule (rcl's validation): tokens of letters, digits and `_`, not starting
@@ -356,6 +360,8 @@ fn run_node(args: RunArgs) -> Result<(), Failure> {
             dir.display()
         )));
     }
+    let ros_args = gearbox_twin::node::args::parse(&args.ros_args)
+        .map_err(|e| Failure(format!("error: --ros-args: {e}")))?;
     let cfg = load(&args.config)?;
     let stop = gearbox_twin::node::signal::install();
     let namespace = if args.namespace.is_empty() {
@@ -365,11 +371,22 @@ fn run_node(args: RunArgs) -> Result<(), Failure> {
     } else {
         format!("/{}", args.namespace)
     };
+    // rcl: `__ns` and `__node` rules replace the namespace and name the node was given.
+    let namespace = ros_args.namespace(&args.name, &namespace);
+    let node_name = ros_args.node_name(&args.name);
+    // `--params-file` first, then the ROS arguments' files and values in their order.
+    let mut params: Vec<_> = args
+        .params_file
+        .into_iter()
+        .map(gearbox_twin::node::args::ParamSource::File)
+        .collect();
+    params.extend(ros_args.params.iter().cloned());
     let opts = gearbox_twin::node::RunOptions {
         config: cfg,
-        params_file: args.params_file,
+        params,
         namespace,
-        node_name: args.name,
+        node_name,
+        ros_args,
         demo: args.demo,
         cache_dir: args
             .cache_dir
@@ -1225,7 +1242,28 @@ fn run_bag(command: &gearbox_twin::bag::cli::BagCommand) -> Result<(), Failure> 
 }
 
 fn main() -> ExitCode {
-    match run(Cli::parse()) {
+    // ROS arguments (`--ros-args ... [--]`, rcl's syntax) are for `run` only; they are taken
+    // out before clap sees the command line.
+    let argv: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    let (mut cli, ros, had_ros_args) = if argv.iter().any(|a| a == "--ros-args") {
+        let argv: Vec<String> = argv
+            .iter()
+            .map(|a| a.to_string_lossy().into_owned())
+            .collect();
+        let (own, ros) = gearbox_twin::node::args::split(&argv);
+        (Cli::parse_from(own), ros, true)
+    } else {
+        (Cli::parse_from(argv), Vec::new(), false)
+    };
+    match &mut cli.command {
+        Command::Run(run) => run.ros_args = ros,
+        _ if had_ros_args => {
+            eprintln!("error: --ros-args: only `gearbox-twin run` takes ROS arguments");
+            return ExitCode::from(2);
+        }
+        _ => {}
+    }
+    match run(cli) {
         Ok(code) => code,
         Err(Failure(message)) => {
             eprintln!("{message}");

@@ -12,7 +12,7 @@
 //! A best-effort reader matches reliable and best-effort `/clock` writers alike, and only the
 //! latest sample matters.
 
-use super::{NodeError, dds, topic_name};
+use super::{NodeError, dds};
 use crate::msgs::{RosMessage, rosgraph_msgs};
 use ros2_client::{Node, ParameterValue, QosProfile, Subscription, qos::History};
 
@@ -29,10 +29,11 @@ pub struct TwinClock {
 }
 
 impl TwinClock {
-    pub fn new(node: &mut Node) -> Result<Self, NodeError> {
+    /// Reads `/clock`, or the name it is remapped to (`topic`).
+    pub fn new(node: &mut Node, topic: &ros2_client::Name) -> Result<Self, NodeError> {
         let topic = node
             .create_topic(
-                &topic_name("/", "/clock")?,
+                topic,
                 rosgraph_msgs::Clock::INFO.type_name(),
                 &clock_qos(),
             )

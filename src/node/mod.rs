@@ -49,6 +49,31 @@ use ros2_client::{
     qos::{History, WhenFull},
 };
 use std::path::PathBuf;
+
+/// How the node resolves its topic names: expanded under its namespace and name, then through
+/// the `--ros-args` remap rules ([`args::RosArgs::topic`]).
+pub struct Names {
+    pub node: String,
+    pub namespace: String,
+    pub ros_args: args::RosArgs,
+}
+
+impl Names {
+    /// The absolute name of topic `path` (relative to the namespace, `~/`, or absolute).
+    pub fn absolute(&self, path: &str) -> String {
+        self.ros_args.topic(path, &self.node, &self.namespace)
+    }
+
+    /// [`Self::absolute`] as a ros2-client name.
+    pub fn resolve(&self, path: &str) -> Result<Name, NodeError> {
+        topic_name("/", &self.absolute(path))
+    }
+
+    /// The DDS topic (`rt/...`) of topic `path`.
+    pub fn dds(&self, path: &str) -> String {
+        format!("rt{}", self.absolute(path))
+    }
+}
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, mpsc};
 use std::time::{Duration, Instant};
@@ -60,11 +85,15 @@ pub const NODE_NAME: &str = "gearbox_twin";
 #[derive(Debug, Clone)]
 pub struct RunOptions {
     pub config: GearboxConfig,
-    /// A ROS-2-style params YAML file.
-    pub params_file: Option<PathBuf>,
-    /// Namespace, e.g. `/` or `/plant1`.
+    /// Params YAML files (`--params-file`) and `-p` values, applied in this order
+    /// ([`args::ParamSource`]).
+    pub params: Vec<args::ParamSource>,
+    /// Namespace, e.g. `/` or `/plant1` (after `-r __ns:=`).
     pub namespace: String,
+    /// Node name (after `-r __node:=`).
     pub node_name: String,
+    /// The `--ros-args` remap rules: topic names are resolved through them.
+    pub ros_args: args::RosArgs,
     /// Drive the twin from the embedded profile and print a live summary line.
     pub demo: bool,
     /// FE table cache directory.
@@ -173,7 +202,7 @@ pub fn input_qos(topic: &str) -> QosProfile {
 
 /// The absolute name of topic `path` under `namespace` (an absolute `path` stays). Resolved
 /// here because ros2-client 0.12 joins a relative name to the root namespace `/` as `rt//name`.
-fn topic_name(namespace: &str, path: &str) -> Result<Name, NodeError> {
+pub(crate) fn topic_name(namespace: &str, path: &str) -> Result<Name, NodeError> {
     let full = if path.starts_with('/') {
         path.to_string()
     } else {
@@ -199,19 +228,25 @@ struct Inputs {
     measured: input::InputReader<msgs::BearingLoads>,
 }
 
-fn publisher<T: RosMessage>(node: &mut Node, path: &str) -> Result<Publisher<T>, NodeError> {
-    let ns = node.namespace().to_string();
+fn publisher<T: RosMessage>(
+    node: &mut Node,
+    names: &Names,
+    path: &str,
+) -> Result<Publisher<T>, NodeError> {
     let topic = node
-        .create_topic(&topic_name(&ns, path)?, T::INFO.type_name(), &qos())
+        .create_topic(&names.resolve(path)?, T::INFO.type_name(), &qos())
         .map_err(dds)?;
     node.create_publisher::<T>(&topic, None).map_err(dds)
 }
 
-fn subscription<T: RosMessage>(node: &mut Node, path: &str) -> Result<Subscription<T>, NodeError> {
-    let ns = node.namespace().to_string();
+fn subscription<T: RosMessage>(
+    node: &mut Node,
+    names: &Names,
+    path: &str,
+) -> Result<Subscription<T>, NodeError> {
     let qos = input_qos(path);
     let topic = node
-        .create_topic(&topic_name(&ns, path)?, T::INFO.type_name(), &qos)
+        .create_topic(&names.resolve(path)?, T::INFO.type_name(), &qos)
         .map_err(dds)?;
     node.create_subscription::<T>(&topic, Some(qos))
         .map_err(dds)
@@ -221,10 +256,10 @@ fn subscription<T: RosMessage>(node: &mut Node, path: &str) -> Result<Subscripti
 /// reliable writers) and best-effort ([`input_qos`], for the others).
 fn input_reader<T: RosMessage + serde::de::DeserializeOwned + 'static>(
     node: &mut Node,
+    names: &Names,
     path: &str,
 ) -> Result<input::InputReader<T>, NodeError> {
-    let ns = node.namespace().to_string();
-    let name = topic_name(&ns, path)?;
+    let name = names.resolve(path)?;
     let best_effort = input_qos(path);
     let reliable = qos().history(History::KeepLast { depth: 100 });
     let topic = node
@@ -236,8 +271,7 @@ fn input_reader<T: RosMessage + serde::de::DeserializeOwned + 'static>(
     let b = node
         .create_subscription::<T>(&topic, Some(best_effort))
         .map_err(dds)?;
-    let dds_name = format!("rt{}/{path}", ns.trim_end_matches('/'));
-    Ok(input::InputReader::new(r, b, dds_name))
+    Ok(input::InputReader::new(r, b, names.dds(path)))
 }
 
 /// A writer on an input topic whose offered QoS the input's reader cannot accept (so DDS
@@ -266,16 +300,17 @@ fn describe(q: &QosProfile) -> String {
     format!("{r}, {d}")
 }
 
-/// Every discovered writer on the input topics under `dds_prefix` (`rt/<namespace>`) whose
-/// offered QoS an input reader ([`input_qos`]) cannot accept: the check the DDS reader makes
-/// (rustdds `QosPolicies::compliance_failure_wrt`, offered against requested, DDS 1.4 §2.2.3),
-/// made on the discovery data, so that it is reported for as long as the writer exists.
-pub fn qos_mismatches(context: &Context, dds_prefix: &str) -> Vec<QosMismatch> {
+/// Every discovered writer on the input topics (each of [`INPUT_TOPICS`] with its DDS topic
+/// name, after remapping) whose offered QoS an input reader ([`input_qos`]) cannot accept:
+/// the check the DDS reader makes (rustdds `QosPolicies::compliance_failure_wrt`, offered
+/// against requested, DDS 1.4 §2.2.3), made on the discovery data, so that it is reported for
+/// as long as the writer exists.
+pub fn qos_mismatches(context: &Context, inputs: &[(&'static str, String)]) -> Vec<QosMismatch> {
     use ros2_client::ros2::QosPolicies;
     let writers = context.domain_participant().discovered_writers();
     let mut out = Vec::new();
-    for topic in INPUT_TOPICS {
-        let dds_name = format!("{dds_prefix}/{topic}");
+    for (topic, dds_name) in inputs {
+        let (topic, dds_name) = (*topic, dds_name.as_str());
         let requested_profile = input_qos(topic);
         let requested = QosPolicies::from(&requested_profile);
         for w in writers
@@ -305,6 +340,7 @@ pub fn qos_mismatches(context: &Context, dds_prefix: &str) -> Vec<QosMismatch> {
 /// long as the node.
 fn announce_parameters(
     node: &mut Node,
+    names: &Names,
 ) -> Result<Publisher<ros2_client::parameters::raw::ParameterEvent>, NodeError> {
     use ros2_client::parameters::raw;
     let qos = qos()
@@ -312,7 +348,7 @@ fn announce_parameters(
         .history(History::KeepLast { depth: 1 });
     let topic = node
         .create_topic(
-            &topic_name("/", "/parameter_events")?,
+            &names.resolve("/parameter_events")?,
             ros2_client::MessageTypeName::new("rcl_interfaces", "ParameterEvent"),
             &qos,
         )
@@ -349,6 +385,37 @@ pub fn tables(cfg: &GearboxConfig, dir: &std::path::Path) -> Result<Tables, Node
         .map_err(|e| NodeError::Fe(e.to_string()))
 }
 
+/// Applies the params files and `-p` values of `opts` in order (a later one over an earlier
+/// one, as rcl merges them) to `params`; returns the last `use_sim_time` given. A file must
+/// have a section for the node; a `-p NODE:NAME:=VALUE` applies when `NODE` selects the node
+/// as a params file key does (rclcpp: a bare name gets a leading `/`, so only the root
+/// namespace's node of that name), a `-p NAME:=VALUE` always (rcl files it under `/**`).
+pub fn apply_params(params: &mut ParamSet, opts: &RunOptions) -> Result<Option<bool>, NodeError> {
+    let fqn = crate::twin::params::fully_qualified(&opts.namespace, &opts.node_name);
+    let mut use_sim_time = None;
+    for source in &opts.params {
+        let sim = match source {
+            args::ParamSource::File(path) => params
+                .apply_file(path, &opts.node_name, &opts.namespace)
+                .map_err(|e| NodeError::Params(e.to_string()))?,
+            args::ParamSource::Value { node, name, value } => {
+                let key = node.as_deref().unwrap_or("/**");
+                let ours = crate::twin::params::node_key_matches(key, &fqn)
+                    .map_err(|e| NodeError::Params(format!("-p {key}:{name}: {e}")))?;
+                if !ours {
+                    continue;
+                }
+                params
+                    .apply_values(value, &[name])
+                    .map_err(|e| NodeError::Params(format!("-p {name}:=...: {e}")))?
+                    .1
+            }
+        };
+        use_sim_time = sim.or(use_sim_time);
+    }
+    Ok(use_sim_time)
+}
+
 /// Runs the node until `stop` is set (SIGINT / SIGTERM).
 pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
     let domain = domain_id()?;
@@ -359,11 +426,11 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         set.sun.teeth,
         set.ring.teeth,
     );
-    let use_sim_time = match &opts.params_file {
-        Some(path) => params
-            .apply_file(path, &opts.node_name, &opts.namespace)
-            .map_err(|e| NodeError::Params(e.to_string()))?,
-        None => None,
+    let use_sim_time = apply_params(&mut params, &opts)?;
+    let names = Names {
+        node: opts.node_name.clone(),
+        namespace: opts.namespace.clone(),
+        ros_args: opts.ros_args.clone(),
     };
     let tables = tables(&opts.config, &opts.cache_dir)?;
     // Created before DDS starts, so that a bad directory fails the command at once.
@@ -432,22 +499,24 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
             .map_err(NodeError::Params)?;
     }
     let outputs = Outputs {
-        bearing_loads: publisher(&mut node, "bearing_loads")?,
-        critical_stress: publisher(&mut node, "critical_stress")?,
-        waveform: publisher(&mut node, "bearing_load_waveform")?,
-        residuals: publisher(&mut node, "residuals")?,
-        status: publisher(&mut node, "status")?,
-        diagnostics: publisher(&mut node, "/diagnostics")?,
+        bearing_loads: publisher(&mut node, &names, "bearing_loads")?,
+        critical_stress: publisher(&mut node, &names, "critical_stress")?,
+        waveform: publisher(&mut node, &names, "bearing_load_waveform")?,
+        residuals: publisher(&mut node, &names, "residuals")?,
+        status: publisher(&mut node, &names, "status")?,
+        diagnostics: publisher(&mut node, &names, "/diagnostics")?,
     };
     let inputs = Inputs {
-        operating_point: input_reader(&mut node, "operating_point")?,
-        errors: subscription(&mut node, "manufacturing_errors")?,
-        measured: input_reader(&mut node, "measured/bearing_loads")?,
+        operating_point: input_reader(&mut node, &names, "operating_point")?,
+        errors: subscription(&mut node, &names, "manufacturing_errors")?,
+        measured: input_reader(&mut node, &names, "measured/bearing_loads")?,
     };
+    let input_dds: Vec<(&'static str, String)> =
+        INPUT_TOPICS.iter().map(|t| (*t, names.dds(t))).collect();
     let log = log::Logger::new(&node);
     // Kept for the node's life: a transient-local writer serves its event to late joiners.
-    let _parameter_events = announce_parameters(&mut node)?;
-    let twin_clock = clock::TwinClock::new(&mut node)?;
+    let _parameter_events = announce_parameters(&mut node, &names)?;
+    let twin_clock = clock::TwinClock::new(&mut node, &names.resolve("/clock")?)?;
     let services = params::ParameterServices::new(&context, &node)?;
     let spinner = node.spinner().map_err(dds)?;
     let spin_thread = std::thread::Builder::new()
@@ -528,6 +597,7 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
                     inputs,
                     clock: twin_clock,
                     qos: Vec::new(),
+                    input_dds,
                     name: node.fully_qualified_name(),
                     hardware_id: params.hardware_id.clone(),
                     last_residual: None,
@@ -564,6 +634,8 @@ struct TwinLoop<'a> {
     clock: clock::TwinClock,
     /// Writers on the inputs whose QoS the readers cannot accept (last check).
     qos: Vec<QosMismatch>,
+    /// The input topics with their DDS topic names (after remapping).
+    input_dds: Vec<(&'static str, String)>,
     /// The node's fully qualified name, which names its /diagnostics statuses.
     name: String,
     /// The `hardware_id` parameter.
@@ -703,14 +775,6 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
     let mut last_window: Option<Box<WindowOutputs>> = None;
     let mut mismatch_reported: Vec<(String, String)> = Vec::new();
     let interactive = std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let dds_prefix = format!(
-        "rt{}",
-        l.node
-            .fully_qualified_name()
-            .rsplit_once('/')
-            .map(|(ns, _)| ns)
-            .unwrap_or("")
-    );
     // A rejection goes to /diagnostics (and rosout) at once, before a later valid message
     // of the same topic clears it from the inputs status, unless another was reported less
     // than a second ago: then it is counted and reported with the others of that second
@@ -905,7 +969,10 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                 ("manufacturing_errors", msgs::ManufacturingErrors::INFO),
                 ("measured/bearing_loads", msgs::BearingLoads::INFO),
             ] {
-                let dds_name = format!("{dds_prefix}/{topic}");
+                let Some((_, dds_name)) = l.input_dds.iter().find(|(t, _)| *t == topic) else {
+                    continue;
+                };
+                let dds_name = dds_name.clone();
                 let expected = info.type_name().dds_msg_type();
                 for t in l.context.discovered_topics() {
                     if t.name == dds_name
@@ -930,7 +997,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
             }
             // Writers whose QoS the input readers refuse: reported while they exist, on
             // rosout once when they appear.
-            let mismatches = qos_mismatches(l.context, &dds_prefix);
+            let mismatches = qos_mismatches(l.context, &l.input_dds);
             for m in mismatches.iter().filter(|m| !l.qos.contains(m)) {
                 twin_log!(
                     logger,
