@@ -371,9 +371,10 @@ fn run_node(args: RunArgs) -> Result<(), Failure> {
     } else {
         format!("/{}", args.namespace)
     };
-    // rcl: `__ns` and `__node` rules replace the namespace and name the node was given.
-    let namespace = ros_args.namespace(&args.name, &namespace);
+    // rcl: `__node` and `__ns` rules replace the name and the namespace the node was given;
+    // a `NODE:__ns:=` rule is matched against the name after `__node`.
     let node_name = ros_args.node_name(&args.name);
+    let namespace = ros_args.namespace(&node_name, &namespace);
     // `--params-file` first, then the ROS arguments' files and values in their order.
     let mut params: Vec<_> = args
         .params_file

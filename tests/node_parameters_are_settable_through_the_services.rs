@@ -1,8 +1,9 @@
 //! TEST GOAL: the node's parameters (DESIGN.md §4) are read and set at run time through the
 //! ROS 2 parameter services from a second ros2-client node (the same DDS implementation and
-//! client library as the node, so this checks what the services answer, not wire
-//! compatibility with rclcpp or Cyclone DDS: no independent peer calls them yet): a value from the
-//! params YAML file (`/**: ros__parameters:`) is what get_parameters returns; a valid
+//! client library as the node, so this checks what the six services answer, not wire
+//! compatibility; that is the acceptance test
+//! tests/node_parameters_answer_cyclone_and_fast_dds_clients.rs, with a Cyclone DDS client in
+//! the rmw_cyclonedds form and rclpy on Fast DDS): a value from the params YAML file (`/**: ros__parameters:`) is what get_parameters returns; a valid
 //! publish_rate is accepted and takes effect (windows of 1e-4 s steps shrink from 100 to 50
 //! steps at 200 Hz); out-of-range values are refused with a reason naming the parameter and its
 //! range, and the value in force stays. describe_parameters returns the descriptions,

@@ -111,6 +111,11 @@ fn cases(file: &str) -> Vec<Case> {
             "gearbox_twin",
             "/",
         ),
+        c(
+            &["--ros-args", "-r", "__node:=twin_x", "-r", "gearbox_twin:__ns:=/wrong", "-r", "twin_x:__ns:=/p9"],
+            "gearbox_twin",
+            "/",
+        ),
     ]
 }
 
@@ -188,7 +193,7 @@ fn command_lines_and_params_files_resolve_as_rcl_resolves_them() {
         let (_, ros) = args::split(&case.args);
         let ros = args::parse(&ros).unwrap_or_else(|e| panic!("{what}: {e}"));
         let node_name = ros.node_name(case.name);
-        let namespace = ros.namespace(case.name, case.namespace);
+        let namespace = ros.namespace(&node_name, case.namespace);
         let fqn = format!("{}/{node_name}", namespace.trim_end_matches('/'));
         assert_eq!(rcl["fqn"], J::from(fqn.clone()), "{what}");
         for t in TOPICS {

@@ -12,10 +12,11 @@
 //!   an array, anything else a string);
 //! - `--params-file FILE`: a params YAML file.
 //!
-//! Parameter files and `-p` values apply in command-line order, a later one over an earlier one
-//! (rcl parses both into one set of overrides as it meets them). Remap rules: the first that
-//! matches wins (rcl `rcl_remap_*`). Name and namespace rules match the node's name as given
-//! (`--name`), topic rules its final name. Every other ROS flag (`--log-level`, `-e`/`--enclave`,
+//! Parameter files and `-p` values merge as rcl merges them (`crate::node::apply_params`).
+//! Remap rules: the first that
+//! matches wins (rcl `rcl_remap_*`). A `NODE:` prefix of a `__node` rule is matched against the
+//! node's name as given (`--name`), of `__ns` and topic rules against its name after `__node`
+//! (rcl_node_init remaps the name first, then the namespace with the new name). Every other ROS flag (`--log-level`, `-e`/`--enclave`,
 //! the `--*-logs` switches, `--log-config-file`) is refused with the list of what is accepted,
 //! as is a rule with wildcards or substitutions, which rcl does not implement for remapping
 //! either.
@@ -303,7 +304,7 @@ impl RosArgs {
             .unwrap_or_else(|| name.to_string())
     }
 
-    /// The namespace after the first `__ns` rule for the node `name` (as given).
+    /// The namespace after the first `__ns` rule for the node `name` (after `__node`).
     pub fn namespace(&self, name: &str, namespace: &str) -> String {
         self.first(RuleKind::Namespace, name)
             .map(|r| r.to.clone())

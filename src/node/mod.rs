@@ -385,33 +385,68 @@ pub fn tables(cfg: &GearboxConfig, dir: &std::path::Path) -> Result<Tables, Node
         .map_err(|e| NodeError::Fe(e.to_string()))
 }
 
-/// Applies the params files and `-p` values of `opts` in order (a later one over an earlier
-/// one, as rcl merges them) to `params`; returns the last `use_sim_time` given. A file must
-/// have a section for the node; a `-p NODE:NAME:=VALUE` applies when `NODE` selects the node
-/// as a params file key does (rclcpp: a bare name gets a leading `/`, so only the root
-/// namespace's node of that name), a `-p NAME:=VALUE` always (rcl files it under `/**`).
+/// Applies the params files and `-p` values of `opts` to `params` as rcl and rclcpp merge
+/// them; returns the `use_sim_time` given, if any. rcl files every value under its node-name
+/// key (a file's section keys; `NODE` of `-p NODE:NAME:=VALUE`, `/**` without one), the keys in
+/// the order they first appear on the command line, a later value of a name under the same key
+/// replacing the earlier one in place; rclcpp then takes the keys that select the node
+/// ([`crate::twin::params::node_key_matches`]) in that order, a later key's value over an
+/// earlier one's. So `--params-file F -p publish_rate:=50` still takes F's `gearbox_twin:`
+/// value when F also has a `/**` section (the `-p` value replaces `/**`'s, which comes first).
+/// Each file must have a section for the node.
 pub fn apply_params(params: &mut ParamSet, opts: &RunOptions) -> Result<Option<bool>, NodeError> {
-    let fqn = crate::twin::params::fully_qualified(&opts.namespace, &opts.node_name);
-    let mut use_sim_time = None;
-    for source in &opts.params {
-        let sim = match source {
-            args::ParamSource::File(path) => params
-                .apply_file(path, &opts.node_name, &opts.namespace)
-                .map_err(|e| NodeError::Params(e.to_string()))?,
-            args::ParamSource::Value { node, name, value } => {
-                let key = node.as_deref().unwrap_or("/**");
-                let ours = crate::twin::params::node_key_matches(key, &fqn)
-                    .map_err(|e| NodeError::Params(format!("-p {key}:{name}: {e}")))?;
-                if !ours {
-                    continue;
-                }
-                params
-                    .apply_values(value, &[name])
-                    .map_err(|e| NodeError::Params(format!("-p {name}:=...: {e}")))?
-                    .1
+    use crate::twin::params::{fully_qualified, node_key_matches, read_params_file};
+    let fqn = fully_qualified(&opts.namespace, &opts.node_name);
+    // Key, then (name, value, where it was given).
+    type Entry = (String, serde_yaml_ng::Value, String);
+    let mut merged: Vec<(String, Vec<Entry>)> = Vec::new();
+    let mut put = |key: &str, name: &str, value: &serde_yaml_ng::Value, from: String| {
+        let i = match merged.iter().position(|(k, _)| k == key) {
+            Some(i) => i,
+            None => {
+                merged.push((key.to_string(), Vec::new()));
+                merged.len() - 1
             }
         };
-        use_sim_time = sim.or(use_sim_time);
+        let entries = &mut merged[i].1;
+        match entries.iter_mut().find(|(n, _, _)| n == name) {
+            Some(e) => (e.1, e.2) = (value.clone(), from),
+            None => entries.push((name.to_string(), value.clone(), from)),
+        }
+    };
+    for source in &opts.params {
+        match source {
+            args::ParamSource::File(path) => {
+                let sections = read_params_file(path, &opts.node_name, &opts.namespace)
+                    .map_err(|e| NodeError::Params(e.to_string()))?;
+                for (key, values) in &sections {
+                    for (name, value) in values {
+                        put(key, name, value, format!("params file {}", path.display()));
+                    }
+                }
+            }
+            args::ParamSource::Value { node, name, value } => {
+                let shown = match node {
+                    Some(n) => format!("-p {n}:{name}:=..."),
+                    None => format!("-p {name}:=..."),
+                };
+                put(node.as_deref().unwrap_or("/**"), name, value, shown)
+            }
+        }
+    }
+    let mut use_sim_time = None;
+    for (key, values) in &merged {
+        let ours = node_key_matches(key, &fqn)
+            .map_err(|e| NodeError::Params(format!("-p {key}:...: {e}")))?;
+        if !ours {
+            continue;
+        }
+        for (name, value, from) in values {
+            let (_, sim) = params
+                .apply_values(value, &[name])
+                .map_err(|e| NodeError::Params(format!("{from}: {e}")))?;
+            use_sim_time = sim.or(use_sim_time);
+        }
     }
     Ok(use_sim_time)
 }

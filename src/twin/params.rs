@@ -805,12 +805,7 @@ impl ParamSet {
             use_sim_time = sim.or(use_sim_time);
         }
         if !matched {
-            return Err(file_err(format!(
-                "no section for node `{fqn}`: expected a key that matches it as rcl matches \
-                 node names (`/**`, `/**/{node_name}`, `{ns}/*` or `{fqn}`; a bare \
-                 `{node_name}` matches only in the root namespace) with `ros__parameters`",
-                ns = namespace.trim_end_matches('/'),
-            )));
+            return Err(file_err(no_section(node_name, namespace)));
         }
         Ok((set, use_sim_time))
     }
@@ -849,6 +844,53 @@ impl ParamSet {
         }
         Ok((set, use_sim_time))
     }
+}
+
+/// A params file's sections, in file order: each node-name key with its parameters (nested
+/// names joined with `.`), as rcl_yaml_param_parser files them.
+pub type Sections = Vec<(String, Vec<(String, serde_yaml_ng::Value)>)>;
+
+/// Reads the params file at `path` into [`Sections`]; an error when no section selects the node
+/// `node_name` in `namespace` ([`node_key_matches`]) or the file is not a params file.
+pub fn read_params_file(
+    path: &std::path::Path,
+    node_name: &str,
+    namespace: &str,
+) -> Result<Sections, ParamError> {
+    let shown = path.display().to_string();
+    let file_err = |message: String| ParamError::File {
+        path: shown.clone(),
+        message,
+    };
+    let text = crate::files::read_text(path, crate::files::MAX_YAML_FILE_BYTES).map_err(file_err)?;
+    crate::files::check_yaml_nesting(&text).map_err(file_err)?;
+    let doc: serde_yaml_ng::Value =
+        serde_yaml_ng::from_str(&text).map_err(|e| file_err(e.to_string()))?;
+    let mut sections = Vec::new();
+    node_sections("", &doc, &mut sections).map_err(file_err)?;
+    let fqn = fully_qualified(namespace, node_name);
+    let mut matched = false;
+    let mut out = Vec::new();
+    for (key, params) in sections {
+        matched |= node_key_matches(&key, &fqn).map_err(file_err)?;
+        let mut flat = Vec::new();
+        flatten("", params, &mut flat);
+        out.push((key, flat));
+    }
+    if !matched {
+        return Err(file_err(no_section(node_name, namespace)));
+    }
+    Ok(out)
+}
+
+fn no_section(node_name: &str, namespace: &str) -> String {
+    let fqn = fully_qualified(namespace, node_name);
+    format!(
+        "no section for node `{fqn}`: expected a key that matches it as rcl matches node names \
+         (`/**`, `/**/{node_name}`, `{ns}/*` or `{fqn}`; a bare `{node_name}` matches only in \
+         the root namespace) with `ros__parameters`",
+        ns = namespace.trim_end_matches('/'),
+    )
 }
 
 /// The fully qualified name of node `name` in `namespace` (`/` or `/a/b`).
