@@ -21,24 +21,47 @@ fn a_remapped_node_is_driven_and_read_by_cyclone_dds_on_the_remapped_names() {
 #[test]
 fn bad_ros_arguments_are_refused_naming_the_argument_and_the_valid_form() {
     for (args, expected) in [
-        (&["-r", "foo"][..], "-r foo: no `:=`; valid forms: [NODE:]FROM:=TO"),
+        (
+            &["-r", "foo"][..],
+            "-r foo: no `:=`; valid forms: [NODE:]FROM:=TO",
+        ),
         (&["-r", "__ns:=plant1"][..], "is not an absolute namespace"),
         (&["-r", "__node:=9lives"][..], "`9lives` is not a node name"),
         (&["-p", "publish_rate=5"][..], "-p publish_rate=5: no `:=`"),
-        (&["-p", "publish_rate:=fast"][..], "parameter `publish_rate` has type Double"),
-        (&["--log-level", "debug"][..], "--log-level: not supported by gearbox-twin"),
-        (&["--bogus"][..], "`--bogus`: not a ROS argument this node knows"),
+        (
+            &["-p", "publish_rate:=fast"][..],
+            "parameter `publish_rate` has type Double",
+        ),
+        (
+            &["--log-level", "debug"][..],
+            "--log-level: not supported by gearbox-twin",
+        ),
+        (
+            &["--bogus"][..],
+            "`--bogus`: not a ROS argument this node knows",
+        ),
     ] {
         let out = Command::new(env!("CARGO_BIN_EXE_gearbox-twin"))
-            .args(["run", "--cache-dir", env!("CARGO_TARGET_TMPDIR"), "--ros-args"])
+            .args([
+                "run",
+                "--cache-dir",
+                env!("CARGO_TARGET_TMPDIR"),
+                "--ros-args",
+            ])
             .args(args)
             .env("ROS_DOMAIN_ID", "45")
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(!out.status.success(), "{args:?} accepted:\n{err}");
-        assert!(err.contains(expected), "{args:?}: expected `{expected}` in:\n{err}");
-        assert!(err.contains("--ros-args") || err.contains("-p "), "{args:?}:\n{err}");
+        assert!(
+            err.contains(expected),
+            "{args:?}: expected `{expected}` in:\n{err}"
+        );
+        assert!(
+            err.contains("--ros-args") || err.contains("-p "),
+            "{args:?}:\n{err}"
+        );
     }
     // ROS arguments are for `run` only.
     let out = Command::new(env!("CARGO_BIN_EXE_gearbox-twin"))

@@ -67,52 +67,156 @@ fn cases(file: &str) -> Vec<Case> {
     };
     vec![
         // Item 7: which sections select which node.
-        c(&["--ros-args", "--params-file", "FILE"], "gearbox_twin", "/plant7"),
-        c(&["--ros-args", "--params-file", "FILE"], "gearbox_twin", "/"),
-        c(&["--ros-args", "--params-file", "FILE"], "twin_b", "/plant7"),
-        c(&["--ros-args", "--params-file", "FILE"], "gearbox_twin", "/plant8"),
-        c(&["--ros-args", "--params-file", "FILE"], "twin_c", "/site/plant9"),
+        c(
+            &["--ros-args", "--params-file", "FILE"],
+            "gearbox_twin",
+            "/plant7",
+        ),
+        c(
+            &["--ros-args", "--params-file", "FILE"],
+            "gearbox_twin",
+            "/",
+        ),
+        c(
+            &["--ros-args", "--params-file", "FILE"],
+            "twin_b",
+            "/plant7",
+        ),
+        c(
+            &["--ros-args", "--params-file", "FILE"],
+            "gearbox_twin",
+            "/plant8",
+        ),
+        c(
+            &["--ros-args", "--params-file", "FILE"],
+            "twin_c",
+            "/site/plant9",
+        ),
         // Sections select the node by its final (remapped) name.
         c(
-            &["--ros-args", "-r", "__ns:=/plant7", "-r", "__node:=gearbox_twin", "--params-file", "FILE"],
+            &[
+                "--ros-args",
+                "-r",
+                "__ns:=/plant7",
+                "-r",
+                "__node:=gearbox_twin",
+                "--params-file",
+                "FILE",
+            ],
             "orig",
             "/",
         ),
         // Item 6: `-p` values typed as rcl types YAML.
         c(
             &[
-                "--ros-args", "-p", "publish_rate:=50", "-p", "max_lag:=0.25", "-p",
-                "hardware_id:=gearbox 7", "-p", "use_sim_time:=true", "-p",
+                "--ros-args",
+                "-p",
+                "publish_rate:=50",
+                "-p",
+                "max_lag:=0.25",
+                "-p",
+                "hardware_id:=gearbox 7",
+                "-p",
+                "use_sim_time:=true",
+                "-p",
                 "errors.planet_tangential:=[1.0e-5, 0.0, 0.0, 0.0]",
             ],
             "gearbox_twin",
             "/",
         ),
         // Files and values in command-line order, a later one over an earlier one.
-        c(&["--ros-args", "-p", "publish_rate:=50", "--params-file", "FILE"], "gearbox_twin", "/"),
-        c(&["--ros-args", "--params-file", "FILE", "-p", "publish_rate:=50"], "gearbox_twin", "/"),
+        c(
+            &[
+                "--ros-args",
+                "-p",
+                "publish_rate:=50",
+                "--params-file",
+                "FILE",
+            ],
+            "gearbox_twin",
+            "/",
+        ),
+        c(
+            &[
+                "--ros-args",
+                "--params-file",
+                "FILE",
+                "-p",
+                "publish_rate:=50",
+            ],
+            "gearbox_twin",
+            "/",
+        ),
         // Node-targeted values.
-        c(&["--ros-args", "-p", "gearbox_twin:max_lag:=0.3", "-p", "other:settle_time:=0.2"], "gearbox_twin", "/"),
-        c(&["--ros-args", "-p", "gearbox_twin:max_lag:=0.3"], "gearbox_twin", "/plant7"),
+        c(
+            &[
+                "--ros-args",
+                "-p",
+                "gearbox_twin:max_lag:=0.3",
+                "-p",
+                "other:settle_time:=0.2",
+            ],
+            "gearbox_twin",
+            "/",
+        ),
+        c(
+            &["--ros-args", "-p", "gearbox_twin:max_lag:=0.3"],
+            "gearbox_twin",
+            "/plant7",
+        ),
         // Remapping: name, namespace, topics, node-targeted rules, `~`, absolute names.
         c(
             &[
-                "--ros-args", "-r", "__ns:=/plant1", "-r", "__node:=twin_b", "-r",
-                "operating_point:=feed/op", "-r", "twin_b:status:=/s", "-r",
-                "other:bearing_loads:=/x", "-r", "~/private:=/abs", "-r", "/diagnostics:=diag",
-                "-r", "/clock:=/sim/clock", "--", "--ros-args", "-r",
+                "--ros-args",
+                "-r",
+                "__ns:=/plant1",
+                "-r",
+                "__node:=twin_b",
+                "-r",
+                "operating_point:=feed/op",
+                "-r",
+                "twin_b:status:=/s",
+                "-r",
+                "other:bearing_loads:=/x",
+                "-r",
+                "~/private:=/abs",
+                "-r",
+                "/diagnostics:=diag",
+                "-r",
+                "/clock:=/sim/clock",
+                "--",
+                "--ros-args",
+                "-r",
                 "measured/bearing_loads:=~/measured",
             ],
             "gearbox_twin",
             "/",
         ),
         c(
-            &["--ros-args", "-r", "other:__node:=nope", "-r", "gearbox_twin:__ns:=/p9", "-r", "__node:=first", "-r", "__node:=second"],
+            &[
+                "--ros-args",
+                "-r",
+                "other:__node:=nope",
+                "-r",
+                "gearbox_twin:__ns:=/p9",
+                "-r",
+                "__node:=first",
+                "-r",
+                "__node:=second",
+            ],
             "gearbox_twin",
             "/",
         ),
         c(
-            &["--ros-args", "-r", "__node:=twin_x", "-r", "gearbox_twin:__ns:=/wrong", "-r", "twin_x:__ns:=/p9"],
+            &[
+                "--ros-args",
+                "-r",
+                "__node:=twin_x",
+                "-r",
+                "gearbox_twin:__ns:=/wrong",
+                "-r",
+                "twin_x:__ns:=/p9",
+            ],
             "gearbox_twin",
             "/",
         ),
@@ -148,7 +252,11 @@ fn same(ours: &ParamValue, rcl: &J) -> bool {
 fn command_lines_and_params_files_resolve_as_rcl_resolves_them() {
     let root = env!("CARGO_MANIFEST_DIR");
     let python = Path::new(root).join(".venv-rclpy/bin/python3");
-    assert!(python.exists(), "{} missing: run scripts/setup", python.display());
+    assert!(
+        python.exists(),
+        "{} missing: run scripts/setup",
+        python.display()
+    );
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("rcl_oracle");
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("params.yaml");
@@ -205,8 +313,17 @@ fn command_lines_and_params_files_resolve_as_rcl_resolves_them() {
         }
         // `-p` values: rcl's type for each.
         for p in &ros.params {
-            if let ParamSource::Value { node: None, name, value } = p {
-                assert_eq!(rcl["params"][name][0], J::from(rcl_type(value)), "{what}: -p {name}");
+            if let ParamSource::Value {
+                node: None,
+                name,
+                value,
+            } = p
+            {
+                assert_eq!(
+                    rcl["params"][name][0],
+                    J::from(rcl_type(value)),
+                    "{what}: -p {name}"
+                );
             }
         }
         let mut params = ParamSet::new(&cfg, 4, 27, 99);
@@ -230,7 +347,11 @@ fn command_lines_and_params_files_resolve_as_rcl_resolves_them() {
             let ours = params.get(spec.name).unwrap();
             match overrides.get(spec.name) {
                 Some(v) => {
-                    assert!(same(&ours, &v[1]), "{what}: {}: ours {ours:?}, rcl {v}", spec.name);
+                    assert!(
+                        same(&ours, &v[1]),
+                        "{what}: {}: ours {ours:?}, rcl {v}",
+                        spec.name
+                    );
                     compared += 1;
                 }
                 None => assert_eq!(

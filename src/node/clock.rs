@@ -32,11 +32,7 @@ impl TwinClock {
     /// Reads `/clock`, or the name it is remapped to (`topic`).
     pub fn new(node: &mut Node, topic: &ros2_client::Name) -> Result<Self, NodeError> {
         let topic = node
-            .create_topic(
-                topic,
-                rosgraph_msgs::Clock::INFO.type_name(),
-                &clock_qos(),
-            )
+            .create_topic(topic, rosgraph_msgs::Clock::INFO.type_name(), &clock_qos())
             .map_err(dds)?;
         let clock = node
             .create_subscription::<rosgraph_msgs::Clock>(&topic, Some(clock_qos()))

@@ -18,7 +18,12 @@
 //!   sample's sequence number, which the client matches.
 //!
 //! Which form a request is: the one whose decoding consumes the payload exactly (to CDR's
-//! padding); when both would, a related sample identity means Fast DDS's, none Cyclone's.
+//! padding); when both would, the plain one. A short plain request can also read as a header
+//! and a shorter request (`names: ["frame_id"]` is 16 bytes and an empty sequence, as
+//! ros2-client's Enhanced client, which sends no related sample identity, showed), while a
+//! Cyclone-form request reads as plain only if the low 32 bits of its writer's pseudo-random
+//! 64-bit instance handle, read as the length of the request's first sequence (every
+//! rcl_interfaces request starts with one), fitted in the payload.
 //!
 //! Values stay in ros2-client's parameter store: get and set go through [`Node::get_parameter`]
 //! and [`Node::set_parameter`], so the validator, the set action and `/parameter_events` work as
@@ -152,10 +157,8 @@ pub fn decode_request<T: DeserializeOwned>(
         ReplyTo::Cyclone { header }
     };
     match (plain, in_payload) {
-        (Some(r), None) => Some((enhanced(), r)),
+        (Some(r), _) => Some((enhanced(), r)),
         (None, Some(r)) => Some((cyclone(), r)),
-        (Some(r), Some(_)) if related.is_some() => Some((enhanced(), r)),
-        (Some(_), Some(r)) => Some((cyclone(), r)),
         (None, None) => None,
     }
 }
@@ -608,6 +611,25 @@ mod tests {
                 sequence_number: sn
             })
         );
+        // A short plain request that also reads as a 16-byte header and an empty request
+        // (ros2-client's Enhanced client, no inline QoS): the plain form.
+        let short = cdr(&GetParametersRequest {
+            names: vec!["frame_id".into()],
+        });
+        assert!(
+            decode_exact::<GetParametersRequest>(&short[16..], RepresentationIdentifier::CDR_LE)
+                .is_some()
+        );
+        let (to, r) = decode_request::<GetParametersRequest>(
+            &short,
+            RepresentationIdentifier::CDR_LE,
+            guid(1),
+            sn,
+            None,
+        )
+        .unwrap();
+        assert_eq!(r.names, vec!["frame_id".to_string()]);
+        assert!(matches!(to, ReplyTo::Enhanced(_)), "{to:?}");
         // Neither form: skipped.
         assert!(
             decode_request::<GetParametersRequest>(

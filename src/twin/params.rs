@@ -862,7 +862,8 @@ pub fn read_params_file(
         path: shown.clone(),
         message,
     };
-    let text = crate::files::read_text(path, crate::files::MAX_YAML_FILE_BYTES).map_err(file_err)?;
+    let text =
+        crate::files::read_text(path, crate::files::MAX_YAML_FILE_BYTES).map_err(file_err)?;
     crate::files::check_yaml_nesting(&text).map_err(file_err)?;
     let doc: serde_yaml_ng::Value =
         serde_yaml_ng::from_str(&text).map_err(|e| file_err(e.to_string()))?;
