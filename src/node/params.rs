@@ -613,9 +613,11 @@ mod tests {
         );
         // A short plain request that also reads as a 16-byte header and an empty request
         // (ros2-client's Enhanced client, no inline QoS): the plain form.
-        let short = cdr(&GetParametersRequest {
+        let mut short = cdr(&GetParametersRequest {
             names: vec!["frame_id".into()],
         });
+        // On the wire the payload is padded to a multiple of 4 (20 bytes here).
+        short.resize(short.len().next_multiple_of(4), 0);
         assert!(
             decode_exact::<GetParametersRequest>(&short[16..], RepresentationIdentifier::CDR_LE)
                 .is_some()
