@@ -970,7 +970,7 @@ pub fn node_key_matches(key: &str, fqn: &str) -> Result<bool, String> {
         pattern.push(match token {
             "*" => Tok::One,
             "**" => Tok::Any,
-            t if t.is_empty() => {
+            "" => {
                 return Err(format!(
                     "node-name key `{key}`: empty token (`//` or a trailing `/`); valid are \
                      `/`-separated tokens, each a name, `*` (one token) or `**` (any number)"
