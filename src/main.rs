@@ -309,6 +309,10 @@ struct RunArgs {
     /// (as `ros2 bag record -b`): 0 = no limit, else in [1048576, 1099511627776].
     #[arg(long, value_name = "BYTES", default_value_t = 0, value_parser = bag_size)]
     max_bag_size: u64,
+    /// The ROS arguments: every `--ros-args ... [--]` set of the command line (split out before
+    /// clap parses the rest; gearbox_twin::node::args).
+    #[arg(skip)]
+    ros_args: Vec<String>,
 }
 
 /// `--max-bag-size`: 0, or 1 MiB to 1 TiB.
@@ -383,6 +387,8 @@ fn run_node(args: RunArgs) -> Result<(), Failure> {
             dir.display()
         )));
     }
+    let ros_args = gearbox_twin::node::args::parse(&args.ros_args)
+        .map_err(|e| Failure(format!("error: --ros-args: {e}")))?;
     let cfg = load(&args.config)?;
     let stop = gearbox_twin::node::signal::install();
     let namespace = if args.namespace.is_empty() {
@@ -392,11 +398,23 @@ fn run_node(args: RunArgs) -> Result<(), Failure> {
     } else {
         format!("/{}", args.namespace)
     };
+    // rcl: `__node` and `__ns` rules replace the name and the namespace the node was given;
+    // a `NODE:__ns:=` rule is matched against the name after `__node`.
+    let node_name = ros_args.node_name(&args.name);
+    let namespace = ros_args.namespace(&node_name, &namespace);
+    // `--params-file` first, then the ROS arguments' files and values in their order.
+    let mut params: Vec<_> = args
+        .params_file
+        .into_iter()
+        .map(gearbox_twin::node::args::ParamSource::File)
+        .collect();
+    params.extend(ros_args.params.iter().cloned());
     let opts = gearbox_twin::node::RunOptions {
         config: cfg,
-        params_file: args.params_file,
+        params,
         namespace,
-        node_name: args.name,
+        node_name,
+        ros_args,
         demo: args.demo,
         cache_dir: args
             .cache_dir
@@ -1257,7 +1275,28 @@ fn run_bag(command: &gearbox_twin::bag::cli::BagCommand) -> Result<(), Failure> 
 }
 
 fn main() -> ExitCode {
-    match run(Cli::parse()) {
+    // ROS arguments (`--ros-args ... [--]`, rcl's syntax) are for `run` only; they are taken
+    // out before clap sees the command line.
+    let argv: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    let (mut cli, ros, had_ros_args) = if argv.iter().any(|a| a == "--ros-args") {
+        let argv: Vec<String> = argv
+            .iter()
+            .map(|a| a.to_string_lossy().into_owned())
+            .collect();
+        let (own, ros) = gearbox_twin::node::args::split(&argv);
+        (Cli::parse_from(own), ros, true)
+    } else {
+        (Cli::parse_from(argv), Vec::new(), false)
+    };
+    match &mut cli.command {
+        Command::Run(run) => run.ros_args = ros,
+        _ if had_ros_args => {
+            eprintln!("error: --ros-args: only `gearbox-twin run` takes ROS arguments");
+            return ExitCode::from(2);
+        }
+        _ => {}
+    }
+    match run(cli) {
         Ok(code) => code,
         Err(Failure(message)) => {
             eprintln!("{message}");

@@ -22,6 +22,7 @@
 //! thread, which owns the [`Engine`] (the real model), polls the inputs between windows, paces
 //! against the clock and publishes. The main thread waits for SIGINT / SIGTERM.
 
+pub mod args;
 pub mod clock;
 pub mod diagnostics;
 pub mod discovery;
@@ -49,6 +50,31 @@ use ros2_client::{
     qos::{History, WhenFull},
 };
 use std::path::PathBuf;
+
+/// How the node resolves its topic names: expanded under its namespace and name, then through
+/// the `--ros-args` remap rules ([`args::RosArgs::topic`]).
+pub struct Names {
+    pub node: String,
+    pub namespace: String,
+    pub ros_args: args::RosArgs,
+}
+
+impl Names {
+    /// The absolute name of topic `path` (relative to the namespace, `~/`, or absolute).
+    pub fn absolute(&self, path: &str) -> String {
+        self.ros_args.topic(path, &self.node, &self.namespace)
+    }
+
+    /// [`Self::absolute`] as a ros2-client name.
+    pub fn resolve(&self, path: &str) -> Result<Name, NodeError> {
+        topic_name("/", &self.absolute(path))
+    }
+
+    /// The DDS topic (`rt/...`) of topic `path`.
+    pub fn dds(&self, path: &str) -> String {
+        format!("rt{}", self.absolute(path))
+    }
+}
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, mpsc};
 use std::time::{Duration, Instant};
@@ -60,11 +86,15 @@ pub const NODE_NAME: &str = "gearbox_twin";
 #[derive(Debug, Clone)]
 pub struct RunOptions {
     pub config: GearboxConfig,
-    /// A ROS-2-style params YAML file.
-    pub params_file: Option<PathBuf>,
-    /// Namespace, e.g. `/` or `/plant1`.
+    /// Params YAML files (`--params-file`) and `-p` values, applied in this order
+    /// ([`args::ParamSource`]).
+    pub params: Vec<args::ParamSource>,
+    /// Namespace, e.g. `/` or `/plant1` (after `-r __ns:=`).
     pub namespace: String,
+    /// Node name (after `-r __node:=`).
     pub node_name: String,
+    /// The `--ros-args` remap rules: topic names are resolved through them.
+    pub ros_args: args::RosArgs,
     /// Drive the twin from the embedded profile and print a live summary line.
     pub demo: bool,
     /// FE table cache directory.
@@ -192,7 +222,7 @@ pub fn input_qos(topic: &str) -> QosProfile {
 
 /// The absolute name of topic `path` under `namespace` (an absolute `path` stays). Resolved
 /// here because ros2-client 0.12 joins a relative name to the root namespace `/` as `rt//name`.
-fn topic_name(namespace: &str, path: &str) -> Result<Name, NodeError> {
+pub(crate) fn topic_name(namespace: &str, path: &str) -> Result<Name, NodeError> {
     let full = if path.starts_with('/') {
         path.to_string()
     } else {
@@ -219,19 +249,25 @@ struct Inputs {
     measured: input::InputReader<msgs::BearingLoads>,
 }
 
-fn publisher<T: RosMessage>(node: &mut Node, path: &str) -> Result<Publisher<T>, NodeError> {
-    let ns = node.namespace().to_string();
+fn publisher<T: RosMessage>(
+    node: &mut Node,
+    names: &Names,
+    path: &str,
+) -> Result<Publisher<T>, NodeError> {
     let topic = node
-        .create_topic(&topic_name(&ns, path)?, T::INFO.type_name(), &output_qos())
+        .create_topic(&names.resolve(path)?, T::INFO.type_name(), &output_qos())
         .map_err(dds)?;
     node.create_publisher::<T>(&topic, None).map_err(dds)
 }
 
-fn subscription<T: RosMessage>(node: &mut Node, path: &str) -> Result<Subscription<T>, NodeError> {
-    let ns = node.namespace().to_string();
+fn subscription<T: RosMessage>(
+    node: &mut Node,
+    names: &Names,
+    path: &str,
+) -> Result<Subscription<T>, NodeError> {
     let qos = input_qos(path);
     let topic = node
-        .create_topic(&topic_name(&ns, path)?, T::INFO.type_name(), &qos)
+        .create_topic(&names.resolve(path)?, T::INFO.type_name(), &qos)
         .map_err(dds)?;
     node.create_subscription::<T>(&topic, Some(qos))
         .map_err(dds)
@@ -241,10 +277,10 @@ fn subscription<T: RosMessage>(node: &mut Node, path: &str) -> Result<Subscripti
 /// reliable writers) and best-effort ([`input_qos`], for the others).
 fn input_reader<T: RosMessage + serde::de::DeserializeOwned + 'static>(
     node: &mut Node,
+    names: &Names,
     path: &str,
 ) -> Result<input::InputReader<T>, NodeError> {
-    let ns = node.namespace().to_string();
-    let name = topic_name(&ns, path)?;
+    let name = names.resolve(path)?;
     let best_effort = input_qos(path);
     let reliable = qos().history(History::KeepLast { depth: 100 });
     let topic = node
@@ -256,8 +292,7 @@ fn input_reader<T: RosMessage + serde::de::DeserializeOwned + 'static>(
     let b = node
         .create_subscription::<T>(&topic, Some(best_effort))
         .map_err(dds)?;
-    let dds_name = format!("rt{}/{path}", ns.trim_end_matches('/'));
-    Ok(input::InputReader::new(r, b, dds_name))
+    Ok(input::InputReader::new(r, b, names.dds(path)))
 }
 
 /// A writer on an input topic whose offered QoS the input's reader cannot accept (so DDS
@@ -286,16 +321,17 @@ fn describe(q: &QosProfile) -> String {
     format!("{r}, {d}")
 }
 
-/// Every discovered writer on the input topics under `dds_prefix` (`rt/<namespace>`) whose
-/// offered QoS an input reader ([`input_qos`]) cannot accept: the check the DDS reader makes
-/// (rustdds `QosPolicies::compliance_failure_wrt`, offered against requested, DDS 1.4 §2.2.3),
-/// made on the discovery data, so that it is reported for as long as the writer exists.
-pub fn qos_mismatches(context: &Context, dds_prefix: &str) -> Vec<QosMismatch> {
+/// Every discovered writer on the input topics (each of [`INPUT_TOPICS`] with its DDS topic
+/// name, after remapping) whose offered QoS an input reader ([`input_qos`]) cannot accept:
+/// the check the DDS reader makes (rustdds `QosPolicies::compliance_failure_wrt`, offered
+/// against requested, DDS 1.4 §2.2.3), made on the discovery data, so that it is reported for
+/// as long as the writer exists.
+pub fn qos_mismatches(context: &Context, inputs: &[(&'static str, String)]) -> Vec<QosMismatch> {
     use ros2_client::ros2::QosPolicies;
     let writers = context.domain_participant().discovered_writers();
     let mut out = Vec::new();
-    for topic in INPUT_TOPICS {
-        let dds_name = format!("{dds_prefix}/{topic}");
+    for (topic, dds_name) in inputs {
+        let (topic, dds_name) = (*topic, dds_name.as_str());
         let requested_profile = input_qos(topic);
         let requested = QosPolicies::from(&requested_profile);
         for w in writers
@@ -325,6 +361,7 @@ pub fn qos_mismatches(context: &Context, dds_prefix: &str) -> Vec<QosMismatch> {
 /// long as the node.
 fn announce_parameters(
     node: &mut Node,
+    names: &Names,
 ) -> Result<Publisher<ros2_client::parameters::raw::ParameterEvent>, NodeError> {
     use ros2_client::parameters::raw;
     let qos = qos()
@@ -332,7 +369,7 @@ fn announce_parameters(
         .history(History::KeepLast { depth: 1 });
     let topic = node
         .create_topic(
-            &topic_name("/", "/parameter_events")?,
+            &names.resolve("/parameter_events")?,
             ros2_client::MessageTypeName::new("rcl_interfaces", "ParameterEvent"),
             &qos,
         )
@@ -369,6 +406,72 @@ pub fn tables(cfg: &GearboxConfig, dir: &std::path::Path) -> Result<Tables, Node
         .map_err(|e| NodeError::Fe(e.to_string()))
 }
 
+/// Applies the params files and `-p` values of `opts` to `params` as rcl and rclcpp merge
+/// them; returns the `use_sim_time` given, if any. rcl files every value under its node-name
+/// key (a file's section keys; `NODE` of `-p NODE:NAME:=VALUE`, `/**` without one), the keys in
+/// the order they first appear on the command line, a later value of a name under the same key
+/// replacing the earlier one in place; rclcpp then takes the keys that select the node
+/// ([`crate::twin::params::node_key_matches`]) in that order, a later key's value over an
+/// earlier one's. So `--params-file F -p publish_rate:=50` still takes F's `gearbox_twin:`
+/// value when F also has a `/**` section (the `-p` value replaces `/**`'s, which comes first).
+/// Each file must have a section for the node.
+pub fn apply_params(params: &mut ParamSet, opts: &RunOptions) -> Result<Option<bool>, NodeError> {
+    use crate::twin::params::{fully_qualified, node_key_matches, read_params_file};
+    let fqn = fully_qualified(&opts.namespace, &opts.node_name);
+    // Key, then (name, value, where it was given).
+    type Entry = (String, serde_yaml_ng::Value, String);
+    let mut merged: Vec<(String, Vec<Entry>)> = Vec::new();
+    let mut put = |key: &str, name: &str, value: &serde_yaml_ng::Value, from: String| {
+        let i = match merged.iter().position(|(k, _)| k == key) {
+            Some(i) => i,
+            None => {
+                merged.push((key.to_string(), Vec::new()));
+                merged.len() - 1
+            }
+        };
+        let entries = &mut merged[i].1;
+        match entries.iter_mut().find(|(n, _, _)| n == name) {
+            Some(e) => (e.1, e.2) = (value.clone(), from),
+            None => entries.push((name.to_string(), value.clone(), from)),
+        }
+    };
+    for source in &opts.params {
+        match source {
+            args::ParamSource::File(path) => {
+                let sections = read_params_file(path, &opts.node_name, &opts.namespace)
+                    .map_err(|e| NodeError::Params(e.to_string()))?;
+                for (key, values) in &sections {
+                    for (name, value) in values {
+                        put(key, name, value, format!("params file {}", path.display()));
+                    }
+                }
+            }
+            args::ParamSource::Value { node, name, value } => {
+                let shown = match node {
+                    Some(n) => format!("-p {n}:{name}:=..."),
+                    None => format!("-p {name}:=..."),
+                };
+                put(node.as_deref().unwrap_or("/**"), name, value, shown)
+            }
+        }
+    }
+    let mut use_sim_time = None;
+    for (key, values) in &merged {
+        let ours = node_key_matches(key, &fqn)
+            .map_err(|e| NodeError::Params(format!("-p {key}:...: {e}")))?;
+        if !ours {
+            continue;
+        }
+        for (name, value, from) in values {
+            let (_, sim) = params
+                .apply_values(value, &[name])
+                .map_err(|e| NodeError::Params(format!("{from}: {e}")))?;
+            use_sim_time = sim.or(use_sim_time);
+        }
+    }
+    Ok(use_sim_time)
+}
+
 /// Runs the node until `stop` is set (SIGINT / SIGTERM).
 pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
     let domain = domain_id()?;
@@ -379,11 +482,11 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         set.sun.teeth,
         set.ring.teeth,
     );
-    let use_sim_time = match &opts.params_file {
-        Some(path) => params
-            .apply_file(path, &opts.node_name, &opts.namespace)
-            .map_err(|e| NodeError::Params(e.to_string()))?,
-        None => None,
+    let use_sim_time = apply_params(&mut params, &opts)?;
+    let names = Names {
+        node: opts.node_name.clone(),
+        namespace: opts.namespace.clone(),
+        ros_args: opts.ros_args.clone(),
     };
     let tables = tables(&opts.config, &opts.cache_dir)?;
     // Created before DDS starts, so that a bad directory fails the command at once.
@@ -456,24 +559,26 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
             .map_err(NodeError::Params)?;
     }
     let outputs = Outputs {
-        bearing_loads: publisher(&mut node, "bearing_loads")?,
-        critical_stress: publisher(&mut node, "critical_stress")?,
-        waveform: publisher(&mut node, "bearing_load_waveform")?,
-        residuals: publisher(&mut node, "residuals")?,
-        status: publisher(&mut node, "status")?,
-        diagnostics: publisher(&mut node, "/diagnostics")?,
+        bearing_loads: publisher(&mut node, &names, "bearing_loads")?,
+        critical_stress: publisher(&mut node, &names, "critical_stress")?,
+        waveform: publisher(&mut node, &names, "bearing_load_waveform")?,
+        residuals: publisher(&mut node, &names, "residuals")?,
+        status: publisher(&mut node, &names, "status")?,
+        diagnostics: publisher(&mut node, &names, "/diagnostics")?,
     };
     let inputs = Inputs {
-        operating_point: input_reader(&mut node, "operating_point")?,
-        errors: subscription(&mut node, "manufacturing_errors")?,
+        operating_point: input_reader(&mut node, &names, "operating_point")?,
+        errors: subscription(&mut node, &names, "manufacturing_errors")?,
         errors_gaps: input::SequenceGaps::default(),
-        measured: input_reader(&mut node, "measured/bearing_loads")?,
+        measured: input_reader(&mut node, &names, "measured/bearing_loads")?,
     };
+    let input_dds: Vec<(&'static str, String)> =
+        INPUT_TOPICS.iter().map(|t| (*t, names.dds(t))).collect();
     let log = log::Logger::new(&node);
     // Kept for the node's life: a transient-local writer serves its event to late joiners.
-    let _parameter_events = announce_parameters(&mut node)?;
-    let twin_clock = clock::TwinClock::new(&mut node)?;
-    let services = params::ParameterServices::new(&mut node)?;
+    let _parameter_events = announce_parameters(&mut node, &names)?;
+    let twin_clock = clock::TwinClock::new(&mut node, &names.resolve("/clock")?)?;
+    let services = params::ParameterServices::new(&context, &node)?;
     let spinner = node.spinner().map_err(dds)?;
     let spin_thread = std::thread::Builder::new()
         .name("ros2-spinner".into())
@@ -553,6 +658,7 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
                     inputs,
                     clock: twin_clock,
                     qos: Vec::new(),
+                    input_dds,
                     name: node.fully_qualified_name(),
                     hardware_id: params.hardware_id.clone(),
                     last_residual: None,
@@ -589,6 +695,8 @@ struct TwinLoop<'a> {
     clock: clock::TwinClock,
     /// Writers on the inputs whose QoS the readers cannot accept (last check).
     qos: Vec<QosMismatch>,
+    /// The input topics with their DDS topic names (after remapping).
+    input_dds: Vec<(&'static str, String)>,
     /// The node's fully qualified name, which names its /diagnostics statuses.
     name: String,
     /// The `hardware_id` parameter.
@@ -735,14 +843,6 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
     let mut last_window: Option<Box<WindowOutputs>> = None;
     let mut mismatch_reported: Vec<(String, String)> = Vec::new();
     let interactive = std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let dds_prefix = format!(
-        "rt{}",
-        l.node
-            .fully_qualified_name()
-            .rsplit_once('/')
-            .map(|(ns, _)| ns)
-            .unwrap_or("")
-    );
     // A rejection goes to /diagnostics (and rosout) at once, before a later valid message
     // of the same topic clears it from the inputs status, unless another was reported less
     // than a second ago: then it is counted and reported with the others of that second
@@ -943,7 +1043,10 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                 ("manufacturing_errors", msgs::ManufacturingErrors::INFO),
                 ("measured/bearing_loads", msgs::BearingLoads::INFO),
             ] {
-                let dds_name = format!("{dds_prefix}/{topic}");
+                let Some((_, dds_name)) = l.input_dds.iter().find(|(t, _)| *t == topic) else {
+                    continue;
+                };
+                let dds_name = dds_name.clone();
                 let expected = info.type_name().dds_msg_type();
                 for t in l.context.discovered_topics() {
                     if t.name == dds_name
@@ -968,7 +1071,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
             }
             // Writers whose QoS the input readers refuse: reported while they exist, on
             // rosout once when they appear.
-            let mismatches = qos_mismatches(l.context, &dds_prefix);
+            let mismatches = qos_mismatches(l.context, &l.input_dds);
             for m in mismatches.iter().filter(|m| !l.qos.contains(m)) {
                 twin_log!(
                     logger,
