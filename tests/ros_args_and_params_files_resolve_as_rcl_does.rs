@@ -336,6 +336,7 @@ fn command_lines_and_params_files_resolve_as_rcl_resolves_them() {
             demo: false,
             cache_dir: dir.clone(),
             record: None,
+            record_options: Default::default(),
         };
         let sim = apply_params(&mut params, &opts).unwrap_or_else(|e| panic!("{what}: {e}"));
         let overrides = rcl["params"].as_object().unwrap();
