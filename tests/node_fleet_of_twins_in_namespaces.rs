@@ -5,7 +5,7 @@
 //! the mean planet pin force is T (1 + z_r/z_s)/(N r_c), so each twin's mean planet load over
 //! 20 windows follows its own input: the ratio of two plants' loads is their torque ratio
 //! within 1%. On /diagnostics the three are told apart by their fully qualified names and
-//! hardware_ids, each RUNNING. No timed assertion: generous deadlines only. Domain 47.
+//! hardware_ids, each fed and computing (not STALE). No timed assertion: generous deadlines only. Domain 47.
 
 mod interop_common;
 

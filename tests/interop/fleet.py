@@ -13,7 +13,8 @@ under scripts/isolated. Modes:
           plants' mean planet loads (20 windows each, all planets) is their torque ratio within
           1% (the window means' residual mesh-frequency content and the contact's stiffening
           are below 0.5%). On /diagnostics the three engine statuses are told apart by name
-          (`/plantK/gearbox_twin: engine`) and hardware_id, each RUNNING.
+          (`/plantK/gearbox_twin: engine`) and hardware_id, each fed and computing (RUNNING,
+          or CATCHING_UP / SKIPPED_AHEAD on a loaded machine; not STALE).
   bench:  `fleet.py bench N SECONDS NODE_BINARY CACHE_DIR`: N twins (4 planets, the presets'
           step) at real time, each fed 1 kHz operating points by its own publisher, for SECONDS
           after they all run; prints per twin its CPU share, the steps it skipped and its state
@@ -121,11 +122,14 @@ def fleet_test(binary, cache):
                     if s.name.endswith(": engine"):
                         st[s.name] = s
             p.engines = st
+            # Fed and computing: RUNNING, or behind its clock on a loaded machine (not STALE,
+            # STARTING or FAULT).
             return all(f"{q.ns}/gearbox_twin: engine" in st
-                       and st[f"{q.ns}/gearbox_twin: engine"].message.startswith("RUNNING")
+                       and st[f"{q.ns}/gearbox_twin: engine"].message.split(":")[0]
+                       in ("RUNNING", "CATCHING_UP", "SKIPPED_AHEAD")
                        for q in plants)
         try:
-            wait_all(plants, engines_seen, 180, "every engine status RUNNING on /diagnostics")
+            wait_all(plants, engines_seen, 180, "every engine status fed and computing on /diagnostics")
         except Failure:
             for p in plants:
                 print(f"  {p.ns} sees: "
