@@ -97,11 +97,69 @@ rosidl_generate_interfaces(${{PROJECT_NAME}}
 {files}  DEPENDENCIES {deps}
 )
 
+# The launch file that starts the twin (`ros2 launch {PACKAGE} gearbox_twin.launch.xml`) and
+# its example parameters.
+install(DIRECTORY launch config DESTINATION share/${{PROJECT_NAME}})
+
 ament_export_dependencies(rosidl_default_runtime)
 ament_package()
 "#,
         version = env!("CARGO_PKG_VERSION"),
         deps = deps.join(" "),
+    )
+}
+
+/// The launch file's name, in the package's `launch/` (installed to `share/<package>/launch`).
+pub const LAUNCH_FILE: &str = "gearbox_twin.launch.xml";
+/// The example params file, in the package's `config/`.
+pub const PARAMS_FILE: &str = "gearbox_twin.params.yaml";
+
+/// The example params file the launch file uses by default.
+pub const PARAMS_EXAMPLE: &str =
+    "# Parameters of the gearbox twin (docs/ros.md). `/**` applies in every namespace; a
+# section `/plant7/gearbox_twin:` to one twin only.
+/**:
+  ros__parameters:
+    publish_rate: 100.0
+    max_lag: 0.1
+    input_timeout: 0.5
+";
+
+/// The gearbox configuration the launch file uses by default (the embedded preset), in the
+/// package's `config/`.
+pub const CONFIG_FILE: &str = "oh58-4planet.yaml";
+
+/// The launch file (ROS 2 launch XML, design.ros2.org "XML frontend"): the twin is not a ROS
+/// package executable but a program on PATH, so it is started by `<executable>` with the ROS
+/// arguments rcl would give a node (`--ros-args -r __ns:= -r __node:= --params-file`), which
+/// `run` parses as rcl does. Arguments: namespace, node_name, params_file, config (default:
+/// the OH-58 four-planet preset installed beside it), record (true/false) with record_dir, and
+/// executable. Recording or not is a condition (`if` / `unless` on two `<executable>`
+/// actions), the XML frontend's own mechanism.
+pub fn launch_xml() -> String {
+    let run = "$(var executable) run --config $(var config)";
+    let ros = "--ros-args -r __ns:=$(var namespace) -r __node:=$(var node_name) \
+               --params-file $(var params_file)"
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
+    format!(
+        r#"<?xml version="1.0"?>
+<!-- Written by `gearbox-twin msgs export` {version}. Starts the gearbox twin:
+     ros2 launch {PACKAGE} {LAUNCH_FILE} namespace:=/plant1 params_file:=/path/params.yaml -->
+<launch>
+  <arg name="namespace" default="/" description="Namespace of the twin: one per gearbox, e.g. /plant1"/>
+  <arg name="node_name" default="gearbox_twin" description="Node name"/>
+  <arg name="params_file" default="$(find-pkg-share {PACKAGE})/config/{PARAMS_FILE}" description="ROS 2 params file (docs/ros.md)"/>
+  <arg name="config" default="$(find-pkg-share {PACKAGE})/config/{CONFIG_FILE}" description="Gearbox configuration (YAML)"/>
+  <arg name="record" default="false" description="Record inputs and outputs into record_dir (true or false)"/>
+  <arg name="record_dir" default="gearbox_twin_bag" description="A bag directory that does not exist yet"/>
+  <arg name="executable" default="gearbox-twin" description="The twin's program, on PATH or a full path"/>
+  <executable cmd="{run} {ros}" name="$(var node_name)" output="screen" unless="$(var record)"/>
+  <executable cmd="{run} --record $(var record_dir) {ros}" name="$(var node_name)" output="screen" if="$(var record)"/>
+</launch>
+"#,
+        version = env!("CARGO_PKG_VERSION"),
     )
 }
 
@@ -124,6 +182,12 @@ pub fn export_package(dir: &Path) -> Result<Vec<PathBuf>, ExportError> {
     let mut written = vec![
         write(dir.join("package.xml"), &package_xml())?,
         write(dir.join("CMakeLists.txt"), &cmake_lists())?,
+        write(dir.join("launch").join(LAUNCH_FILE), &launch_xml())?,
+        write(dir.join("config").join(PARAMS_FILE), PARAMS_EXAMPLE)?,
+        write(
+            dir.join("config").join(CONFIG_FILE),
+            crate::config::OH58_4PLANET_YAML,
+        )?,
     ];
     for m in own_messages() {
         written.push(write(
