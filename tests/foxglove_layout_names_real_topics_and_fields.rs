@@ -19,22 +19,19 @@ fn twin_topics() -> Vec<(String, &'static msgs::MessageInfo)> {
     vec![
         (
             format!("/{}", topics::BEARING_LOADS),
-            &msgs::BearingLoads::INFO,
+            msgs::BearingLoads::INFO,
         ),
         (
             format!("/{}", topics::CRITICAL_STRESS),
-            &msgs::CriticalStress::INFO,
+            msgs::CriticalStress::INFO,
         ),
         (
             format!("/{}", topics::WAVEFORM),
-            &msgs::BearingLoadWaveform::INFO,
+            msgs::BearingLoadWaveform::INFO,
         ),
-        (
-            format!("/{}", topics::RESIDUALS),
-            &msgs::LoadResiduals::INFO,
-        ),
+        (format!("/{}", topics::RESIDUALS), msgs::LoadResiduals::INFO),
         (format!("/{}", topics::STATUS), &msgs::TwinStatus::INFO),
-        (topics::DIAGNOSTICS.to_string(), &DiagnosticArray::INFO),
+        (topics::DIAGNOSTICS.to_string(), DiagnosticArray::INFO),
     ]
 }
 
