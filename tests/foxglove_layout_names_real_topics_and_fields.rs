@@ -30,7 +30,7 @@ fn twin_topics() -> Vec<(String, &'static msgs::MessageInfo)> {
             msgs::BearingLoadWaveform::INFO,
         ),
         (format!("/{}", topics::RESIDUALS), msgs::LoadResiduals::INFO),
-        (format!("/{}", topics::STATUS), &msgs::TwinStatus::INFO),
+        (format!("/{}", topics::STATUS), msgs::TwinStatus::INFO),
         (topics::DIAGNOSTICS.to_string(), DiagnosticArray::INFO),
     ]
 }
