@@ -490,12 +490,7 @@ impl BagWriter {
                 path: self.file.clone(),
             });
         };
-        mcap.flush().map_err(|source| BagError::Mcap {
-            path: self.file.clone(),
-            action: "chunk flush",
-            topic: None,
-            source,
-        })?;
+        flush_chunk(mcap, &self.file)?;
         self.chunk_bytes = 0;
         self.chunk_start = None;
         if self.split_due()? {
@@ -568,12 +563,7 @@ impl BagWriter {
         }
         // Header, schemas and channels on disk now: a file killed before its first chunk is
         // then a readable file without messages, not an empty one.
-        mcap.flush().map_err(|source| BagError::Mcap {
-            path: self.file.clone(),
-            action: "chunk flush",
-            topic: None,
-            source,
-        })?;
+        flush_chunk(&mut mcap, &self.file)?;
         self.mcap = Some(mcap);
         Ok(())
     }
@@ -685,6 +675,16 @@ pub(crate) fn type_hash(type_name: &str, schema: &[u8]) -> String {
         .filter(|info| info.schema.as_bytes() == schema)
         .map(super::rihs::type_hash)
         .unwrap_or_default()
+}
+
+/// Closes `mcap`'s open chunk, if any, and hands its bytes to the OS.
+fn flush_chunk(mcap: &mut mcap::Writer<BufWriter<File>>, file: &Path) -> Result<(), BagError> {
+    mcap.flush().map_err(|source| BagError::Mcap {
+        path: file.to_path_buf(),
+        action: "chunk flush",
+        topic: None,
+        source,
+    })
 }
 
 /// Creates the MCAP file `file` (it must not exist) and writes its header.
