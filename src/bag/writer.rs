@@ -115,14 +115,14 @@ struct TopicState {
     channel_metadata: BTreeMap<String, String>,
 }
 
-/// Log-time bounds and message count of one file.
+/// Log-time bounds and message count (of one file, or of the whole bag).
 #[derive(Debug, Clone, Copy, Default)]
-struct FileTally {
+struct Tally {
     bounds: Option<(u64, u64)>,
     count: u64,
 }
 
-impl FileTally {
+impl Tally {
     fn add(&mut self, log_time_ns: u64) {
         self.count += 1;
         self.bounds = Some(match self.bounds {
@@ -167,7 +167,7 @@ pub struct BagWriter {
     /// The open file: its path, its name in the directory, its tally.
     file: PathBuf,
     file_name: String,
-    file_tally: FileTally,
+    file_tally: Tally,
     /// The files finished before it (a split bag).
     finished_files: Vec<FileInformation>,
     mcap: Option<mcap::Writer<BufWriter<File>>>,
@@ -177,7 +177,7 @@ pub struct BagWriter {
     by_name: BTreeMap<String, usize>,
     chunk_bytes: u64,
     chunk_start: Option<u64>,
-    bag_tally: FileTally,
+    bag_tally: Tally,
     /// `custom_data` of metadata.yaml: what made the bag (rosbag2's free-form key-value map).
     custom_data: BTreeMap<String, String>,
 }
@@ -264,7 +264,7 @@ impl BagWriter {
             stem: stem.to_string(),
             file,
             file_name,
-            file_tally: FileTally::default(),
+            file_tally: Tally::default(),
             finished_files: Vec::new(),
             mcap: Some(mcap),
             id: NEXT_WRITER.fetch_add(1, Ordering::Relaxed),
@@ -273,7 +273,7 @@ impl BagWriter {
             by_name: BTreeMap::new(),
             chunk_bytes: 0,
             chunk_start: None,
-            bag_tally: FileTally::default(),
+            bag_tally: Tally::default(),
             custom_data: BTreeMap::new(),
         })
     }
@@ -533,7 +533,7 @@ impl BagWriter {
             .push(self.file_tally.information(&self.file_name));
         self.file_name = format!("{}_{}.mcap", self.stem, self.finished_files.len());
         self.file = self.dir.join(&self.file_name);
-        self.file_tally = FileTally::default();
+        self.file_tally = Tally::default();
         let mut mcap = open_mcap(&self.file, &self.options)?;
         for t in &self.topics {
             let err = |action, source| BagError::Mcap {
