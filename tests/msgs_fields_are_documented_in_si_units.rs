@@ -6,7 +6,9 @@
 
 use gearbox_twin::msgs::{MESSAGES, PACKAGE};
 
-const UNITS: &[&str] = &["[m]", "[N]", "[N*m]", "[Pa]", "[s]", "[rad/s]", "[-]"];
+const UNITS: &[&str] = &[
+    "[m]", "[N]", "[N*m]", "[Pa]", "[s]", "[rad/s]", "[rad]", "[-]",
+];
 
 #[test]
 fn every_field_has_a_comment_and_every_float_field_an_si_unit() {

@@ -84,6 +84,11 @@ impl Basis {
                 frequency: f,
             });
         }
+        Basis::with_regressors(angles, kept)
+    }
+
+    /// The basis of the regressors `kept` (e.g. those another analysis kept) at `angles`.
+    pub fn with_regressors(angles: &[[f64; 3]], kept: Vec<Regressor>) -> Basis {
         let n = angles.len();
         let m = 1 + 2 * kept.len();
         let mut a = DMatrix::zeros(n, m);

@@ -18,6 +18,7 @@
 pub mod cli;
 pub mod data;
 pub mod features;
+pub mod live;
 pub mod report;
 pub mod solve;
 pub mod tolerances;
@@ -418,7 +419,7 @@ pub struct Sensitivity {
 }
 
 /// The gear set's kinematic ratios: ω_c/ω_s and ω_pr/(ω_s − ω_c).
-fn ratios(set: &GearSet) -> (f64, f64) {
+pub(crate) fn ratios(set: &GearSet) -> (f64, f64) {
     let k = &set.kinematics;
     (
         k.carrier_speed / k.sun_speed,
@@ -656,6 +657,29 @@ impl Sensitivity {
     }
 }
 
+/// The whitening weights of the features `z_meas` (channel-major, `m` per channel): each
+/// feature over its standard deviation: the channel's noise floor `sigmas[c]` and, in
+/// quadrature, the model's own error: a fraction of the feature's nominal value and a fraction
+/// of its measured change from nominal (never zero: a noise-free series still has round-off
+/// and mesh leakage). Shared by `identify` and the live estimator.
+pub fn weights(
+    z_meas: &DVector<f64>,
+    nominal: &DVector<f64>,
+    sigmas: &[f64],
+    m: usize,
+    options: &IdentifyOptions,
+) -> Vec<f64> {
+    (0..z_meas.len())
+        .map(|i| {
+            let c = i / m;
+            let floor = 1e-9 * z_meas.rows(c * m, m).amax().max(1.0);
+            let model = options.model_error * nominal[i].abs()
+                + options.response_error * (z_meas[i] - nominal[i]).abs();
+            1.0 / sigmas[c].hypot(model).max(floor)
+        })
+        .collect()
+}
+
 /// The result of one identification.
 #[derive(Debug, Clone)]
 pub struct Identification {
@@ -698,15 +722,7 @@ pub fn identify(
     // in quadrature, the model's own error: a fraction of the feature's nominal value and a
     // fraction of its measured change from nominal
     // (never zero: a noise-free series still has round-off and mesh leakage).
-    let w: Vec<f64> = (0..z_meas.len())
-        .map(|i| {
-            let c = i / m;
-            let floor = 1e-9 * z_meas.rows(c * m, m).amax().max(1.0);
-            let model = options.model_error * sens.nominal[i].abs()
-                + options.response_error * (z_meas[i] - sens.nominal[i]).abs();
-            1.0 / sigmas[c].hypot(model).max(floor)
-        })
-        .collect();
+    let w = weights(&z_meas, &sens.nominal, &sigmas, m, options);
     let whiten =
         |v: &DVector<f64>| DVector::from_iterator(v.len(), (0..v.len()).map(|i| v[i] * w[i]));
     let mut jw = sens.jacobian.clone();

@@ -197,23 +197,30 @@ impl Verdict {
         let mut items: Vec<&VerdictItem> = self.items.iter().collect();
         items.sort_by_key(|i| i.outcome != Outcome::Outside);
         for i in items {
-            let what = match (i.value, i.sigma) {
-                (Some(v), Some(sd)) => format!("{:.1} ± {:.1} µm", v.abs() * 1e6, sd * 1e6),
-                _ => "not identifiable".into(),
-            };
-            let word = match i.outcome {
-                Outcome::Outside => "exceeds",
-                Outcome::Inside => "within",
-                Outcome::Undecided => "undecided against",
-                Outcome::CannotCheck => "cannot be checked against",
-            };
-            s.push_str(&format!(
-                "- {} {what} {word} {:.1} µm\n",
-                i.description,
-                i.tolerance * 1e6
-            ));
+            s.push_str(&format!("- {}\n", i.line()));
         }
         s
+    }
+}
+
+impl VerdictItem {
+    /// One line, e.g. "planet 2 tangential position error 31.0 ± 4.0 µm exceeds 20.0 µm".
+    pub fn line(&self) -> String {
+        let what = match (self.value, self.sigma) {
+            (Some(v), Some(sd)) => format!("{:.1} ± {:.1} µm", v.abs() * 1e6, sd * 1e6),
+            _ => "not identifiable".into(),
+        };
+        let word = match self.outcome {
+            Outcome::Outside => "exceeds",
+            Outcome::Inside => "within",
+            Outcome::Undecided => "undecided against",
+            Outcome::CannotCheck => "cannot be checked against",
+        };
+        format!(
+            "{} {what} {word} {:.1} µm",
+            self.description,
+            self.tolerance * 1e6
+        )
     }
 }
 

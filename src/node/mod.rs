@@ -116,6 +116,7 @@ fn to_ros(v: &ParamValue) -> ParameterValue {
         ParamValue::Double(d) => ParameterValue::Double(*d),
         ParamValue::String(s) => ParameterValue::String(s.clone()),
         ParamValue::DoubleArray(a) => ParameterValue::DoubleArray(a.clone()),
+        ParamValue::Bool(b) => ParameterValue::Boolean(*b),
     }
 }
 
@@ -125,6 +126,7 @@ pub(crate) fn from_ros(v: &ParameterValue) -> Option<ParamValue> {
         ParameterValue::Double(d) => ParamValue::Double(*d),
         ParameterValue::String(s) => ParamValue::String(s.clone()),
         ParameterValue::DoubleArray(a) => ParamValue::DoubleArray(a.clone()),
+        ParameterValue::Boolean(b) => ParamValue::Bool(*b),
         ParameterValue::IntegerArray(a) => {
             ParamValue::DoubleArray(a.iter().map(|&i| i as f64).collect())
         }

@@ -89,6 +89,7 @@ pub enum ParamValue {
     Double(f64),
     String(String),
     DoubleArray(Vec<f64>),
+    Bool(bool),
 }
 
 /// The type of a parameter.
@@ -151,7 +152,7 @@ pub const USE_SIM_TIME: ParamSpec = spec(
     "true or false",
 );
 
-use ParamKind::{Double, DoubleArray, Integer, String as Str};
+use ParamKind::{Bool, Double, DoubleArray, Integer, String as Str};
 
 /// Every parameter of the node (besides ros2-client's `use_sim_time`).
 pub const SPECS: &[ParamSpec] = &[
@@ -267,6 +268,41 @@ pub const SPECS: &[ParamSpec] = &[
         Some(crate::config::HHT_ALPHA_RANGE),
         "-1/3 <= value <= 0",
     ),
+    read_only(spec(
+        "identify.enabled",
+        Bool,
+        "Estimate the manufacturing errors while running, from measured/bearing_loads, and publish estimated_errors (read at start)",
+        None,
+        "true or false",
+    )),
+    read_only(spec(
+        "identify.window",
+        Double,
+        "Measured data per live estimate [s] (read at start)",
+        Some((0.5, 30.0)),
+        "0.5 <= value <= 30 s",
+    )),
+    read_only(spec(
+        "identify.period",
+        Double,
+        "Measured time between live estimates [s] (read at start)",
+        Some((0.1, 1.0)),
+        "0.1 <= value <= 1 s",
+    )),
+    read_only(spec(
+        "identify.retune_fraction",
+        Double,
+        "The live sensitivities are recomputed when the window's mean input speed or torque moves by more than this fraction from theirs; a window varying by more is not fitted [-] (read at start)",
+        Some((0.01, 0.5)),
+        "0.01 <= value <= 0.5",
+    )),
+    read_only(spec(
+        "identify.tolerances",
+        Str,
+        "Tolerance file of the live estimate (the YAML of `identify --tolerances`); empty: none (read at start)",
+        None,
+        "a path to a tolerances YAML file, or empty",
+    )),
     spec(
         "errors.sun_position_x",
         Double,
@@ -433,6 +469,32 @@ pub enum ParamChange {
     Diagnostics,
 }
 
+/// The live estimator's parameters (`identify.*`, read at start).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IdentifyParams {
+    pub enabled: bool,
+    /// Measured data per estimate [s].
+    pub window: f64,
+    /// Measured time between estimates [s].
+    pub period: f64,
+    /// Relative move of speed or torque that recomputes the sensitivities [-].
+    pub retune_fraction: f64,
+    /// Tolerances file; empty: none.
+    pub tolerances: String,
+}
+
+impl Default for IdentifyParams {
+    fn default() -> Self {
+        IdentifyParams {
+            enabled: false,
+            window: 2.0,
+            period: 1.0,
+            retune_fraction: 0.05,
+            tolerances: String::new(),
+        }
+    }
+}
+
 /// Every parameter's current value, typed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParamSet {
@@ -442,6 +504,8 @@ pub struct ParamSet {
     pub frame_id: String,
     /// `hardware_id` of the `/diagnostics` statuses.
     pub hardware_id: String,
+    /// The live estimator (`identify.*`).
+    pub identify: IdentifyParams,
     planets: usize,
     sun_teeth: usize,
     ring_teeth: usize,
@@ -456,6 +520,7 @@ impl ParamSet {
             errors: ManufacturingErrors::default(),
             frame_id: "gearbox".into(),
             hardware_id: cfg.name.clone(),
+            identify: IdentifyParams::default(),
             planets,
             sun_teeth,
             ring_teeth,
@@ -498,6 +563,11 @@ impl ParamSet {
             "damping.stiffness_coefficient" => V::Double(self.model.stiffness_coefficient),
             "solver.time_step" => V::Double(self.model.time_step),
             "solver.hht_alpha" => V::Double(self.model.hht_alpha),
+            "identify.enabled" => V::Bool(self.identify.enabled),
+            "identify.window" => V::Double(self.identify.window),
+            "identify.period" => V::Double(self.identify.period),
+            "identify.retune_fraction" => V::Double(self.identify.retune_fraction),
+            "identify.tolerances" => V::String(self.identify.tolerances.clone()),
             "errors.sun_position_x" => V::Double(e.sun_position_x),
             "errors.ring_position_x" => V::Double(e.ring_position_x),
             "errors.planet_radial" => V::DoubleArray(e.planet_radial.clone()),
@@ -639,6 +709,13 @@ impl ParamSet {
                     next.hardware_id = v.clone();
                     ParamChange::Diagnostics
                 }
+                "identify.tolerances" => {
+                    if v.trim() != v.as_str() {
+                        return Err(out_of_range(format!("\"{v}\"")));
+                    }
+                    next.identify.tolerances = v.clone();
+                    ParamChange::Startup
+                }
                 _ => {
                     if v.is_empty() || v.contains(char::is_whitespace) {
                         return Err(out_of_range(format!("\"{v}\"")));
@@ -647,6 +724,10 @@ impl ParamSet {
                     ParamChange::Startup
                 }
             },
+            (ParamKind::Bool, ParamValue::Bool(b)) => {
+                next.identify.enabled = *b;
+                ParamChange::Startup
+            }
             // A params file may write a whole number for a double.
             (ParamKind::Double, ParamValue::Integer(v)) => {
                 return self.apply(name, &ParamValue::Double(*v as f64));
@@ -698,6 +779,18 @@ impl ParamSet {
             "solver.hht_alpha" => {
                 self.model.hht_alpha = v;
                 return ParamChange::Model;
+            }
+            "identify.window" => {
+                self.identify.window = v;
+                return ParamChange::Startup;
+            }
+            "identify.period" => {
+                self.identify.period = v;
+                return ParamChange::Startup;
+            }
+            "identify.retune_fraction" => {
+                self.identify.retune_fraction = v;
+                return ParamChange::Startup;
             }
             "errors.sun_position_x" => e.sun_position_x = v,
             "errors.ring_position_x" => e.ring_position_x = v,
@@ -876,7 +969,7 @@ fn yaml_value(v: &serde_yaml_ng::Value) -> Option<ParamValue> {
         Y::Number(n) if n.is_i64() => ParamValue::Integer(n.as_i64()?),
         Y::Number(n) => ParamValue::Double(n.as_f64()?),
         Y::String(s) => ParamValue::String(s.clone()),
-        Y::Bool(_) => return None,
+        Y::Bool(b) => ParamValue::Bool(*b),
         Y::Sequence(items) => ParamValue::DoubleArray(
             items
                 .iter()
