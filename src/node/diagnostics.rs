@@ -441,3 +441,103 @@ mod tests {
         );
     }
 }
+
+/// What the `<name>: identify` status says: the live estimator's latest state and estimate.
+#[derive(Debug, Default)]
+pub struct IdentifyState {
+    /// The estimator's latest state (waiting, computing, no estimate because ...).
+    pub message: String,
+    /// A failure: the estimator could not start, a sensitivity run failed.
+    pub error: Option<String>,
+    /// The `identify.tolerances` file could not be used (the estimate runs without bands).
+    pub tolerance_error: Option<String>,
+    pub last: Option<Box<crate::identify::live::LiveEstimate>>,
+    /// Estimates published, measured windows and other inputs dropped by the full queue.
+    pub published: u64,
+    pub dropped_windows: u64,
+    pub dropped_inputs: u64,
+    /// The sensitivity in use: speed [rad/s], torque [N·m], model runs, wall time [s].
+    pub sensitivity: Option<(f64, f64, usize, f64)>,
+}
+
+impl IdentifyState {
+    /// Whether the latest estimate is outside a tolerance with confidence.
+    pub fn breached(&self) -> bool {
+        self.last.as_ref().is_some_and(|e| e.breached())
+    }
+}
+
+/// The `/diagnostics` status of the live estimator (`identify.enabled`): WARN naming each
+/// error outside its tolerance with confidence ("planet 2 tangential position error 31.0 ±
+/// 4.0 µm exceeds 20.0 µm"), ERROR when the tolerance file or the estimator failed, else OK
+/// with the latest estimate or why there is none.
+pub fn identify_status(name: &str, hardware_id: &str, s: &IdentifyState) -> D {
+    let mut level = D::OK;
+    let mut parts = Vec::new();
+    if let Some(e) = &s.tolerance_error {
+        level = D::ERROR;
+        parts.push(format!("identify.tolerances: {e}"));
+    }
+    if let Some(e) = &s.error {
+        level = D::ERROR;
+        parts.push(e.clone());
+    }
+    let mut values = vec![
+        kv("estimates_published", s.published),
+        kv("dropped_windows", s.dropped_windows),
+        kv("dropped_inputs", s.dropped_inputs),
+    ];
+    if let Some((w, m, runs, secs)) = s.sensitivity {
+        values.push(kv("sensitivity_speed [rad/s]", w));
+        values.push(kv("sensitivity_torque [N*m]", m));
+        values.push(kv("sensitivity_model_runs", runs));
+        values.push(kv("sensitivity_wall_time [s]", format!("{secs:.1}")));
+    }
+    match &s.last {
+        Some(e) => {
+            if let Some(v) = &e.verdict {
+                let outside: Vec<String> = v
+                    .items
+                    .iter()
+                    .filter(|i| i.outcome == crate::identify::tolerances::Outcome::Outside)
+                    .map(|i| i.line())
+                    .collect();
+                if !outside.is_empty() {
+                    level = level.max(D::WARN);
+                    parts.insert(0, outside.join("; "));
+                }
+            }
+            if level == D::OK || !s.breached() {
+                parts.push(e.summary());
+            }
+            let t = |t: &msgs::builtin_interfaces::Time| {
+                format!("{:.6}", t.sec as f64 + t.nanosec as f64 * 1e-9)
+            };
+            values.push(kv("window_start [s]", t(&e.message.window_start)));
+            values.push(kv("window_end [s]", t(&e.message.window_end)));
+            values.push(kv("chi2", format!("{:.1}", e.message.chi2)));
+            for x in e
+                .estimates
+                .iter()
+                .filter(|x| x.status == crate::identify::solve::Status::Estimated)
+            {
+                values.push(kv(x.name.clone(), x.verdict.clone()));
+            }
+            if !s.message.is_empty() && s.message != e.summary() {
+                values.push(kv("state", s.message.clone()));
+            }
+        }
+        None => parts.push(if s.message.is_empty() {
+            "no estimate yet: waiting for operating points and measured bearing loads".into()
+        } else {
+            s.message.clone()
+        }),
+    }
+    D {
+        level,
+        name: format!("{name}: identify"),
+        message: parts.join("; "),
+        hardware_id: hardware_id.into(),
+        values,
+    }
+}

@@ -37,6 +37,7 @@ use crate::fe::{cache, tables::Tables};
 use crate::geometry::GearSet;
 use crate::msgs::{self, RosMessage};
 use crate::record::recorder::{RecordSet, TwinRecorder};
+use crate::identify::live::{LiveInput, LiveReport};
 use crate::twin::input::InputError;
 use crate::twin::params::{ParamChange, ParamSet, ParamValue};
 use crate::twin::{Engine, Progress, TwinError, WindowOutputs, demo};
@@ -369,7 +370,7 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
             .map_err(|e| NodeError::Params(e.to_string()))?,
         None => None,
     };
-    let tables = tables(&opts.config, &opts.cache_dir)?;
+    let tables = Arc::new(tables(&opts.config, &opts.cache_dir)?);
     // Created before DDS starts, so that a bad directory fails the command at once.
     let recording = match &opts.record {
         Some(dir) => recording::Recording::on(
@@ -451,6 +452,17 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         measured: input_reader(&mut node, "measured/bearing_loads")?,
     };
     let log = log::Logger::new(&node);
+    let identify = if params.identify.enabled {
+        Some(start_identify(&mut node, &opts, &params, &tables)?)
+    } else {
+        None
+    };
+    if let Some(i) = &identify {
+        for e in [&i.state.tolerance_error, &i.state.error].into_iter().flatten() {
+            twin_log!(log, LogLevel::Error, "gearbox_twin: identify: {e}");
+            eprintln!("gearbox_twin: identify: {e}");
+        }
+    }
     // Kept for the node's life: a transient-local writer serves its event to late joiners.
     let _parameter_events = announce_parameters(&mut node)?;
     let twin_clock = clock::TwinClock::new(&mut node)?;
@@ -528,6 +540,7 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
                     context: &context,
                     cfg: &opts.config,
                     tables: &tables,
+                    identify,
                     params: &shared,
                     changes: change_rx,
                     outputs,
@@ -558,11 +571,68 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
     result
 }
 
+/// The live estimator of the node (`identify.enabled`): its thread, its topic and what
+/// `/diagnostics` says of it.
+struct IdentifyLink {
+    estimator: Option<crate::identify::live::LiveEstimator>,
+    publisher: Publisher<msgs::EstimatedErrors>,
+    state: diagnostics::IdentifyState,
+}
+
+/// Starts the live estimator: its settings from the `identify.*` parameters, its tolerance
+/// file read (a bad one is reported on `/diagnostics` and the estimate runs without bands).
+fn start_identify(
+    node: &mut Node,
+    opts: &RunOptions,
+    params: &ParamSet,
+    tables: &Arc<Tables>,
+) -> Result<IdentifyLink, NodeError> {
+    use crate::identify::live::{LiveEstimator, LiveSettings};
+    let mut state = diagnostics::IdentifyState::default();
+    let p = &params.identify;
+    let tolerances = if p.tolerances.is_empty() {
+        None
+    } else {
+        match crate::identify::tolerances::Tolerances::from_file(std::path::Path::new(
+            &p.tolerances,
+        )) {
+            Ok(t) => Some(t),
+            Err(e) => {
+                state.tolerance_error = Some(e);
+                None
+            }
+        }
+    };
+    let settings = LiveSettings {
+        window: p.window,
+        period: p.period,
+        retune: p.retune_fraction,
+        tolerances,
+        ..LiveSettings::default()
+    };
+    let cfg = params.model.applied_to(&opts.config);
+    let estimator =
+        match LiveEstimator::spawn(cfg, Arc::clone(tables), settings, &params.frame_id) {
+            Ok(e) => Some(e),
+            Err(e) => {
+                state.error = Some(format!("the live estimator could not start: {e}"));
+                None
+            }
+        };
+    Ok(IdentifyLink {
+        estimator,
+        publisher: publisher(node, "estimated_errors")?,
+        state,
+    })
+}
+
 struct TwinLoop<'a> {
     node: &'a Node,
     context: &'a Context,
     cfg: &'a GearboxConfig,
     tables: &'a Tables,
+    /// The live estimator, when `identify.enabled`.
+    identify: Option<IdentifyLink>,
     params: &'a Mutex<ParamSet>,
     changes: mpsc::Receiver<ParamChange>,
     outputs: Outputs,
@@ -634,6 +704,10 @@ fn publish_diagnostics_with(
         hw,
         l.last_residual.as_ref(),
     ));
+    if let Some(i) = &l.identify {
+        d.status
+            .push(diagnostics::identify_status(name, hw, &i.state));
+    }
     let logger = log::Logger::new(l.node);
     if let Some(e) = l.recording.write(|r| r.diagnostics(now, &d)) {
         recording_failed(&logger, &e);
@@ -662,6 +736,75 @@ fn residual_breach(
                 s.name,
                 s.message
             );
+        }
+        let status = engine.status(now);
+        publish_diagnostics(l, engine, &status, now, failures);
+    }
+}
+
+/// Hands `input` to the live estimator, if any, without waiting (a full queue drops it).
+fn feed_identify(l: &mut TwinLoop<'_>, input: LiveInput) {
+    if let Some(i) = &mut l.identify
+        && let Some(e) = &mut i.estimator
+    {
+        e.feed(input);
+        i.state.dropped_windows = e.dropped_windows();
+        i.state.dropped_inputs = e.dropped_inputs();
+    }
+}
+
+/// Takes the live estimator's reports (never waits): publishes each estimate on
+/// `estimated_errors`; when the tolerance breach starts or ends, `/diagnostics` (and rosout,
+/// on a breach) say so at once.
+fn poll_identify(l: &mut TwinLoop<'_>, engine: &Engine, now: i64, failures: &mut u64) {
+    let mut changed = false;
+    let mut warn = None;
+    {
+        let Some(i) = &mut l.identify else { return };
+        let Some(e) = &i.estimator else { return };
+        while let Some(r) = e.try_report() {
+            match r {
+                LiveReport::Estimate(mut est) => {
+                    est.message.dropped_windows = e.dropped_windows();
+                    let was = i.state.breached();
+                    if i.publisher.publish(est.message.clone()).is_err() {
+                        *failures += 1;
+                    }
+                    i.state.published += 1;
+                    i.state.error = None;
+                    i.state.message = est.summary();
+                    i.state.last = Some(est);
+                    if i.state.breached() != was {
+                        changed = true;
+                    }
+                }
+                LiveReport::State { message, error } => {
+                    if error {
+                        i.state.error = Some(message.clone());
+                        warn = Some(message.clone());
+                    }
+                    i.state.message = message;
+                }
+                LiveReport::Sensitivity {
+                    speed,
+                    torque,
+                    runs,
+                    seconds,
+                } => i.state.sensitivity = Some((speed, torque, runs, seconds)),
+            }
+        }
+    }
+    let logger = log::Logger::new(l.node);
+    if let Some(w) = warn {
+        twin_log!(logger, LogLevel::Error, "gearbox_twin: identify: {w}");
+    }
+    if changed {
+        let name = l.name.clone();
+        if let Some(i) = &l.identify
+            && i.state.breached()
+        {
+            let s = diagnostics::identify_status(&name, &l.hardware_id, &i.state);
+            twin_log!(logger, LogLevel::Warn, "{}: {}", s.name, s.message);
         }
         let status = engine.status(now);
         publish_diagnostics(l, engine, &status, now, failures);
@@ -764,7 +907,11 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                 .map_err(|_| NodeError::Params("poisoned".into()))?;
             match change {
                 ParamChange::Settings => engine.set_settings(p.settings),
-                ParamChange::Model => engine.set_model_settings(p.model),
+                ParamChange::Model => {
+                    engine.set_model_settings(p.model);
+                    let cfg = Box::new(p.model.applied_to(l.cfg));
+                    feed_identify(&mut l, LiveInput::Config(cfg));
+                }
                 ParamChange::Errors => rebuild_errors = true,
                 ParamChange::Diagnostics => l.hardware_id = p.hardware_id.clone(),
                 ParamChange::Startup => {}
@@ -792,6 +939,8 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                         record(&mut l, |r| r.operating_point(now, &m));
                         if engine.push_operating_point(&m, now).is_err() {
                             report(&mut l, &mut limiter, &engine, now, &mut failures);
+                        } else {
+                            feed_identify(&mut l, LiveInput::operating_point(&m, now));
                         }
                     }
                     Ok(None) => break,
@@ -833,7 +982,12 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                 match l.inputs.measured.take(l.context) {
                     Ok(Some((m, _))) => {
                         record(&mut l, |r| r.measured(now, &m));
-                        match engine.push_measured(m) {
+                        let copy = l.identify.is_some().then(|| Box::new(m.clone()));
+                        let pushed = engine.push_measured(m);
+                        if let (Ok(_), Some(copy)) = (&pushed, copy) {
+                            feed_identify(&mut l, LiveInput::Measured(copy));
+                        }
+                        match pushed {
                             Ok(Some(r)) => {
                                 record(&mut l, |rec| rec.residual(now, &r));
                                 residual_breach(&mut l, &engine, &r, now, &mut failures);
@@ -871,9 +1025,12 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                 input_torque: m,
             };
             record(&mut l, |r| r.operating_point(now, &op));
-            let _ = engine.push_operating_point(&op, now);
+            if engine.push_operating_point(&op, now).is_ok() {
+                feed_identify(&mut l, LiveInput::operating_point(&op, now));
+            }
             next_demo += Duration::from_secs_f64(demo::PERIOD);
         }
+        poll_identify(&mut l, &engine, now, &mut failures);
         if let Some(held) = limiter.due(Instant::now()) {
             twin_log!(logger, LogLevel::Warn, "{}", held.message());
             let status = engine.status(now);
