@@ -58,6 +58,10 @@ pub struct LiveSettings {
     pub options: IdentifyOptions,
     /// Tolerance bands (`identify.tolerances`), if any.
     pub tolerances: Option<Tolerances>,
+    /// Sensitivities computed at once at this (speed [rad/s], torque [N·m]), before any input:
+    /// the node passes its configuration's operating point, so that an estimate can follow
+    /// the first whole window when the gearbox runs there.
+    pub initial: Option<(f64, f64)>,
 }
 
 impl Default for LiveSettings {
@@ -68,6 +72,7 @@ impl Default for LiveSettings {
             retune: 0.05,
             options: IdentifyOptions::default(),
             tolerances: None,
+            initial: None,
         }
     }
 }
@@ -359,7 +364,8 @@ impl LiveCore {
         settings.options.validate()?;
         let set = GearSet::new(&cfg).map_err(|e| IdentifyError::Input(e.to_string()))?;
         let (cps, ppr) = super::ratios(&set);
-        Ok(LiveCore {
+        let initial = settings.initial;
+        let mut core = LiveCore {
             cfg,
             tables,
             settings,
@@ -374,7 +380,11 @@ impl LiveCore {
             job: None,
             failed_at: None,
             reports: Vec::new(),
-        })
+        };
+        if let Some((w, m)) = initial {
+            core.start_job(w, m);
+        }
+        Ok(core)
     }
 
     /// The sensitivity in use, if any.

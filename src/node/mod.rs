@@ -608,6 +608,10 @@ fn start_identify(
         period: p.period,
         retune: p.retune_fraction,
         tolerances,
+        initial: Some((
+            opts.config.operating_point.input_speed.si(),
+            opts.config.operating_point.input_torque.si(),
+        )),
         ..LiveSettings::default()
     };
     let cfg = params.model.applied_to(&opts.config);

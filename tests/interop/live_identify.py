@@ -1,0 +1,161 @@
+#!/usr/bin/env python3
+"""The node's live estimator (identify.enabled) seen from an independent DDS peer (Eclipse
+Cyclone DDS, with the types of msg/*.msg: see cyclone_peer.py, whose helpers this uses).
+
+Starts the node (`gearbox-twin run`, the 4-planet OH-58 preset, with identify.enabled and a
+tolerance file of planet_tangential: 20 um; run this under scripts/isolated). While nothing is
+published the node computes its sensitivities at its configured operating point; the peer
+waits for `/diagnostics` to say they are ready (`<node>: identify` with
+sensitivity_model_runs), then publishes, in real time, the operating points and measured
+bearing loads of the data file $LIVE_IDENTIFY_DATA (made by
+tests/node_estimates_errors_live.rs: the twin's real-time tier with planet 2 tangential
+31 um, 0.1 s of settling then 7 s, noisy), stamped from now on. It checks:
+
+  - estimated_errors arrive at >= 1 Hz: at least 5 messages; consecutive ones end 1 s of
+    measured time apart (+- 20 ms) and arrive on average at most 1.2 s of wall time apart;
+    each window spans 2 s (+- 20 ms);
+  - every one names planet 2's tangential error (planet_tangential[1], VERDICT_ESTIMATED)
+    within +-3 um of 31 um, as the only estimated error, outside its 20 um tolerance;
+  - /diagnostics carries the WARN `<node>: identify` worded "planet 2 tangential position
+    error ... exceeds 20.0 um";
+  - no measured window was dropped (dropped_windows 0);
+  - SIGTERM shuts the node down with exit code 0.
+
+Usage: live_identify.py MODE NODE_BINARY CACHE_DIR (MODE: `live`)
+"""
+
+import json
+import os
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import cyclone_peer as cp  # noqa: E402
+from cyclonedds.sub import DataReader  # noqa: E402
+from cyclonedds.topic import Topic  # noqa: E402
+
+TRUE = 31e-6
+TOL = 20e-6
+NAME = "/gearbox_twin: identify"
+
+
+def stamp(ns):
+    return cp.T["Time"](sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def bearing(b):
+    x = cp.default(cp.T["BearingLoad"])
+    x.mean_force = cp.T["Vector3"](x=b[0], y=b[1], z=0.0)
+    x.mean_magnitude = b[2]
+    x.min_magnitude = float("nan")
+    x.peak_magnitude = float("nan")
+    x.rms_magnitude = float("nan")
+    x.frame = b[3]
+    return x
+
+
+def live(peer, data):
+    est_r = DataReader(peer.dp, Topic(peer.dp, "rt/estimated_errors", cp.T["EstimatedErrors"]),
+                       qos=cp.READER_RELIABLE)
+    got = []
+
+    def poll():
+        peer.poll()
+        for m in est_r.take(N=100):
+            got.append((time.time(), m))
+
+    def identify_status(pred):
+        for arr in peer.got["diagnostics"][0]:
+            for s in arr.status:
+                if s.name == NAME and pred(s):
+                    return s
+        return None
+
+    print("waiting for the sensitivities at the configured operating point", flush=True)
+    end = time.time() + 900
+    ready = None
+    while time.time() < end and ready is None:
+        poll()
+        ready = identify_status(lambda s: any(v.key == "sensitivity_model_runs" for v in s.values))
+        time.sleep(0.2)
+    cp.check(ready is not None, "/diagnostics says the sensitivities are ready")
+    print("  " + "; ".join(f"{v.key}={v.value}" for v in ready.values), flush=True)
+    peer.clear()
+    got.clear()
+
+    # Publish the data in real time from now: operating points at their stamps, measured
+    # windows at their ends.
+    events = [(o[0], "op", o) for o in data["ops"]]
+    events += [(w["stamp"] + w["duration"], "w", w) for w in data["windows"]]
+    events.sort(key=lambda e: e[0])
+    t0_wall = time.time_ns()
+    base = t0_wall - data["ops"][0][0]
+    for at, kind, e in events:
+        while time.time_ns() < base + at:
+            time.sleep(0.001)
+        if kind == "op":
+            peer.writers["operating_point"].write(cp.T["OperatingPoint"](
+                header=cp.T["Header"](stamp=stamp(base + e[0]), frame_id=""),
+                input_speed=e[1], input_torque=e[2]))
+        else:
+            m = cp.default(cp.T["BearingLoads"])
+            m.header = cp.T["Header"](stamp=stamp(base + e["stamp"]), frame_id="gearbox")
+            m.window.duration = cp.T["Duration"](sec=e["duration"] // 1_000_000_000,
+                                                 nanosec=e["duration"] % 1_000_000_000)
+            m.sun = bearing(e["sun"])
+            m.carrier = bearing(e["carrier"])
+            m.planets = [bearing(p) for p in e["planets"]]
+            total = sum(p[2] for p in e["planets"])
+            m.load_sharing = [p[2] / total for p in e["planets"]]
+            m.load_sharing_peak = [float("nan")] * len(e["planets"])
+            m.overload_sharing = float("nan")
+            peer.writers["measured/bearing_loads"].write(m)
+        poll()
+    # The last estimates and diagnostics.
+    end = time.time() + 10
+    while time.time() < end:
+        poll()
+        time.sleep(0.05)
+
+    cp.check(len(got) >= 5, f"{len(got)} estimated_errors messages for 7 s of measured data")
+    ends = [cp.ns_of(m.window_end) for _, m in got]
+    gaps = [(b - a) * 1e-9 for a, b in zip(ends, ends[1:])]
+    cp.check(all(abs(g - 1.0) <= 0.02 for g in gaps), f"estimates 1 s of measured time apart {gaps}")
+    walls = [t for t, _ in got]
+    mean_wall = (walls[-1] - walls[0]) / (len(walls) - 1)
+    cp.check(mean_wall <= 1.2, f"estimates arrive every {mean_wall:.2f} s of wall time (>= 1 Hz)")
+    for _, m in got:
+        span = (cp.ns_of(m.window_end) - cp.ns_of(m.window_start)) * 1e-9
+        cp.check(abs(span - 2.0) <= 0.02, f"window of {m.windows} measured windows spans {span:.3f} s")
+        est = [e for e in m.errors if e.verdict == 0]
+        names = [f"{e.name} {e.value * 1e6:+.2f} +- {e.sigma * 1e6:.2f} um" for e in est]
+        cp.check(len(est) == 1 and est[0].name == "planet_tangential[1]"
+                 and est[0].kind == "planet_tangential" and est[0].planet == 1,
+                 f"the one estimated error is planet 2's tangential error: {names}")
+        cp.check(abs(est[0].value - TRUE) <= 3e-6, f"{names[0]} within +-3 um of 31 um")
+        cp.check(est[0].outside_tolerance and abs(est[0].tolerance - TOL) < 1e-12,
+                 "outside its 20 um tolerance with confidence")
+        cp.check(m.dropped_windows == 0, "no measured window dropped")
+    warn = identify_status(lambda s: s.level == 1)
+    cp.check(warn is not None, f"/diagnostics `{NAME}` WARN")
+    cp.check("planet 2 tangential position error" in warn.message
+             and "exceeds 20.0 µm" in warn.message, f"worded: {warn.message}")
+
+
+def main():
+    binary, cache = sys.argv[2], sys.argv[3]
+    with open(os.environ["LIVE_IDENTIFY_DATA"]) as f:
+        data = json.load(f)
+    tol = tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False)
+    tol.write("planet_tangential: 20 um\n")
+    tol.close()
+    params = ("/**:\n  ros__parameters:\n    input_timeout: 1.0\n    identify:\n"
+              f"      enabled: true\n      tolerances: {tol.name}\n")
+    proc = cp.start_node(binary, cache, params)
+    peer = cp.Peer()
+    sys.exit(cp.run_scenario(proc, lambda: live(peer, data), 30))
+
+
+if __name__ == "__main__":
+    main()

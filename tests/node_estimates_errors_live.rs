@@ -1,0 +1,116 @@
+//! TEST GOAL: the node (`gearbox-twin run` with `identify.enabled`) estimates a manufacturing
+//! error live from measured bearing loads that an independent DDS peer (Eclipse Cyclone DDS,
+//! tests/interop/live_identify.py, types from msg/*.msg by ROS 2's own parser) publishes in
+//! real time, and says so on `estimated_errors` at >= 1 Hz and as a `/diagnostics` WARN when
+//! the error breaches its tolerance.
+//!
+//! Reference: the data's own truth. HONEST NOTE: the measurement is made here by the twin's
+//! real-time tier (the node's own model) with planet 2 tangential 31 µm at the configured
+//! operating point (0.1 s of settling, then 7.1 s), plus seeded white noise of 0.2% of the mean
+//! planet load per force component and window (2% per sample averaged over a window's ~100
+//! samples); the estimate is therefore not a test of model mismatch (the reference-tier
+//! acceptance is tests/identify_live_matches_offline.rs), but of the node: its inputs, its
+//! estimator thread, its topic and its diagnostics.
+//! Tolerances (checked by the peer): at least 5 estimates, 1 s of measured time apart (±20 ms),
+//! at most 1.2 s of wall time apart on average, each over 2 s (±20 ms) of windows; the one
+//! estimated error is planet_tangential[1] within ±3 µm of 31 µm (issue 17's acceptance),
+//! outside its 20 µm tolerance; the WARN reads "planet 2 tangential position error … exceeds
+//! 20.0 µm"; no measured window dropped; SIGTERM exits 0.
+//! Runs inside the loopback-only network namespace (scripts/isolated).
+
+mod interop_common;
+
+use gearbox_twin::config::{GearboxConfig, OH58_4PLANET_YAML};
+use gearbox_twin::errors::ManufacturingErrors;
+use gearbox_twin::msgs;
+use serde_json::json;
+
+/// A seeded standard normal (64-bit LCG, Box–Muller).
+struct Noise(u64);
+
+impl Noise {
+    fn uniform(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    fn normal(&mut self) -> f64 {
+        let (a, b) = (self.uniform(), self.uniform());
+        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+    }
+}
+
+#[test]
+fn live_estimates_arrive_at_1_hz_and_a_tolerance_breach_warns() {
+    let cfg = GearboxConfig::from_yaml_str(OH58_4PLANET_YAML).unwrap();
+    // The node's cache directory (interop_common passes CARGO_TARGET_TMPDIR), so the FE tables
+    // are computed once.
+    let tables =
+        gearbox_twin::node::tables(&cfg, std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))).unwrap();
+    let (speed, torque) = (
+        cfg.operating_point.input_speed.si(),
+        cfg.operating_point.input_torque.si(),
+    );
+    let t0: i64 = 1_000_000_000;
+    let n = (7.2 / 0.01) as i64 + 1;
+    let ops: Vec<(u64, msgs::OperatingPoint)> = (0..n)
+        .map(|k| {
+            let t = t0 + k * 10_000_000;
+            (
+                t as u64,
+                msgs::OperatingPoint {
+                    header: msgs::std_msgs::Header {
+                        stamp: msgs::builtin_interfaces::Time::from_nanos(t),
+                        frame_id: String::new(),
+                    },
+                    input_speed: speed,
+                    input_torque: torque,
+                },
+            )
+        })
+        .collect();
+    let errors = ManufacturingErrors {
+        planet_tangential: vec![0.0, 31e-6, 0.0, 0.0],
+        ..Default::default()
+    };
+    let windows = gearbox_twin::identify::predict(&cfg, &tables, &ops, &errors, 1.0).unwrap();
+    assert!(windows.len() > 700, "{} windows", windows.len());
+    let mean_planet = windows[0].planets.iter().map(|p| p.mean_magnitude).sum::<f64>() / 4.0;
+    let sigma = 0.002 * mean_planet;
+    let mut noise = Noise(31);
+    let mut bearing = |b: &msgs::BearingLoad| {
+        let (x, y) = (
+            b.mean_force.x + sigma * noise.normal(),
+            b.mean_force.y + sigma * noise.normal(),
+        );
+        json!([x, y, x.hypot(y), b.frame])
+    };
+    let ws: Vec<serde_json::Value> = windows
+        .iter()
+        .map(|w| {
+            json!({
+                "stamp": w.header.stamp.to_nanos() - t0,
+                "duration": w.window.duration.to_nanos(),
+                "sun": bearing(&w.sun),
+                "carrier": bearing(&w.carrier),
+                "planets": w.planets.iter().map(&mut bearing).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    let data = json!({
+        "ops": ops.iter().map(|(t, o)| json!([*t as i64 - t0, o.input_speed, o.input_torque])).collect::<Vec<_>>(),
+        "windows": ws,
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("live_identify.json");
+    std::fs::write(&file, data.to_string()).unwrap();
+    let text = interop_common::run_script_with_env(
+        "live_identify.py",
+        "live",
+        "71",
+        &[("LIVE_IDENTIFY_DATA", file.to_str().unwrap())],
+    );
+    assert!(text.contains("worded: "), "{text}");
+}
