@@ -48,6 +48,14 @@ float64 sigma_alone
 # How many noise standard deviations 1 um of it moves the features (root sum of squares) [-].
 float64 sensitivity_per_micron
 
+# For an estimated error: the other errors that explain the data as well (swapping them in
+# changes chi-square by less than the detection threshold), e.g. a planet's tooth thickness
+# error for its tangential one (the same loads at twice the size); empty otherwise.
+string[] alternatives
+
+# The value each of alternatives would have in its place [m] (a runout: amplitude).
+float64[] alternative_values
+
 # Its tolerance (the identify.tolerances file) [m]; NaN when it has none.
 float64 tolerance
 

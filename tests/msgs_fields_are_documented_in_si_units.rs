@@ -50,6 +50,7 @@ fn every_stamped_message_has_a_std_msgs_header_first() {
         "BearingLoadWaveform",
         "LoadResiduals",
         "TwinStatus",
+        "EstimatedErrors",
     ] {
         let m = MESSAGES
             .iter()

@@ -12,10 +12,12 @@
 //! acceptance is tests/identify_live_matches_offline.rs), but of the node: its inputs, its
 //! estimator thread, its topic and its diagnostics.
 //! Tolerances (checked by the peer): at least 5 estimates, 1 s of measured time apart (±20 ms),
-//! at most 1.2 s of wall time apart on average, each over 2 s (±20 ms) of windows; the one
-//! estimated error is planet_tangential[1] within ±3 µm of 31 µm (issue 17's acceptance),
-//! outside its 20 µm tolerance; the WARN reads "planet 2 tangential position error … exceeds
-//! 20.0 µm"; no measured window dropped; SIGTERM exits 0.
+//! at most 1.2 s of wall time apart on average, each over 2 s (±20 ms) of windows; one error
+//! estimated in each, naming planet_tangential[1] within ±3 µm of 31 µm as the offline
+//! acceptance names it (estimated itself, outside its 20 µm tolerance, or listed with that
+//! value as indistinguishable from the estimated planet 2 thickness error, outside its 40 µm
+//! tolerance), the tangential error itself at least once; the WARN reads "planet 2 tangential
+//! position error … exceeds 20.0 µm"; no measured window dropped; SIGTERM exits 0.
 //! Runs inside the loopback-only network namespace (scripts/isolated).
 
 mod interop_common;

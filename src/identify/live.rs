@@ -460,11 +460,26 @@ impl LiveCore {
                 }
             }
             LiveInput::Config(cfg) => {
+                // The node's parameter store reports every parameter once at start: only model
+                // settings that differ (the parameters that rebuild the model) recompute.
+                use crate::twin::params::ModelSettings;
+                if ModelSettings::of(&cfg) == ModelSettings::of(&self.cfg) {
+                    return;
+                }
+                let at = self
+                    .sensitivity
+                    .as_ref()
+                    .map(|s| (s.speed, s.torque))
+                    .or(self.job.as_ref().map(|j| (j.0, j.1)))
+                    .or(self.settings.initial);
                 self.cfg = *cfg;
                 self.sensitivity = None;
                 self.failed_at = None;
                 self.job = None;
-                self.maybe_start_job();
+                match at {
+                    Some((w, m)) => self.start_job(w, m),
+                    None => self.maybe_start_job(),
+                }
             }
         }
     }
@@ -811,6 +826,8 @@ fn fit(
                 phase_sigma: e.phase_sigma.unwrap_or(nan),
                 sigma_alone: e.sigma_alone,
                 sensitivity_per_micron: e.sensitivity_per_micron,
+                alternatives: e.alternatives.iter().map(|a| a.0.clone()).collect(),
+                alternative_values: e.alternatives.iter().map(|a| a.2).collect(),
                 tolerance: item.map_or(nan, |i| i.tolerance),
                 outside_tolerance: item.is_some_and(|i| {
                     i.outcome == super::tolerances::Outcome::Outside

@@ -794,7 +794,14 @@ fn poll_identify(l: &mut TwinLoop<'_>, engine: &Engine, now: i64, failures: &mut
                     torque,
                     runs,
                     seconds,
-                } => i.state.sensitivity = Some((speed, torque, runs, seconds)),
+                } => {
+                    i.state.sensitivity = Some((speed, torque, runs, seconds));
+                    i.state.error = None;
+                    i.state.message = format!(
+                        "sensitivities ready at {:.1} rpm, {torque:.1} N·m ({runs} model runs in {seconds:.1} s); the first estimate follows a whole window of measured loads",
+                        speed * 30.0 / std::f64::consts::PI
+                    );
+                }
             }
         }
     }

@@ -999,6 +999,47 @@ mod tests {
         assert_eq!(p.get("solver.time_step"), Some(ParamValue::Double(1e-4)));
     }
 
+    #[test]
+    fn identify_parameters_are_read_only_checked_and_read_from_a_params_file() {
+        let mut p = set();
+        assert_eq!(p.identify, IdentifyParams::default());
+        assert!(!p.identify.enabled);
+        for name in [
+            "identify.enabled",
+            "identify.window",
+            "identify.period",
+            "identify.retune_fraction",
+            "identify.tolerances",
+        ] {
+            assert!(p.descriptor(name).unwrap().read_only, "{name}");
+        }
+        assert_eq!(p.descriptor("identify.enabled").unwrap().kind, ParamKind::Bool);
+        let text = "/**:\n  ros__parameters:\n    identify:\n      enabled: true\n      window: 3.0\n      tolerances: /tmp/t.yaml\n";
+        p.apply_yaml(text, "p.yaml", "gearbox_twin", "/").unwrap();
+        assert!(p.identify.enabled);
+        assert_eq!(p.identify.window, 3.0);
+        assert_eq!(p.identify.tolerances, "/tmp/t.yaml");
+        let e = p
+            .apply("identify.window", &ParamValue::Double(0.1))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("identify.window") && e.contains("0.5 <= value <= 30 s"),
+            "{e}"
+        );
+        let e = p
+            .apply("identify.period", &ParamValue::Double(2.0))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("identify.period") && e.contains("0.1 <= value <= 1 s"), "{e}");
+        let e = p
+            .apply("identify.enabled", &ParamValue::Double(1.0))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("identify.enabled"), "{e}");
+        assert_eq!(p.identify.window, 3.0, "a refused value changes nothing");
+    }
+
     /// The parameters that set a configuration quantity take the config's one range (issue 20,
     /// item 6): a value `config check` refuses is refused here, and the reverse; the text a ROS
     /// user reads states the same bounds. Each range's ends are accepted, a step past them not.

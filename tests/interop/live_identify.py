@@ -3,7 +3,7 @@
 Cyclone DDS, with the types of msg/*.msg: see cyclone_peer.py, whose helpers this uses).
 
 Starts the node (`gearbox-twin run`, the 4-planet OH-58 preset, with identify.enabled and a
-tolerance file of planet_tangential: 20 um; run this under scripts/isolated). While nothing is
+tolerance file of planet_tangential: 20 um and planet_thickness: 40 um; run this under scripts/isolated). While nothing is
 published the node computes its sensitivities at its configured operating point; the peer
 waits for `/diagnostics` to say they are ready (`<node>: identify` with
 sensitivity_model_runs), then publishes, in real time, the operating points and measured
@@ -14,8 +14,12 @@ tests/node_estimates_errors_live.rs: the twin's real-time tier with planet 2 tan
   - estimated_errors arrive at >= 1 Hz: at least 5 messages; consecutive ones end 1 s of
     measured time apart (+- 20 ms) and arrive on average at most 1.2 s of wall time apart;
     each window spans 2 s (+- 20 ms);
-  - every one names planet 2's tangential error (planet_tangential[1], VERDICT_ESTIMATED)
-    within +-3 um of 31 um, as the only estimated error, outside its 20 um tolerance;
+  - every one has one estimated error and names planet 2's tangential error within +-3 um of
+    31 um, as the offline acceptance names it: estimated itself (planet_tangential[1],
+    VERDICT_ESTIMATED, outside its 20 um tolerance), or listed as indistinguishable from the
+    estimated one with that value (planet 2's tooth thickness error loads the planet as twice
+    its tangential error: docs/identify.md; its tolerance here is 40 um, twice); at least one of
+    them the tangential error itself;
   - /diagnostics carries the WARN `<node>: identify` worded "planet 2 tangential position
     error ... exceeds 20.0 um";
   - no measured window was dropped (dropped_windows 0);
@@ -66,8 +70,8 @@ def live(peer, data):
             got.append((time.time(), m))
 
     def identify_status(pred):
-        for arr in peer.got["diagnostics"][0]:
-            for s in arr.status:
+        for arr in reversed(peer.got["diagnostics"][0]):
+            for s in getattr(arr, "status", []):
                 if s.name == NAME and pred(s):
                     return s
         return None
@@ -75,9 +79,17 @@ def live(peer, data):
     print("waiting for the sensitivities at the configured operating point", flush=True)
     end = time.time() + 900
     ready = None
+    shown = time.time()
     while time.time() < end and ready is None:
         poll()
         ready = identify_status(lambda s: any(v.key == "sensitivity_model_runs" for v in s.values))
+        if time.time() > shown + 15:
+            shown = time.time()
+            last = identify_status(lambda s: True)
+            names = {s.name for arr in peer.got["diagnostics"][0] for s in getattr(arr, "status", [])}
+            print(f"  still waiting; {len(peer.got['diagnostics'][0])} diagnostics, statuses {sorted(names)}; "
+                  f"identify: {last.level if last else None} {last.message if last else ''} "
+                  f"{[(v.key, v.value) for v in last.values] if last else ''}", flush=True)
         time.sleep(0.2)
     cp.check(ready is not None, "/diagnostics says the sensitivities are ready")
     print("  " + "; ".join(f"{v.key}={v.value}" for v in ready.values), flush=True)
@@ -125,18 +137,38 @@ def live(peer, data):
     walls = [t for t, _ in got]
     mean_wall = (walls[-1] - walls[0]) / (len(walls) - 1)
     cp.check(mean_wall <= 1.2, f"estimates arrive every {mean_wall:.2f} s of wall time (>= 1 Hz)")
+    tangential = []
     for _, m in got:
         span = (cp.ns_of(m.window_end) - cp.ns_of(m.window_start)) * 1e-9
         cp.check(abs(span - 2.0) <= 0.02, f"window of {m.windows} measured windows spans {span:.3f} s")
         est = [e for e in m.errors if e.verdict == 0]
-        names = [f"{e.name} {e.value * 1e6:+.2f} +- {e.sigma * 1e6:.2f} um" for e in est]
-        cp.check(len(est) == 1 and est[0].name == "planet_tangential[1]"
-                 and est[0].kind == "planet_tangential" and est[0].planet == 1,
-                 f"the one estimated error is planet 2's tangential error: {names}")
-        cp.check(abs(est[0].value - TRUE) <= 3e-6, f"{names[0]} within +-3 um of 31 um")
-        cp.check(est[0].outside_tolerance and abs(est[0].tolerance - TOL) < 1e-12,
-                 "outside its 20 um tolerance with confidence")
+        names = [f"{e.name} {e.value * 1e6:+.2f} +- {e.sigma * 1e6:.2f} um (alternatives "
+                 f"{list(zip(e.alternatives, [round(v * 1e6, 2) for v in e.alternative_values]))})"
+                 for e in est]
+        # Named as the offline acceptance names it: the estimated error is the true one, or
+        # lists the true one as indistinguishable (a planet's tooth thickness error loads it
+        # as twice its tangential error), with the true one's value.
+        cp.check(len(est) == 1, f"one estimated error: {names}")
+        e = est[0]
+        if e.name == "planet_tangential[1]":
+            value = e.value
+            cp.check(e.kind == "planet_tangential" and e.planet == 1, "kind and planet index")
+            cp.check(e.outside_tolerance and abs(e.tolerance - TOL) < 1e-12,
+                     "outside its 20 um tolerance with confidence")
+            tangential.append(e)
+        else:
+            alt = dict(zip(e.alternatives, e.alternative_values))
+            cp.check("planet_tangential[1]" in alt,
+                     f"{names[0]} lists planet 2's tangential error as indistinguishable")
+            value = alt["planet_tangential[1]"]
+            cp.check(e.name != "planet_thickness[1]" or
+                     (e.outside_tolerance and abs(e.tolerance - 2 * TOL) < 1e-12),
+                     "planet 2's thickness error outside its 40 um tolerance with confidence")
+        cp.check(abs(value - TRUE) <= 3e-6,
+                 f"planet 2's tangential error {value * 1e6:+.2f} um within +-3 um of 31 um ({names[0]})")
         cp.check(m.dropped_windows == 0, "no measured window dropped")
+    cp.check(len(tangential) >= 1,
+             f"{len(tangential)} of {len(got)} estimates name the tangential error itself")
     warn = identify_status(lambda s: s.level == 1)
     cp.check(warn is not None, f"/diagnostics `{NAME}` WARN")
     cp.check("planet 2 tangential position error" in warn.message
@@ -148,7 +180,7 @@ def main():
     with open(os.environ["LIVE_IDENTIFY_DATA"]) as f:
         data = json.load(f)
     tol = tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False)
-    tol.write("planet_tangential: 20 um\n")
+    tol.write("planet_tangential: 20 um\nplanet_thickness: 40 um\n")
     tol.close()
     params = ("/**:\n  ros__parameters:\n    input_timeout: 1.0\n    identify:\n"
               f"      enabled: true\n      tolerances: {tol.name}\n")
