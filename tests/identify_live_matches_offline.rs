@@ -17,7 +17,9 @@
 
 use gearbox_twin::bag::BagReader;
 use gearbox_twin::config::{GearboxConfig, OH58_4PLANET_YAML};
-use gearbox_twin::identify::live::{LiveEstimate, LiveEstimator, LiveInput, LiveReport, LiveSettings};
+use gearbox_twin::identify::live::{
+    LiveEstimate, LiveEstimator, LiveInput, LiveReport, LiveSettings,
+};
 use gearbox_twin::identify::report::{ErrorEstimate, estimates};
 use gearbox_twin::identify::solve::Status;
 use gearbox_twin::identify::tolerances::{Tolerances, TolerancesFile};
@@ -75,14 +77,17 @@ fn read(bag: &str) -> data::Measured {
 }
 
 fn find<'a>(est: &'a [ErrorEstimate], name: &str) -> &'a ErrorEstimate {
-    est.iter().find(|e| e.name == name).expect("every error is reported")
+    est.iter()
+        .find(|e| e.name == name)
+        .expect("every error is reported")
 }
 
 #[test]
 fn live_estimate_names_and_sizes_the_error_like_identify() {
     let cfg = GearboxConfig::from_yaml_str(OH58_4PLANET_YAML).unwrap();
-    let tables =
-        Arc::new(gearbox_twin::node::tables(&cfg, &gearbox_twin::fe::cache::default_dir()).unwrap());
+    let tables = Arc::new(
+        gearbox_twin::node::tables(&cfg, &gearbox_twin::fe::cache::default_dir()).unwrap(),
+    );
     let tol_file: TolerancesFile = serde_yaml_ng::from_str("planet_tangential: 20 um\n").unwrap();
     let settings = LiveSettings {
         tolerances: Some(Tolerances::from_parts(&tol_file).unwrap()),
@@ -112,7 +117,11 @@ fn live_estimate_names_and_sizes_the_error_like_identify() {
     let live_v = estimated[0];
     assert_eq!(live_v.name, "planet_tangential[0]", "{lines:?}");
     let v = live_v.value.unwrap();
-    assert!((v - 25e-6).abs() <= 3e-6, "live {} µm not within ±3 µm of 25 µm", v * 1e6);
+    assert!(
+        (v - 25e-6).abs() <= 3e-6,
+        "live {} µm not within ±3 µm of 25 µm",
+        v * 1e6
+    );
     // The message carries the same, and the window used (2 s after the 0.1 s settling).
     let msg = e
         .message
@@ -120,7 +129,10 @@ fn live_estimate_names_and_sizes_the_error_like_identify() {
         .iter()
         .find(|x| x.name == "planet_tangential[0]")
         .unwrap();
-    assert_eq!(msg.verdict, gearbox_twin::msgs::ErrorEstimate::VERDICT_ESTIMATED);
+    assert_eq!(
+        msg.verdict,
+        gearbox_twin::msgs::ErrorEstimate::VERDICT_ESTIMATED
+    );
     assert_eq!((msg.kind.as_str(), msg.planet), ("planet_tangential", 0));
     assert!((msg.value - v).abs() < 1e-12 && msg.sigma > 0.0);
     let span = (e.message.window_end.to_nanos() - e.message.window_start.to_nanos()) as f64 * 1e-9;
@@ -136,7 +148,8 @@ fn live_estimate_names_and_sizes_the_error_like_identify() {
         .line();
     eprintln!("live verdict: {line}");
     assert!(
-        line.starts_with("planet 1 tangential position error ") && line.ends_with("exceeds 20.0 µm"),
+        line.starts_with("planet 1 tangential position error ")
+            && line.ends_with("exceeds 20.0 µm"),
         "{line}"
     );
 
@@ -173,9 +186,16 @@ fn live_estimate_names_and_sizes_the_error_like_identify() {
         .map(|x| format!("{}: {}", x.name, x.verdict))
         .collect();
     eprintln!("live (nominal): {}", e.summary());
-    assert!(lines.is_empty(), "error-free gearbox, but estimated {lines:?}");
+    assert!(
+        lines.is_empty(),
+        "error-free gearbox, but estimated {lines:?}"
+    );
     let mut zero = 0;
-    for x in e.estimates.iter().filter(|x| x.status == Status::ConsistentWithZero) {
+    for x in e
+        .estimates
+        .iter()
+        .filter(|x| x.status == Status::ConsistentWithZero)
+    {
         let (v, s) = (x.value.unwrap(), x.sigma.unwrap());
         assert!(
             v.abs() <= (3.0 * s).max(resolution),

@@ -17,7 +17,9 @@
 //! acceptance names it (estimated itself, outside its 20 µm tolerance, or listed with that
 //! value as indistinguishable from the estimated planet 2 thickness error, outside its 40 µm
 //! tolerance), the tangential error itself at least once; the WARN reads "planet 2 tangential
-//! position error … exceeds 20.0 µm"; no measured window dropped; SIGTERM exits 0.
+//! position error … exceeds 20.0 µm"; no measured window dropped; SIGTERM exits 0. Then a
+//! tolerance file with a negative band: `<node>: identify` ERROR naming the field and its valid
+//! range while the node keeps publishing.
 //! Runs inside the loopback-only network namespace (scripts/isolated).
 
 mod interop_common;
@@ -45,12 +47,13 @@ impl Noise {
 }
 
 #[test]
-fn live_estimates_arrive_at_1_hz_and_a_tolerance_breach_warns() {
+fn live_estimates_arrive_at_1_hz_a_tolerance_breach_warns_and_a_bad_tolerance_file_is_reported() {
     let cfg = GearboxConfig::from_yaml_str(OH58_4PLANET_YAML).unwrap();
     // The node's cache directory (interop_common passes CARGO_TARGET_TMPDIR), so the FE tables
     // are computed once.
     let tables =
-        gearbox_twin::node::tables(&cfg, std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))).unwrap();
+        gearbox_twin::node::tables(&cfg, std::path::Path::new(env!("CARGO_TARGET_TMPDIR")))
+            .unwrap();
     let (speed, torque) = (
         cfg.operating_point.input_speed.si(),
         cfg.operating_point.input_torque.si(),
@@ -79,7 +82,12 @@ fn live_estimates_arrive_at_1_hz_and_a_tolerance_breach_warns() {
     };
     let windows = gearbox_twin::identify::predict(&cfg, &tables, &ops, &errors, 1.0).unwrap();
     assert!(windows.len() > 700, "{} windows", windows.len());
-    let mean_planet = windows[0].planets.iter().map(|p| p.mean_magnitude).sum::<f64>() / 4.0;
+    let mean_planet = windows[0]
+        .planets
+        .iter()
+        .map(|p| p.mean_magnitude)
+        .sum::<f64>()
+        / 4.0;
     let sigma = 0.002 * mean_planet;
     let mut noise = Noise(31);
     let mut bearing = |b: &msgs::BearingLoad| {
@@ -115,4 +123,8 @@ fn live_estimates_arrive_at_1_hz_and_a_tolerance_breach_warns() {
         &[("LIVE_IDENTIFY_DATA", file.to_str().unwrap())],
     );
     assert!(text.contains("worded: "), "{text}");
+    // After it (not beside it: two nodes computing sensitivities at once would slow the real-time
+    // one), a bad tolerance file.
+    let text = interop_common::run_script("live_identify.py", "bad-tolerances", "72");
+    assert!(text.contains("names the bad tolerance field"), "{text}");
 }

@@ -139,7 +139,10 @@ pub enum LiveReport {
     Estimate(Box<LiveEstimate>),
     /// Why there is no estimate now (waiting for data or sensitivities, an unsteady window,
     /// a measured gap); `error` for a failure (a sensitivity run that failed).
-    State { message: String, error: bool },
+    State {
+        message: String,
+        error: bool,
+    },
     /// A sensitivity became ready: its operating point, model runs and wall time [s].
     Sensitivity {
         speed: f64,
@@ -426,7 +429,9 @@ impl LiveCore {
             }
             LiveInput::Measured(w) => {
                 let s = w.header.stamp.to_nanos();
-                let pos = self.windows.partition_point(|x| x.header.stamp.to_nanos() < s);
+                let pos = self
+                    .windows
+                    .partition_point(|x| x.header.stamp.to_nanos() < s);
                 if self
                     .windows
                     .get(pos)
@@ -489,9 +494,9 @@ impl LiveCore {
     }
 
     fn latest_end(&self) -> i64 {
-        self.windows
-            .back()
-            .map_or(0, |w| w.header.stamp.to_nanos() + w.window.duration.to_nanos())
+        self.windows.back().map_or(0, |w| {
+            w.header.stamp.to_nanos() + w.window.duration.to_nanos()
+        })
     }
 
     /// Starts a sensitivity at the latest operating point once it has settled, when there is
@@ -509,7 +514,10 @@ impl LiveCore {
         let near = |s: (f64, f64)| {
             relative(w, s.0) <= self.settings.retune && relative(m, s.1) <= self.settings.retune
         };
-        if self.sensitivity.as_ref().is_some_and(|s| near((s.speed, s.torque)))
+        if self
+            .sensitivity
+            .as_ref()
+            .is_some_and(|s| near((s.speed, s.torque)))
             || self.failed_at.is_some_and(near)
         {
             return;
@@ -610,7 +618,10 @@ impl LiveCore {
         let start = (end - self.window_ns()).max(settled);
         let Some((speed, torque, dev)) = self.track.stats(start, end) else {
             self.pending = false;
-            self.state("no operating point before the measured window".into(), false);
+            self.state(
+                "no operating point before the measured window".into(),
+                false,
+            );
             return;
         };
         if dev > self.settings.retune {
@@ -637,10 +648,12 @@ impl LiveCore {
                     relative(speed, *w) <= self.settings.retune
                         && relative(torque, *m) <= self.settings.retune
                 });
-                if !job_near && self.failed_at.is_none_or(|f| {
-                    relative(speed, f.0) > self.settings.retune
-                        || relative(torque, f.1) > self.settings.retune
-                }) {
+                if !job_near
+                    && self.failed_at.is_none_or(|f| {
+                        relative(speed, f.0) > self.settings.retune
+                            || relative(torque, f.1) > self.settings.retune
+                    })
+                {
                     self.job = None;
                     self.start_job(speed, torque);
                 } else if !job_near {
@@ -736,7 +749,12 @@ fn fit(
     }
     let np = sens.params.len();
     let n = channels.len() * m;
-    let ratio = torque / if sens.torque.abs() > 0.0 { sens.torque } else { 1.0 };
+    let ratio = torque
+        / if sens.torque.abs() > 0.0 {
+            sens.torque
+        } else {
+            1.0
+        };
     let torque_col = sens.params.iter().position(|p| p.kind == Kind::TorqueScale);
     let mut z_meas = DVector::zeros(n);
     let mut nominal = DVector::zeros(n);
@@ -829,9 +847,8 @@ fn fit(
                 alternatives: e.alternatives.iter().map(|a| a.0.clone()).collect(),
                 alternative_values: e.alternatives.iter().map(|a| a.2).collect(),
                 tolerance: item.map_or(nan, |i| i.tolerance),
-                outside_tolerance: item.is_some_and(|i| {
-                    i.outcome == super::tolerances::Outcome::Outside
-                }),
+                outside_tolerance: item
+                    .is_some_and(|i| i.outcome == super::tolerances::Outcome::Outside),
             }
         })
         .collect();

@@ -35,9 +35,9 @@ use crate::bag::BagError;
 use crate::config::GearboxConfig;
 use crate::fe::{cache, tables::Tables};
 use crate::geometry::GearSet;
+use crate::identify::live::{LiveInput, LiveReport};
 use crate::msgs::{self, RosMessage};
 use crate::record::recorder::{RecordSet, TwinRecorder};
-use crate::identify::live::{LiveInput, LiveReport};
 use crate::twin::input::InputError;
 use crate::twin::params::{ParamChange, ParamSet, ParamValue};
 use crate::twin::{Engine, Progress, TwinError, WindowOutputs, demo};
@@ -458,7 +458,10 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         None
     };
     if let Some(i) = &identify {
-        for e in [&i.state.tolerance_error, &i.state.error].into_iter().flatten() {
+        for e in [&i.state.tolerance_error, &i.state.error]
+            .into_iter()
+            .flatten()
+        {
             twin_log!(log, LogLevel::Error, "gearbox_twin: identify: {e}");
             eprintln!("gearbox_twin: identify: {e}");
         }
@@ -615,14 +618,14 @@ fn start_identify(
         ..LiveSettings::default()
     };
     let cfg = params.model.applied_to(&opts.config);
-    let estimator =
-        match LiveEstimator::spawn(cfg, Arc::clone(tables), settings, &params.frame_id) {
-            Ok(e) => Some(e),
-            Err(e) => {
-                state.error = Some(format!("the live estimator could not start: {e}"));
-                None
-            }
-        };
+    let estimator = match LiveEstimator::spawn(cfg, Arc::clone(tables), settings, &params.frame_id)
+    {
+        Ok(e) => Some(e),
+        Err(e) => {
+            state.error = Some(format!("the live estimator could not start: {e}"));
+            None
+        }
+    };
     Ok(IdentifyLink {
         estimator,
         publisher: publisher(node, "estimated_errors")?,

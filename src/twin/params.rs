@@ -1013,7 +1013,10 @@ mod tests {
         ] {
             assert!(p.descriptor(name).unwrap().read_only, "{name}");
         }
-        assert_eq!(p.descriptor("identify.enabled").unwrap().kind, ParamKind::Bool);
+        assert_eq!(
+            p.descriptor("identify.enabled").unwrap().kind,
+            ParamKind::Bool
+        );
         let text = "/**:\n  ros__parameters:\n    identify:\n      enabled: true\n      window: 3.0\n      tolerances: /tmp/t.yaml\n";
         p.apply_yaml(text, "p.yaml", "gearbox_twin", "/").unwrap();
         assert!(p.identify.enabled);
@@ -1031,7 +1034,10 @@ mod tests {
             .apply("identify.period", &ParamValue::Double(2.0))
             .unwrap_err()
             .to_string();
-        assert!(e.contains("identify.period") && e.contains("0.1 <= value <= 1 s"), "{e}");
+        assert!(
+            e.contains("identify.period") && e.contains("0.1 <= value <= 1 s"),
+            "{e}"
+        );
         let e = p
             .apply("identify.enabled", &ParamValue::Double(1.0))
             .unwrap_err()

@@ -25,7 +25,11 @@ tests/node_estimates_errors_live.rs: the twin's real-time tier with planet 2 tan
   - no measured window was dropped (dropped_windows 0);
   - SIGTERM shuts the node down with exit code 0.
 
-Usage: live_identify.py MODE NODE_BINARY CACHE_DIR (MODE: `live`)
+Mode `bad-tolerances`: the tolerance file has a negative band; `/diagnostics` says ERROR on
+`<node>: identify`, naming the file, the field (planet_tangential) and its valid range, and the
+node keeps publishing bearing_loads.
+
+Usage: live_identify.py MODE NODE_BINARY CACHE_DIR (MODE: `live` or `bad-tolerances`)
 """
 
 import json
@@ -175,11 +179,34 @@ def live(peer, data):
              and "exceeds 20.0 µm" in warn.message, f"worded: {warn.message}")
 
 
+def bad_tolerances(peer):
+    """A tolerance file with a negative band: /diagnostics `<node>: identify` says ERROR naming
+    the file, the field and its valid range, and the node keeps publishing."""
+    d = cp.diag_with(peer, "identify.tolerances", "planet_tangential", "valid range",
+                     seconds=120.0)
+    cp.check(d is not None, "/diagnostics names the bad tolerance field and its valid range")
+    s = [s for s in d.status if s.name == NAME][0]
+    cp.check(s.level == 2, f"`{NAME}` is ERROR: {s.message}")
+    peer.clear()
+    peer.run(1.0)
+    got = peer.got["bearing_loads"][0]
+    peer.collect(lambda: len(got) >= 10, 60.0)
+    cp.check(len(got) >= 10, f"the node keeps running ({len(got)} bearing_loads windows)")
+
+
 def main():
-    binary, cache = sys.argv[2], sys.argv[3]
+    mode, binary, cache = sys.argv[1], sys.argv[2], sys.argv[3]
+    tol = tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False)
+    if mode == "bad-tolerances":
+        tol.write("planet_tangential: -2 um\n")
+        tol.close()
+        params = ("/**:\n  ros__parameters:\n    identify:\n"
+                  f"      enabled: true\n      tolerances: {tol.name}\n")
+        proc = cp.start_node(binary, cache, params)
+        peer = cp.Peer()
+        sys.exit(cp.run_scenario(proc, lambda: bad_tolerances(peer), 30))
     with open(os.environ["LIVE_IDENTIFY_DATA"]) as f:
         data = json.load(f)
-    tol = tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False)
     tol.write("planet_tangential: 20 um\nplanet_thickness: 40 um\n")
     tol.close()
     params = ("/**:\n  ros__parameters:\n    input_timeout: 1.0\n    identify:\n"
