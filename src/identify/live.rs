@@ -337,6 +337,9 @@ fn relative(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1.0)
 }
 
+/// A sensitivity being computed: its speed, torque and where its result arrives.
+type Job = (f64, f64, Receiver<Result<LiveSensitivity, IdentifyError>>);
+
 /// The estimator's state, without threads: what [`LiveEstimator`]'s thread runs. Public so
 /// that it can be driven synchronously (tests, benchmarks).
 pub struct LiveCore {
@@ -352,7 +355,7 @@ pub struct LiveCore {
     /// A fit is due but waits for sensitivities.
     pending: bool,
     sensitivity: Option<Arc<LiveSensitivity>>,
-    job: Option<(f64, f64, Receiver<Result<LiveSensitivity, IdentifyError>>)>,
+    job: Option<Job>,
     failed_at: Option<(f64, f64)>,
     reports: Vec<LiveReport>,
 }
