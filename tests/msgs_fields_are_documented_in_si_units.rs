@@ -6,7 +6,9 @@
 
 use gearbox_twin::msgs::{MESSAGES, PACKAGE};
 
-const UNITS: &[&str] = &["[m]", "[N]", "[N*m]", "[Pa]", "[s]", "[rad/s]", "[-]"];
+const UNITS: &[&str] = &[
+    "[m]", "[N]", "[N*m]", "[Pa]", "[s]", "[rad/s]", "[rad]", "[-]",
+];
 
 #[test]
 fn every_field_has_a_comment_and_every_float_field_an_si_unit() {
@@ -48,6 +50,7 @@ fn every_stamped_message_has_a_std_msgs_header_first() {
         "BearingLoadWaveform",
         "LoadResiduals",
         "TwinStatus",
+        "EstimatedErrors",
     ] {
         let m = MESSAGES
             .iter()
