@@ -39,6 +39,8 @@ PARAMS = "/**:\n  ros__parameters:\n    publish_rate: 50\n    input_timeout: 0.5
 DOUBLE = 3
 
 
+# Failure and check as in cyclone_peer.py, written again on purpose: the `fastdds` mode runs
+# in .venv-rclpy, where importing cyclone_peer (it loads the Cyclone DDS types at import) fails.
 class Failure(Exception):
     pass
 
