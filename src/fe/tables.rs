@@ -164,6 +164,28 @@ pub struct FlankPoint {
     pub roll: f64,
 }
 
+/// A flank point located in one gear's tables ([`GearTables::locate`]): its position in
+/// sample units and the cubic stencil there, worked out once per contact pair and solve
+/// rather than at every read of a compliance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TablePoint {
+    pub point: FlankPoint,
+    position: f64,
+    stencil: (usize, [f64; 4]),
+}
+
+impl TablePoint {
+    /// `p` not yet located ([`GearTables::locate`] gives the real one): reading a compliance
+    /// with it gives NaN.
+    pub fn unlocated(p: FlankPoint) -> Self {
+        TablePoint {
+            point: p,
+            position: f64::NAN,
+            stencil: (0, [f64::NAN; 4]),
+        }
+    }
+}
+
 impl GearTables {
     /// Mass of the gear body [kg] for density `rho` [kg/m³] over the face width.
     pub fn mass(&self, rho: f64) -> f64 {
@@ -259,23 +281,50 @@ impl GearTables {
         at: FlankPoint,
         tooth_offset: i64,
     ) -> f64 {
+        self.structural_compliance_at(&self.locate(load), &self.locate(at), tooth_offset)
+    }
+
+    /// `p` located in these tables (see [`TablePoint`]).
+    pub fn locate(&self, p: FlankPoint) -> TablePoint {
+        let position = self.roll_position(p.roll);
+        let stencil = if self.n_roll() >= 4 {
+            self.cubic_stencil(position)
+        } else {
+            (0, [0.0; 4])
+        };
+        TablePoint {
+            point: p,
+            position,
+            stencil,
+        }
+    }
+
+    /// [`GearTables::structural_compliance`] between two located points: the same figure to
+    /// the bit, without locating them again (the contact solve reads each pair's points
+    /// against every pair it couples with).
+    pub fn structural_compliance_at(
+        &self,
+        load: &TablePoint,
+        at: &TablePoint,
+        tooth_offset: i64,
+    ) -> f64 {
         if tooth_offset.abs() > NEIGHBOURS {
             return 0.0;
         }
         let k = (tooth_offset + NEIGHBOURS) as usize;
-        let (lf, rf) = (load.flank.index(), at.flank.index());
+        let (lf, rf) = (load.point.flank.index(), at.point.flank.index());
         let n = self.n_roll();
         if n < 4 {
-            let (li, lw) = self.roll_weight(load.roll);
-            let (ri, rw) = self.roll_weight(at.roll);
+            let (li, lw) = self.roll_weight(load.point.roll);
+            let (ri, rw) = self.roll_weight(at.point.roll);
             let v = (1.0 - lw)
                 * ((1.0 - rw) * self.dc(lf, li, k, rf, ri) + rw * self.dc(lf, li, k, rf, ri + 1))
                 + lw * ((1.0 - rw) * self.dc(lf, li + 1, k, rf, ri)
                     + rw * self.dc(lf, li + 1, k, rf, ri + 1));
             return v / self.face_width;
         }
-        let (sl, sa) = (self.roll_position(load.roll), self.roll_position(at.roll));
-        let (i0, wl) = self.cubic_stencil(sl);
+        let (sl, sa) = (load.position, at.position);
+        let (i0, wl) = load.stencil;
         let offset = sa - sl;
         let last = (n - 1) as f64;
         let sheared = (0..4).all(|a| {
@@ -289,7 +338,11 @@ impl GearTables {
         let base = (lf * n * TEETH + k) * 2 * n + rf * n;
         // Read along the diagonal, row a's stencil sits at i0 + a + offset: the same weights
         // shifted by a, unless it is clamped at an end of the table (then each row its own).
-        let first = self.cubic_stencil(if sheared { i0 as f64 + offset } else { sa });
+        let first = if sheared {
+            self.cubic_stencil(i0 as f64 + offset)
+        } else {
+            at.stencil
+        };
         let shifted = sheared && {
             let j_last = (i0 as f64 + 3.0 + offset) as usize;
             first.0 + 1 == (i0 as f64 + offset) as usize && j_last < n - 2
@@ -349,7 +402,19 @@ impl GearTables {
         tooth_offset: i64,
         spread: LoadSpread,
     ) -> f64 {
-        let mut c = self.structural_compliance(load, at, tooth_offset);
+        self.flank_compliance_at(&self.locate(load), &self.locate(at), tooth_offset, spread)
+    }
+
+    /// [`GearTables::flank_compliance`] between two located points.
+    pub fn flank_compliance_at(
+        &self,
+        load: &TablePoint,
+        at: &TablePoint,
+        tooth_offset: i64,
+        spread: LoadSpread,
+    ) -> f64 {
+        let mut c = self.structural_compliance_at(load, at, tooth_offset);
+        let (load, at) = (load.point, at.point);
         if tooth_offset == 0 && load.flank == at.flank {
             // The load point itself (the model's diagonal) needs no flank geometry.
             let d = if load.roll == at.roll {
@@ -850,6 +915,24 @@ impl Tables {
     ) -> f64 {
         self.gear(gear)
             .flank_compliance(load, at, tooth_offset, spread)
+    }
+
+    /// See [`GearTables::flank_compliance_at`] [m/N].
+    pub fn flank_compliance_at(
+        &self,
+        gear: GearId,
+        load: &TablePoint,
+        at: &TablePoint,
+        tooth_offset: i64,
+        spread: LoadSpread,
+    ) -> f64 {
+        self.gear(gear)
+            .flank_compliance_at(load, at, tooth_offset, spread)
+    }
+
+    /// `p` located in `gear`'s tables.
+    pub fn locate(&self, gear: GearId, p: FlankPoint) -> TablePoint {
+        self.gear(gear).locate(p)
     }
 
     /// See [`GearTables::fillet_stress`] [Pa/N].

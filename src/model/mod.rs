@@ -41,7 +41,9 @@ use crate::contact::{
 };
 use crate::errors::{ErrorSetError, ManufacturingErrors};
 use crate::fe::halfplane;
-use crate::fe::tables::{Flank, FlankPoint, GearId, LoadSpread, Tables, plane_material};
+use crate::fe::tables::{
+    Flank, FlankPoint, GearId, LoadSpread, TablePoint, Tables, plane_material,
+};
 use crate::geometry::{GearSet, GeometryError};
 use std::f64::consts::PI;
 use std::time::{Duration, Instant};
@@ -229,6 +231,28 @@ impl ContactPair {
     }
     fn a_gear(&self) -> GearId {
         if self.ring { GearId::Ring } else { GearId::Sun }
+    }
+
+    /// Its flank points on gear A (sun or ring) and on the planet, located in their FE tables
+    /// (every compliance read uses them; [`Model::pair_compliance`]).
+    fn locate(&self, tables: &Tables) -> [TablePoint; 2] {
+        let (fa, fb) = self.flanks();
+        [
+            tables.locate(
+                self.a_gear(),
+                FlankPoint {
+                    flank: fa,
+                    roll: self.sep.a_roll,
+                },
+            ),
+            tables.locate(
+                GearId::Planet,
+                FlankPoint {
+                    flank: fb,
+                    roll: self.sep.b_roll,
+                },
+            ),
+        ]
     }
 
     /// The degrees of freedom the pair's gap depends on and its gradient with respect to them
@@ -514,6 +538,8 @@ pub struct Model {
     selected: Vec<bool>,
     /// The pairs of the LCP and their free gaps.
     active: Vec<ContactPair>,
+    /// The flank points of `active`'s pairs in the FE tables ([`ContactPair::locate`]).
+    active_points: Vec<[TablePoint; 2]>,
     active_gap: Vec<f64>,
     /// Pairs that carried load last step (warm start) and the displacement K_eff⁻¹ G μ.
     loaded_prev: Vec<(PairKey, f64)>,
@@ -741,6 +767,7 @@ impl Model {
             free_gap: vec![0.0; capacity],
             selected: vec![false; capacity],
             active: Vec::with_capacity(capacity),
+            active_points: Vec::with_capacity(capacity),
             active_gap: vec![0.0; capacity],
             loaded_prev: Vec::with_capacity(capacity),
             loaded_at_start: Vec::with_capacity(capacity),
@@ -1138,14 +1165,16 @@ impl Model {
                     &mut self.separations,
                     MAX_PAIRS_PER_MESH,
                 );
+                // Runout: the centre of the teeth turns with the gear.
+                let (ra, rb) = (if ring { e.ring_runout } else { e.sun_runout }, ro);
+                let (a_turn, b_turn) = (
+                    [-ra * a_angle.sin(), ra * a_angle.cos()],
+                    [-rb * b_angle.sin(), rb * b_angle.cos()],
+                );
                 for sep in &self.separations {
                     let mut sep = *sep;
-                    // Runout: the centre of the teeth turns with the gear.
-                    let (ra, rb) = (if ring { e.ring_runout } else { e.sun_runout }, ro);
-                    sep.gradient[2] += sep.gradient[0] * (-ra * a_angle.sin())
-                        + sep.gradient[1] * (ra * a_angle.cos());
-                    sep.gradient[5] += sep.gradient[3] * (-rb * b_angle.sin())
-                        + sep.gradient[4] * (rb * b_angle.cos());
+                    sep.gradient[2] += sep.gradient[0] * a_turn[0] + sep.gradient[1] * a_turn[1];
+                    sep.gradient[5] += sep.gradient[3] * b_turn[0] + sep.gradient[4] * b_turn[1];
                     let pair = ContactPair {
                         planet: i,
                         ring,
@@ -1181,6 +1210,7 @@ impl Model {
         // enter; the rest are checked exactly after the solve and added if they would
         // penetrate, so pruning never changes the solution (it only keeps W small).
         self.active.clear();
+        self.active_points.clear();
         for k in 0..m_all {
             let pair = self.pairs[k];
             let (dofs, gr, nd) = pair.dofs();
@@ -1197,6 +1227,7 @@ impl Model {
             if self.selected[k] {
                 self.lcp.set_warm_start(self.active.len(), loaded_before);
                 let pair = self.with_spread(pair, prev.map_or(0.0, |p| p.1));
+                self.active_points.push(pair.locate(&self.tables));
                 self.active.push(pair);
                 self.active_gap[self.active.len() - 1] = free_gap;
             }
@@ -1238,10 +1269,12 @@ impl Model {
                 if w - bound >= -tolerance {
                     continue;
                 }
+                let points = pair.locate(&self.tables);
                 for c in 0..before {
                     let other = &self.active[c];
                     if mu[c] > 0.0 && (other.ring == pair.ring || other.planet == pair.planet) {
-                        w += self.pair_compliance(&pair, other) * mu[c];
+                        w += self.pair_compliance(&pair, &points, other, &self.active_points[c])
+                            * mu[c];
                     }
                 }
                 if w < -tolerance {
@@ -1251,6 +1284,7 @@ impl Model {
                     }
                     self.selected[k] = true;
                     let pair = self.with_spread(pair, 0.0);
+                    self.active_points.push(points);
                     self.active.push(pair);
                     self.active_gap[self.active.len() - 1] = self.free_gap[k];
                 }
@@ -1305,8 +1339,9 @@ impl Model {
             for c in 0..=r {
                 let rigid: f64 = (0..nd).map(|d| gr[d] * self.kg[dofs[d] * s + c]).sum();
                 let (pr, pc) = (&self.active[r], &self.active[c]);
+                let pc_points = &self.active_points[c];
                 let elastic = if r == c {
-                    let secant = self.pair_compliance(pr, pc);
+                    let secant = self.pair_compliance(pr, &self.active_points[r], pc, pc_points);
                     // Real-time pairs: the tangent (see `with_spread`), kept to at least half
                     // the secant so that W stays positive definite whatever the load and the
                     // read depth. The reference tier's strips (no load guess) keep the secant.
@@ -1314,8 +1349,14 @@ impl Model {
                         tangent_drop = self.hertz_tangent().min(0.5 * secant);
                     }
                     secant - tangent_drop
+                } else if self.shared_teeth(pr, pc) == (None, None) {
+                    // Most pairs of pairs share no tooth within the tables' reach (the
+                    // offsets are symmetric, so neither direction reads a table).
+                    0.0
                 } else {
-                    0.5 * (self.pair_compliance(pr, pc) + self.pair_compliance(pc, pr))
+                    let pr_points = &self.active_points[r];
+                    0.5 * (self.pair_compliance(pr, pr_points, pc, pc_points)
+                        + self.pair_compliance(pc, pc_points, pr, pr_points))
                 };
                 let v = rigid + elastic;
                 self.w[r * s + c] = v;
@@ -1382,9 +1423,11 @@ impl Model {
 
     /// Elastic compliance [m/N] of pair `at` under a unit load on pair `load`: the sum over
     /// the gears the two pairs share.
-    fn pair_compliance(&self, at: &ContactPair, load: &ContactPair) -> f64 {
+    /// Tooth offsets of `at` from `load` on the gear A and on the planet they share, where
+    /// the tables reach them (None: not shared, or more than
+    /// [`crate::fe::tables::NEIGHBOURS`] teeth apart). The same for both directions.
+    fn shared_teeth(&self, at: &ContactPair, load: &ContactPair) -> (Option<i64>, Option<i64>) {
         let near = |offset: i64| offset.abs() <= crate::fe::tables::NEIGHBOURS;
-        // Tooth offsets on the gears the pairs share (None: not shared or beyond the tables).
         let a_offset = (at.ring == load.ring)
             .then(|| {
                 let z = if at.ring {
@@ -1398,39 +1441,36 @@ impl Model {
         let b_offset = (at.planet == load.planet)
             .then(|| tooth_offset(at.sep.b_tooth, load.sep.b_tooth, self.set.planet.teeth))
             .filter(|&o| near(o));
+        (a_offset, b_offset)
+    }
+
+    fn pair_compliance(
+        &self,
+        at: &ContactPair,
+        at_points: &[TablePoint; 2],
+        load: &ContactPair,
+        load_points: &[TablePoint; 2],
+    ) -> f64 {
+        let (a_offset, b_offset) = self.shared_teeth(at, load);
         if a_offset.is_none() && b_offset.is_none() {
             return 0.0;
         }
-        let (at_a, at_b) = at.flanks();
-        let (load_a, load_b) = load.flanks();
         let spread = load.spread;
         let mut c = 0.0;
         if let Some(offset) = a_offset {
-            c += self.tables.flank_compliance(
+            c += self.tables.flank_compliance_at(
                 at.a_gear(),
-                FlankPoint {
-                    flank: load_a,
-                    roll: load.sep.a_roll,
-                },
-                FlankPoint {
-                    flank: at_a,
-                    roll: at.sep.a_roll,
-                },
+                &load_points[0],
+                &at_points[0],
                 offset,
                 spread,
             );
         }
         if let Some(offset) = b_offset {
-            c += self.tables.flank_compliance(
+            c += self.tables.flank_compliance_at(
                 GearId::Planet,
-                FlankPoint {
-                    flank: load_b,
-                    roll: load.sep.b_roll,
-                },
-                FlankPoint {
-                    flank: at_b,
-                    roll: at.sep.b_roll,
-                },
+                &load_points[1],
+                &at_points[1],
                 offset,
                 spread,
             );
