@@ -174,17 +174,6 @@ pub struct TablePoint {
     stencil: (usize, [f64; 4]),
 }
 
-impl TablePoint {
-    /// `p` not yet located ([`GearTables::locate`] gives the real one): reading a compliance
-    /// with it gives NaN.
-    pub fn unlocated(p: FlankPoint) -> Self {
-        TablePoint {
-            point: p,
-            position: f64::NAN,
-            stencil: (0, [f64::NAN; 4]),
-        }
-    }
-}
 
 impl GearTables {
     /// Mass of the gear body [kg] for density `rho` [kg/m³] over the face width.
