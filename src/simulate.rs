@@ -124,6 +124,7 @@ impl SimulateBag {
                 messages,
                 status: Default::default(),
                 residuals: Vec::new(),
+                measured: Vec::new(),
             };
             self.recorder
                 .window(end, &w)

@@ -94,6 +94,92 @@ pub fn validate_operating_point(
     Ok(())
 }
 
+/// The topic of the `sensor_msgs/JointState` input (relative, as joint_state_publisher and
+/// ros2_control's joint_state_broadcaster publish it; remap it with `-r joint_states:=...`).
+pub const JOINT_STATES: &str = "joint_states";
+
+/// The operating point in a `sensor_msgs/JointState`: the velocity [rad/s] and effort [N·m] of
+/// joint `joint` (the `joint_state.joint_name` parameter), stamped as the message. Rejected,
+/// naming the JointState field and its valid range: a message without the joint, a `velocity`
+/// or `effort` array without its entry, a value that is not finite or out of the operating
+/// point's range ([`validate_operating_point`], with the same limits). The positive direction
+/// of the joint must be the direction of input rotation (a negative velocity is refused).
+pub fn operating_point_from_joint_state(
+    msg: &msgs::sensor_msgs::JointState,
+    joint: &str,
+    limits: &InputLimits,
+) -> Result<msgs::OperatingPoint, InputError> {
+    let err = |field: String, value: String, range: String| InputError {
+        topic: JOINT_STATES,
+        field,
+        value,
+        range,
+    };
+    let Some(i) = msg.name.iter().position(|n| n == joint) else {
+        let mut shown: Vec<String> = msg.name.iter().take(8).map(|n| format!("{n:?}")).collect();
+        if msg.name.len() > 8 {
+            shown.push(format!("… ({} names)", msg.name.len()));
+        }
+        return Err(err(
+            "name".into(),
+            format!("[{}]", shown.join(", ")),
+            format!(
+                "a list of joint names that contains {joint:?} (parameter joint_state.joint_name)"
+            ),
+        ));
+    };
+    let max_torque = limits.max_input_torque.min(MAX_INPUT_TORQUE);
+    let entry = |field: &str, list: &[f64], min: f64, max: f64, unit: &str, what: &str| {
+        let Some(&v) = list.get(i) else {
+            return Err(err(
+                field.into(),
+                if list.is_empty() {
+                    "empty".into()
+                } else {
+                    format!("{} entries", list.len())
+                },
+                format!(
+                    "one entry per name ({}): entry {i} is the {what} of joint {joint:?} [{unit}]",
+                    msg.name.len()
+                ),
+            ));
+        };
+        if v.is_finite() && (min..=max).contains(&v) {
+            Ok(v)
+        } else {
+            Err(err(
+                format!("{field}[{i}]"),
+                format!("{v} {unit}"),
+                format!("a finite value in [{min}, {max}] {unit} (the {what} of joint {joint:?})"),
+            ))
+        }
+    };
+    let speed = entry(
+        "velocity",
+        &msg.velocity,
+        0.0,
+        limits.max_input_speed,
+        "rad/s",
+        "input speed",
+    )?;
+    let torque = entry(
+        "effort",
+        &msg.effort,
+        -max_torque,
+        max_torque,
+        "N*m",
+        "input torque",
+    )?;
+    Ok(msgs::OperatingPoint {
+        header: msgs::std_msgs::Header {
+            stamp: msg.header.stamp.clone(),
+            frame_id: String::new(),
+        },
+        input_speed: speed,
+        input_torque: torque,
+    })
+}
+
 /// Checks that a message stamped `stamp` [ns] (0: unstamped) received at clock time `now` is on
 /// the clock's time line: at most `max_lead` ns ahead of it.
 pub fn check_stamp(
@@ -426,6 +512,74 @@ mod tests {
         );
         let e = validate_operating_point(&op(1.0, 1e7), &limits).unwrap_err();
         assert_eq!(e.range, "a finite value in [-10000, 10000] N*m");
+    }
+
+    fn joints(velocity: Vec<f64>, effort: Vec<f64>) -> msgs::sensor_msgs::JointState {
+        msgs::sensor_msgs::JointState {
+            name: vec!["wheel".into(), "input_shaft".into(), "output_shaft".into()],
+            position: vec![],
+            velocity,
+            effort,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn joint_state_gives_the_named_joints_velocity_and_effort_or_names_the_bad_field() {
+        let limits = InputLimits::default();
+        let mut js = joints(vec![1.0, 169.65, 36.4], vec![0.0, 1412.0, -6590.0]);
+        js.header.stamp = msgs::builtin_interfaces::Time::from_nanos(1_500_000_000);
+        let op = operating_point_from_joint_state(&js, "input_shaft", &limits).unwrap();
+        assert_eq!((op.input_speed, op.input_torque), (169.65, 1412.0));
+        assert_eq!(op.header.stamp, js.header.stamp);
+        // The same operating point passes the operating point's own check.
+        assert!(validate_operating_point(&op, &limits).is_ok());
+        let e = operating_point_from_joint_state(&js, "sun", &limits).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "joint_states: field `name` = [\"wheel\", \"input_shaft\", \"output_shaft\"]: valid \
+             range is a list of joint names that contains \"sun\" (parameter \
+             joint_state.joint_name); the last valid input stays in force"
+        );
+        let e = operating_point_from_joint_state(&joints(vec![], vec![0.0; 3]), "input_shaft", &limits)
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "joint_states: field `velocity` = empty: valid range is one entry per name (3): \
+             entry 1 is the input speed of joint \"input_shaft\" [rad/s]; the last valid input \
+             stays in force"
+        );
+        let e = operating_point_from_joint_state(&joints(vec![0.0; 3], vec![1.0]), "input_shaft", &limits)
+            .unwrap_err();
+        assert_eq!((e.field.as_str(), e.value.as_str()), ("effort", "1 entries"));
+        let e = operating_point_from_joint_state(
+            &joints(vec![0.0, f64::NAN, 0.0], vec![0.0; 3]),
+            "input_shaft",
+            &limits,
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "joint_states: field `velocity[1]` = NaN rad/s: valid range is a finite value in \
+             [0, 1000] rad/s (the input speed of joint \"input_shaft\"); the last valid input \
+             stays in force"
+        );
+        let e = operating_point_from_joint_state(
+            &joints(vec![0.0; 3], vec![0.0, f64::INFINITY, 0.0]),
+            "input_shaft",
+            &limits,
+        )
+        .unwrap_err();
+        assert_eq!(
+            (e.field.as_str(), e.range.as_str()),
+            (
+                "effort[1]",
+                "a finite value in [-10000, 10000] N*m (the input torque of joint \"input_shaft\")"
+            )
+        );
+        // Another joint's bad value does not matter.
+        let ok = joints(vec![f64::NAN, 100.0, 0.0], vec![f64::NAN, -5.0, 0.0]);
+        assert!(operating_point_from_joint_state(&ok, "input_shaft", &limits).is_ok());
     }
 
     fn sample(stamp: i64, speed: f64) -> OperatingSample {

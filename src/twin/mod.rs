@@ -34,6 +34,7 @@
 
 pub mod demo;
 pub mod input;
+pub mod measured;
 pub mod params;
 pub mod residuals;
 pub mod window;
@@ -45,6 +46,7 @@ use crate::fe::tables::Tables;
 use crate::model::{Model, ModelError, StepInput};
 use crate::msgs::{self, PublishWindow as W, TwinStatus as S, diagnostic_msgs};
 use input::{InputError, OperatingSample, OperatingTrack};
+use measured::{Bearing, SampleAssembler};
 use params::{ModelSettings, TwinSettings};
 use residuals::ResidualAligner;
 use std::collections::VecDeque;
@@ -111,7 +113,15 @@ pub struct WindowOutputs {
     pub status: msgs::TwinStatus,
     /// Residuals of measurements that were waiting for this window.
     pub residuals: Vec<msgs::LoadResiduals>,
+    /// Measured windows assembled from load samples (`measured/wrench/*`,
+    /// `measured/load_samples`) that closed with this window; their residuals are in
+    /// `residuals`.
+    pub measured: Vec<msgs::BearingLoads>,
 }
+
+/// A measured window assembled from load samples ([`measured::SampleAssembler`]) and its
+/// residual.
+pub type Assembled = (msgs::BearingLoads, Option<msgs::LoadResiduals>);
 
 /// What a call of [`Engine::advance`] did.
 #[derive(Debug, Clone)]
@@ -144,6 +154,10 @@ pub struct Counters {
     pub rejected_error_sets: u64,
     /// Rejected `measured/bearing_loads` messages.
     pub rejected_measured: u64,
+    /// Rejected `joint_states` messages.
+    pub rejected_joint_states: u64,
+    /// Rejected load samples (`measured/wrench/*`, `measured/load_samples`).
+    pub rejected_measured_samples: u64,
     /// Input samples lost below the twin (DDS), as the node counts them.
     pub lost: LostInputs,
 }
@@ -156,11 +170,18 @@ pub struct LostInputs {
     pub operating_points: u64,
     pub error_sets: u64,
     pub measured: u64,
+    pub joint_states: u64,
+    /// `measured/wrench/*` and `measured/load_samples`.
+    pub measured_samples: u64,
 }
 
 impl LostInputs {
     pub fn total(&self) -> u64 {
-        self.operating_points + self.error_sets + self.measured
+        self.operating_points
+            + self.error_sets
+            + self.measured
+            + self.joint_states
+            + self.measured_samples
     }
 }
 
@@ -199,6 +220,8 @@ pub struct Engine {
     pending_model: Option<ModelSettings>,
     errors_msg: msgs::ManufacturingErrors,
     aligner: ResidualAligner,
+    /// Load samples waiting for their windows.
+    assembler: SampleAssembler,
     counters: Counters,
     last_skip: Option<(f64, u64)>,
     last_window_clock: Option<(i64, u64)>,
@@ -265,6 +288,7 @@ impl Engine {
             pending_model: None,
             errors_msg: Default::default(),
             aligner: ResidualAligner::default(),
+            assembler: SampleAssembler::new(planets, frame_id),
             counters: Counters::default(),
             last_skip: None,
             last_window_clock: None,
@@ -346,6 +370,10 @@ impl Engine {
             "operating_point" => self.counters.rejected_operating_points += 1,
             "manufacturing_errors" => self.counters.rejected_error_sets += 1,
             "measured/bearing_loads" => self.counters.rejected_measured += 1,
+            input::JOINT_STATES => self.counters.rejected_joint_states += 1,
+            t if t == measured::LOAD_SAMPLES_TOPIC || t.starts_with("measured/wrench/") => {
+                self.counters.rejected_measured_samples += 1
+            }
             _ => {}
         }
         self.last_rejection = Some(e);
@@ -386,13 +414,108 @@ impl Engine {
         let r = input::validate_operating_point(msg, &self.settings.limits)
             .and_then(|()| input::check_stamp("operating_point", stamp, now, MAX_STAMP_LEAD));
         self.checked("operating_point", r)?;
+        self.accept_operating_point(msg, now);
+        Ok(())
+    }
+
+    /// Takes a `sensor_msgs/JointState` received at clock time `now` [ns]: the velocity and
+    /// effort of joint `joint` become the operating point, exactly as an `OperatingPoint`
+    /// message of that stamp, speed and torque would ([`input::operating_point_from_joint_state`]);
+    /// returns that operating point. A rejected one names the JointState's field and leaves the
+    /// last valid operating point in force.
+    pub fn push_joint_state(
+        &mut self,
+        msg: &msgs::sensor_msgs::JointState,
+        joint: &str,
+        now: i64,
+    ) -> Result<msgs::OperatingPoint, InputError> {
+        self.clock_seen = now;
+        let stamp = msg.header.stamp.to_nanos();
+        let r = input::operating_point_from_joint_state(msg, joint, &self.settings.limits)
+            .and_then(|op| {
+                input::check_stamp(input::JOINT_STATES, stamp, now, MAX_STAMP_LEAD)?;
+                Ok(op)
+            });
+        let op = self.checked(input::JOINT_STATES, r)?;
+        self.accept_operating_point(&op, now);
+        Ok(op)
+    }
+
+    /// Takes a `geometry_msgs/WrenchStamped` of `bearing` from its topic `topic`
+    /// ([`measured::sample_from_wrench`]): the measured windows it completes, each with its
+    /// residual.
+    pub fn push_wrench(
+        &mut self,
+        msg: &msgs::geometry_msgs::WrenchStamped,
+        bearing: Bearing,
+        topic: &'static str,
+    ) -> Result<Vec<Assembled>, InputError> {
+        let stamp = self.sample_stamp(msg.header.stamp.to_nanos());
+        let r = measured::sample_from_wrench(msg, bearing, topic, stamp).and_then(|s| {
+            if matches!(bearing, Bearing::Planet(i) if i >= self.planets) {
+                return Err(InputError {
+                    topic,
+                    field: "(topic)".into(),
+                    value: format!("{bearing:?}"),
+                    range: format!("a planet of the gear set ({})", self.planets),
+                });
+            }
+            input::check_stamp(topic, msg.header.stamp.to_nanos(), self.clock_seen, MAX_STAMP_LEAD)?;
+            Ok(s)
+        });
+        let sample = self.checked(topic, r)?;
+        self.assembler.push(sample);
+        Ok(self.close_measured())
+    }
+
+    /// Takes a `MeasuredBearingLoads` ([`measured::samples_from_loads`]): the measured windows
+    /// it completes, each with its residual.
+    pub fn push_load_samples(
+        &mut self,
+        msg: &msgs::MeasuredBearingLoads,
+    ) -> Result<Vec<Assembled>, InputError> {
+        const TOPIC: &str = measured::LOAD_SAMPLES_TOPIC;
+        let stamp = self.sample_stamp(msg.header.stamp.to_nanos());
+        let r = measured::samples_from_loads(msg, self.planets, stamp).and_then(|s| {
+            input::check_stamp(TOPIC, msg.header.stamp.to_nanos(), self.clock_seen, MAX_STAMP_LEAD)?;
+            Ok(s)
+        });
+        for s in self.checked(TOPIC, r)? {
+            self.assembler.push(s);
+        }
+        Ok(self.close_measured())
+    }
+
+    /// A sample's stamp: its header's, or the clock's as last seen when that is zero.
+    fn sample_stamp(&self, stamp: i64) -> i64 {
+        if stamp == 0 { self.clock_seen } else { stamp }
+    }
+
+    /// The measured windows the assembler can close now, each with its residual.
+    fn close_measured(&mut self) -> Vec<Assembled> {
+        self.assembler
+            .close_ready(self.clock_seen)
+            .into_iter()
+            .map(|m| {
+                let r = self.aligner.add_measured(m.clone(), &self.settings.residuals);
+                (m, r)
+            })
+            .collect()
+    }
+
+    /// Load samples waiting for their windows, and those that found none since start.
+    pub fn measured_samples(&self) -> (usize, u64) {
+        (self.assembler.waiting(), self.assembler.unmatched)
+    }
+
+    fn accept_operating_point(&mut self, msg: &msgs::OperatingPoint, now: i64) {
+        let stamp = msg.header.stamp.to_nanos();
         self.track.push(OperatingSample {
             stamp: if stamp == 0 { now } else { stamp },
             received: now,
             speed: msg.input_speed,
             torque: msg.input_torque,
         });
-        Ok(())
     }
 
     /// Takes an error set; it applies from the first internal step that ends after its
@@ -625,9 +748,16 @@ impl Engine {
             frame_id: self.frame_id.clone(),
         };
         let messages = self.window.messages(&meta);
-        let residuals = self
+        let mut residuals = self
             .aligner
             .add_predicted(&messages.bearing_loads, &self.settings.residuals);
+        self.assembler.add_window(&messages.bearing_loads);
+        self.clock_seen = now;
+        let mut measured = Vec::new();
+        for (m, r) in self.close_measured() {
+            residuals.extend(r);
+            measured.push(m);
+        }
         self.counters.windows += 1;
         // Real-time factor: model time computed per second of clock, over at least 0.5 s of
         // clock (a single window's span is too short to measure on a jittery clock).
@@ -643,6 +773,7 @@ impl Engine {
             messages,
             status,
             residuals,
+            measured,
         }
     }
 
@@ -842,6 +973,8 @@ fn diagnostics(
             kv("max_contact_unknowns", engine.model.max_contact_unknowns()),
             kv("windows", c.windows),
             kv("residuals_unmatched", engine.aligner.unmatched),
+            kv("measured_samples_waiting", engine.assembler.waiting()),
+            kv("measured_samples_unmatched", engine.assembler.unmatched),
             kv(
                 "model_error",
                 engine.last_model_error.as_deref().unwrap_or("none"),
@@ -862,11 +995,18 @@ fn diagnostics(
             "rejected_inputs.measured/bearing_loads",
             c.rejected_measured,
         ),
+        kv("rejected_inputs.joint_states", c.rejected_joint_states),
+        kv(
+            "rejected_inputs.measured_samples",
+            c.rejected_measured_samples,
+        ),
         kv("pending_error_sets", engine.pending_errors.len()),
         kv("lost_inputs", c.lost.total()),
         kv("lost_inputs.operating_point", c.lost.operating_points),
         kv("lost_inputs.manufacturing_errors", c.lost.error_sets),
         kv("lost_inputs.measured/bearing_loads", c.lost.measured),
+        kv("lost_inputs.joint_states", c.lost.joint_states),
+        kv("lost_inputs.measured_samples", c.lost.measured_samples),
     ];
     let inputs = match &engine.last_rejection {
         Some(e) => D {
