@@ -239,8 +239,8 @@ fn parameters_get_and_set_through_the_services_from_a_second_node() {
     .result;
     assert_eq!(
         all.names.len(),
-        36,
-        "35 of ours (hardware_id and identify.* too) and use_sim_time: {:?}",
+        39,
+        "38 of ours (hardware_id, identify.*, input_source, joint_state.* and measured.* too) and use_sim_time: {:?}",
         all.names
     );
     // Read-only: refused, and the value stays.

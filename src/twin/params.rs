@@ -269,6 +269,27 @@ pub const SPECS: &[ParamSpec] = &[
         "-1/3 <= value <= 0",
     ),
     read_only(spec(
+        "input_source",
+        Str,
+        "Where the operating point comes from (read at start): operating_point (gearbox_twin_msgs/OperatingPoint on operating_point) or joint_states (sensor_msgs/JointState on joint_states: the velocity [rad/s] and effort [N*m] of joint joint_state.joint_name)",
+        None,
+        "operating_point or joint_states",
+    )),
+    read_only(spec(
+        "joint_state.joint_name",
+        Str,
+        "The joint of joint_states whose velocity [rad/s] is the input speed and whose effort [N*m] is the input torque, positive in the direction of input rotation (read at start; with input_source joint_states)",
+        None,
+        "a joint name: non-empty, no whitespace",
+    )),
+    read_only(spec(
+        "measured.wrench_topics",
+        Bool,
+        "Also take measured loads from geometry_msgs/WrenchStamped on measured/wrench/sun, measured/wrench/carrier and measured/wrench/planet_1 ... planet_N: force x and y [N] in the bearing's frame, z and torque ignored (read at start)",
+        None,
+        "true or false",
+    )),
+    read_only(spec(
         "identify.enabled",
         Bool,
         "Estimate the manufacturing errors while running, from measured/bearing_loads, and publish estimated_errors (read at start)",
@@ -495,6 +516,37 @@ impl Default for IdentifyParams {
     }
 }
 
+/// Where the operating point comes from (parameter `input_source`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InputSource {
+    /// `gearbox_twin_msgs/OperatingPoint` on `operating_point`.
+    #[default]
+    OperatingPoint,
+    /// `sensor_msgs/JointState` on `joint_states`: the velocity and effort of one joint.
+    JointStates,
+}
+
+/// Which input topics the node reads (`input_source`, `joint_state.*`, `measured.*`; read at
+/// start).
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputParams {
+    pub source: InputSource,
+    /// The joint of `joint_states` (`joint_state.joint_name`).
+    pub joint_name: String,
+    /// Subscribe `measured/wrench/<bearing>` (`measured.wrench_topics`).
+    pub wrench_topics: bool,
+}
+
+impl Default for InputParams {
+    fn default() -> Self {
+        InputParams {
+            source: InputSource::OperatingPoint,
+            joint_name: "input_shaft".into(),
+            wrench_topics: false,
+        }
+    }
+}
+
 /// Every parameter's current value, typed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParamSet {
@@ -506,6 +558,8 @@ pub struct ParamSet {
     pub hardware_id: String,
     /// The live estimator (`identify.*`).
     pub identify: IdentifyParams,
+    /// The input topics (`input_source`, `joint_state.*`, `measured.*`).
+    pub inputs: InputParams,
     planets: usize,
     sun_teeth: usize,
     ring_teeth: usize,
@@ -521,6 +575,7 @@ impl ParamSet {
             frame_id: "gearbox".into(),
             hardware_id: cfg.name.clone(),
             identify: IdentifyParams::default(),
+            inputs: InputParams::default(),
             planets,
             sun_teeth,
             ring_teeth,
@@ -563,6 +618,15 @@ impl ParamSet {
             "damping.stiffness_coefficient" => V::Double(self.model.stiffness_coefficient),
             "solver.time_step" => V::Double(self.model.time_step),
             "solver.hht_alpha" => V::Double(self.model.hht_alpha),
+            "input_source" => V::String(
+                match self.inputs.source {
+                    InputSource::OperatingPoint => "operating_point",
+                    InputSource::JointStates => "joint_states",
+                }
+                .into(),
+            ),
+            "joint_state.joint_name" => V::String(self.inputs.joint_name.clone()),
+            "measured.wrench_topics" => V::Bool(self.inputs.wrench_topics),
             "identify.enabled" => V::Bool(self.identify.enabled),
             "identify.window" => V::Double(self.identify.window),
             "identify.period" => V::Double(self.identify.period),
@@ -709,6 +773,21 @@ impl ParamSet {
                     next.hardware_id = v.clone();
                     ParamChange::Diagnostics
                 }
+                "input_source" => {
+                    next.inputs.source = match v.as_str() {
+                        "operating_point" => InputSource::OperatingPoint,
+                        "joint_states" => InputSource::JointStates,
+                        _ => return Err(out_of_range(format!("\"{v}\""))),
+                    };
+                    ParamChange::Startup
+                }
+                "joint_state.joint_name" => {
+                    if v.is_empty() || v.contains(char::is_whitespace) {
+                        return Err(out_of_range(format!("\"{v}\"")));
+                    }
+                    next.inputs.joint_name = v.clone();
+                    ParamChange::Startup
+                }
                 "identify.tolerances" => {
                     if v.trim() != v.as_str() {
                         return Err(out_of_range(format!("\"{v}\"")));
@@ -725,7 +804,10 @@ impl ParamSet {
                 }
             },
             (ParamKind::Bool, ParamValue::Bool(b)) => {
-                next.identify.enabled = *b;
+                match name {
+                    "measured.wrench_topics" => next.inputs.wrench_topics = *b,
+                    _ => next.identify.enabled = *b,
+                }
                 ParamChange::Startup
             }
             // A params file may write a whole number for a double.
@@ -1200,6 +1282,49 @@ mod tests {
             .to_string();
         assert!(e.contains("identify.enabled"), "{e}");
         assert_eq!(p.identify.window, 3.0, "a refused value changes nothing");
+    }
+
+    #[test]
+    fn input_parameters_are_read_only_checked_and_read_from_a_params_file() {
+        let mut p = set();
+        assert_eq!(p.inputs, InputParams::default());
+        assert_eq!(p.inputs.source, InputSource::OperatingPoint);
+        for name in [
+            "input_source",
+            "joint_state.joint_name",
+            "measured.wrench_topics",
+        ] {
+            assert!(p.descriptor(name).unwrap().read_only, "{name}");
+        }
+        assert_eq!(
+            p.get("joint_state.joint_name"),
+            Some(ParamValue::String("input_shaft".into()))
+        );
+        let text = "/**:\n  ros__parameters:\n    input_source: joint_states\n    joint_state:\n      joint_name: sun_shaft\n    measured:\n      wrench_topics: true\n";
+        p.apply_yaml(text, "p.yaml", "gearbox_twin", "/").unwrap();
+        assert_eq!(
+            p.inputs,
+            InputParams {
+                source: InputSource::JointStates,
+                joint_name: "sun_shaft".into(),
+                wrench_topics: true,
+            }
+        );
+        assert!(!p.identify.enabled, "another boolean is untouched");
+        assert_eq!(
+            p.apply("input_source", &ParamValue::String("joint_state".into()))
+                .unwrap_err()
+                .to_string(),
+            "parameter `input_source` = \"joint_state\": valid range is operating_point or joint_states"
+        );
+        assert_eq!(
+            p.apply("joint_state.joint_name", &ParamValue::String("sun shaft".into()))
+                .unwrap_err()
+                .to_string(),
+            "parameter `joint_state.joint_name` = \"sun shaft\": valid range is a joint name: non-empty, no whitespace"
+        );
+        assert!(p.apply("measured.wrench_topics", &ParamValue::Double(1.0)).is_err());
+        assert_eq!(p.inputs.joint_name, "sun_shaft", "a refused value changes nothing");
     }
 
     /// The parameters that set a configuration quantity take the config's one range (issue 20,

@@ -445,7 +445,7 @@ def rosout(binary, cache):
         check(ev, f"a new_parameters ParameterEvent from /plant1/twin_a ({len(got_events)} events)")
         names = {p.name for p in ev[0].new_parameters}
         check({"hardware_id", "use_sim_time", "publish_rate", "solver.time_step"} <= names
-              and len(names) == 36, f"it announces every parameter ({len(names)}: {sorted(names)})")
+              and len(names) == 39, f"it announces every parameter ({len(names)}: {sorted(names)})")
         hw = [p.value for p in ev[0].new_parameters if p.name == "hardware_id"][0]
         check(hw.type == 4 and hw.string_value == "OH-58 Kiowa planetary, 4 planets",
               f"hardware_id announced as a string with its value ({hw.string_value!r})")
