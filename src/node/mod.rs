@@ -1,7 +1,10 @@
 //! The ROS 2 node (`gearbox-twin run`): ros2-client over rustdds, no ROS installation.
 //!
 //! Topics (DESIGN.md §4), relative to the node's namespace:
-//! - in ([`input_qos`]): `operating_point` and `measured/bearing_loads` each have a reliable
+//! - in ([`input_qos`]): `operating_point` (or, with the `input_source` parameter
+//!   `joint_states`, `sensor_msgs/JointState` on `joint_states`), `measured/bearing_loads`,
+//!   `measured/load_samples` and, with `measured.wrench_topics`, `geometry_msgs/WrenchStamped`
+//!   on `measured/wrench/<bearing>` each have a reliable
 //!   and a best-effort reader (volatile, keep-last 100; [`input::InputReader`]), so that
 //!   best-effort (sensor-data) writers match and reliable writers keep reliable delivery;
 //!   `manufacturing_errors` is a reliable reader (volatile, keep-last 10), because an error set
@@ -41,6 +44,8 @@ use crate::identify::live::{LiveInput, LiveReport};
 use crate::msgs::{self, RosMessage};
 use crate::record::recorder::{RecordSet, TwinRecorder};
 use crate::twin::input::InputError;
+use crate::twin::measured::Bearing;
+use crate::twin::params::InputSource;
 use crate::twin::params::{ParamChange, ParamSet, ParamValue};
 use crate::twin::{Engine, Progress, TwinError, WindowOutputs, demo};
 use crate::twin_log;
@@ -190,14 +195,17 @@ pub fn qos() -> QosProfile {
         .history(History::KeepLast { depth: 10 })
 }
 
-/// The node's input topics, relative to its namespace.
-pub const INPUT_TOPICS: [&str; 3] = [
+/// The node's input topics with the default parameters, relative to its namespace (with
+/// `input_source: joint_states`, `joint_states` replaces `operating_point`; with
+/// `measured.wrench_topics`, `measured/wrench/<bearing>` come in addition).
+pub const INPUT_TOPICS: [&str; 4] = [
     "operating_point",
     "manufacturing_errors",
     "measured/bearing_loads",
+    crate::twin::measured::LOAD_SAMPLES_TOPIC,
 ];
 
-/// QoS of the reader of input `topic` (one of [`INPUT_TOPICS`]).
+/// QoS of the reader of input `topic` (one of the node's input topics).
 ///
 /// Measurements (`operating_point`, `measured/bearing_loads`): best-effort, volatile,
 /// keep-last 100, the QoS that every writer must be compatible with. A best-effort reader
@@ -246,10 +254,22 @@ struct Outputs {
 }
 
 struct Inputs {
-    operating_point: input::InputReader<msgs::OperatingPoint>,
+    /// With `input_source: operating_point`.
+    operating_point: Option<input::InputReader<msgs::OperatingPoint>>,
+    /// With `input_source: joint_states`, and the joint (`joint_state.joint_name`).
+    joint_states: Option<(input::InputReader<msgs::sensor_msgs::JointState>, String)>,
     errors: Subscription<msgs::ManufacturingErrors>,
     errors_gaps: input::SequenceGaps,
     measured: input::InputReader<msgs::BearingLoads>,
+    load_samples: input::InputReader<msgs::MeasuredBearingLoads>,
+    /// With `measured.wrench_topics`: per bearing its topic and reader.
+    wrenches: Vec<(
+        Bearing,
+        &'static str,
+        input::InputReader<msgs::geometry_msgs::WrenchStamped>,
+    )>,
+    /// Every input topic with its message type, for the type and QoS checks.
+    types: Vec<(&'static str, &'static msgs::MessageInfo)>,
 }
 
 fn publisher<T: RosMessage>(
@@ -569,14 +589,62 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         status: publisher(&mut node, &names, "status")?,
         diagnostics: publisher(&mut node, &names, "/diagnostics")?,
     };
+    let mut types: Vec<(&'static str, &'static msgs::MessageInfo)> = vec![
+        ("manufacturing_errors", msgs::ManufacturingErrors::INFO),
+        ("measured/bearing_loads", msgs::BearingLoads::INFO),
+        (
+            crate::twin::measured::LOAD_SAMPLES_TOPIC,
+            msgs::MeasuredBearingLoads::INFO,
+        ),
+    ];
+    let (operating_point, joint_states) = match params.inputs.source {
+        InputSource::OperatingPoint => {
+            types.insert(0, ("operating_point", msgs::OperatingPoint::INFO));
+            (
+                Some(input_reader(&mut node, &names, "operating_point")?),
+                None,
+            )
+        }
+        InputSource::JointStates => {
+            let topic = crate::twin::input::JOINT_STATES;
+            types.insert(0, (topic, msgs::sensor_msgs::JointState::INFO));
+            (
+                None,
+                Some((
+                    input_reader(&mut node, &names, topic)?,
+                    params.inputs.joint_name.clone(),
+                )),
+            )
+        }
+    };
+    let mut wrenches = Vec::new();
+    if params.inputs.wrench_topics {
+        for b in Bearing::all(set.planets.len()) {
+            // One name per bearing for the life of the process (InputError names its topic).
+            let topic: &'static str = Box::leak(b.wrench_topic().into_boxed_str());
+            types.push((topic, msgs::geometry_msgs::WrenchStamped::INFO));
+            wrenches.push((b, topic, input_reader(&mut node, &names, topic)?));
+        }
+    }
     let inputs = Inputs {
-        operating_point: input_reader(&mut node, &names, "operating_point")?,
+        operating_point,
+        joint_states,
         errors: subscription(&mut node, &names, "manufacturing_errors")?,
         errors_gaps: input::SequenceGaps::default(),
         measured: input_reader(&mut node, &names, "measured/bearing_loads")?,
+        load_samples: input_reader(
+            &mut node,
+            &names,
+            crate::twin::measured::LOAD_SAMPLES_TOPIC,
+        )?,
+        wrenches,
+        types,
     };
-    let input_dds: Vec<(&'static str, String)> =
-        INPUT_TOPICS.iter().map(|t| (*t, names.dds(t))).collect();
+    let input_dds: Vec<(&'static str, String)> = inputs
+        .types
+        .iter()
+        .map(|(t, _)| (*t, names.dds(t)))
+        .collect();
     let log = log::Logger::new(&node);
     let identify = if params.identify.enabled {
         Some(start_identify(&mut node, &names, &opts, &params, &tables)?)
@@ -962,6 +1030,29 @@ fn poll_identify(l: &mut TwinLoop<'_>, engine: &Engine, now: i64, failures: &mut
     }
 }
 
+/// The measured windows that load samples completed: each is recorded on
+/// `measured/bearing_loads` (what the twin compared with, so that `replay` and `compare` meet
+/// it again), handed to the live estimator as a measured window, and its residual published.
+fn assembled_windows(
+    l: &mut TwinLoop<'_>,
+    engine: &Engine,
+    windows: Vec<crate::twin::Assembled>,
+    now: i64,
+    failures: &mut u64,
+) {
+    for (m, r) in windows {
+        record(l, |rec| rec.measured(now, &m));
+        if l.identify.is_some() {
+            feed_identify(l, LiveInput::Measured(Box::new(m)));
+        }
+        if let Some(r) = r {
+            record(l, |rec| rec.residual(now, &r));
+            residual_breach(l, engine, &r, now, failures);
+            publish(&l.outputs.residuals, r, failures);
+        }
+    }
+}
+
 /// Records with `write`; a failure is logged once (recording stops, the twin goes on).
 fn record(l: &mut TwinLoop<'_>, write: impl FnOnce(&mut TwinRecorder) -> Result<(), BagError>) {
     if let Some(e) = l.recording.write(write) {
@@ -1077,7 +1168,10 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
             // At most MAX_TAKES_PER_POLL per topic between two steps of the model, so
             // that no input rate starves it (the readers' keep-last depth drops the excess).
             for _ in 0..input::MAX_TAKES_PER_POLL {
-                match l.inputs.operating_point.take(l.context) {
+                let Some(reader) = l.inputs.operating_point.as_mut() else {
+                    break;
+                };
+                match reader.take(l.context) {
                     Ok(Some((m, _))) => {
                         record(&mut l, |r| r.operating_point(now, &m));
                         if engine.push_operating_point(&m, now).is_err() {
@@ -1091,6 +1185,35 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                         engine.reject(undecodable(
                             "operating_point",
                             msgs::OperatingPoint::INFO.ros_name,
+                            e,
+                        ));
+                        report(&mut l, &mut limiter, &engine, now, &mut failures);
+                    }
+                }
+            }
+            // The JointState input (input_source: joint_states): the same operating point,
+            // recorded on operating_point as the twin took it (the JointState as received too).
+            for _ in 0..input::MAX_TAKES_PER_POLL {
+                let Some((reader, joint)) = l.inputs.joint_states.as_mut() else {
+                    break;
+                };
+                match reader.take(l.context) {
+                    Ok(Some((m, _))) => {
+                        let pushed = engine.push_joint_state(&m, joint, now);
+                        record(&mut l, |r| r.joint_state(now, &m));
+                        match pushed {
+                            Ok(op) => {
+                                record(&mut l, |r| r.operating_point(now, &op));
+                                feed_identify(&mut l, LiveInput::operating_point(&op, now));
+                            }
+                            Err(_) => report(&mut l, &mut limiter, &engine, now, &mut failures),
+                        }
+                    }
+                    Ok(None) => break,
+                    Err(e) => {
+                        engine.reject(undecodable(
+                            crate::twin::input::JOINT_STATES,
+                            msgs::sensor_msgs::JointState::INFO.ros_name,
                             e,
                         ));
                         report(&mut l, &mut limiter, &engine, now, &mut failures);
@@ -1151,11 +1274,61 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                     }
                 }
             }
+            // Load samples: WrenchStamped per bearing, MeasuredBearingLoads.
+            for _ in 0..input::MAX_TAKES_PER_POLL {
+                match l.inputs.load_samples.take(l.context) {
+                    Ok(Some((m, _))) => {
+                        record(&mut l, |r| r.load_samples(now, &m));
+                        match engine.push_load_samples(&m) {
+                            Ok(w) => assembled_windows(&mut l, &engine, w, now, &mut failures),
+                            Err(_) => report(&mut l, &mut limiter, &engine, now, &mut failures),
+                        }
+                    }
+                    Ok(None) => break,
+                    Err(e) => {
+                        engine.reject(undecodable(
+                            crate::twin::measured::LOAD_SAMPLES_TOPIC,
+                            msgs::MeasuredBearingLoads::INFO.ros_name,
+                            e,
+                        ));
+                        report(&mut l, &mut limiter, &engine, now, &mut failures);
+                    }
+                }
+            }
+            for k in 0..l.inputs.wrenches.len() {
+                for _ in 0..input::MAX_TAKES_PER_POLL {
+                    let (bearing, topic, reader) = &mut l.inputs.wrenches[k];
+                    let (bearing, topic) = (*bearing, *topic);
+                    match reader.take(l.context) {
+                        Ok(Some((m, _))) => {
+                            record(&mut l, |r| r.wrench(now, topic, &m));
+                            match engine.push_wrench(&m, bearing, topic) {
+                                Ok(w) => assembled_windows(&mut l, &engine, w, now, &mut failures),
+                                Err(_) => {
+                                    report(&mut l, &mut limiter, &engine, now, &mut failures)
+                                }
+                            }
+                        }
+                        Ok(None) => break,
+                        Err(e) => {
+                            engine.reject(undecodable(
+                                topic,
+                                msgs::geometry_msgs::WrenchStamped::INFO.ros_name,
+                                e,
+                            ));
+                            report(&mut l, &mut limiter, &engine, now, &mut failures);
+                        }
+                    }
+                }
+            }
         }
         engine.set_lost_inputs(crate::twin::LostInputs {
-            operating_points: l.inputs.operating_point.lost(),
+            operating_points: l.inputs.operating_point.as_ref().map_or(0, |r| r.lost()),
             error_sets: l.inputs.errors_gaps.lost(),
             measured: l.inputs.measured.lost(),
+            joint_states: l.inputs.joint_states.as_ref().map_or(0, |(r, _)| r.lost()),
+            measured_samples: l.inputs.load_samples.lost()
+                + l.inputs.wrenches.iter().map(|(_, _, r)| r.lost()).sum::<u64>(),
         });
         if l.demo && clock_started && Instant::now() >= next_demo {
             let (w, m) = demo::operating_point(demo_start.elapsed().as_secs_f64());
@@ -1183,6 +1356,12 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
         let sleep = match engine.advance(now) {
             Progress::Window(w) => {
                 record(&mut l, |r| r.window(now, &w));
+                for m in &w.measured {
+                    record(&mut l, |r| r.measured(now, m));
+                    if l.identify.is_some() {
+                        feed_identify(&mut l, LiveInput::Measured(Box::new(m.clone())));
+                    }
+                }
                 let m = &w.messages;
                 publish(
                     &l.outputs.bearing_loads,
@@ -1212,11 +1391,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
         // Diagnostics at 1 Hz, and a check for publishers of another type on our inputs.
         if last_diag.elapsed() >= Duration::from_secs(1) {
             last_diag = Instant::now();
-            for (topic, info) in [
-                ("operating_point", msgs::OperatingPoint::INFO),
-                ("manufacturing_errors", msgs::ManufacturingErrors::INFO),
-                ("measured/bearing_loads", msgs::BearingLoads::INFO),
-            ] {
+            for (topic, info) in l.inputs.types.clone() {
                 let Some((_, dds_name)) = l.input_dds.iter().find(|(t, _)| *t == topic) else {
                     continue;
                 };
@@ -1229,11 +1404,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                     {
                         mismatch_reported.push((t.name.clone(), t.type_name.clone()));
                         let e = InputError {
-                            topic: match topic {
-                                "operating_point" => "operating_point",
-                                "manufacturing_errors" => "manufacturing_errors",
-                                _ => "measured/bearing_loads",
-                            },
+                            topic,
                             field: "(message type)".into(),
                             value: t.type_name.clone(),
                             range: format!("{} ({expected})", info.ros_name),

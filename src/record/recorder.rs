@@ -1,5 +1,10 @@
-//! The twin's topics in a bag: the three inputs as the twin received them and everything it
-//! publishes per window. One writer for the node (`run --record`), `simulate --out` and
+//! The twin's topics in a bag: the inputs as the twin received them and everything it
+//! publishes per window. The inputs a node may take instead of or beside the three of
+//! DESIGN.md §4 (`joint_states`, `measured/load_samples`, `measured/wrench/<bearing>`) get
+//! their topic when their first message is recorded; what the twin derived from them is
+//! recorded on the three (the operating point it took from a JointState on `operating_point`,
+//! the measured windows it assembled from load samples on `measured/bearing_loads`), so that
+//! `replay` and `compare` read such a bag as any other. One writer for the node (`run --record`), `simulate --out` and
 //! `replay`, so that their bags have the same topics, types and QoS and any of them can be
 //! replayed or compared.
 
@@ -13,6 +18,8 @@ pub mod topics {
     pub const OPERATING_POINT: &str = "operating_point";
     pub const MANUFACTURING_ERRORS: &str = "manufacturing_errors";
     pub const MEASURED: &str = "measured/bearing_loads";
+    pub const JOINT_STATES: &str = crate::twin::input::JOINT_STATES;
+    pub const LOAD_SAMPLES: &str = crate::twin::measured::LOAD_SAMPLES_TOPIC;
     pub const BEARING_LOADS: &str = "bearing_loads";
     pub const CRITICAL_STRESS: &str = "critical_stress";
     pub const WAVEFORM: &str = "bearing_load_waveform";
@@ -54,6 +61,12 @@ pub struct TwinRecorder {
     residuals: Topic<msgs::LoadResiduals>,
     status: Option<Topic<msgs::TwinStatus>>,
     diagnostics: Option<Topic<diagnostic_msgs::DiagnosticArray>>,
+    /// The namespace of the topics (for those added on first use).
+    namespace: String,
+    joint_states: Option<Topic<msgs::sensor_msgs::JointState>>,
+    load_samples: Option<Topic<msgs::MeasuredBearingLoads>>,
+    /// Per relative topic name.
+    wrenches: Vec<(String, Topic<msgs::geometry_msgs::WrenchStamped>)>,
 }
 
 impl std::fmt::Debug for TwinRecorder {
@@ -103,6 +116,10 @@ impl TwinRecorder {
                 true => Some(bag.add_topic(DIAGNOSTICS, &qos)?),
                 false => None,
             },
+            namespace: namespace.to_string(),
+            joint_states: None,
+            load_samples: None,
+            wrenches: Vec::new(),
             bag,
         })
     }
@@ -135,6 +152,62 @@ impl TwinRecorder {
     /// Measured bearing loads received at `now` [ns].
     pub fn measured(&mut self, now: i64, m: &msgs::BearingLoads) -> Result<(), BagError> {
         self.bag.write(&self.measured, log_time(now), m)
+    }
+
+    /// A `sensor_msgs/JointState` received at `now` [ns] (topic `joint_states`, added on first
+    /// use).
+    pub fn joint_state(
+        &mut self,
+        now: i64,
+        m: &msgs::sensor_msgs::JointState,
+    ) -> Result<(), BagError> {
+        let topic = match self.joint_states {
+            Some(t) => t,
+            None => {
+                let name = qualified(&self.namespace, topics::JOINT_STATES);
+                let t = self.bag.add_topic(&name, &QosProfile::reliable(10))?;
+                *self.joint_states.insert(t)
+            }
+        };
+        self.bag.write(&topic, log_time(now), m)
+    }
+
+    /// A `MeasuredBearingLoads` received at `now` [ns] (topic `measured/load_samples`, added on
+    /// first use).
+    pub fn load_samples(
+        &mut self,
+        now: i64,
+        m: &msgs::MeasuredBearingLoads,
+    ) -> Result<(), BagError> {
+        let topic = match self.load_samples {
+            Some(t) => t,
+            None => {
+                let name = qualified(&self.namespace, topics::LOAD_SAMPLES);
+                let t = self.bag.add_topic(&name, &QosProfile::reliable(10))?;
+                *self.load_samples.insert(t)
+            }
+        };
+        self.bag.write(&topic, log_time(now), m)
+    }
+
+    /// A `geometry_msgs/WrenchStamped` received at `now` [ns] on relative topic `topic`
+    /// (`measured/wrench/<bearing>`, added on first use).
+    pub fn wrench(
+        &mut self,
+        now: i64,
+        topic: &str,
+        m: &msgs::geometry_msgs::WrenchStamped,
+    ) -> Result<(), BagError> {
+        let t = match self.wrenches.iter().find(|(n, _)| n == topic) {
+            Some((_, t)) => *t,
+            None => {
+                let name = qualified(&self.namespace, topic);
+                let t = self.bag.add_topic(&name, &QosProfile::reliable(10))?;
+                self.wrenches.push((topic.to_string(), t));
+                t
+            }
+        };
+        self.bag.write(&t, log_time(now), m)
     }
 
     /// A residual published at `now` [ns].
