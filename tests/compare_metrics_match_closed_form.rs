@@ -13,6 +13,8 @@
 //!   4σ/√(2n); correlation with a sine of amplitude A = √(S/(S + σ²)), S = A²/2, within
 //!   4(1 − ρ²)/√n; mean error 0 within 4σ/√n.
 //! - NaN measurements: the bearing is `not_measured` (no metrics, no breach).
+//! - measured planet magnitudes without load sharing: the load sharing compared is paper
+//!   eq. 5 on the window means, |F_i| / sum_j |F_j|, computed by hand below (1e-12).
 
 mod compare_common;
 
@@ -301,7 +303,7 @@ fn nan_measurements_are_reported_not_measured() {
         v
     });
     let c = compare(&p, &m, &CompareOptions::default()).unwrap();
-    for b in [Bearing::Sun, Bearing::Carrier, Bearing::LoadSharing(2)] {
+    for b in [Bearing::Sun, Bearing::Carrier] {
         let e = c.bearing(b).unwrap();
         assert_eq!(e.status, BearingStatus::NotMeasured, "{b:?}");
         assert_eq!(e.metrics, None);
@@ -310,6 +312,15 @@ fn nan_measurements_are_reported_not_measured() {
     let p4 = c.bearing(Bearing::Planet(4)).unwrap();
     assert_eq!(p4.status, BearingStatus::TooFewSamples);
     assert_eq!(p4.samples, 5);
+    // Load sharing comes from the planet magnitudes, only where all four are measured.
+    for i in 1..=PLANETS {
+        let e = c.bearing(Bearing::LoadSharing(i)).unwrap();
+        assert_eq!(
+            (e.status, e.samples),
+            (BearingStatus::TooFewSamples, 5),
+            "load sharing {i}"
+        );
+    }
     assert!(metrics(&c, Bearing::Planet(1)).rmse < 1e-9);
     // Not measured is not a breach; too few samples is said, not judged.
     let tight = CompareThresholds {
@@ -320,7 +331,7 @@ fn nan_measurements_are_reported_not_measured() {
     };
     let v = judge(&c, &tight);
     assert!(v.passed, "{v:?}");
-    assert_eq!(v.not_judged.len(), 1, "{v:?}");
+    assert_eq!(v.not_judged.len(), 1 + PLANETS, "{v:?}");
     assert!(v.not_judged[0].contains("planet 4 bearing"), "{v:?}");
     // In JSON: status by name, metrics null.
     let json = serde_json::to_value(&c).unwrap();
@@ -330,4 +341,51 @@ fn nan_measurements_are_reported_not_measured() {
     assert!(sun["metrics"].is_null());
     assert_eq!(json["bearings"][2]["id"], "planet_1");
     assert_eq!(json["bearings"][2]["status"], "measured");
+}
+
+/// Reference: paper eq. 5, LS_i = |F_i| / sum_j |F_j|, by hand. Measured planet magnitudes
+/// 3100, 3000, 2900, 3000 N (sum 12 000 N) give LS = 0.258333…, 0.25, 0.241666…, 0.25; the
+/// prediction shares equally (3000 N each, LS 0.25). So the load-sharing residuals are
+/// +1/120, 0, -1/120, 0 in every window: RMSE = |mean error| = 1/120 for planets 1 and 3, 0
+/// for 2 and 4 (1e-12), where the measurement carries no load_sharing at all (a bearing load
+/// sensor) and, before this, the comparison said "not measured".
+#[test]
+fn load_sharing_is_derived_from_measured_planet_magnitudes() {
+    use gearbox_twin::record::compare::load_sharing_from_magnitudes;
+    let n = 50;
+    let equal = |_t: f64| Values::from_planets(20.0, 35.0, vec![3000.0; PLANETS]);
+    let unequal = |_t: f64| Values {
+        load_sharing: None,
+        ..Values::from_planets(20.0, 35.0, vec![3100.0, 3000.0, 2900.0, 3000.0])
+    };
+    let m = measured(n, unequal);
+    assert!(m[0].load_sharing.is_empty());
+    let by_hand = [3100.0 / 12000.0, 0.25, 2900.0 / 12000.0, 0.25];
+    for (i, want) in by_hand.iter().enumerate() {
+        close(
+            load_sharing_from_magnitudes(&m[0], i + 1),
+            *want,
+            1e-15,
+            "LS by eq. 5",
+        );
+        close(Bearing::LoadSharing(i + 1).value(&m[0]), *want, 1e-15, "value");
+    }
+    let c = compare(&predicted(n, equal), &m, &CompareOptions::default()).unwrap();
+    for (i, d) in [1.0 / 120.0, 0.0, -1.0 / 120.0, 0.0].into_iter().enumerate() {
+        let ls = metrics(&c, Bearing::LoadSharing(i + 1));
+        close(ls.rmse, d.abs(), 1e-12, "load sharing RMSE");
+        close(ls.mean_error, d, 1e-12, "load sharing mean error");
+        close(ls.mean_measured, by_hand[i], 1e-12, "mean measured load sharing");
+    }
+    // A planet not measured (NaN) leaves every share unknown; NaN entries of a measured
+    // load_sharing are derived too.
+    let mut one_missing = m[0].clone();
+    one_missing.planets[2].mean_magnitude = f64::NAN;
+    assert!(load_sharing_from_magnitudes(&one_missing, 1).is_nan());
+    let mut nan_entries = m[0].clone();
+    nan_entries.load_sharing = vec![f64::NAN; PLANETS];
+    close(Bearing::LoadSharing(1).value(&nan_entries), by_hand[0], 1e-15, "NaN entry");
+    // A measured load_sharing is taken as given.
+    nan_entries.load_sharing[0] = 0.3;
+    assert_eq!(Bearing::LoadSharing(1).value(&nan_entries), 0.3);
 }

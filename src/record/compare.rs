@@ -278,8 +278,10 @@ impl Bearing {
         }
     }
 
-    /// Its value in one message: `mean_magnitude` of the bearing, or `load_sharing[n - 1]`;
-    /// NaN when the message does not have it (an empty measured `load_sharing`).
+    /// Its value in one message: `mean_magnitude` of the bearing, or `load_sharing[n - 1]`.
+    /// A message without that load sharing (an empty or NaN measured `load_sharing`, as from a
+    /// sensor of bearing loads) gives the one its planet magnitudes imply,
+    /// [`load_sharing_from_magnitudes`]; NaN when it has neither.
     pub fn value(self, m: &BearingLoads) -> f64 {
         match self {
             Bearing::Sun => m.sun.mean_magnitude,
@@ -288,11 +290,10 @@ impl Bearing {
                 .planets
                 .get(n.wrapping_sub(1))
                 .map_or(f64::NAN, |p| p.mean_magnitude),
-            Bearing::LoadSharing(n) => m
-                .load_sharing
-                .get(n.wrapping_sub(1))
-                .copied()
-                .unwrap_or(f64::NAN),
+            Bearing::LoadSharing(n) => match m.load_sharing.get(n.wrapping_sub(1)) {
+                Some(&v) if !v.is_nan() => v,
+                _ => load_sharing_from_magnitudes(m, n),
+            },
         }
     }
 
@@ -302,6 +303,23 @@ impl Bearing {
         v.extend((1..=planets).map(Bearing::Planet));
         v.extend((1..=planets).map(Bearing::LoadSharing));
         v
+    }
+}
+
+/// The load sharing of planet `n` (1-based) implied by the window's measured planet
+/// magnitudes: paper eq. 5, LS_n = |F_n| / sum_j |F_j|, with the window means `mean_magnitude`
+/// for |F|. NaN unless every planet's magnitude is finite and their sum positive (a sensor
+/// that misses one planet cannot give any share). The prediction's `load_sharing` is the window
+/// mean of the per-step ratio, so the two differ at second order in the window's load
+/// fluctuation (the covariance of |F_n| and the total over their means), far below the
+/// residuals a planet error causes (about 1% per 25 µm, DESIGN.md §3).
+pub fn load_sharing_from_magnitudes(m: &BearingLoads, n: usize) -> f64 {
+    let total: f64 = m.planets.iter().map(|p| p.mean_magnitude).sum();
+    match m.planets.get(n.wrapping_sub(1)) {
+        Some(p) if total.is_finite() && total > 0.0 && p.mean_magnitude >= 0.0 => {
+            p.mean_magnitude / total
+        }
+        _ => f64::NAN,
     }
 }
 
