@@ -371,7 +371,7 @@ fn load_sharing_is_derived_from_measured_planet_magnitudes() {
         close(Bearing::LoadSharing(i + 1).value(&m[0]), *want, 1e-15, "value");
     }
     let c = compare(&predicted(n, equal), &m, &CompareOptions::default()).unwrap();
-    for (i, d) in [1.0 / 120.0, 0.0, -1.0 / 120.0, 0.0].into_iter().enumerate() {
+    for (i, d) in [1.0 / 120.0, 0.0, -1.0 / 120.0, 0.0f64].into_iter().enumerate() {
         let ls = metrics(&c, Bearing::LoadSharing(i + 1));
         close(ls.rmse, d.abs(), 1e-12, "load sharing RMSE");
         close(ls.mean_error, d, 1e-12, "load sharing mean error");
