@@ -3,7 +3,8 @@
 //! (`GearboxConfig::from_file`), the errors YAML (`ErrorsFile::from_file` + `to_errors` +
 //! validation), the profile CSV (`OperatingProfile::from_csv`), CDR decoding of every input
 //! message (`OperatingPoint`, `ManufacturingErrors`, `BearingLoads`, `rosgraph_msgs/Clock`,
-//! then the node's own validation of what decoded), the MCAP / rosbag2 reader (`BagReader::open`
+//! `sensor_msgs/JointState`, `geometry_msgs/WrenchStamped`, `MeasuredBearingLoads`, then the
+//! node's own validation of what decoded), the MCAP / rosbag2 reader (`BagReader::open`
 //! + decoding every message as its type + `bag info`) and `metadata.yaml`.
 //!
 //! No fuzzing crate is available offline (cargo-fuzz needs nightly; `arbitrary`, `proptest`,
@@ -293,7 +294,7 @@ fn cdr(data: &[u8], _: &Path) -> Outcome {
         return Err("empty".into());
     };
     let limits = input::InputLimits::default();
-    match which % 4 {
+    match which % 7 {
         0 => {
             let m = cdr_as::<msgs::OperatingPoint>(bytes)?;
             input::validate_operating_point(&m, &limits).map_err(kind)
@@ -307,6 +308,25 @@ fn cdr(data: &[u8], _: &Path) -> Outcome {
         2 => {
             let m = cdr_as::<msgs::BearingLoads>(bytes)?;
             input::validate_measured(&m, 4).map_err(kind)
+        }
+        4 => {
+            let m = cdr_as::<msgs::sensor_msgs::JointState>(bytes)?;
+            input::operating_point_from_joint_state(&m, "input_shaft", &limits)
+                .map(|_| ())
+                .map_err(kind)
+        }
+        5 => {
+            use gearbox_twin::twin::measured::{Bearing, sample_from_wrench};
+            let m = cdr_as::<msgs::geometry_msgs::WrenchStamped>(bytes)?;
+            sample_from_wrench(&m, Bearing::Planet(1), "measured/wrench/planet_2", 1)
+                .map(|_| ())
+                .map_err(kind)
+        }
+        6 => {
+            let m = cdr_as::<msgs::MeasuredBearingLoads>(bytes)?;
+            gearbox_twin::twin::measured::samples_from_loads(&m, 4, 1)
+                .map(|_| ())
+                .map_err(kind)
         }
         _ => cdr_as::<msgs::rosgraph_msgs::Clock>(bytes).map(|_| ()),
     }
@@ -501,6 +521,43 @@ fn seeds(target: &str) -> Vec<Vec<u8>> {
             out.push(tagged(1, msgs::to_cdr(&er).unwrap()));
             out.push(tagged(2, msgs::to_cdr(&bl).unwrap()));
             out.push(tagged(3, msgs::to_cdr(&clock).unwrap()));
+            let js = msgs::sensor_msgs::JointState {
+                header: header(11),
+                name: vec!["wheel".into(), "input_shaft".into()],
+                position: vec![],
+                velocity: vec![1.0, 169.65],
+                effort: vec![0.0, 1412.0],
+            };
+            out.push(tagged(4, msgs::to_cdr(&js).unwrap()));
+            let wrench = msgs::geometry_msgs::WrenchStamped {
+                header: header(13),
+                wrench: msgs::geometry_msgs::Wrench {
+                    force: msgs::geometry_msgs::Vector3 {
+                        x: 6000.0,
+                        y: -300.0,
+                        z: 0.0,
+                    },
+                    ..Default::default()
+                },
+            };
+            out.push(tagged(5, msgs::to_cdr(&wrench).unwrap()));
+            let samples = msgs::MeasuredBearingLoads {
+                header: header(15),
+                loads: vec![
+                    msgs::MeasuredBearingLoad {
+                        bearing: msgs::MeasuredBearingLoad::BEARING_PLANET,
+                        planet: 2,
+                        quantity: msgs::MeasuredBearingLoad::QUANTITY_MAGNITUDE,
+                        magnitude: 6000.0,
+                        ..Default::default()
+                    },
+                    msgs::MeasuredBearingLoad {
+                        bearing: msgs::MeasuredBearingLoad::BEARING_SUN,
+                        ..Default::default()
+                    },
+                ],
+            };
+            out.push(tagged(6, msgs::to_cdr(&samples).unwrap()));
         }
         "mcap" => {
             out.push(seed_bag().1);
