@@ -254,3 +254,80 @@ impl TwinRecorder {
         self.bag.finish().map(|_| ())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bag::BagReader;
+    use crate::msgs::RosMessage;
+
+    /// The inputs a node may take besides the three get their topics, with their types' schemas,
+    /// when first recorded, under the namespace; a bag without them has no such topic.
+    #[test]
+    fn standard_inputs_get_their_topics_on_first_use() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("bag");
+        let mut r = TwinRecorder::create(
+            &path,
+            "/plant1",
+            RecordSet {
+                status: false,
+                diagnostics: false,
+            },
+        )
+        .unwrap();
+        let js = msgs::sensor_msgs::JointState::sample(1);
+        let w1 = msgs::geometry_msgs::WrenchStamped::sample(2);
+        let w2 = msgs::geometry_msgs::WrenchStamped::sample(3);
+        let ls = msgs::MeasuredBearingLoads::sample(4);
+        r.joint_state(10, &js).unwrap();
+        r.joint_state(11, &js).unwrap();
+        r.wrench(12, "measured/wrench/sun", &w1).unwrap();
+        r.wrench(13, "measured/wrench/planet_2", &w2).unwrap();
+        r.wrench(14, "measured/wrench/sun", &w2).unwrap();
+        r.load_samples(15, &ls).unwrap();
+        r.finish().unwrap();
+        let bag = BagReader::open(&path).unwrap();
+        let mut names: Vec<(String, String)> = bag
+            .topics()
+            .iter()
+            .map(|t| (t.info.name.clone(), t.info.type_name.clone()))
+            .collect();
+        names.sort();
+        for (name, ty) in [
+            (
+                "/plant1/joint_states",
+                msgs::sensor_msgs::JointState::INFO.ros_name,
+            ),
+            (
+                "/plant1/measured/load_samples",
+                msgs::MeasuredBearingLoads::INFO.ros_name,
+            ),
+            (
+                "/plant1/measured/wrench/planet_2",
+                msgs::geometry_msgs::WrenchStamped::INFO.ros_name,
+            ),
+            (
+                "/plant1/measured/wrench/sun",
+                msgs::geometry_msgs::WrenchStamped::INFO.ros_name,
+            ),
+        ] {
+            assert!(
+                names.contains(&(name.to_string(), ty.to_string())),
+                "{name}: {names:?}"
+            );
+        }
+        let got = bag
+            .decode_topic::<msgs::sensor_msgs::JointState>("/plant1/joint_states")
+            .unwrap();
+        assert_eq!(got, vec![(10, js.clone()), (11, js)]);
+        let got = bag
+            .decode_topic::<msgs::geometry_msgs::WrenchStamped>("/plant1/measured/wrench/sun")
+            .unwrap();
+        assert_eq!(got, vec![(12, w1), (14, w2)]);
+        let got = bag
+            .decode_topic::<msgs::MeasuredBearingLoads>("/plant1/measured/load_samples")
+            .unwrap();
+        assert_eq!(got, vec![(15, ls)]);
+    }
+}
