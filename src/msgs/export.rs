@@ -53,7 +53,7 @@ pub fn package_xml() -> String {
 <package format="3">
   <name>{PACKAGE}</name>
   <version>{version}</version>
-  <description>Messages of the gearbox-twin node: operating point and manufacturing errors in; bearing loads, load sharing, critical root stresses, full-rate waveforms, residuals and status out. SI units.</description>
+  <description>Messages of the gearbox-twin node: operating point, manufacturing errors and measured bearing loads (windows or sensor samples) in; bearing loads, load sharing, critical root stresses, full-rate waveforms, residuals and status out. SI units.</description>
   <maintainer email="gearbox-twin@example.com">gearbox-twin developers</maintainer>
   <license>Apache-2.0</license>
 
