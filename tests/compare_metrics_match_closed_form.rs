@@ -368,14 +368,27 @@ fn load_sharing_is_derived_from_measured_planet_magnitudes() {
             1e-15,
             "LS by eq. 5",
         );
-        close(Bearing::LoadSharing(i + 1).value(&m[0]), *want, 1e-15, "value");
+        close(
+            Bearing::LoadSharing(i + 1).value(&m[0]),
+            *want,
+            1e-15,
+            "value",
+        );
     }
     let c = compare(&predicted(n, equal), &m, &CompareOptions::default()).unwrap();
-    for (i, d) in [1.0 / 120.0, 0.0, -1.0 / 120.0, 0.0f64].into_iter().enumerate() {
+    for (i, d) in [1.0 / 120.0, 0.0, -1.0 / 120.0, 0.0f64]
+        .into_iter()
+        .enumerate()
+    {
         let ls = metrics(&c, Bearing::LoadSharing(i + 1));
         close(ls.rmse, d.abs(), 1e-12, "load sharing RMSE");
         close(ls.mean_error, d, 1e-12, "load sharing mean error");
-        close(ls.mean_measured, by_hand[i], 1e-12, "mean measured load sharing");
+        close(
+            ls.mean_measured,
+            by_hand[i],
+            1e-12,
+            "mean measured load sharing",
+        );
     }
     // A planet not measured (NaN) leaves every share unknown; NaN entries of a measured
     // load_sharing are derived too.
@@ -384,7 +397,12 @@ fn load_sharing_is_derived_from_measured_planet_magnitudes() {
     assert!(load_sharing_from_magnitudes(&one_missing, 1).is_nan());
     let mut nan_entries = m[0].clone();
     nan_entries.load_sharing = vec![f64::NAN; PLANETS];
-    close(Bearing::LoadSharing(1).value(&nan_entries), by_hand[0], 1e-15, "NaN entry");
+    close(
+        Bearing::LoadSharing(1).value(&nan_entries),
+        by_hand[0],
+        1e-15,
+        "NaN entry",
+    );
     // A measured load_sharing is taken as given.
     nan_entries.load_sharing[0] = 0.3;
     assert_eq!(Bearing::LoadSharing(1).value(&nan_entries), 0.3);

@@ -632,11 +632,7 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         errors: subscription(&mut node, &names, "manufacturing_errors")?,
         errors_gaps: input::SequenceGaps::default(),
         measured: input_reader(&mut node, &names, "measured/bearing_loads")?,
-        load_samples: input_reader(
-            &mut node,
-            &names,
-            crate::twin::measured::LOAD_SAMPLES_TOPIC,
-        )?,
+        load_samples: input_reader(&mut node, &names, crate::twin::measured::LOAD_SAMPLES_TOPIC)?,
         wrenches,
         types,
     };
@@ -1304,9 +1300,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                             record(&mut l, |r| r.wrench(now, topic, &m));
                             match engine.push_wrench(&m, bearing, topic) {
                                 Ok(w) => assembled_windows(&mut l, &engine, w, now, &mut failures),
-                                Err(_) => {
-                                    report(&mut l, &mut limiter, &engine, now, &mut failures)
-                                }
+                                Err(_) => report(&mut l, &mut limiter, &engine, now, &mut failures),
                             }
                         }
                         Ok(None) => break,
@@ -1328,7 +1322,11 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
             measured: l.inputs.measured.lost(),
             joint_states: l.inputs.joint_states.as_ref().map_or(0, |(r, _)| r.lost()),
             measured_samples: l.inputs.load_samples.lost()
-                + l.inputs.wrenches.iter().map(|(_, _, r)| r.lost()).sum::<u64>(),
+                + l.inputs
+                    .wrenches
+                    .iter()
+                    .map(|(_, _, r)| r.lost())
+                    .sum::<u64>(),
         });
         if l.demo && clock_started && Instant::now() >= next_demo {
             let (w, m) = demo::operating_point(demo_start.elapsed().as_secs_f64());

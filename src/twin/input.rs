@@ -541,17 +541,25 @@ mod tests {
              range is a list of joint names that contains \"sun\" (parameter \
              joint_state.joint_name); the last valid input stays in force"
         );
-        let e = operating_point_from_joint_state(&joints(vec![], vec![0.0; 3]), "input_shaft", &limits)
-            .unwrap_err();
+        let e =
+            operating_point_from_joint_state(&joints(vec![], vec![0.0; 3]), "input_shaft", &limits)
+                .unwrap_err();
         assert_eq!(
             e.to_string(),
             "joint_states: field `velocity` = empty: valid range is one entry per name (3): \
              entry 1 is the input speed of joint \"input_shaft\" [rad/s]; the last valid input \
              stays in force"
         );
-        let e = operating_point_from_joint_state(&joints(vec![0.0; 3], vec![1.0]), "input_shaft", &limits)
-            .unwrap_err();
-        assert_eq!((e.field.as_str(), e.value.as_str()), ("effort", "1 entries"));
+        let e = operating_point_from_joint_state(
+            &joints(vec![0.0; 3], vec![1.0]),
+            "input_shaft",
+            &limits,
+        )
+        .unwrap_err();
+        assert_eq!(
+            (e.field.as_str(), e.value.as_str()),
+            ("effort", "1 entries")
+        );
         let e = operating_point_from_joint_state(
             &joints(vec![0.0, f64::NAN, 0.0], vec![0.0; 3]),
             "input_shaft",

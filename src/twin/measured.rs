@@ -132,7 +132,10 @@ pub fn samples_from_loads(
         return Err(err(
             "loads".into(),
             "0 entries".into(),
-            format!("1 to {} entries (sun, carrier, {planets} planets)", planets + 2),
+            format!(
+                "1 to {} entries (sun, carrier, {planets} planets)",
+                planets + 2
+            ),
         ));
     }
     let mut out: Vec<MeasuredSample> = Vec::with_capacity(msg.loads.len());
@@ -140,7 +143,9 @@ pub fn samples_from_loads(
         let bearing = match l.bearing {
             M::BEARING_SUN => Bearing::Sun,
             M::BEARING_CARRIER => Bearing::Carrier,
-            M::BEARING_PLANET if (l.planet as usize) < planets => Bearing::Planet(l.planet as usize),
+            M::BEARING_PLANET if (l.planet as usize) < planets => {
+                Bearing::Planet(l.planet as usize)
+            }
             M::BEARING_PLANET => {
                 return Err(err(
                     format!("loads[{k}].planet"),
@@ -364,8 +369,9 @@ impl SampleAssembler {
         };
         let (ns, sun) = load(Bearing::Sun);
         let (nc, carrier) = load(Bearing::Carrier);
-        let planets: Vec<(usize, BearingLoad)> =
-            (0..self.planets).map(|i| load(Bearing::Planet(i))).collect();
+        let planets: Vec<(usize, BearingLoad)> = (0..self.planets)
+            .map(|i| load(Bearing::Planet(i)))
+            .collect();
         let most = planets.iter().map(|(n, _)| *n).fold(ns.max(nc), usize::max);
         msgs::BearingLoads {
             header: msgs::std_msgs::Header {
@@ -430,7 +436,10 @@ mod tests {
         // The next window's sample: the sun has a newer stamp, the planet not yet.
         a.push(s(11.0, Bearing::Sun, Some([0.0, 1.0]), 1.0));
         a.add_window(&predicted(0));
-        assert!(a.close_ready(12_000_000).is_empty(), "planet 2 may still come");
+        assert!(
+            a.close_ready(12_000_000).is_empty(),
+            "planet 2 may still come"
+        );
         a.push(s(10.5, Bearing::Planet(1), None, 800.0));
         let out = a.close_ready(12_000_000);
         assert_eq!(out.len(), 1);
@@ -500,7 +509,10 @@ mod tests {
         ok.wrench.force.y = 4.0;
         ok.wrench.torque.z = f64::NAN;
         let got = sample_from_wrench(&ok, Bearing::Planet(2), "measured/wrench/planet_3", 5);
-        assert_eq!(got.map(|s| (s.force, s.magnitude)), Ok((Some([3.0, 4.0]), 5.0)));
+        assert_eq!(
+            got.map(|s| (s.force, s.magnitude)),
+            Ok((Some([3.0, 4.0]), 5.0))
+        );
         let entry = |bearing, planet, quantity, magnitude| M {
             bearing,
             planet,
@@ -513,7 +525,10 @@ mod tests {
             ..Default::default()
         };
         let e = samples_from_loads(&loads(vec![]), 4, 0).unwrap_err();
-        assert_eq!((e.field.as_str(), e.range.as_str()), ("loads", "1 to 6 entries (sun, carrier, 4 planets)"));
+        assert_eq!(
+            (e.field.as_str(), e.range.as_str()),
+            ("loads", "1 to 6 entries (sun, carrier, 4 planets)")
+        );
         let e = samples_from_loads(&loads(vec![entry(2, 4, 1, 1.0)]), 4, 0).unwrap_err();
         assert_eq!(
             e.to_string(),
@@ -523,7 +538,10 @@ mod tests {
         let e = samples_from_loads(&loads(vec![entry(7, 0, 1, 1.0)]), 4, 0).unwrap_err();
         assert_eq!(e.field, "loads[0].bearing");
         let e = samples_from_loads(&loads(vec![entry(0, 0, 1, -1.0)]), 4, 0).unwrap_err();
-        assert_eq!((e.field.as_str(), e.range.as_str()), ("loads[0].magnitude", "a finite magnitude >= 0 N"));
+        assert_eq!(
+            (e.field.as_str(), e.range.as_str()),
+            ("loads[0].magnitude", "a finite magnitude >= 0 N")
+        );
         let e = samples_from_loads(&loads(vec![entry(0, 0, 9, 1.0)]), 4, 0).unwrap_err();
         assert_eq!(e.field, "loads[0].quantity");
         let e = samples_from_loads(&loads(vec![entry(1, 0, 1, 1.0), entry(1, 3, 1, 2.0)]), 4, 0)
@@ -532,7 +550,14 @@ mod tests {
         let got = samples_from_loads(&loads(vec![entry(2, 3, 1, 7.0), entry(0, 9, 1, 1.0)]), 4, 9)
             .unwrap();
         assert_eq!(got[0].bearing, Bearing::Planet(3));
-        assert_eq!((got[0].stamp, got[0].magnitude, got[0].force), (9, 7.0, None));
-        assert_eq!(got[1].bearing, Bearing::Sun, "planet is ignored for the sun");
+        assert_eq!(
+            (got[0].stamp, got[0].magnitude, got[0].force),
+            (9, 7.0, None)
+        );
+        assert_eq!(
+            got[1].bearing,
+            Bearing::Sun,
+            "planet is ignored for the sun"
+        );
     }
 }

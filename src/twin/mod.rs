@@ -460,7 +460,12 @@ impl Engine {
                     range: format!("a planet of the gear set ({})", self.planets),
                 });
             }
-            input::check_stamp(topic, msg.header.stamp.to_nanos(), self.clock_seen, MAX_STAMP_LEAD)?;
+            input::check_stamp(
+                topic,
+                msg.header.stamp.to_nanos(),
+                self.clock_seen,
+                MAX_STAMP_LEAD,
+            )?;
             Ok(s)
         });
         let sample = self.checked(topic, r)?;
@@ -477,7 +482,12 @@ impl Engine {
         const TOPIC: &str = measured::LOAD_SAMPLES_TOPIC;
         let stamp = self.sample_stamp(msg.header.stamp.to_nanos());
         let r = measured::samples_from_loads(msg, self.planets, stamp).and_then(|s| {
-            input::check_stamp(TOPIC, msg.header.stamp.to_nanos(), self.clock_seen, MAX_STAMP_LEAD)?;
+            input::check_stamp(
+                TOPIC,
+                msg.header.stamp.to_nanos(),
+                self.clock_seen,
+                MAX_STAMP_LEAD,
+            )?;
             Ok(s)
         });
         for s in self.checked(TOPIC, r)? {
@@ -497,7 +507,9 @@ impl Engine {
             .close_ready(self.clock_seen)
             .into_iter()
             .map(|m| {
-                let r = self.aligner.add_measured(m.clone(), &self.settings.residuals);
+                let r = self
+                    .aligner
+                    .add_measured(m.clone(), &self.settings.residuals);
                 (m, r)
             })
             .collect()

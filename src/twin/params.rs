@@ -1318,13 +1318,22 @@ mod tests {
             "parameter `input_source` = \"joint_state\": valid range is operating_point or joint_states"
         );
         assert_eq!(
-            p.apply("joint_state.joint_name", &ParamValue::String("sun shaft".into()))
-                .unwrap_err()
-                .to_string(),
+            p.apply(
+                "joint_state.joint_name",
+                &ParamValue::String("sun shaft".into())
+            )
+            .unwrap_err()
+            .to_string(),
             "parameter `joint_state.joint_name` = \"sun shaft\": valid range is a joint name: non-empty, no whitespace"
         );
-        assert!(p.apply("measured.wrench_topics", &ParamValue::Double(1.0)).is_err());
-        assert_eq!(p.inputs.joint_name, "sun_shaft", "a refused value changes nothing");
+        assert!(
+            p.apply("measured.wrench_topics", &ParamValue::Double(1.0))
+                .is_err()
+        );
+        assert_eq!(
+            p.inputs.joint_name, "sun_shaft",
+            "a refused value changes nothing"
+        );
     }
 
     /// The parameters that set a configuration quantity take the config's one range (issue 20,
