@@ -344,7 +344,7 @@ fn describe(q: &QosProfile) -> String {
     format!("{r}, {d}")
 }
 
-/// Every discovered writer on the input topics (each of [`INPUT_TOPICS`] with its DDS topic
+/// Every discovered writer on the input topics (each of the node's input topics with its DDS topic
 /// name, after remapping) whose offered QoS an input reader ([`input_qos`]) cannot accept:
 /// the check the DDS reader makes (rustdds `QosPolicies::compliance_failure_wrt`, offered
 /// against requested, DDS 1.4 §2.2.3), made on the discovery data, so that it is reported for
