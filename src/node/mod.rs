@@ -18,9 +18,15 @@
 //!   descriptions, read-only flags and ranges), `/clock` (rosgraph_msgs/Clock, best-effort) under
 //!   `use_sim_time`, read by [`clock`] (ros2-client's own reader has the wrong type).
 //!
-//! Threads: ros2-client's spinner (discovery, `/clock`), the parameter services, and the twin
-//! thread, which owns the [`Engine`] (the real model), polls the inputs between windows, paces
-//! against the clock and publishes. The main thread waits for SIGINT / SIGTERM.
+//! Threads: ros2-client's spinner (`ros2-spinner`: discovery, `/clock`), the parameter services
+//! (`parameters`), the twin thread (`twin`), which owns the [`Engine`] (the real model), polls
+//! the inputs between windows, paces against the clock and publishes, and, with `--record`, the
+//! recorder thread (`recorder`, [`recording`]), which writes the bag: the twin thread hands it
+//! each message through a bounded queue ([`recording::QUEUE_MESSAGES`] messages,
+//! [`recording::QUEUE_BYTES`] bytes) and never waits on it or on the disk; a full queue drops
+//! the message and counts it (`recording_dropped` on `<node>: recording`). The live estimator
+//! has its own thread (`identify.enabled`). The main thread waits for SIGINT / SIGTERM; on
+//! shutdown the recorder writes what is queued and finishes and syncs the bag before exit.
 
 pub mod args;
 pub mod clock;
@@ -33,7 +39,6 @@ pub mod play;
 pub mod recording;
 pub mod signal;
 
-use crate::bag::BagError;
 use crate::config::GearboxConfig;
 use crate::fe::{cache, tables::Tables};
 use crate::geometry::GearSet;
@@ -44,6 +49,7 @@ use crate::twin::input::InputError;
 use crate::twin::params::{ParamChange, ParamSet, ParamValue};
 use crate::twin::{Engine, Progress, TwinError, WindowOutputs, demo};
 use crate::twin_log;
+use recording::Record;
 use ros2_client::log::LogLevel;
 use ros2_client::{
     Context, Name, Node, NodeName, NodeOptions, ParameterValue, Publisher, QosProfile,
@@ -505,7 +511,8 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
                 opts.record_options,
             )
             .map_err(|e| NodeError::Record(e.to_string()))?,
-        ),
+        )
+        .map_err(|e| NodeError::Record(format!("the recorder thread: {e}")))?,
         None => recording::Recording::off(),
     };
 
@@ -853,8 +860,9 @@ fn publish_diagnostics_with(
             .push(diagnostics::identify_status(name, hw, &i.state));
     }
     let logger = log::Logger::new(l.node);
-    if let Some(e) = l.recording.write(|r| r.diagnostics(now, &d)) {
-        recording_failed(&logger, &e);
+    if l.recording.is_on() {
+        let notice = l.recording.send(Record::Diagnostics(now, d.clone()));
+        recording_notice(&logger, notice);
     }
     publish(&l.outputs.diagnostics, d, failures);
 }
@@ -962,10 +970,26 @@ fn poll_identify(l: &mut TwinLoop<'_>, engine: &Engine, now: i64, failures: &mut
     }
 }
 
-/// Records with `write`; a failure is logged once (recording stops, the twin goes on).
-fn record(l: &mut TwinLoop<'_>, write: impl FnOnce(&mut TwinRecorder) -> Result<(), BagError>) {
-    if let Some(e) = l.recording.write(write) {
-        recording_failed(&log::Logger::new(l.node), &e);
+/// Hands the message `message()` makes to the recorder thread, when recording (it is made
+/// only then), without waiting ([`recording::Recording::send`]: a full queue drops it and
+/// counts it). A failure is logged once (recording stops, the twin goes on).
+fn record(l: &mut TwinLoop<'_>, message: impl FnOnce() -> Record) {
+    if l.recording.is_on() {
+        let notice = l.recording.send(message());
+        recording_notice(&log::Logger::new(l.node), notice);
+    }
+}
+
+/// Logs what [`recording::Recording::send`] returned: a failure (once), or the first
+/// message dropped because the recorder's queue was full (once; /diagnostics keeps the count).
+fn recording_notice(logger: &log::Logger, notice: Option<recording::Notice>) {
+    match notice {
+        Some(recording::Notice::Failed(e)) => recording_failed(logger, &e),
+        Some(recording::Notice::Dropping(text)) => {
+            twin_log!(logger, LogLevel::Warn, "gearbox_twin: {text}");
+            eprintln!("gearbox_twin: warning: {text}");
+        }
+        None => {}
     }
 }
 
@@ -1079,7 +1103,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
             for _ in 0..input::MAX_TAKES_PER_POLL {
                 match l.inputs.operating_point.take(l.context) {
                     Ok(Some((m, _))) => {
-                        record(&mut l, |r| r.operating_point(now, &m));
+                        record(&mut l, || Record::OperatingPoint(now, m.clone()));
                         if engine.push_operating_point(&m, now).is_err() {
                             report(&mut l, &mut limiter, &engine, now, &mut failures);
                         } else {
@@ -1103,7 +1127,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                 match l.inputs.errors.take() {
                     Ok(Some((m, info))) => {
                         l.inputs.errors_gaps.note(&info);
-                        record(&mut l, |r| r.errors(now, &m));
+                        record(&mut l, || Record::Errors(now, Box::new(m.clone())));
                         if engine.push_errors(&m).is_err() {
                             report(&mut l, &mut limiter, &engine, now, &mut failures);
                         }
@@ -1124,7 +1148,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
             for _ in 0..input::MAX_TAKES_PER_POLL {
                 match l.inputs.measured.take(l.context) {
                     Ok(Some((m, _))) => {
-                        record(&mut l, |r| r.measured(now, &m));
+                        record(&mut l, || Record::Measured(now, Box::new(m.clone())));
                         let copy = l.identify.is_some().then(|| Box::new(m.clone()));
                         let pushed = engine.push_measured(m);
                         if let (Ok(_), Some(copy)) = (&pushed, copy) {
@@ -1132,7 +1156,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                         }
                         match pushed {
                             Ok(Some(r)) => {
-                                record(&mut l, |rec| rec.residual(now, &r));
+                                record(&mut l, || Record::Residual(now, Box::new(r.clone())));
                                 residual_breach(&mut l, &engine, &r, now, &mut failures);
                                 publish(&l.outputs.residuals, r, &mut failures);
                             }
@@ -1167,7 +1191,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                 input_speed: w,
                 input_torque: m,
             };
-            record(&mut l, |r| r.operating_point(now, &op));
+            record(&mut l, || Record::OperatingPoint(now, op.clone()));
             if engine.push_operating_point(&op, now).is_ok() {
                 feed_identify(&mut l, LiveInput::operating_point(&op, now));
             }
@@ -1182,7 +1206,6 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
         // Step.
         let sleep = match engine.advance(now) {
             Progress::Window(w) => {
-                record(&mut l, |r| r.window(now, &w));
                 let m = &w.messages;
                 publish(
                     &l.outputs.bearing_loads,
@@ -1201,7 +1224,12 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                     publish(&l.outputs.residuals, r.clone(), &mut failures);
                 }
                 last_status = Some(w.status.clone());
-                last_window = Some(w);
+                // The window itself goes to the recorder thread; the demo's summary line
+                // keeps a copy.
+                if l.demo {
+                    last_window = Some(w.clone());
+                }
+                record(&mut l, move || Record::Window(now, w));
                 None
             }
             Progress::Waiting { window_end } => Some(Duration::from_nanos(
@@ -1291,17 +1319,17 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
         eprintln!();
     }
     if l.recording.is_on() {
-        let dir = l
-            .recording
-            .status(&l.name, &l.hardware_id)
-            .map(|s| s.message);
+        let dir = format!("recording to {}", l.recording.dir());
+        let dropped = l.recording.dropped();
         match l.recording.finish() {
-            Ok(()) => twin_log!(
+            Ok(None) if dropped > 0 => twin_log!(
                 logger,
-                LogLevel::Info,
-                "gearbox_twin: {} finished",
-                dir.unwrap_or_default()
+                LogLevel::Warn,
+                "gearbox_twin: {dir} finished; {dropped} messages were dropped (the recorder's \
+                 queue was full)"
             ),
+            Ok(None) => twin_log!(logger, LogLevel::Info, "gearbox_twin: {dir} finished"),
+            Ok(Some(failure)) => recording_failed(&logger, &failure),
             Err(e) => {
                 twin_log!(
                     logger,
