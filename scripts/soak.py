@@ -6,9 +6,15 @@ tests/interop/cyclone_peer.py) starts the node with --record and, for DURATION s
 time, publishes operating points at 1 kHz (stamped now; speed and torque varying slowly around
 1620 rpm and 1412 N·m), a new error set every second (planet 1 tangential 0, 25, 50 µm in turn)
 and measured bearing loads at 100 Hz (the node's latest window, planet 1 +5 %). Every second it
-samples the node's RSS (/proc/PID/status VmRSS) and CPU (utime + stime from /proc/PID/stat)
-and the latest `status` (lag, skipped steps, state, real-time factor). At the end it stops the
-node with SIGTERM and prints a summary.
+samples the node's RSS (/proc/PID/status VmRSS) and CPU (utime + stime from /proc/PID/stat),
+the latest `status` (lag, skipped steps, state, real-time factor), and what can explain a
+skip: the machine's CPU steal time (the `steal` column of /proc/stat: the VM's hypervisor
+running something else on our CPUs) and the twin thread's run-queue delay (the 2nd field of
+/proc/PID/task/TID/schedstat: ns it was runnable but waiting for a CPU; the thread is found by
+its name, `twin`, in /proc/PID/task/*/comm), both per second. The recorder's own counts come
+from the latest `<node>: recording` status on /diagnostics. At the end it stops the node with
+SIGTERM and prints a summary, with, for each skip event (consecutive seconds in which the
+skipped-step count grew), the steal and run-queue delay in the seconds around it.
 
 Usage: soak.py DURATION_S NODE_BINARY OUT_DIR
 """
@@ -38,6 +44,8 @@ READER = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.History.Ke
 STATES = {0: "STARTING", 1: "RUNNING", 2: "STALE", 3: "CATCHING_UP", 4: "SKIPPED_AHEAD", 5: "FAULT"}
 TICK = 0.001
 WARMUP_S = 60.0
+TWIN_THREAD = "twin"  # std::thread::Builder::name in src/node/mod.rs
+AROUND_S = (2, 1)  # seconds before and after a skip event shown with it
 
 
 def stamp(ns):
@@ -56,6 +64,55 @@ def cpu_ticks(pid):
     with open(f"/proc/{pid}/stat") as f:
         fields = f.read().rsplit(")", 1)[1].split()
     return int(fields[11]) + int(fields[12])  # utime + stime (fields 14, 15)
+
+
+def steal_ticks():
+    """The machine's steal time since boot, all CPUs [clock ticks] (/proc/stat, `cpu` line)."""
+    with open("/proc/stat") as f:
+        fields = f.readline().split()
+    return int(fields[8]) if len(fields) > 8 else 0  # cpu user nice system idle iowait irq softirq steal
+
+
+def thread_id(pid, name):
+    """The tid of the thread of `pid` named `name` (/proc/PID/task/*/comm), or None."""
+    try:
+        tids = os.listdir(f"/proc/{pid}/task")
+    except OSError:
+        return None
+    for tid in tids:
+        try:
+            with open(f"/proc/{pid}/task/{tid}/comm") as f:
+                if f.read().strip() == name:
+                    return int(tid)
+        except OSError:
+            continue
+    return None
+
+
+def runq_wait_ns(pid, tid):
+    """Time thread `tid` has waited on a run queue since it started [ns] (schedstat field 2),
+    or None."""
+    try:
+        with open(f"/proc/{pid}/task/{tid}/schedstat") as f:
+            return int(f.read().split()[1])
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def skip_events(samples):
+    """Consecutive samples in which the skipped-step count grew: (first index, last index,
+    steps skipped)."""
+    events = []
+    for i in range(1, len(samples)):
+        grew = samples[i][4] - samples[i - 1][4]
+        if grew <= 0:
+            continue
+        if events and events[-1][1] == i - 1:
+            first, _, steps = events[-1]
+            events[-1] = (first, i, steps + grew)
+        else:
+            events.append((i, i, grew))
+    return events
 
 
 def pct(xs, q):
@@ -85,12 +142,13 @@ def main():
     meas_w = DataWriter(dp, Topic(dp, "rt/measured/bearing_loads", T["BearingLoads"]),
                         qos=RELIABLE)
     loads_r = DataReader(dp, Topic(dp, "rt/bearing_loads", T["BearingLoads"]), qos=READER)
+    diag_r = DataReader(dp, Topic(dp, "rt/diagnostics", T["DiagnosticArray"]), qos=READER)
     status_r = DataReader(dp, Topic(dp, "rt/status", T["TwinStatus"]), qos=READER)
     resid_r = DataReader(dp, Topic(dp, "rt/residuals", T["LoadResiduals"]), qos=READER)
     sent = {"operating_point": 0, "manufacturing_errors": 0, "measured": 0}
     got = {"windows": 0, "residuals": 0, "status": 0}
     states = {}
-    latest = {"loads": None, "status": None}
+    latest = {"loads": None, "status": None, "recording": None}
     missed_ticks = 0
 
     def op(now_ns):
@@ -110,6 +168,12 @@ def main():
             states[STATES.get(m.state, m.state)] = states.get(STATES.get(m.state, m.state), 0) + 1
             latest["status"] = m
         got["residuals"] += len(resid_r.take(N=200))
+        for d in diag_r.take(N=200):
+            for st in d.status:
+                if st.name.endswith(": recording"):
+                    latest["recording"] = {kv.key: kv.value for kv in st.values}
+                    latest["recording"]["level"] = int.from_bytes(st.level, "little") \
+                        if isinstance(st.level, bytes) else int(st.level)
 
     # Start-up: feed until the first window (FE tables from the cache, DDS discovery).
     t_start = time.time()
@@ -123,17 +187,20 @@ def main():
     print(f"soak: node running after {time.time() - t_start:.1f} s; soaking {dur:.0f} s",
           flush=True)
     states.clear()
-    samples = []  # (t, rss_kb, cpu %, lag, skipped, state, rtf, steps)
+    samples = []  # (t, rss_kb, cpu %, lag, skipped, state, rtf, steps, load, steal ms, runq ms)
     hz = os.sysconf("SC_CLK_TCK")
     t0 = time.time()
     next_tick = t0
     next_10ms = t0
     next_s = t0 + 1.0
     last_cpu, last_cpu_t = cpu_ticks(proc.pid), t0
+    last_steal = steal_ticks()
+    twin_tid = thread_id(proc.pid, TWIN_THREAD)
+    last_runq = runq_wait_ns(proc.pid, twin_tid) if twin_tid else None
     k_err = 0
     with open(os.path.join(out, "samples.csv"), "w") as csv:
         csv.write("t_s,rss_kb,cpu_percent,lag_s,skipped_steps,state,real_time_factor,steps,"
-                  "load_1min\n")
+                  "load_1min,steal_ms,twin_runq_wait_ms\n")
         while True:
             now = time.time()
             if now - t0 >= dur:
@@ -169,6 +236,20 @@ def main():
                 c, ct = cpu_ticks(proc.pid), time.time()
                 cpu = 100.0 * (c - last_cpu) / hz / (ct - last_cpu_t)
                 last_cpu, last_cpu_t = c, ct
+                # Per second since the last sample: the machine's steal time (all CPUs) and
+                # the twin thread's run-queue wait [ms]; NaN until the thread is found.
+                st_ticks = steal_ticks()
+                steal_ms = 1000.0 * (st_ticks - last_steal) / hz
+                last_steal = st_ticks
+                if twin_tid is None:
+                    twin_tid = thread_id(proc.pid, TWIN_THREAD)
+                    last_runq = runq_wait_ns(proc.pid, twin_tid) if twin_tid else None
+                    runq_ms = float("nan")
+                else:
+                    w = runq_wait_ns(proc.pid, twin_tid)
+                    runq_ms = (w - last_runq) * 1e-6 if w is not None and last_runq is not None \
+                        else float("nan")
+                    last_runq = w
                 st = latest["status"]
                 row = (now - t0, rss_kb(proc.pid), cpu,
                        st.lag if st else float("nan"),
@@ -176,7 +257,8 @@ def main():
                        STATES.get(st.state, st.state) if st else "none",
                        st.real_time_factor if st else float("nan"),
                        st.step_count if st else 0,
-                       float(open("/proc/loadavg").read().split()[0]))
+                       float(open("/proc/loadavg").read().split()[0]),
+                       steal_ms, runq_ms)
                 samples.append(row)
                 csv.write(",".join(str(x) for x in row) + "\n")
                 csv.flush()
@@ -231,6 +313,39 @@ def main():
         f"  skipped steps: {skipped_last} in all, {skipped_last - skipped_first} after warm-up; "
         f"steps {samples[-1][7] if samples else 0}",
         f"  status states seen: {dict(sorted(states.items()))}",
+    ]
+    steal = [s[9] for s in samples]
+    runq = [s[10] for s in samples if s[10] == s[10]]
+    if steal:
+        lines.append(f"  CPU steal (the hypervisor, all {os.cpu_count()} CPUs, ms per s): median "
+                     f"{pct(steal, 0.5):.0f}, p99 {pct(steal, 0.99):.0f}, max {max(steal):.0f}")
+    if runq:
+        lines.append(f"  twin thread's run-queue wait (ms per s): median {pct(runq, 0.5):.2f}, "
+                     f"p99 {pct(runq, 0.99):.2f}, max {max(runq):.2f}")
+    else:
+        lines.append(f"  twin thread's run-queue wait: no samples (no thread named "
+                     f"{TWIN_THREAD!r} found, or no /proc/PID/task/TID/schedstat)")
+    events = skip_events(samples)
+    lines.append(f"  skip events (seconds in which skipped steps grew, consecutive ones joined): "
+                 f"{len(events)}")
+    for first, last, steps in events:
+        lo, hi = max(0, first - AROUND_S[0]), min(len(samples) - 1, last + AROUND_S[1])
+        around = samples[lo:hi + 1]
+        lines.append(
+            f"    {samples[first][0] - 1:.0f}-{samples[last][0]:.0f} s: {steps} steps; "
+            f"in {around[0][0] - 1:.0f}-{around[-1][0]:.0f} s, per second: steal ms "
+            f"[{' '.join(f'{s[9]:.0f}' for s in around)}], twin run-queue wait ms "
+            f"[{' '.join(f'{s[10]:.1f}' for s in around)}], load "
+            f"[{' '.join(f'{s[8]:.1f}' for s in around)}]")
+    rec = latest["recording"]
+    if not record:
+        rec = None
+    lines += [
+        (f"  recorder (last <node>: recording status): {rec.get('messages_written')} messages "
+         f"written, {rec.get('recording_dropped', '?')} dropped (queue full), queue peak "
+         f"{rec.get('recording_queue_peak', '?')} messages, level {rec.get('level')}")
+        if rec else ("  recorder: no <node>: recording status seen on /diagnostics" if record
+                     else "  recorder: off"),
         f"  machine load (1-min load average, {os.cpu_count()} cores): median "
         f"{pct([s[8] for s in samples], 0.5):.1f}, max {max(s[8] for s in samples):.1f}"
         if samples else "  machine load: no samples",
