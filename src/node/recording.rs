@@ -38,9 +38,10 @@ pub const QUEUE_MESSAGES: usize = 4096;
 
 /// Bytes the queue holds (estimated, [`Record::approx_bytes`]), besides its count: a window's
 /// waveform grows with the window (every internal step: 104 bytes per step with 4 planets,
-/// 2.1 MB per second of model time at 5e-5 s), so 4096 windows at a low publish rate would be
-/// gigabytes. 32 MiB is about 15 s of the default waveform, so at the default rates the count
-/// binds first. A message larger than this is still taken into an empty queue.
+/// 1.04 MB per second of model time at the default 1e-4 s), so 4096 windows at a low publish
+/// rate would be gigabytes. 32 MiB is about 30 s of the default waveform, so at the default
+/// rates the count binds first (4096 messages hold about 3 MB). A message larger than this is
+/// still taken into an empty queue.
 pub const QUEUE_BYTES: usize = 32 << 20;
 
 /// One recorded message, owned and stamped (`now`, the node's clock [ns], the bag's log time).
