@@ -17,7 +17,9 @@
 //! acceptance names it (estimated itself, outside its 20 µm tolerance, or listed with that
 //! value as indistinguishable from the estimated planet 2 thickness error, outside its 40 µm
 //! tolerance), the tangential error itself at least once; the WARN reads "planet 2 tangential
-//! position error … exceeds 20.0 µm"; no measured window dropped; SIGTERM exits 0. Then a
+//! position error … exceeds 20.0 µm"; no measured window dropped; SIGTERM exits 0; the node's
+//! `--record` bag, read by rosbags, holds every estimate the peer received, by window end,
+//! with the same errors and values (exact: the same f64 through CDR twice). Then a
 //! tolerance file with a negative band: `<node>: identify` ERROR naming the field and its valid
 //! range while the node keeps publishing.
 //! Runs inside the loopback-only network namespace (scripts/isolated).

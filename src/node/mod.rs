@@ -986,6 +986,10 @@ fn poll_identify(l: &mut TwinLoop<'_>, engine: &Engine, now: i64, failures: &mut
                     if i.publisher.publish(est.message.clone()).is_err() {
                         *failures += 1;
                     }
+                    if l.recording.is_on() {
+                        let record = Record::EstimatedErrors(now, Box::new(est.message.clone()));
+                        recording_notice(&log::Logger::new(l.node), l.recording.send(record));
+                    }
                     i.state.published += 1;
                     i.state.error = None;
                     i.state.message = est.summary();

@@ -54,6 +54,7 @@ pub enum Record {
     Diagnostics(i64, diagnostic_msgs::DiagnosticArray),
     JointState(i64, Box<msgs::sensor_msgs::JointState>),
     LoadSamples(i64, Box<msgs::MeasuredBearingLoads>),
+    EstimatedErrors(i64, Box<msgs::EstimatedErrors>),
     /// A wrench on its topic relative to the namespace (`measured/wrench/<bearing>`).
     Wrench(i64, String, Box<msgs::geometry_msgs::WrenchStamped>),
     /// Everything a finished window publishes.
@@ -121,6 +122,7 @@ impl Sink for TwinRecorder {
             Record::Window(t, w) => self.window(*t, w),
             Record::JointState(t, m) => self.joint_state(*t, m),
             Record::LoadSamples(t, m) => self.load_samples(*t, m),
+            Record::EstimatedErrors(t, m) => self.estimated_errors(*t, m),
             Record::Wrench(t, topic, m) => self.wrench(*t, topic, m),
         }
     }

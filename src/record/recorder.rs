@@ -20,6 +20,7 @@ pub mod topics {
     pub const MEASURED: &str = "measured/bearing_loads";
     pub const JOINT_STATES: &str = crate::twin::input::JOINT_STATES;
     pub const LOAD_SAMPLES: &str = crate::twin::measured::LOAD_SAMPLES_TOPIC;
+    pub const ESTIMATED_ERRORS: &str = "estimated_errors";
     pub const BEARING_LOADS: &str = "bearing_loads";
     pub const CRITICAL_STRESS: &str = "critical_stress";
     pub const WAVEFORM: &str = "bearing_load_waveform";
@@ -65,6 +66,7 @@ pub struct TwinRecorder {
     namespace: String,
     joint_states: Option<Topic<msgs::sensor_msgs::JointState>>,
     load_samples: Option<Topic<msgs::MeasuredBearingLoads>>,
+    estimated_errors: Option<Topic<msgs::EstimatedErrors>>,
     /// Per relative topic name.
     wrenches: Vec<(String, Topic<msgs::geometry_msgs::WrenchStamped>)>,
 }
@@ -74,6 +76,18 @@ impl std::fmt::Debug for TwinRecorder {
         f.debug_struct("TwinRecorder")
             .field("bag", &self.bag)
             .finish_non_exhaustive()
+    }
+}
+
+/// The topic in `slot` (`name`, offered as the node offers it), added to `bag` on first use.
+fn on_first_use<T: msgs::RosMessage>(
+    bag: &mut BagWriter,
+    slot: &mut Option<Topic<T>>,
+    name: &str,
+) -> Result<Topic<T>, BagError> {
+    match slot {
+        Some(t) => Ok(*t),
+        None => Ok(*slot.insert(bag.add_topic(name, &QosProfile::reliable(10))?)),
     }
 }
 
@@ -119,6 +133,7 @@ impl TwinRecorder {
             namespace: namespace.to_string(),
             joint_states: None,
             load_samples: None,
+            estimated_errors: None,
             wrenches: Vec::new(),
             bag,
         })
@@ -161,14 +176,8 @@ impl TwinRecorder {
         now: i64,
         m: &msgs::sensor_msgs::JointState,
     ) -> Result<(), BagError> {
-        let topic = match self.joint_states {
-            Some(t) => t,
-            None => {
-                let name = qualified(&self.namespace, topics::JOINT_STATES);
-                let t = self.bag.add_topic(&name, &QosProfile::reliable(10))?;
-                *self.joint_states.insert(t)
-            }
-        };
+        let name = qualified(&self.namespace, topics::JOINT_STATES);
+        let topic = on_first_use(&mut self.bag, &mut self.joint_states, &name)?;
         self.bag.write(&topic, log_time(now), m)
     }
 
@@ -179,14 +188,20 @@ impl TwinRecorder {
         now: i64,
         m: &msgs::MeasuredBearingLoads,
     ) -> Result<(), BagError> {
-        let topic = match self.load_samples {
-            Some(t) => t,
-            None => {
-                let name = qualified(&self.namespace, topics::LOAD_SAMPLES);
-                let t = self.bag.add_topic(&name, &QosProfile::reliable(10))?;
-                *self.load_samples.insert(t)
-            }
-        };
+        let name = qualified(&self.namespace, topics::LOAD_SAMPLES);
+        let topic = on_first_use(&mut self.bag, &mut self.load_samples, &name)?;
+        self.bag.write(&topic, log_time(now), m)
+    }
+
+    /// The live estimator's estimate published at `now` [ns] (topic `estimated_errors`, added
+    /// on first use: only a node with `identify.enabled` has it).
+    pub fn estimated_errors(
+        &mut self,
+        now: i64,
+        m: &msgs::EstimatedErrors,
+    ) -> Result<(), BagError> {
+        let name = qualified(&self.namespace, topics::ESTIMATED_ERRORS);
+        let topic = on_first_use(&mut self.bag, &mut self.estimated_errors, &name)?;
         self.bag.write(&topic, log_time(now), m)
     }
 

@@ -212,11 +212,12 @@ class Peer:
         return None
 
 
-def start_node(binary, cache, params):
+def start_node(binary, cache, params, extra=()):
     f = tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False)
     f.write(params)
     f.close()
-    proc = subprocess.Popen([binary, "run", "--params-file", f.name, "--cache-dir", cache],
+    proc = subprocess.Popen([binary, "run", "--params-file", f.name, "--cache-dir", cache,
+                             *extra],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     return proc
 

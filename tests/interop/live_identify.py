@@ -23,7 +23,11 @@ tests/node_estimates_errors_live.rs: the twin's real-time tier with planet 2 tan
   - /diagnostics carries the WARN `<node>: identify` worded "planet 2 tangential position
     error ... exceeds 20.0 um";
   - no measured window was dropped (dropped_windows 0);
-  - SIGTERM shuts the node down with exit code 0.
+  - SIGTERM shuts the node down with exit code 0;
+  - the node's recording (`run --record`), read by rosbags (an independent reader, with the
+    types the bag's own schemas declare), holds /estimated_errors as
+    gearbox_twin_msgs/msg/EstimatedErrors: every estimate the peer received, by its window end,
+    with the same estimated errors and values.
 
 Mode `bad-tolerances`: the tolerance file has a negative band; `/diagnostics` says ERROR on
 `<node>: identify`, naming the file, the field (planet_tangential) and its valid range, and the
@@ -137,14 +141,16 @@ def live(peer, data):
     cp.check(len(got) >= 5, f"{len(got)} estimated_errors messages for 7 s of measured data")
     ends = [cp.ns_of(m.window_end) for _, m in got]
     gaps = [(b - a) * 1e-9 for a, b in zip(ends, ends[1:])]
-    cp.check(all(abs(g - 1.0) <= 0.02 for g in gaps), f"estimates 1 s of measured time apart {gaps}")
+    # ±20 ms inclusive: a gap of two 10 ms windows more is 1.02 s, which is 1.0200000000000000178
+    # in binary; 1e-9 s keeps the boundary inside.
+    cp.check(all(abs(g - 1.0) <= 0.02 + 1e-9 for g in gaps), f"estimates 1 s of measured time apart {gaps}")
     walls = [t for t, _ in got]
     mean_wall = (walls[-1] - walls[0]) / (len(walls) - 1)
     cp.check(mean_wall <= 1.2, f"estimates arrive every {mean_wall:.2f} s of wall time (>= 1 Hz)")
     tangential = []
     for _, m in got:
         span = (cp.ns_of(m.window_end) - cp.ns_of(m.window_start)) * 1e-9
-        cp.check(abs(span - 2.0) <= 0.02, f"window of {m.windows} measured windows spans {span:.3f} s")
+        cp.check(abs(span - 2.0) <= 0.02 + 1e-9, f"window of {m.windows} measured windows spans {span:.3f} s")
         est = [e for e in m.errors if e.verdict == 0]
         names = [f"{e.name} {e.value * 1e6:+.2f} +- {e.sigma * 1e6:.2f} um (alternatives "
                  f"{list(zip(e.alternatives, [round(v * 1e6, 2) for v in e.alternative_values]))})"
@@ -177,6 +183,36 @@ def live(peer, data):
     cp.check(warn is not None, f"/diagnostics `{NAME}` WARN")
     cp.check("planet 2 tangential position error" in warn.message
              and "exceeds 20.0 µm" in warn.message, f"worded: {warn.message}")
+    return [m for _, m in got]
+
+
+def same(errors):
+    """What must match between a published and a recorded estimate: each error's name, verdict
+    and value (bit for bit; a value not identifiable is NaN, compared as its repr)."""
+    return [(e.name, int(e.verdict), repr(float(e.value))) for e in errors]
+
+
+def recorded_estimates(bag, got):
+    """The node's bag holds every estimate the peer received (rosbags reads it)."""
+    from pathlib import Path
+    from rosbags.highlevel import AnyReader
+    with AnyReader([Path(bag)]) as reader:
+        conns = [c for c in reader.connections if c.topic == "/estimated_errors"]
+        cp.check(len(conns) == 1 and conns[0].msgtype == "gearbox_twin_msgs/msg/EstimatedErrors",
+                 f"the bag has /estimated_errors as gearbox_twin_msgs/msg/EstimatedErrors "
+                 f"({[(c.topic, c.msgtype) for c in reader.connections]})")
+        recorded = {}
+        for conn, _, raw in reader.messages(connections=conns):
+            m = reader.deserialize(raw, conn.msgtype)
+            end = m.window_end.sec * 1_000_000_000 + m.window_end.nanosec
+            recorded[end] = same(m.errors)
+    for m in got:
+        end = cp.ns_of(m.window_end)
+        cp.check(end in recorded, f"the estimate of the window ending at {end} ns is recorded")
+        cp.check(recorded[end] == same(m.errors),
+                 f"the recorded estimate ending at {end} ns is the one published: "
+                 f"{recorded[end]} against {same(m.errors)}")
+    print(f"  ok: the bag holds all {len(got)} estimates published ({len(recorded)} recorded)")
 
 
 def bad_tolerances(peer):
@@ -211,9 +247,18 @@ def main():
     tol.close()
     params = ("/**:\n  ros__parameters:\n    input_timeout: 1.0\n    identify:\n"
               f"      enabled: true\n      tolerances: {tol.name}\n")
-    proc = cp.start_node(binary, cache, params)
+    bag = os.path.join(tempfile.mkdtemp(), "bag")
+    proc = cp.start_node(binary, cache, params, ["--record", bag])
     peer = cp.Peer()
-    sys.exit(cp.run_scenario(proc, lambda: live(peer, data), 30))
+    got = []
+    code = cp.run_scenario(proc, lambda: got.extend(live(peer, data)), 30)
+    if code == 0:
+        try:
+            recorded_estimates(bag, got)
+        except cp.Failure as f:
+            print(f"FAILED: {f}", flush=True)
+            code = 1
+    sys.exit(code)
 
 
 if __name__ == "__main__":
