@@ -121,7 +121,7 @@ pub const PARAMS_EXAMPLE: &str =
 /**:
   ros__parameters:
     publish_rate: 100.0
-    max_lag: 0.1
+    max_lag: 0.5
     input_timeout: 0.5
 ";
 

@@ -19,8 +19,13 @@ pub struct TwinSettings {
     pub publish_rate: f64,
     /// An operating point older than this makes the twin STALE [s], in [0.01, 60] (default 0.5).
     pub input_timeout: f64,
-    /// Catch-up bound [s], in [0, 10] (default 0.1): behind the clock by more than this at a
-    /// window boundary, the model skips ahead to the clock instead of catching up.
+    /// Catch-up bound [s], in [0, 10] (default 0.5): behind the clock by more than this at a
+    /// window boundary, the model skips ahead to the clock instead of catching up. Half a
+    /// second absorbs the stalls a shared VM gives a thread (the soaks: 0.10–0.14 s at once
+    /// when the hypervisor steals the twin's CPU, 0.13 s of disk writeback), which a model at
+    /// 3× real time makes up in half that time with nothing skipped; only an overload that
+    /// lasts skips ahead. The price: in such a stall, windows arrive up to that much late,
+    /// flagged CATCHING_UP.
     pub max_lag: f64,
     /// Hold or interpolate the operating point between messages (default hold).
     pub input_mode: InputMode,
@@ -38,7 +43,7 @@ impl Default for TwinSettings {
         TwinSettings {
             publish_rate: 100.0,
             input_timeout: 0.5,
-            max_lag: 0.1,
+            max_lag: 0.5,
             input_mode: InputMode::Hold,
             settle_time: 0.03,
             limits: InputLimits::default(),

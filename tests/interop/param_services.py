@@ -15,7 +15,7 @@ publish_rate: 50), so run it under scripts/isolated. Modes:
            as `rmw_take_response` filters replies on `srcfilter == wrap.header.guid`. Checks:
            get publish_rate gives the params file's 50.0 (DOUBLE); set publish_rate 200.0 is
            successful and a get then gives 200.0; set max_lag -1.0 is refused with a reason
-           naming max_lag and its range, and max_lag stays 0.1.
+           naming max_lag and its range, and max_lag stays at its default, 0.5.
   fastdds: rclpy with rmw_fastrtps_cpp (PyPI `ros-jazzy-rclpy[fastrtps]`, in .venv-rclpy): a real
            ROS 2 client on Fast DDS, which carries the sample identity in inline QoS (related
            sample identity) and expects it on the reply. The same checks, through rclpy's
@@ -91,7 +91,7 @@ def scenario(get, set_double):
     check(not ok and "max_lag" in reason and "valid range" in reason,
           f"set max_lag -1.0 is refused naming the parameter and its range ({reason!r})")
     t, v = get("max_lag")
-    check(v == 0.1, f"max_lag stays 0.1 ({v})")
+    check(v == 0.5, f"max_lag stays 0.5 ({v})")
 
 
 # ---------------------------------------------------------------------------------------------
