@@ -101,6 +101,15 @@ fn every_type_round_trips_through_our_reader_mcap_ros2_and_rosbags() {
     assert_eq!(written.message_count, total);
     assert!(dir.join("roundtrip_0.mcap").is_file());
     assert!(dir.join("metadata.yaml").is_file());
+    // rosbag2's `ros_distro` names the distribution whose format and type hashes the bag
+    // follows (Jazzy: format 9, RIHS01), as `ros2 bag record` writes it.
+    let meta: serde_yaml_ng::Value =
+        serde_yaml_ng::from_str(&std::fs::read_to_string(dir.join("metadata.yaml")).unwrap())
+            .unwrap();
+    assert_eq!(
+        meta["rosbag2_bagfile_information"]["ros_distro"].as_str(),
+        Some("jazzy")
+    );
 
     // Ours.
     let reader = BagReader::open(&dir).expect("opens");

@@ -8,6 +8,11 @@ use std::path::Path;
 /// The format version written; readers accept 1 to 9.
 pub const VERSION: u32 = 9;
 
+/// The ROS 2 distribution whose conventions the bags follow (`ros_distro`): Jazzy's bag format
+/// and type hashes (RIHS01 in the channel metadata), the rosidl the message tests check
+/// against.
+pub const ROS_DISTRO: &str = "jazzy";
+
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Nanoseconds {
     pub nanoseconds: u64,
@@ -98,7 +103,7 @@ impl BagMetadata {
             relative_file_paths: files.iter().map(|f| f.path.clone()).collect(),
             files,
             custom_data,
-            ros_distro: String::new(),
+            ros_distro: ROS_DISTRO.to_string(),
         }
     }
 
