@@ -115,6 +115,16 @@ def same(a, b, tol=1e-9):
     return a == b
 
 
+def differing(a, b, stamps):
+    """(stamp, first four differences) of the messages of `a` and `b` (by stamp) that differ."""
+    bad = []
+    for t in stamps:
+        d = differences(a[t], b[t])
+        if d:
+            bad.append((t, d[:4]))
+    return bad
+
+
 def differences(a, b, at=""):
     """Field paths where a and b differ (dataclasses, lists, numbers)."""
     if hasattr(a, "__dataclass_fields__"):
@@ -234,11 +244,7 @@ def standard_inputs(binary, cache):
               f"both nodes start their windows at the first operating point's stamp "
               f"({p.first} ns)")
         check(len(both) >= 100, f"{len(both)} windows of both nodes with the same stamps")
-        bad = []
-        for s in both:
-            d = differences(wo[s], wj[s])
-            if d:
-                bad.append((s, d[:4]))
+        bad = differing(wo, wj, both)
         check(not bad, f"JointState-driven windows equal the OperatingPoint-driven ones within "
                        f"1e-9 (all fields, {len(both)} windows; first differences: {bad[:2]})")
         check(all(wj[s].window.flags & 2 == 0 for s in both), "no window skipped ahead")
@@ -251,11 +257,7 @@ def standard_inputs(binary, cache):
         check(len(rboth) >= 50 and len(rj) >= len(ro) - 5,
               f"{len(rboth)} residuals of both ({len(ro)} from measured/bearing_loads, "
               f"{len(rj)} from WrenchStamped and MeasuredBearingLoads)")
-        bad = []
-        for s in rboth:
-            d = differences(ro[s], rj[s])
-            if d:
-                bad.append((s, d[:4]))
+        bad = differing(ro, rj, rboth)
         check(not bad, f"residuals from WrenchStamped / MeasuredBearingLoads equal those from "
                        f"the equivalent measured/bearing_loads within 1e-9 ({len(rboth)}; "
                        f"first differences: {bad[:2]})")
