@@ -457,6 +457,10 @@ struct SimulateArgs {
     /// Do not write DIR/bag (the inputs and the 100 Hz window outputs as a rosbag2 MCAP bag).
     #[arg(long)]
     no_bag: bool,
+    /// ROS time of model time 0 in DIR/bag: a UTC time as RFC 3339 (2026-12-18T00:00:00Z) or
+    /// seconds since the Unix epoch; default 0 (the bag starts in 1970).
+    #[arg(long, value_name = "TIME")]
+    start_time: Option<String>,
 }
 
 #[derive(Subcommand)]
@@ -732,11 +736,17 @@ fn simulate(args: SimulateArgs) -> Result<(), Failure> {
         .map_err(|e| Failure(format!("error: {e}")))?;
     eprintln!("FE tables: {source:?}");
     let progress = progress_bar();
+    let start_time_ns = match &args.start_time {
+        Some(t) => gearbox_twin::simulate::parse_start_time(t)
+            .map_err(|e| Failure(format!("error: {e}")))?,
+        None => 0,
+    };
     let options = gearbox_twin::simulate::SimulateOptions {
         settle,
         duration,
         profile,
         bag: !args.no_bag,
+        start_time_ns,
     };
     let summary = gearbox_twin::simulate::run(&cfg, &tables, &errors, options, &args.out, progress)
         .map_err(|e| Failure(format!("error: {e}")))?;

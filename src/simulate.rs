@@ -21,10 +21,13 @@ pub struct SimulateOptions {
     pub profile: Option<OperatingProfile>,
     /// Also write `bag/`: the inputs and the twin's window outputs as a rosbag2 MCAP bag.
     pub bag: bool,
+    /// ROS time of model time 0 in the bag [ns since the Unix epoch] (0: the bag starts in
+    /// 1970; `simulate --start-time`).
+    pub start_time_ns: i64,
 }
 
 /// `simulate`'s bag (`DIR/bag`): what the node would have received and published, on a time
-/// line that starts at ROS time 0 = model time 0. The operating point goes in at every step
+/// line on which model time 0 is ROS time `start` ([`SimulateOptions::start_time_ns`]). The operating point goes in at every step
 /// (stamped at the step's end, where the model takes it, plus one at 0), the error set at 0,
 /// and the steps are aggregated into the node's 100 Hz windows; so `replay DIR/bag` computes
 /// the same windows (tests/replay_reproduces_simulate_and_is_deterministic.rs).
@@ -36,6 +39,8 @@ struct SimulateBag {
     dt: f64,
     settle_ns: i64,
     first_step: u64,
+    /// ROS time of model time 0 [ns].
+    start: i64,
 }
 
 impl SimulateBag {
@@ -45,6 +50,7 @@ impl SimulateBag {
         errors: &ManufacturingErrors,
         first: &StepInput,
         settle: f64,
+        start: i64,
     ) -> Result<Self, SimulateError> {
         use crate::record::recorder::{RecordSet, TwinRecorder};
         let bag_err = |e: crate::bag::BagError| SimulateError::Io(e.to_string());
@@ -60,7 +66,8 @@ impl SimulateBag {
         .map_err(bag_err)?;
         let mut errors_msg = crate::twin::input::errors_to_msg(errors);
         errors_msg.header.frame_id = FRAME_ID.into();
-        recorder.errors(0, &errors_msg).map_err(bag_err)?;
+        errors_msg.header.stamp = crate::msgs::builtin_interfaces::Time::from_nanos(start);
+        recorder.errors(start, &errors_msg).map_err(bag_err)?;
         let dt = model.time_step();
         // The node's default windows.
         let rate = crate::twin::params::TwinSettings::default().publish_rate;
@@ -76,12 +83,15 @@ impl SimulateBag {
             dt,
             settle_ns: (settle * 1e9).round() as i64,
             first_step: 0,
+            start,
         };
         bag.operating_point(0, first)?;
         Ok(bag)
     }
 
+    /// The operating point at model time `stamp` [ns].
     fn operating_point(&mut self, stamp: i64, input: &StepInput) -> Result<(), SimulateError> {
+        let stamp = self.start + stamp;
         let op = crate::msgs::OperatingPoint {
             header: crate::msgs::std_msgs::Header {
                 stamp: crate::msgs::builtin_interfaces::Time::from_nanos(stamp),
@@ -108,7 +118,7 @@ impl SimulateBag {
             let start = self.first_step as i64 * self.dt_ns;
             let end = (k as i64 + 1) * self.dt_ns;
             let meta = crate::twin::window::WindowMeta {
-                stamp: start,
+                stamp: self.start + start,
                 first_step: self.first_step,
                 step_size: self.dt,
                 duration: (end - start) as f64 * 1e-9,
@@ -127,7 +137,7 @@ impl SimulateBag {
                 measured: Vec::new(),
             };
             self.recorder
-                .window(end, &w)
+                .window(self.start + end, &w)
                 .map_err(|e| SimulateError::Io(e.to_string()))?;
             self.window.clear();
         }
@@ -472,6 +482,7 @@ pub fn run(
                 errors,
                 &first,
                 options.settle,
+                options.start_time_ns,
             )?)
         }
         false => None,
@@ -939,5 +950,131 @@ mod tests {
         let got = whirl_amplitude(&v, dt, f);
         assert!((got - a).abs() < 1e-9, "{got}");
         assert_eq!(whirl_amplitude(&[], dt, f), 0.0);
+    }
+}
+
+/// `simulate --start-time`: a UTC time as RFC 3339 with `Z` (`2026-12-18T00:00:00Z`,
+/// fractional seconds to the ns allowed) or seconds since the Unix epoch (`1797552000.5`), as
+/// ns since the epoch, from 1970 to 2262 (what a ROS stamp of signed 64-bit ns holds).
+pub fn parse_start_time(text: &str) -> Result<i64, String> {
+    let range = "valid: a UTC time as RFC 3339 (e.g. 2026-12-18T00:00:00Z) or seconds since \
+                 the Unix epoch, from 1970-01-01T00:00:00Z to 2262-04-11T23:47:16Z";
+    let bad = || format!("--start-time `{text}`: {range}");
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    // Whole seconds and the digits of the fraction, in integers: f64 would round the ns.
+    let (whole, frac) = if let Some(t) = text.strip_suffix('Z') {
+        let (date, time) = t.split_once('T').ok_or_else(bad)?;
+        let num = |s: &str, n: usize| -> Result<i64, String> {
+            if s.len() != n || !digits(s) {
+                return Err(bad());
+            }
+            s.parse::<i64>().map_err(|_| bad())
+        };
+        let d: Vec<&str> = date.split('-').collect();
+        let [y, mo, da] = d[..] else {
+            return Err(bad());
+        };
+        let (y, mo, da) = (num(y, 4)?, num(mo, 2)?, num(da, 2)?);
+        let (hms, frac) = time.split_once('.').unwrap_or((time, ""));
+        let h: Vec<&str> = hms.split(':').collect();
+        let [hh, mi, ss] = h[..] else {
+            return Err(bad());
+        };
+        let (hh, mi, ss) = (num(hh, 2)?, num(mi, 2)?, num(ss, 2)?);
+        let leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
+        let days_in = [
+            31,
+            if leap { 29 } else { 28 },
+            31,
+            30,
+            31,
+            30,
+            31,
+            31,
+            30,
+            31,
+            30,
+            31,
+        ];
+        if !(1..=12).contains(&mo)
+            || da < 1
+            || da > days_in[(mo - 1) as usize]
+            || hh > 23
+            || mi > 59
+            || ss > 59
+        {
+            return Err(bad());
+        }
+        // Days from 1970-01-01 of the proleptic Gregorian date (H. Hinnant's days_from_civil).
+        let (yy, mm) = if mo <= 2 {
+            (y - 1, mo + 9)
+        } else {
+            (y, mo - 3)
+        };
+        let era = yy.div_euclid(400);
+        let yoe = yy - era * 400;
+        let doy = (153 * mm + 2) / 5 + da - 1;
+        let doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+        let days = era * 146_097 + doe - 719_468;
+        (days * 86_400 + hh * 3600 + mi * 60 + ss, frac)
+    } else {
+        let (whole, frac) = text.split_once('.').unwrap_or((text, ""));
+        if !digits(whole) {
+            return Err(bad());
+        }
+        (whole.parse::<i64>().map_err(|_| bad())?, frac)
+    };
+    if !(frac.is_empty() || digits(frac)) || frac.len() > 9 {
+        return Err(bad());
+    }
+    let frac_ns = format!("{frac:0<9}").parse::<i64>().map_err(|_| bad())?;
+    whole
+        .checked_mul(1_000_000_000)
+        .and_then(|ns| ns.checked_add(frac_ns))
+        .filter(|&ns| ns >= 0)
+        .ok_or_else(bad)
+}
+
+#[cfg(test)]
+mod start_time_tests {
+    use super::parse_start_time;
+
+    /// Reference: `date -u -d 2026-12-18T00:00:00Z +%s` = 1797552000 (GNU date), and the
+    /// epoch itself; a leap day, fractional seconds, and what is refused.
+    #[test]
+    fn parses_rfc3339_utc_and_epoch_seconds() {
+        assert_eq!(parse_start_time("1970-01-01T00:00:00Z"), Ok(0));
+        assert_eq!(
+            parse_start_time("2026-12-18T00:00:00Z"),
+            Ok(1_797_552_000_000_000_000)
+        );
+        assert_eq!(
+            parse_start_time("1797552000"),
+            Ok(1_797_552_000_000_000_000)
+        );
+        // 2024-02-29T12:30:15.25Z: `date -u -d 2024-02-29T12:30:15Z +%s` = 1709209815.
+        assert_eq!(
+            parse_start_time("2024-02-29T12:30:15.25Z"),
+            Ok(1_709_209_815_250_000_000)
+        );
+        for bad in [
+            "2025-02-29T00:00:00Z",
+            "2026-12-18T00:00:00",
+            "2026-12-18 00:00:00Z",
+            "2026-13-01T00:00:00Z",
+            "2026-12-18T24:00:00Z",
+            "-1",
+            "1e300",
+            "9223372037",
+            "1.0000000001",
+            "NaN",
+            "yesterday",
+        ] {
+            let e = parse_start_time(bad).unwrap_err();
+            assert!(
+                e.contains("--start-time") && e.contains("RFC 3339"),
+                "{bad}: {e}"
+            );
+        }
     }
 }

@@ -42,6 +42,7 @@ fn two_errors_are_separated_from_the_planet_loads_of_three_planets() {
             duration: 2.0,
             profile: None,
             bag: true,
+            start_time_ns: 0,
         },
         &sim,
         |_| {},

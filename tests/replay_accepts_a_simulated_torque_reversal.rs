@@ -39,6 +39,7 @@ fn a_torque_reversal_is_simulated_and_replayed_without_rejection() {
             duration: 0.06,
             profile: Some(profile),
             bag: true,
+            start_time_ns: 0,
         },
         &sim_out,
         |_| {},

@@ -10,6 +10,9 @@
 //!   flags its own settling time, the engine its `settle_time`).
 //! - determinism: the two replays' MCAP files and metadata.yaml are byte-identical.
 //! - independent readers: Python mcap + mcap-ros2-support and rosbags, exact (bag_common).
+//! - the bag starts at a real time (`simulate --start-time`, here 2026-12-18T00:00:00Z): the
+//!   first operating point is stamped and logged then, and replay computes the same windows
+//!   at the same stamps.
 
 mod bag_common;
 mod common;
@@ -22,6 +25,9 @@ use gearbox_twin::record::replay;
 use gearbox_twin::simulate::{self, SimulateOptions};
 use gearbox_twin::twin::params::ParamSet;
 use std::path::Path;
+
+/// 2026-12-18T00:00:00Z [ns since the Unix epoch] (`date -u -d 2026-12-18 +%s`: 1797552000).
+const START: i64 = 1_797_552_000_000_000_000;
 
 fn mcap_bytes(dir: &Path) -> Vec<u8> {
     let name = dir.file_name().unwrap().to_string_lossy().to_string();
@@ -50,6 +56,7 @@ fn replay_of_a_simulate_bag_gives_the_same_windows_byte_identically_each_time() 
             duration: 0.04,
             profile: None,
             bag: true,
+            start_time_ns: START,
         },
         &sim_out,
         |_| {},
@@ -63,6 +70,12 @@ fn replay_of_a_simulate_bag_gives_the_same_windows_byte_identically_each_time() 
         .unwrap();
     // 0.05 s at the presets' 1e-4 s.
     assert_eq!(ops.len(), 501, "one per step plus one at 0");
+    assert_eq!(ops[0].0 as i64, START, "logged at the start time");
+    assert_eq!(
+        ops[0].1.header.stamp.to_nanos(),
+        START,
+        "stamped at the start time"
+    );
     let sim_loads = sim.decode_topic::<BearingLoads>("/bearing_loads").unwrap();
     assert_eq!(sim_loads.len(), 5, "5 windows of 10 ms");
 

@@ -4,7 +4,7 @@ rosbag2_bagfile_information:
   duration:
     nanoseconds: 400000000
   starting_time:
-    nanoseconds_since_epoch: 0
+    nanoseconds_since_epoch: 1797552000000000000
   message_count: 441
   topics_with_message_count:
   - topic_metadata:
@@ -58,14 +58,14 @@ rosbag2_bagfile_information:
   files:
   - path: oh58_4p_planet1_tangential_50um_measured_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 0
+      nanoseconds_since_epoch: 1797552000000000000
     duration:
       nanoseconds: 400000000
     message_count: 441
   custom_data:
     gearbox_twin.errors: 'planet_tangential: [50 um]'
-    gearbox_twin.made_by: 'scripts/make-bags: simulate --config oh58-4planet with time_step 2.5e-5 s --tier reference --settle 0.05 --duration 0.35 --errors ''planet_tangential: [50 um]''; measure --seed 2'
+    gearbox_twin.made_by: 'scripts/make-bags: simulate --config oh58-4planet with time_step 2.5e-5 s --tier reference --settle 0.05 --duration 0.35 --start-time 2026-12-18T00:00:00Z --errors ''planet_tangential: [50 um]''; measure --seed 2'
     gearbox_twin.sensor: 'synthetic: first-order 500 Hz low-pass, white noise σ = 0.01 × mean planet load (185.5 N), seed 2'
     gearbox_twin.tier: reference
     gearbox_twin.time_step: 2.5e-5 s
-  ros_distro: ''
+  ros_distro: jazzy

@@ -233,6 +233,7 @@ pub fn simulate_sweep_case(cfg: &GearboxConfig, errors: &str) -> gearbox_twin::s
         duration: set.kinematics.carrier_period,
         profile: None,
         bag: false,
+        start_time_ns: 0,
     };
     gearbox_twin::simulate::run(cfg, &tables, &errors, options, out.path(), |_| {}).unwrap()
 }
