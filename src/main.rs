@@ -309,6 +309,14 @@ struct RunArgs {
     /// (as `ros2 bag record -b`): 0 = no limit, else in [1048576, 1099511627776].
     #[arg(long, value_name = "BYTES", default_value_t = 0, value_parser = bag_size)]
     max_bag_size: u64,
+    /// Serve the published topics (bearing_loads, critical_stress, bearing_load_waveform,
+    /// residuals, status, /diagnostics, estimated_errors) to Foxglove over the Foxglove
+    /// WebSocket protocol on IP:PORT (default 127.0.0.1:8765, loopback), as CDR with their
+    /// ros2msg schemas: a live view without any ROS install (docs/ros.md, "Foxglove"). Port 0:
+    /// the OS picks one (printed at start).
+    #[arg(long, value_name = "ADDR", num_args = 0..=1,
+          default_missing_value = gearbox_twin::node::live_view::DEFAULT_ADDR)]
+    foxglove: Option<String>,
     /// The ROS arguments: every `--ros-args ... [--]` set of the command line (split out before
     /// clap parses the rest; gearbox_twin::node::args).
     #[arg(skip)]
@@ -389,6 +397,13 @@ fn run_node(args: RunArgs) -> Result<(), Failure> {
     }
     let ros_args = gearbox_twin::node::args::parse(&args.ros_args)
         .map_err(|e| Failure(format!("error: --ros-args: {e}")))?;
+    let foxglove = match &args.foxglove {
+        Some(text) => Some(
+            gearbox_twin::node::live_view::parse_addr(text)
+                .map_err(|e| Failure(format!("error: {e}")))?,
+        ),
+        None => None,
+    };
     let cfg = load(&args.config)?;
     let stop = gearbox_twin::node::signal::install();
     let namespace = if args.namespace.is_empty() {
@@ -425,6 +440,7 @@ fn run_node(args: RunArgs) -> Result<(), Failure> {
             max_file_bytes: args.max_bag_size,
             ..Default::default()
         },
+        foxglove,
     };
     gearbox_twin::node::run(opts, stop).map_err(|e| Failure(format!("error: {e}")))
 }

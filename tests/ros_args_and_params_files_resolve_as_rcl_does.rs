@@ -337,6 +337,7 @@ fn command_lines_and_params_files_resolve_as_rcl_resolves_them() {
             cache_dir: dir.clone(),
             record: None,
             record_options: Default::default(),
+            foxglove: None,
         };
         let sim = apply_params(&mut params, &opts).unwrap_or_else(|e| panic!("{what}: {e}"));
         let overrides = rcl["params"].as_object().unwrap();

@@ -17,6 +17,8 @@
 //!   at 1 Hz and at once when an input is rejected, at most once a second beyond that:
 //!   [`diagnostics::RejectionLimiter`]); each input topic is taken at most
 //!   [`input::MAX_TAKES_PER_POLL`] samples between two polls of the model;
+//! - with `--foxglove ADDR`, the same outputs over the Foxglove WebSocket protocol
+//!   ([`live_view`]; never waited on by the twin thread);
 //! - `/rosout` logging, `/parameter_events`, the six parameter services ([`params`]: with our
 //!   descriptions, read-only flags and ranges), `/clock` (rosgraph_msgs/Clock, best-effort) under
 //!   `use_sim_time`, read by [`clock`] (ros2-client's own reader has the wrong type).
@@ -30,6 +32,7 @@ pub mod clock;
 pub mod diagnostics;
 pub mod discovery;
 pub mod input;
+pub mod live_view;
 pub mod log;
 pub mod params;
 pub mod play;
@@ -109,6 +112,9 @@ pub struct RunOptions {
     pub record: Option<PathBuf>,
     /// How the recording's chunks are cut and its files split.
     pub record_options: crate::bag::BagOptions,
+    /// Serve the published topics to Foxglove on this address (`run --foxglove ADDR`;
+    /// [`live_view`]).
+    pub foxglove: Option<std::net::SocketAddr>,
 }
 
 /// Why the node could not start.
@@ -132,6 +138,9 @@ pub enum NodeError {
     Geometry(String),
     #[error("--record: {0}")]
     Record(String),
+    /// `--foxglove`: the server could not start (the message names the address).
+    #[error("{0}")]
+    Foxglove(String),
 }
 
 fn dds<E: std::fmt::Debug>(e: E) -> NodeError {
@@ -528,6 +537,22 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         ),
         None => recording::Recording::off(),
     };
+    // Also before DDS starts: an address in use fails the command at once.
+    let foxglove = match opts.foxglove {
+        Some(addr) => {
+            let fqn = crate::twin::params::fully_qualified(&opts.namespace, &opts.node_name);
+            let view = live_view::LiveView::start(addr, &names, params.identify.enabled, &fqn)?;
+            if !addr.ip().is_loopback() {
+                eprintln!(
+                    "warning: --foxglove {addr}: not a loopback address; the live view has no \
+                     authentication and anyone who reaches {} sees the twin's topics",
+                    view.url()
+                );
+            }
+            Some(view)
+        }
+        None => None,
+    };
 
     let shared = Arc::new(Mutex::new(params.clone()));
     let (change_tx, change_rx) = mpsc::channel::<ParamChange>();
@@ -679,6 +704,15 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
     );
     twin_log!(log, LogLevel::Info, "{started}");
     eprintln!("{started}");
+    if let Some(v) = &foxglove {
+        let text = format!(
+            "gearbox_twin: Foxglove live view on {} (Foxglove WebSocket protocol, subprotocol \
+             foxglove.sdk.v1; open it in Foxglove: Open connection -> Foxglove WebSocket)",
+            v.url()
+        );
+        twin_log!(log, LogLevel::Info, "{text}");
+        eprintln!("{text}");
+    }
     let nominal_speed = opts.config.operating_point.input_speed.si();
     let scheme = opts.config.solver.scheme;
     let needed = crate::twin::steps_needed(scheme);
@@ -746,6 +780,7 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
                     last_residual: None,
                     demo: opts.demo,
                     recording,
+                    foxglove,
                     stop,
                 })
             });
@@ -849,6 +884,8 @@ struct TwinLoop<'a> {
     last_residual: Option<msgs::LoadResiduals>,
     demo: bool,
     recording: recording::Recording,
+    /// `--foxglove`: the live view, offered every published message.
+    foxglove: Option<live_view::LiveView>,
     stop: &'a AtomicBool,
 }
 
@@ -865,6 +902,21 @@ fn publish<T: serde::Serialize>(p: &Publisher<T>, m: T, failures: &mut u64) {
     if p.publish(m).is_err() {
         *failures += 1;
     }
+}
+
+/// Publishes `m` with the output publisher that `which` picks, after offering it to the
+/// Foxglove live view (if any; that never waits), both at ROS time `now`.
+fn emit<T: RosMessage>(
+    l: &mut TwinLoop<'_>,
+    which: fn(&Outputs) -> &Publisher<T>,
+    m: T,
+    now: i64,
+    failures: &mut u64,
+) {
+    if let Some(v) = &mut l.foxglove {
+        v.offer(now, &m);
+    }
+    publish(which(&l.outputs), m, failures);
 }
 
 /// Publishes `/diagnostics` for `status` (with the recording's state, the QoS check and the
@@ -916,11 +968,14 @@ fn publish_diagnostics_with(
         d.status
             .push(diagnostics::identify_status(name, hw, &i.state));
     }
+    if let Some(v) = &mut l.foxglove {
+        d.status.push(v.status(name, hw));
+    }
     let logger = log::Logger::new(l.node);
     if let Some(e) = l.recording.write(|r| r.diagnostics(now, &d)) {
         recording_failed(&logger, &e);
     }
-    publish(&l.outputs.diagnostics, d, failures);
+    emit(l, |o| &o.diagnostics, d, now, failures);
 }
 
 /// Keeps `r` as the latest residual; when its alarm state changes, `/diagnostics` says so at
@@ -975,6 +1030,9 @@ fn poll_identify(l: &mut TwinLoop<'_>, engine: &Engine, now: i64, failures: &mut
                 LiveReport::Estimate(mut est) => {
                     est.message.dropped_windows = e.dropped_windows();
                     let was = i.state.breached();
+                    if let Some(v) = &mut l.foxglove {
+                        v.offer(now, &est.message);
+                    }
                     if i.publisher.publish(est.message.clone()).is_err() {
                         *failures += 1;
                     }
@@ -1044,7 +1102,7 @@ fn assembled_windows(
         if let Some(r) = r {
             record(l, |rec| rec.residual(now, &r));
             residual_breach(l, engine, &r, now, failures);
-            publish(&l.outputs.residuals, r, failures);
+            emit(l, |o| &o.residuals, r, now, failures);
         }
     }
 }
@@ -1253,7 +1311,7 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                             Ok(Some(r)) => {
                                 record(&mut l, |rec| rec.residual(now, &r));
                                 residual_breach(&mut l, &engine, &r, now, &mut failures);
-                                publish(&l.outputs.residuals, r, &mut failures);
+                                emit(&mut l, |o| &o.residuals, r, now, &mut failures);
                             }
                             Ok(None) => {}
                             Err(_) => report(&mut l, &mut limiter, &engine, now, &mut failures),
@@ -1361,21 +1419,26 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
                     }
                 }
                 let m = &w.messages;
-                publish(
-                    &l.outputs.bearing_loads,
+                let f = &mut failures;
+                emit(
+                    &mut l,
+                    |o| &o.bearing_loads,
                     m.bearing_loads.clone(),
-                    &mut failures,
+                    now,
+                    f,
                 );
-                publish(
-                    &l.outputs.critical_stress,
+                emit(
+                    &mut l,
+                    |o| &o.critical_stress,
                     m.critical_stress.clone(),
-                    &mut failures,
+                    now,
+                    f,
                 );
-                publish(&l.outputs.waveform, m.waveform.clone(), &mut failures);
-                publish(&l.outputs.status, w.status.clone(), &mut failures);
+                emit(&mut l, |o| &o.waveform, m.waveform.clone(), now, f);
+                emit(&mut l, |o| &o.status, w.status.clone(), now, f);
                 for r in &w.residuals {
-                    residual_breach(&mut l, &engine, r, now, &mut failures);
-                    publish(&l.outputs.residuals, r.clone(), &mut failures);
+                    residual_breach(&mut l, &engine, r, now, f);
+                    emit(&mut l, |o| &o.residuals, r.clone(), now, f);
                 }
                 last_status = Some(w.status.clone());
                 last_window = Some(w);
@@ -1458,6 +1521,9 @@ fn twin_loop(mut l: TwinLoop<'_>) -> Result<(), NodeError> {
     }
     if l.demo && interactive {
         eprintln!();
+    }
+    if let Some(mut v) = l.foxglove.take() {
+        v.shutdown();
     }
     if l.recording.is_on() {
         let dir = l
