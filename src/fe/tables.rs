@@ -174,7 +174,6 @@ pub struct TablePoint {
     stencil: (usize, [f64; 4]),
 }
 
-
 impl GearTables {
     /// Mass of the gear body [kg] for density `rho` [kg/m³] over the face width.
     pub fn mass(&self, rho: f64) -> f64 {
