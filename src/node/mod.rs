@@ -25,7 +25,9 @@
 //!
 //! Threads: ros2-client's spinner (discovery, `/clock`), the parameter services, and the twin
 //! thread, which owns the [`Engine`] (the real model), polls the inputs between windows, paces
-//! against the clock and publishes. The main thread waits for SIGINT / SIGTERM.
+//! against the clock and publishes. With `--foxglove`, a forwarding thread and the Foxglove
+//! SDK's tokio runtime serve the live view ([`live_view`]), fed by the twin thread without
+//! waiting and stopped with it. The main thread waits for SIGINT / SIGTERM.
 
 pub mod args;
 pub mod clock;
