@@ -845,7 +845,7 @@ pub(crate) fn scan_file(path: &Path, skip_corrupt: bool) -> Result<Scan, BagErro
     })
 }
 
-/// The largest uncompressed chunk accepted [bytes]: ours are 256 KiB (`BagOptions`), rosbag2's
+/// The largest uncompressed chunk accepted [bytes]: ours are 768 KiB (`BagOptions`), rosbag2's
 /// and the mcap writers' defaults are below 1 MiB; a larger declared size is damage.
 pub const MAX_CHUNK_BYTES: u64 = 256 << 20;
 

@@ -35,7 +35,10 @@ pub const PROFILE: &str = "ros2";
 /// that readers (which hold a file's messages in memory) can open.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BagOptions {
-    /// Uncompressed bytes per chunk (default 256 KiB).
+    /// Uncompressed bytes per chunk (default 768 KiB, the C++ MCAP writer's and rosbag2's
+    /// default: the writer keeps an index entry per chunk until the file is finished, so
+    /// larger chunks keep a long recording's memory smaller; the recorder's 0.5 s flush still
+    /// bounds what a SIGKILL loses).
     pub chunk_size: u64,
     /// Log-time span of a chunk in ns (default 1 s).
     pub chunk_duration_ns: u64,
@@ -52,7 +55,7 @@ pub struct BagOptions {
 impl Default for BagOptions {
     fn default() -> Self {
         BagOptions {
-            chunk_size: 256 * 1024,
+            chunk_size: 768 * 1024,
             chunk_duration_ns: 1_000_000_000,
             compression_level: 0,
             max_file_bytes: 0,
