@@ -405,7 +405,7 @@ fn run_node(args: RunArgs) -> Result<(), Failure> {
         None => None,
     };
     let cfg = load(&args.config)?;
-    let stop = gearbox_twin::node::signal::install();
+    let runtime = start_runtime()?;
     let namespace = if args.namespace.is_empty() {
         "/".to_string()
     } else if args.namespace.starts_with('/') {
@@ -442,7 +442,7 @@ fn run_node(args: RunArgs) -> Result<(), Failure> {
         },
         foxglove,
     };
-    gearbox_twin::node::run(opts, stop).map_err(|e| Failure(format!("error: {e}")))
+    gearbox_twin::node::run(opts, &runtime).map_err(|e| Failure(format!("error: {e}")))
 }
 
 #[derive(Args)]
@@ -1288,10 +1288,18 @@ fn play(args: PlayArgs) -> Result<(), Failure> {
         .map_err(|e| Failure(format!("error: {e}")))?;
     let bag = gearbox_twin::bag::BagReader::open(&args.bag)
         .map_err(|e| Failure(format!("error: {e}")))?;
-    let stop = gearbox_twin::node::signal::install();
-    let report = play::play(&bag, &options, stop).map_err(|e| Failure(format!("error: {e}")))?;
+    let runtime = start_runtime()?;
+    let report =
+        play::play(&bag, &options, &runtime).map_err(|e| Failure(format!("error: {e}")))?;
     emit(&report);
     Ok(())
+}
+
+/// The runtime of the DDS commands (`run`, `play`): from here on SIGINT and SIGTERM stop them
+/// cleanly instead of ending the process.
+fn start_runtime() -> Result<gearbox_twin::node::runtime::Runtime, Failure> {
+    gearbox_twin::node::runtime::Runtime::start()
+        .map_err(|e| Failure(format!("error: the node's runtime: {e}")))
 }
 
 /// `gearbox-twin bag …` (src/bag/cli.rs).

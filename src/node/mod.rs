@@ -23,8 +23,8 @@
 //!   descriptions, read-only flags and ranges), `/clock` (rosgraph_msgs/Clock, best-effort) under
 //!   `use_sim_time`, read by [`clock`] (ros2-client's own reader has the wrong type).
 //!
-//! Threads: ros2-client's spinner (`ros2-spinner`: discovery, `/clock`), the parameter services
-//! (`parameters`), the twin thread (`twin`), which owns the [`Engine`] (the real model), polls
+//! Threads: the node's tokio runtime (`ros2`, [`runtime`]: SIGINT / SIGTERM, ros2-client's
+//! spinner for discovery and `/clock`, the parameter services), the twin thread (`twin`), which owns the [`Engine`] (the real model), polls
 //! the inputs between windows, paces against the clock and publishes, and, with `--record`, the
 //! recorder thread (`recorder`, [`recording`]), which writes the bag: the twin thread hands it
 //! each message through a bounded queue ([`recording::QUEUE_MESSAGES`] messages,
@@ -32,8 +32,9 @@
 //! the message and counts it (`recording_dropped` on `<node>: recording`). The live estimator
 //! has its own thread (`identify.enabled`). With `--foxglove`, a forwarding thread and the
 //! Foxglove SDK's tokio runtime serve the live view ([`live_view`]), fed by the twin thread
-//! without waiting and stopped with it. The main thread waits for SIGINT / SIGTERM; on
-//! shutdown the recorder writes what is queued and finishes and syncs the bag before exit.
+//! without waiting and stopped with it. The main thread waits for the twin thread, which ends
+//! when a signal sets the runtime's stop flag; on shutdown the recorder writes what is queued
+//! and finishes and syncs the bag before exit.
 
 pub mod args;
 pub mod clock;
@@ -45,7 +46,7 @@ pub mod log;
 pub mod params;
 pub mod play;
 pub mod recording;
-pub mod signal;
+pub mod runtime;
 
 use crate::config::GearboxConfig;
 use crate::fe::{cache, tables::Tables};
@@ -512,8 +513,10 @@ pub fn apply_params(params: &mut ParamSet, opts: &RunOptions) -> Result<Option<b
     Ok(use_sim_time)
 }
 
-/// Runs the node until `stop` is set (SIGINT / SIGTERM).
-pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
+/// Runs the node until the runtime's stop flag is set (SIGINT / SIGTERM); the spinner and
+/// the parameter services run on `runtime`.
+pub fn run(opts: RunOptions, runtime: &runtime::Runtime) -> Result<(), NodeError> {
+    let stop = runtime.stop();
     let domain = domain_id()?;
     let set = GearSet::new(&opts.config).map_err(|e| NodeError::Geometry(e.to_string()))?;
     let mut params = ParamSet::new(
@@ -694,13 +697,9 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
     let _parameter_events = announce_parameters(&mut node, &names)?;
     let twin_clock = clock::TwinClock::new(&mut node, &names.resolve("/clock")?)?;
     let services = params::ParameterServices::new(&context, &node)?;
-    let spinner = node.spinner().map_err(dds)?;
-    let spin_thread = std::thread::Builder::new()
-        .name("ros2-spinner".into())
-        .spawn(move || {
-            let _ = futures::executor::block_on(spinner.spin());
-        })
-        .map_err(|e| NodeError::Dds(e.to_string()))?;
+    let spinning = runtime.spawn(node.spinner().map_err(dds)?.spin());
+    // Shared from here on with the parameter services' task on the runtime.
+    let node = Arc::new(node);
 
     // Also on stderr, for whoever started the node in a terminal.
     let started = format!(
@@ -759,15 +758,18 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
         eprintln!("{text}");
     }
     let (services_stop, services_stopped) = futures::channel::oneshot::channel::<()>();
-    let result = std::thread::scope(|s| {
-        let serving = std::thread::Builder::new()
-            .name("parameters".into())
-            .spawn_scoped(s, || {
-                futures::executor::block_on(services.serve(&node, &shared, async {
+    let serving = runtime.spawn({
+        let node = Arc::clone(&node);
+        let shared = Arc::clone(&shared);
+        async move {
+            services
+                .serve(&node, &shared, async {
                     let _ = services_stopped.await;
-                }))
-            })
-            .map_err(|e| NodeError::Dds(e.to_string()))?;
+                })
+                .await
+        }
+    });
+    let result = std::thread::scope(|s| {
         let twin = std::thread::Builder::new()
             .name("twin".into())
             .spawn_scoped(s, || {
@@ -799,13 +801,13 @@ pub fn run(opts: RunOptions, stop: &AtomicBool) -> Result<(), NodeError> {
                 .unwrap_or_else(|_| Err(NodeError::Dds("the twin thread panicked".into()))),
             Err(e) => Err(NodeError::Dds(e.to_string())),
         };
-        let _ = services_stop.send(());
-        let _ = serving.join();
         result
     });
+    let _ = services_stop.send(());
+    let _ = futures::executor::block_on(serving);
     twin_log!(log, LogLevel::Info, "gearbox_twin: shutting down");
     node.stop_spinner();
-    let _ = spin_thread.join();
+    let _ = futures::executor::block_on(spinning);
     result
 }
 

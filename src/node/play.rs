@@ -113,8 +113,14 @@ fn type_name(ros_name: &str) -> Option<MessageTypeName> {
     }
 }
 
-/// Plays `bag` until its end or until `stop` is set; returns a report (text).
-pub fn play(bag: &BagReader, opts: &PlayOptions, stop: &AtomicBool) -> Result<String, NodeError> {
+/// Plays `bag` until its end or until the runtime's stop flag is set (SIGINT / SIGTERM), with
+/// the spinner on `runtime`; returns a report (text).
+pub fn play(
+    bag: &BagReader,
+    opts: &PlayOptions,
+    runtime: &super::runtime::Runtime,
+) -> Result<String, NodeError> {
+    let stop = runtime.stop();
     opts.validate().map_err(NodeError::Params)?;
     let domain = domain_id()?;
     for t in &opts.topics {
@@ -183,13 +189,7 @@ pub fn play(bag: &BagReader, opts: &PlayOptions, stop: &AtomicBool) -> Result<St
     let clock = node
         .create_publisher::<rosgraph_msgs::Clock>(&clock_topic, None)
         .map_err(dds)?;
-    let spinner = node.spinner().map_err(dds)?;
-    let spin = std::thread::Builder::new()
-        .name("ros2-spinner".into())
-        .spawn(move || {
-            let _ = futures::executor::block_on(spinner.spin());
-        })
-        .map_err(|e| NodeError::Dds(e.to_string()))?;
+    let spinning = runtime.spawn(node.spinner().map_err(dds)?.spin());
 
     // Discovery: wait until every played topic has a subscriber, at most `wait`.
     let waited = Instant::now();
@@ -220,7 +220,7 @@ pub fn play(bag: &BagReader, opts: &PlayOptions, stop: &AtomicBool) -> Result<St
         .collect();
     let (Some(first), Some(last)) = (messages.first(), messages.last()) else {
         node.stop_spinner();
-        let _ = spin.join();
+        let _ = futures::executor::block_on(spinning);
         return Ok(format!(
             "nothing to play in {}\n{}",
             bag.path().display(),
@@ -287,7 +287,7 @@ pub fn play(bag: &BagReader, opts: &PlayOptions, stop: &AtomicBool) -> Result<St
     // Give reliable writers a moment to deliver before the participant goes away.
     std::thread::sleep(Duration::from_millis(300));
     node.stop_spinner();
-    let _ = spin.join();
+    let _ = futures::executor::block_on(spinning);
 
     let mut s = format!(
         "played {} ({:.3} s of bag time in {took:.3} s, rate {}, lead {} s{})\n",
