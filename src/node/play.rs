@@ -17,7 +17,7 @@ use crate::msgs::{self, RosMessage, rosgraph_msgs};
 use ros2_client::{MessageTypeName, Name, NodeName, NodeOptions, Publisher};
 use serde::ser::{Serialize, SerializeTuple, Serializer};
 use std::collections::BTreeMap;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 /// How to play.
