@@ -129,6 +129,9 @@ mod tests {
             .expect("the task still runs after SIGTERM");
         drop(rt);
         while rx.try_recv().is_ok() {}
-        assert!(rx.recv_timeout(Duration::from_secs(10)).is_err(), "dropped with the runtime");
+        assert!(
+            rx.recv_timeout(Duration::from_secs(10)).is_err(),
+            "dropped with the runtime"
+        );
     }
 }
