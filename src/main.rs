@@ -128,9 +128,10 @@ struct StudyArgs {
     /// offline, 100–200× slower).
     #[arg(long, default_value = "realtime", value_parser = ["realtime", "reference"])]
     tier: String,
-    /// Time step of the model [s], in [1e-6, 1e-3]; default 5e-5 s, where the sun and carrier
-    /// forces have converged (at the presets' real-time 1e-4 s the sun force has not;
-    /// docs/verify.md).
+    /// Time step of the model [s], in [1e-6, 1e-3]; default 5e-5 s. The study always
+    /// integrates with HHT-α (not the presets' SDIRK3 at 1e-4 s): the scheme and step its
+    /// accuracy budget was measured at. There, against the 1e-6 s sweep, the planet means are
+    /// within 0.02% but the sun's third mesh harmonic is 33% low (docs/model.md).
     #[arg(long, value_name = "S")]
     time_step: Option<f64>,
     /// Worker threads, 1 to 256 (default: the available cores).

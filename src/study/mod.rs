@@ -287,14 +287,16 @@ pub struct CaseResult {
     pub wall: f64,
 }
 
-/// The study's time step [s]. The paper ran 1e-4 s, which is also the real-time twin's step,
-/// but at 1e-4 s this model's sun bearing force is not converged: the third sun–planet mesh
-/// harmonic (1718 Hz at 1620 rpm) lies next to the sun's translational modes and gets under
-/// six steps per period, and the 4-planet normal sun force comes out 55% low against
-/// 2.5e-5 s. At 5e-5 s every mean bearing force is within 0.7% of 2.5e-5 s and the planet
-/// and sun peaks within 3% (`tests/model_converges_in_time_step.rs`), so the findings, many
-/// of which compare sun and carrier forces, are judged on a converged model. The whole study
-/// takes a few seconds either way; `study --time-step` overrides it.
+/// The study's time step [s], with [`STUDY_SCHEME`] (HHT-α): the previous default of the
+/// presets, which now integrate with SDIRK3 at 1e-4 s. It is not a converged step. Against the
+/// 1e-6 s reference of the time-step sweep (docs/model.md, "What the time step gets right";
+/// `tests/model_converges_in_time_step.rs`) HHT-α at 5e-5 s has the planet means within 0.02%
+/// and peaks within 4.1%, the sun's third mesh harmonic 33% low, and the sun and carrier means
+/// within 3% only where an error makes them a load; in a nearly balanced set their full-band
+/// mean |F| converges at no step. (5e-5 s and 2.5e-5 s agree on the 4-planet sun force by
+/// coincidence, issue 15.) So the findings are judged against the accuracy budget measured at
+/// this step (docs/study/accuracy_budget.json), a finding inside its margins undecided. The
+/// whole study takes a few seconds; `study --time-step` overrides it.
 pub const STUDY_TIME_STEP: f64 = 5e-5;
 /// The study's scheme: HHT-α, the scheme its findings, its accuracy budget
 /// (docs/study/accuracy_budget.json) and the study-case sweep (`scripts/dt-sweep
