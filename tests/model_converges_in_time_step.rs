@@ -18,19 +18,19 @@
 //!    that made them, the margin is for another CPU's rounding in the FE solve), so the
 //!    numbers below and in docs/model.md are the code's.
 //! 2. Planets (the decision's tolerances): at every step of the sweep each planet's mean force
-//!    is within 1% of the reference (measured ≤ 0.02%); at the presets' step each planet's peak
-//!    is within 5% (measured ≤ 4.1%, 3 planets).
+//!    is within 1% of the reference (measured ≤ 0.02%); at HHT-α's 5e-5 s (the study's step)
+//!    each planet's peak is within 5% (measured ≤ 4.1%, 3 planets).
 //! 3. Sun and carrier: their force is the small resultant of nearly balanced mesh and pin
 //!    forces. Where an error makes it a load (sun position, every error, 3 planets with a sun
-//!    error) it converges: at the presets' step the sun and carrier means are within 3% of the
+//!    error) it converges: at 5e-5 s the sun and carrier means are within 3% of the
 //!    reference (measured ≤ 2.6%). Where the set is nominal or nearly so its mean |F| is mostly
 //!    vibration of lightly damped high modes that a coarse step damps numerically and the fine
 //!    steps resolve: it is *not* converged even between 1.5625e-6 and 1e-6 s (nominal 4
-//!    planets: 425 → 531 N). For those cases the test holds the error the docs state at the
-//!    presets' step to ± 3 percentage points, so that it cannot change unnoticed.
+//!    planets: 425 → 531 N). For those cases the test holds the error the docs state at
+//!    5e-5 s to ± 3 percentage points, so that it cannot change unnoticed.
 //! 4. The sun force's third-mesh-harmonic amplitude (seen from the carrier) converges in the
 //!    sweep: within 5% of the reference from 1e-5 s down (measured ≤ 2.5%) in the 4-planet
-//!    cases; at the presets' step it is 33% low (held to ± 3 points), at 1e-4 s 86% high.
+//!    cases; at 5e-5 s it is 33% low (held to ± 3 points), at 1e-4 s 86% high.
 //!
 //! Measured at 5e-5 s: planet means ≤ 0.02%, planet peaks ≤ 2.2% (4 planets) and 4.1% (3);
 //! sun mean −2.6% (sun position 50 µm), −1.6% (every error), −0.9% (3 planets, sun position).
