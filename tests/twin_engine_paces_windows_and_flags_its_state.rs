@@ -19,7 +19,7 @@ const EPOCH: i64 = 1_000_000_000_000; // 1000 s on the pacing clock
 const MS: i64 = 1_000_000;
 
 fn engine(settings: TwinSettings) -> Engine {
-    // The counts below are for a 1e-4 s step (the presets take 5e-5 s); the step is a
+    // The counts below are for a 1e-4 s step (the presets' too); the step is a
     // configuration value like any other, and this test is about pacing, not accuracy.
     let mut cfg = common::four_planet();
     cfg.solver.time_step = gearbox_twin::units::Time(1e-4);

@@ -70,9 +70,10 @@ const RTF_SPAN: i64 = 500_000_000;
 /// Model steps per period of the third sun–planet mesh harmonic at sun speed `speed` [rad/s]
 /// and time step `dt` [s]; `None` at standstill. That harmonic sits next to the sun's
 /// translational modes; how well a step resolves it decides how close the peak loads come to
-/// the converged ones: at 1620 rpm, 11.6 steps (dt = 5e-5 s) keep the planet peaks within
-/// 4.5% of the 1e-6 s reference of the time-step sweep, 5.8 (1e-4 s) within 7%
-/// (docs/model.md, tests/model_converges_in_time_step.rs). Planet means converge at any step.
+/// the converged ones: at 1620 rpm, against the 1e-6 s reference of the time-step sweep,
+/// HHT-α keeps the planet peaks within 4.1% at 11.6 steps (dt = 5e-5 s) and 6.6% at 5.8
+/// (1e-4 s), the presets' SDIRK3 within 3.7% at 5.8 (docs/model.md,
+/// tests/model_converges_in_time_step.rs). Planet means converge at any step.
 pub fn steps_per_third_mesh_harmonic(
     set: &crate::geometry::GearSet,
     speed: f64,
