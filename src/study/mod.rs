@@ -295,7 +295,7 @@ pub struct CaseResult {
 /// within 3% only where an error makes them a load; in a nearly balanced set their full-band
 /// mean |F| converges at no step. (5e-5 s and 2.5e-5 s agree on the 4-planet sun force by
 /// coincidence, issue 15.) So the findings are judged against the accuracy budget measured at
-/// this step (docs/study/accuracy_budget.json), a finding inside its margins undecided. The
+/// this step (docs/study/accuracy_budget.json); a finding inside its margins is undecided. The
 /// whole study takes a few seconds; `study --time-step` overrides it.
 pub const STUDY_TIME_STEP: f64 = 5e-5;
 /// The study's scheme: HHT-α, the scheme its findings, its accuracy budget
