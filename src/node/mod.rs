@@ -795,13 +795,12 @@ pub fn run(opts: RunOptions, runtime: &runtime::Runtime) -> Result<(), NodeError
                     stop,
                 })
             });
-        let result = match twin {
+        match twin {
             Ok(handle) => handle
                 .join()
                 .unwrap_or_else(|_| Err(NodeError::Dds("the twin thread panicked".into()))),
             Err(e) => Err(NodeError::Dds(e.to_string())),
-        };
-        result
+        }
     });
     let _ = services_stop.send(());
     let _ = futures::executor::block_on(serving);
