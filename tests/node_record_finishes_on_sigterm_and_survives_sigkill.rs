@@ -44,19 +44,6 @@ fn start(dir: &Path, domain: &str) -> Child {
 /// Generous deadlines: they only bound a hung node (two CPU hogs may slow it severalfold).
 const DEADLINE: Duration = Duration::from_secs(180);
 
-/// Waits until the bag's MCAP file holds `bytes`.
-fn wait_for_bytes(dir: &Path, bytes: u64) {
-    let file = dir.join(format!(
-        "{}_0.mcap",
-        dir.file_name().unwrap().to_string_lossy()
-    ));
-    let t = Instant::now();
-    while std::fs::metadata(&file).map(|m| m.len()).unwrap_or(0) < bytes {
-        assert!(t.elapsed() < DEADLINE, "the node never recorded");
-        std::thread::sleep(Duration::from_millis(100));
-    }
-}
-
 /// Waits until the (unfinished) bag in `dir` reads back at least `n` bearing_loads windows.
 fn wait_for_windows(dir: &Path, n: usize) {
     let t = Instant::now();
@@ -230,11 +217,12 @@ fn sigterm_finishes_the_bag_and_sigkill_loses_at_most_the_last_chunk() {
 }
 
 /// A recording that cannot be written any more (here: the file-size limit RLIMIT_FSIZE of the
-/// node's process, 400 kB, so that a write fails with EFBIG as on a full disk) stops the
-/// recording, not the twin: the node keeps running, exits 0 on SIGTERM, says so on stderr
-/// (and rosout, /diagnostics), and what was written before the failure is still read (reference: the
-/// "loses nothing already recorded" rule: every window the bag held on disk once it reached
-/// 200 kB, read back then, is read back after the failure). Domain 29.
+/// node's process, 2 MB, a few of the recorder's 768 KiB chunks, so that a write fails with
+/// EFBIG as on a full disk) stops the recording, not the twin: the node keeps running, exits 0
+/// on SIGTERM, says so on stderr (and rosout, /diagnostics), and what was written before the
+/// failure is still read (reference: the "loses nothing already recorded" rule: every window
+/// the open bag held once it read back a first window, counted then, is read back after the
+/// failure). Domain 29.
 #[test]
 fn a_failing_write_stops_the_recording_not_the_twin() {
     use std::os::unix::process::CommandExt;
@@ -251,8 +239,8 @@ fn a_failing_write_stops_the_recording_not_the_twin() {
         cmd.pre_exec(|| {
             libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
             let limit = libc::rlimit {
-                rlim_cur: 400_000,
-                rlim_max: 400_000,
+                rlim_cur: 2_000_000,
+                rlim_max: 2_000_000,
             };
             if libc::setrlimit(libc::RLIMIT_FSIZE, &limit) != 0 {
                 return Err(std::io::Error::last_os_error());
@@ -261,7 +249,7 @@ fn a_failing_write_stops_the_recording_not_the_twin() {
         });
     }
     let mut node = cmd.spawn().unwrap();
-    wait_for_bytes(&dir, 200_000);
+    wait_for_windows(&dir, 1);
     // What is on disk now, before the limit: the bag must still hold it after the failure.
     let before = count::<BearingLoads>(
         &BagReader::open(&dir).expect("the open bag reads"),
@@ -306,9 +294,9 @@ fn a_failing_write_stops_the_recording_not_the_twin() {
         stderr.contains("recording to") && stderr.contains("stopped"),
         "the failure is reported: {stderr}"
     );
-    // Nothing already recorded is lost: at least the windows that were on disk at 200 kB
-    // (a count that depends on how fast the node ran, so the test compares with it instead of
-    // a fixed number, which failed under load when the first chunks were small).
+    // Nothing already recorded is lost: at least the windows that were on disk before the
+    // failure (a count that depends on how fast the node ran and how large its first chunks
+    // were, so the test compares with it instead of a fixed number).
     let r = BagReader::open(&dir).expect("what was written is read");
     let windows = count::<BearingLoads>(&r, "/bearing_loads");
     assert!(
