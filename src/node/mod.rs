@@ -24,8 +24,8 @@
 //!   `use_sim_time`, read by [`clock`] (ros2-client's own reader has the wrong type).
 //!
 //! Threads: the node's tokio runtime (`ros2`, [`runtime`]: SIGINT / SIGTERM, ros2-client's
-//! spinner for discovery and `/clock`, the parameter services), the twin thread (`twin`), which owns the [`Engine`] (the real model), polls
-//! the inputs between windows, paces against the clock and publishes, and, with `--record`, the
+//! spinner for discovery and `/clock`, the parameter services), the twin thread (`twin`),
+//! which owns the [`Engine`] (the real model), polls the inputs between windows, paces against the clock and publishes, and, with `--record`, the
 //! recorder thread (`recorder`, [`recording`]), which writes the bag: the twin thread hands it
 //! each message through a bounded queue ([`recording::QUEUE_MESSAGES`] messages,
 //! [`recording::QUEUE_BYTES`] bytes) and never waits on it or on the disk; a full queue drops
