@@ -28,8 +28,8 @@
 //! which owns the [`Engine`] (the real model), polls the inputs between windows, paces
 //! against the clock and publishes, and, with `--record`, the recorder thread (`recorder`,
 //! [`recording`]), which writes the bag: the twin thread hands it each message through a
-//! bounded queue ([`recording::QUEUE_MESSAGES`] messages, [`recording::QUEUE_BYTES`] bytes) and never waits on it or on the disk; a full queue drops
-//! the message and counts it (`recording_dropped` on `<node>: recording`). The live estimator
+//! bounded queue ([`recording::QUEUE_MESSAGES`] messages, [`recording::QUEUE_BYTES`] bytes)
+//! and never waits on it or on the disk; a full queue drops the message and counts it (`recording_dropped` on `<node>: recording`). The live estimator
 //! has its own thread (`identify.enabled`). With `--foxglove`, a forwarding thread and the
 //! Foxglove SDK's tokio runtime serve the live view ([`live_view`]), fed by the twin thread
 //! without waiting and stopped with it. The main thread waits for the twin thread, which ends
