@@ -23,18 +23,18 @@
 //!   descriptions, read-only flags and ranges), `/clock` (rosgraph_msgs/Clock, best-effort) under
 //!   `use_sim_time`, read by [`clock`] (ros2-client's own reader has the wrong type).
 //!
-//! Threads: the node's tokio runtime (`ros2`, [`runtime`]: SIGINT / SIGTERM, ros2-client's
-//! spinner for discovery and `/clock`, the parameter services), the twin thread (`twin`),
-//! which owns the [`Engine`] (the real model), polls the inputs between windows, paces
-//! against the clock and publishes, and, with `--record`, the recorder thread (`recorder`,
-//! [`recording`]), which writes the bag: the twin thread hands it each message through a
-//! bounded queue ([`recording::QUEUE_MESSAGES`] messages, [`recording::QUEUE_BYTES`] bytes)
-//! and never waits on it or on the disk; a full queue drops the message and counts it (`recording_dropped` on `<node>: recording`). The live estimator
-//! has its own thread (`identify.enabled`). With `--foxglove`, a forwarding thread and the
-//! Foxglove SDK's tokio runtime serve the live view ([`live_view`]), fed by the twin thread
-//! without waiting and stopped with it. The main thread waits for the twin thread, which ends
-//! when a signal sets the runtime's stop flag; on shutdown the recorder writes what is queued
-//! and finishes and syncs the bag before exit.
+//! Threads: the node's tokio runtime (`ros2`, [`runtime`]: SIGINT / SIGTERM, ros2-client's spinner
+//! for discovery and `/clock`, the parameter services), the twin thread (`twin`), which owns the
+//! [`Engine`] (the real model), polls the inputs between windows, paces against the clock and
+//! publishes, and, with `--record`, the recorder thread (`recorder`, [`recording`]), which writes
+//! the bag: the twin thread hands it each message through a bounded queue
+//! ([`recording::QUEUE_MESSAGES`] messages, [`recording::QUEUE_BYTES`] bytes) and never waits on it
+//! or on the disk; a full queue drops the message and counts it (`recording_dropped` on `<node>:
+//! recording`). The live estimator has its own thread (`identify.enabled`). With `--foxglove`, a
+//! forwarding thread and the Foxglove SDK's tokio runtime serve the live view ([`live_view`]), fed
+//! by the twin thread without waiting and stopped with it. The main thread waits for the twin
+//! thread, which ends when a signal sets the runtime's stop flag; on shutdown the recorder writes
+//! what is queued and finishes and syncs the bag before exit.
 
 pub mod args;
 pub mod clock;
