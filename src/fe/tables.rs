@@ -237,9 +237,11 @@ impl GearTables {
     /// sample and the four weights; the stencil shifts inward at the ends (needs n ≥ 4).
     fn cubic_stencil(&self, s: f64) -> (usize, [f64; 4]) {
         let n = self.n_roll();
-        // s ≥ 0, so truncation is the floor (and needs no libm call on baseline x86-64).
-        let i0 = (s as usize).saturating_sub(1).min(n - 4);
-        let x = s - i0 as f64;
+        // s ≥ 0, so truncation is the floor (and needs no libm call on baseline x86-64); the
+        // conversions go through i64, one instruction each way on x86-64 (usize's take
+        // several), exact for these small values.
+        let i0 = ((s as i64) as usize).saturating_sub(1).min(n - 4);
+        let x = s - i0 as i64 as f64;
         let (a, b, c, d) = (x, x - 1.0, x - 2.0, x - 3.0);
         (
             i0,
@@ -315,40 +317,54 @@ impl GearTables {
         let (i0, wl) = load.stencil;
         let offset = sa - sl;
         let last = (n - 1) as f64;
-        let sheared = (0..4).all(|a| {
-            let x = (i0 + a) as f64 + offset;
-            (0.0..=last).contains(&x)
-        });
+        // Row a's probe position is (i0 + a) + offset; they increase with a (rounding is
+        // monotone), so all four are in the table when the first and the last are.
+        let x0 = i0 as i64 as f64 + offset;
+        let x3 = (i0 + 3) as i64 as f64 + offset;
+        let sheared = x0 >= 0.0 && x3 <= last;
         // Index of sample (lf, i, k, rf, j) is base + i·stride + j (see `dc`): the row's four
         // samples are contiguous, so each row is one slice (one bounds check, no index
         // arithmetic per read). Runs for every coupled pair of pairs of every contact solve.
         let stride = TEETH * 2 * n;
         let base = (lf * n * TEETH + k) * 2 * n + rf * n;
-        // Read along the diagonal, row a's stencil sits at i0 + a + offset: the same weights
-        // shifted by a, unless it is clamped at an end of the table (then each row its own).
-        let first = if sheared {
-            self.cubic_stencil(i0 as f64 + offset)
-        } else {
-            at.stencil
-        };
-        let shifted = sheared && {
-            let j_last = (i0 as f64 + 3.0 + offset) as usize;
-            first.0 + 1 == (i0 as f64 + offset) as usize && j_last < n - 2
+        let row_at = |i: usize, j0: usize, wr: &[f64; 4]| {
+            let start = base + i * stride + j0;
+            let s: &[f64; 4] = self.depth_compliance[start..start + 4]
+                .try_into()
+                .expect("four samples");
+            // The sum in the order of a sequential fold (−0.0 + x is x to the bit).
+            wr[0] * s[0] + wr[1] * s[1] + wr[2] * s[2] + wr[3] * s[3]
         };
         let mut v = 0.0;
+        if offset == 0.0 {
+            // On the diagonal every row's stencil sits on a sample (its weights are exactly
+            // 1 and ±0), so each row is that sample: the same figure as the general read.
+            let start = base + i0 * stride + i0;
+            for (a, &w) in wl.iter().enumerate() {
+                v += w * self.depth_compliance[start + a * (stride + 1)];
+            }
+            return v / self.face_width;
+        }
+        if !sheared {
+            // The rows' stencils would leave the table: each row is read at `at` itself.
+            let (j0, wr) = at.stencil;
+            for (a, &w) in wl.iter().enumerate() {
+                v += w * row_at(i0 + a, j0, &wr);
+            }
+            return v / self.face_width;
+        }
+        // Read along the diagonal, row a's stencil sits at i0 + a + offset: the same weights
+        // shifted by a, unless it is clamped at an end of the table (then each row its own).
+        let first = self.cubic_stencil(x0);
+        let shifted = first.0 + 1 == x0 as i64 as usize && (x3 as i64 as usize) < n - 2;
         for (a, &w) in wl.iter().enumerate() {
             let i = i0 + a;
-            let (j0, wr) = if !sheared {
-                first
-            } else if shifted {
+            let (j0, wr) = if shifted {
                 (first.0 + a, first.1)
             } else {
-                self.cubic_stencil(i as f64 + offset)
+                self.cubic_stencil(i as i64 as f64 + offset)
             };
-            let start = base + i * stride + j0;
-            let samples = &self.depth_compliance[start..start + 4];
-            let row: f64 = (0..4).map(|b| wr[b] * samples[b]).sum();
-            v += w * row;
+            v += w * row_at(i, j0, &wr);
         }
         v / self.face_width
     }
