@@ -459,17 +459,30 @@ impl GearTables {
     /// fillet point; the stress [Pa/N] is ((1 − w)·lo + w·hi) / b, what
     /// [`GearTables::fillet_stress`] gives point by point.
     pub fn fillet_stress_block(&self, load: FlankPoint) -> (&[f64], &[f64], f64) {
+        let (block, lw) = self.fillet_stress_block_index(load);
+        (
+            self.fillet_stress_block_at(block),
+            self.fillet_stress_block_at(block + 1),
+            lw,
+        )
+    }
+
+    /// Which blocks [`GearTables::fillet_stress_block`] blends: the index of `lo`
+    /// ([`GearTables::fillet_stress_block_at`]; `hi` is the next) and the weight of `hi`.
+    pub fn fillet_stress_block_index(&self, load: FlankPoint) -> (usize, f64) {
         let (li, lw) = self.roll_weight(load.roll);
-        let (lf, n, len) = (
-            load.flank.index(),
-            self.n_roll(),
-            TEETH * 2 * self.fillet_t.len(),
-        );
-        let block = |i: usize| {
-            let start = (lf * n + i) * len;
-            &self.fillet_stress[start..start + len]
-        };
-        (block(li), block(li + 1), lw)
+        (load.flank.index() * self.n_roll() + li, lw)
+    }
+
+    /// Number of fillet stress blocks (one per load flank and roll sample).
+    pub fn fillet_stress_blocks(&self) -> usize {
+        2 * self.n_roll()
+    }
+
+    /// Fillet stress block `block` (layout of [`GearTables::fillet_stress_block`]).
+    pub fn fillet_stress_block_at(&self, block: usize) -> &[f64] {
+        let len = TEETH * 2 * self.fillet_t.len();
+        &self.fillet_stress[block * len..(block + 1) * len]
     }
 
     /// Position of a flank point on tooth 0 [m] (gear frame).

@@ -678,7 +678,6 @@ impl Model {
             )),
         };
         let capacity = MAX_PAIRS_PER_PLANET * planets * band.map_or(1, |(m, _)| m);
-        let nf = tables.sun.fillet_t.len();
         let output = StepOutput {
             time: 0.0,
             sun: BearingForce::default(),
@@ -717,14 +716,10 @@ impl Model {
             sun_thickness: vec![0.0; set.sun.teeth],
             ring_thickness: vec![0.0; set.ring.teeth],
             planet_thickness: vec![vec![0.0; set.planet.teeth]; planets],
-            stress_sun: FilletField::new(GearId::Sun, set.sun.teeth, nf),
-            stress_ring: FilletField::new(GearId::Ring, set.ring.teeth, tables.ring.fillet_t.len()),
+            stress_sun: FilletField::new(GearId::Sun, tables, set.sun.teeth, capacity),
+            stress_ring: FilletField::new(GearId::Ring, tables, set.ring.teeth, capacity),
             stress_planet: vec![
-                FilletField::new(
-                    GearId::Planet,
-                    set.planet.teeth,
-                    tables.planet.fillet_t.len()
-                );
+                FilletField::new(GearId::Planet, tables, set.planet.teeth, capacity);
                 planets
             ],
             tables: tables.clone(),
@@ -1580,10 +1575,10 @@ impl Model {
                 load,
             );
         }
-        out.sun_stress = self.stress_sun.extremes();
-        out.ring_stress = self.stress_ring.extremes();
-        for (o, field) in out.planet_stress.iter_mut().zip(&self.stress_planet) {
-            *o = field.extremes();
+        out.sun_stress = self.stress_sun.extremes(&self.tables);
+        out.ring_stress = self.stress_ring.extremes(&self.tables);
+        for (o, field) in out.planet_stress.iter_mut().zip(&mut self.stress_planet) {
+            *o = field.extremes(&self.tables);
         }
         out.lcp = report;
         out.sun_angle = self.sun_angle;
@@ -1676,79 +1671,200 @@ impl SparseRows {
     }
 }
 
-/// Fillet principal stress of one gear at every sampled fillet point of the teeth loaded in a
-/// step (layout [tooth][side][point]). Only the rows of touched teeth are cleared and scanned.
+/// One load on a gear's fillets: the first tooth its table blocks reach (the loaded tooth less
+/// [`crate::fe::tables::NEIGHBOURS`]), the block of its lower roll sample (the upper is the
+/// next) and the blend's weights, force / face width included.
+#[derive(Debug, Clone, Copy)]
+struct FilletLoad {
+    first: usize,
+    block: usize,
+    a: f64,
+    b: f64,
+}
+
+/// Teeth a fillet stress block reaches (the loaded one and its neighbours on each side).
+const FILLET_SPAN: usize = (2 * crate::fe::tables::NEIGHBOURS + 1) as usize;
+
+/// Fillet principal stress of one gear in a step, at every sampled fillet point of the loaded
+/// teeth and their neighbours (layout [tooth][side][point]): each row (tooth, side) is the sum,
+/// in load order, of a·lo + b·hi over the loads that reach the tooth (a, b ≥ 0, the blend of
+/// the two roll samples about the load). Each load also adds a·max + b·max of its table rows
+/// to an upper bound of the row's values (a·min + b·min to a lower bound), so that
+/// [`FilletField::extremes`] sums point by point only the rows that can hold the gear's
+/// largest tensile or compressive stress: the same sums, the same extremes, to the bit.
 #[derive(Debug, Clone)]
 struct FilletField {
     gear: GearId,
     teeth: usize,
     points: usize,
-    values: Vec<f64>,
+    /// Per table block and block row (tooth offset k and side s at k·2 + s): the largest and
+    /// the smallest of its samples [Pa/N over the face width].
+    row_max: Vec<f64>,
+    row_min: Vec<f64>,
+    /// The largest magnitude of any sample.
+    largest: f64,
+    loads: Vec<FilletLoad>,
+    /// Σ (a + b) over the loads: every term summed into a row is at most `largest` times it.
+    weight: f64,
+    /// Per row (tooth·2 + side) of the touched teeth: bounds of its values.
+    upper: Vec<f64>,
+    lower: Vec<f64>,
     dirty: Vec<bool>,
     touched: Vec<usize>,
+    /// Per row (tooth·2 + side): its (max, min) once summed in this step.
+    summed: Vec<Option<(f64, f64)>>,
+    row: Vec<f64>,
 }
 
 impl FilletField {
-    fn new(gear: GearId, teeth: usize, points: usize) -> FilletField {
+    fn new(gear: GearId, tables: &Tables, teeth: usize, loads: usize) -> FilletField {
+        let t = tables.gear(gear);
+        let points = t.fillet_t.len();
+        let blocks = t.fillet_stress_blocks();
+        let rows = blocks * 2 * FILLET_SPAN;
+        let (mut row_max, mut row_min) = (Vec::with_capacity(rows), Vec::with_capacity(rows));
+        let mut largest = 0.0_f64;
+        for block in 0..blocks {
+            for row in t.fillet_stress_block_at(block).chunks_exact(points) {
+                row_max.push(row.iter().copied().fold(f64::MIN, f64::max));
+                row_min.push(row.iter().copied().fold(f64::MAX, f64::min));
+                largest = row.iter().fold(largest, |m, v| m.max(v.abs()));
+            }
+        }
         FilletField {
             gear,
             teeth,
             points,
-            values: vec![0.0; teeth * 2 * points],
+            row_max,
+            row_min,
+            largest,
+            loads: Vec::with_capacity(loads),
+            weight: 0.0,
+            upper: vec![0.0; 2 * teeth],
+            lower: vec![0.0; 2 * teeth],
             dirty: vec![false; teeth],
             touched: Vec::with_capacity(teeth),
+            summed: vec![None; 2 * teeth],
+            row: vec![0.0; points],
         }
     }
 
     fn clear(&mut self) {
         for &t in &self.touched {
-            self.values[t * 2 * self.points..(t + 1) * 2 * self.points]
-                .iter_mut()
-                .for_each(|v| *v = 0.0);
             self.dirty[t] = false;
         }
         self.touched.clear();
+        self.loads.clear();
+        self.weight = 0.0;
     }
 
     /// Adds the stresses of `force` [N] at `load` on `tooth` to that tooth and its neighbours.
     fn add(&mut self, tables: &Tables, tooth: usize, load: FlankPoint, force: f64) {
         let gear = tables.gear(self.gear);
-        let (lo, hi, w) = gear.fillet_stress_block(load);
+        let (block, w) = gear.fillet_stress_block_index(load);
         let scale = force / gear.face_width;
         let (a, b) = (scale * (1.0 - w), scale * w);
-        let row = 2 * self.points;
         let neighbours = crate::fe::tables::NEIGHBOURS;
-        let span = lo.len() / row;
-        let mut t = (tooth as i64 - neighbours).rem_euclid(self.teeth as i64) as usize;
-        // The block's teeth are consecutive, so they are one or two runs of `values` (two
-        // where they wrap past the last tooth): long contiguous loops, which vectorise.
-        let mut done = 0;
-        while done < span {
-            let run = (span - done).min(self.teeth - t);
+        let first = (tooth as i64 - neighbours).rem_euclid(self.teeth as i64) as usize;
+        self.loads.push(FilletLoad { first, block, a, b });
+        self.weight += a + b;
+        // The block's teeth are consecutive: one or two runs of rows (two where they wrap past
+        // the last tooth), each bound by one blend of the block rows' extremes.
+        let rows = 2 * FILLET_SPAN;
+        let (lo, hi) = (block * rows, (block + 1) * rows);
+        let (mut done, mut t) = (0, first);
+        while done < FILLET_SPAN {
+            let run = (FILLET_SPAN - done).min(self.teeth - t);
             for k in t..t + run {
                 if !self.dirty[k] {
                     self.dirty[k] = true;
                     self.touched.push(k);
+                    self.upper[2 * k..2 * k + 2].fill(0.0);
+                    self.lower[2 * k..2 * k + 2].fill(0.0);
                 }
             }
-            let out = &mut self.values[t * row..(t + run) * row];
-            let (lo, hi) = (
-                &lo[done * row..(done + run) * row],
-                &hi[done * row..(done + run) * row],
+            let (r, j) = (2 * t..2 * (t + run), 2 * done..2 * (done + run));
+            let (l, h) = (lo + j.start..lo + j.end, hi + j.start..hi + j.end);
+            kernels::add_blend(
+                &mut self.upper[r.clone()],
+                &self.row_max[l.clone()],
+                &self.row_max[h.clone()],
+                a,
+                b,
             );
-            kernels::add_blend(out, lo, hi, a, b);
+            kernels::add_blend(&mut self.lower[r], &self.row_min[l], &self.row_min[h], a, b);
             done += run;
             t = 0;
         }
     }
 
-    fn extremes(&self) -> GearStress {
+    /// The (max, min) of row `r` (tooth·2 + side), summed point by point once: every load
+    /// that reaches the tooth, in load order, as superposing them all would.
+    fn summed_row(&mut self, tables: &Tables, r: usize) -> (f64, f64) {
+        if let Some(v) = self.summed[r] {
+            return v;
+        }
+        let (tooth, s) = (r / 2, r % 2);
+        let gear = tables.gear(self.gear);
+        let nf = self.points;
+        self.row.fill(0.0);
+        for load in &self.loads {
+            let d = if tooth >= load.first {
+                tooth - load.first
+            } else {
+                tooth + self.teeth - load.first
+            };
+            // The tooth is row k = d of the block (and d + z, … on a gear of fewer teeth than
+            // the block reaches, where a block wraps onto the same tooth).
+            for k in (d..FILLET_SPAN).step_by(self.teeth) {
+                let at = (2 * k + s) * nf;
+                let lo = &gear.fillet_stress_block_at(load.block)[at..at + nf];
+                let hi = &gear.fillet_stress_block_at(load.block + 1)[at..at + nf];
+                kernels::add_blend(&mut self.row, lo, hi, load.a, load.b);
+            }
+        }
+        let v = kernels::max_min(&self.row);
+        self.summed[r] = Some(v);
+        v
+    }
+
+    /// The largest tensile and compressive stress and where they are: the first row (in the
+    /// order the teeth were touched, positive side first) that holds each, as a scan of
+    /// every row would give. A row whose bound (widened by far more than the round-off of the
+    /// sums, `margin`) cannot reach the largest value already found is not summed: it cannot
+    /// hold it.
+    fn extremes(&mut self, tables: &Tables) -> GearStress {
         let mut out = GearStress::default();
-        for &tooth in &self.touched {
+        if self.touched.is_empty() {
+            return out;
+        }
+        let margin = 1e-9 * self.largest * self.weight;
+        // Seeds: the rows of the largest upper and the smallest lower bound; the extremes
+        // are at least as far out as their values.
+        let (mut top, mut bottom) = (f64::NEG_INFINITY, f64::INFINITY);
+        let (mut seed_hi, mut seed_lo) = (0, 0);
+        for &t in &self.touched {
+            for r in 2 * t..2 * t + 2 {
+                self.summed[r] = None;
+                if self.upper[r] > top {
+                    (top, seed_hi) = (self.upper[r], r);
+                }
+                if self.lower[r] < bottom {
+                    (bottom, seed_lo) = (self.lower[r], r);
+                }
+            }
+        }
+        // The default (0 at tooth 0) stands unless a row goes beyond 0.
+        let floor = self.summed_row(tables, seed_hi).0.max(0.0) - margin;
+        let ceiling = self.summed_row(tables, seed_lo).1.min(0.0) + margin;
+        for j in 0..self.touched.len() {
+            let tooth = self.touched[j];
             for (s, flank) in Flank::BOTH.into_iter().enumerate() {
-                let row =
-                    &self.values[(tooth * 2 + s) * self.points..(tooth * 2 + s + 1) * self.points];
-                let (max, min) = kernels::max_min(row);
+                let r = 2 * tooth + s;
+                if self.upper[r] < floor && self.lower[r] > ceiling {
+                    continue;
+                }
+                let (max, min) = self.summed_row(tables, r);
                 if max > out.max_tensile.value {
                     out.max_tensile = StressExtreme {
                         value: max,
@@ -1795,6 +1911,80 @@ mod tests {
                 first_tooth: 10,
                 tooth_count: 25,
             },
+        }
+    }
+
+    /// TEST GOAL: the fillet field's bounded search finds the same extremes, to the bit and
+    /// at the same tooth and flank, as superposing every load on every tooth and scanning every
+    /// row (the model's method before the bounds). Reference: that full superposition, written
+    /// out here from the tables' blocks; 2000 random load sets on each gear of the 4-planet
+    /// preset (1 to 12 loads, any tooth, flank and roll, forces 0–20 kN), exact equality.
+    #[test]
+    fn fillet_extremes_match_the_full_superposition() {
+        let cfg = GearboxConfig::from_yaml_str(crate::config::OH58_4PLANET_YAML).unwrap();
+        let set = GearSet::new(&cfg).unwrap();
+        let (tables, _) =
+            crate::fe::cache::load_or_compute(&cfg, &set, &crate::fe::cache::default_dir())
+                .unwrap();
+        let mut seed = 0x2545f4914f6cdd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (gear, teeth) in [
+            (GearId::Sun, set.sun.teeth),
+            (GearId::Ring, set.ring.teeth),
+            (GearId::Planet, set.planet.teeth),
+        ] {
+            let t = tables.gear(gear);
+            let nf = t.fillet_t.len();
+            let (r0, r1) = (t.roll[0], t.roll[t.roll.len() - 1]);
+            let mut field = FilletField::new(gear, &tables, teeth, 12);
+            for _ in 0..2000 {
+                field.clear();
+                let mut full = vec![0.0; teeth * 2 * nf];
+                let mut touched: Vec<usize> = Vec::new();
+                let loads = 1 + (next() * 12.0) as usize;
+                for _ in 0..loads {
+                    let tooth = ((next() * teeth as f64) as usize).min(teeth - 1);
+                    let point = FlankPoint {
+                        flank: Flank::BOTH[usize::from(next() < 0.5)],
+                        roll: r0 + (r1 - r0) * (1.1 * next() - 0.05),
+                    };
+                    let force = 2e4 * next();
+                    field.add(&tables, tooth, point, force);
+                    let (lo, hi, w) = t.fillet_stress_block(point);
+                    let (a, b) = (force / t.face_width * (1.0 - w), force / t.face_width * w);
+                    for k in 0..FILLET_SPAN {
+                        let tt = (tooth + teeth + k - 2) % teeth;
+                        if !touched.contains(&tt) {
+                            touched.push(tt);
+                        }
+                        for j in 0..2 * nf {
+                            full[tt * 2 * nf + j] += a * lo[k * 2 * nf + j] + b * hi[k * 2 * nf + j];
+                        }
+                    }
+                }
+                let mut want = GearStress::default();
+                for &tooth in &touched {
+                    for (s, flank) in Flank::BOTH.into_iter().enumerate() {
+                        for &v in &full[(tooth * 2 + s) * nf..(tooth * 2 + s + 1) * nf] {
+                            if v > want.max_tensile.value {
+                                want.max_tensile = StressExtreme { value: v, tooth, flank };
+                            }
+                        }
+                        let row = &full[(tooth * 2 + s) * nf..(tooth * 2 + s + 1) * nf];
+                        let min = row.iter().copied().fold(f64::MAX, f64::min);
+                        if min < want.max_compressive.value {
+                            want.max_compressive = StressExtreme { value: min, tooth, flank };
+                        }
+                    }
+                }
+                let got = field.extremes(&tables);
+                assert_eq!(got, want, "{gear:?}, {loads} loads");
+            }
         }
     }
 
