@@ -379,6 +379,27 @@ impl GearTables {
             / self.face_width
     }
 
+    /// The largest magnitude of the structural compliance samples at tooth offset
+    /// `tooth_offset` [m/N] (0 beyond the tables' reach): with the interpolation's weights it
+    /// bounds [`GearTables::structural_compliance`] at that offset.
+    pub fn largest_structural_compliance_at(&self, tooth_offset: i64) -> f64 {
+        if tooth_offset.abs() > NEIGHBOURS {
+            return 0.0;
+        }
+        let (k, n) = ((tooth_offset + NEIGHBOURS) as usize, self.n_roll());
+        let mut largest = 0.0_f64;
+        for lf in 0..2 {
+            for li in 0..n {
+                for rf in 0..2 {
+                    for ri in 0..n {
+                        largest = largest.max(self.dc(lf, li, k, rf, ri).abs());
+                    }
+                }
+            }
+        }
+        largest / self.face_width
+    }
+
     /// Half-plane approach between the surface and depth h [m/N] at flank distance `d` [m]
     /// from a unit total force spread as `spread` (see [`LoadSpread`]).
     pub fn near_field(&self, d: f64, spread: LoadSpread) -> f64 {

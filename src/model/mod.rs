@@ -271,15 +271,16 @@ impl ContactPair {
         }
     }
 
-    /// What identifies a contact point from one step to the next.
+    /// What identifies a contact point from one step to the next: planet, mesh, side, the
+    /// tooth of A and the strip, packed into one word (compared for every candidate against
+    /// every pair loaded last step).
     fn key(&self) -> PairKey {
-        (
-            self.planet,
-            self.ring,
-            self.sep.side,
-            self.sep.a_tooth,
-            self.point,
-        )
+        debug_assert!(self.planet < 1 << 16 && self.sep.a_tooth < 1 << 38);
+        (self.planet as u64) << 48
+            | u64::from(self.ring) << 47
+            | u64::from(self.sep.side == Side::Coast) << 46
+            | (self.sep.a_tooth as u64) << 8
+            | u64::from(self.point)
     }
 
     /// Whether two contact points belong to the same tooth pair.
@@ -297,7 +298,7 @@ impl ContactPair {
     }
 }
 
-type PairKey = (usize, bool, Side, usize, u8);
+type PairKey = u64;
 
 /// The nominal (rigid, error-free) motion at one instant of a step, and the loads it makes.
 #[derive(Debug, Clone, Copy)]
@@ -440,6 +441,12 @@ const MAX_PAIRS_PER_MESH: usize = 16;
 /// ε ≈ 1.5–1.9, backlash keeps the coast flanks mostly open).
 const MAX_PAIRS_PER_PLANET: usize = 12;
 
+/// A dof's bit in a 64-bit mask; every bit beyond (more than 64 dofs: 19 planets), so that
+/// a mask test can only say "may overlap" there.
+fn dof_bit(d: usize) -> u64 {
+    if d < 64 { 1 << d } else { u64::MAX }
+}
+
 const SUN: usize = 0;
 const CARRIER: usize = 3;
 fn planet_dof(i: usize) -> usize {
@@ -504,9 +511,11 @@ pub struct Model {
     k_eff_inv: Vec<f64>,
     /// The non-zeros of K_eff⁻¹ by column: row j holds (i, K_eff⁻¹[i][j]).
     k_eff_inv_columns: SparseRows,
-    /// 3 × the largest structural compliance sample of the sun, the ring and the planet
-    /// [m/N] (see `coupling_bound`).
-    structural_bound: [f64; 3],
+    /// 3 × the largest structural compliance sample of the sun, the ring and the planet at
+    /// each tooth offset −2…2 [m/N] (see `coupling_bound`).
+    structural_bound: [[f64; 5]; 3],
+    /// For each dof j, the rows i with K_eff⁻¹[i][j] ≠ 0 ([`dof_bit`] mask).
+    inverse_reach: Vec<u64>,
     bearing: [f64; 3],
     /// The carrier is held in translation (`bearings.carrier: fixed`): its x, y stay zero.
     carrier_held: bool,
@@ -559,6 +568,11 @@ pub struct Model {
     counted: Vec<ContactPair>,
     separations: Vec<PairSeparation>,
     kg: Vec<f64>,
+    /// Per LCP pair: [`dof_bit`] masks of its dofs and of the rows its column of K_eff⁻¹ G
+    /// can reach (`assemble_lcp`).
+    active_masks: Vec<(u64, u64)>,
+    /// Per LCP pair: its tooth offsets from the candidate being checked (`solve_contact`).
+    shared: Vec<(Option<i64>, Option<i64>)>,
     w: Vec<f64>,
     rhs_lcp: Vec<f64>,
     q_pred: Vec<f64>,
@@ -734,7 +748,14 @@ impl Model {
             stiffness: SparseRows::of(&stiffness, n),
             damping: SparseRows::of(&damping, n),
             structural_bound: [&tables.sun, &tables.ring, &tables.planet]
-                .map(|t| 3.0 * t.largest_structural_compliance()),
+                .map(|t| [-2, -1, 0, 1, 2].map(|k| 3.0 * t.largest_structural_compliance_at(k))),
+            inverse_reach: (0..n)
+                .map(|j| {
+                    (0..n)
+                        .filter(|&i| k_eff_inv[i * n + j] != 0.0)
+                        .fold(0, |m, i| m | dof_bit(i))
+                })
+                .collect(),
             k_eff_inv_columns: SparseRows::of(
                 &(0..n * n)
                     .map(|k| k_eff_inv[(k % n) * n + k / n])
@@ -773,6 +794,8 @@ impl Model {
             counted: Vec::with_capacity(12 * planets),
             separations: Vec::with_capacity(MAX_PAIRS_PER_MESH),
             kg: vec![0.0; n * capacity],
+            active_masks: vec![(0, 0); capacity],
+            shared: vec![(None, None); capacity],
             w: vec![0.0; capacity * capacity],
             rhs_lcp: vec![0.0; capacity],
             q_pred: vec![0.0; n],
@@ -1123,16 +1146,23 @@ impl Model {
         ];
         let mut complete = true;
         let carrier_angle = pose.carrier_angle;
+        // Runout: the centre of the teeth turns with the gear (see below).
+        let (sun_sin, sun_cos) = sun_phi.sin_cos();
+        let (ring_sin, ring_cos) = ring_phi.sin_cos();
+        let sun_turn = [-e.sun_runout * sun_sin, e.sun_runout * sun_cos];
+        let ring_turn = [-e.ring_runout * ring_sin, e.ring_runout * ring_cos];
         for (i, planet) in set.planets.iter().enumerate() {
             let p = planet_dof(i);
             let phi = carrier_angle + planet.angle;
             let b_angle =
                 carrier_angle + planet.tooth_axis_angle + pose.planet_spin + self.q_pred[p + 2];
             let ro = ManufacturingErrors::of(&e.planet_runout, i);
+            let (b_sin, b_cos) = b_angle.sin_cos();
             let b_centre = [
-                set.centre_distance * phi.cos() + self.q_pred[p] + ro * b_angle.cos(),
-                set.centre_distance * phi.sin() + self.q_pred[p + 1] + ro * b_angle.sin(),
+                set.centre_distance * phi.cos() + self.q_pred[p] + ro * b_cos,
+                set.centre_distance * phi.sin() + self.q_pred[p + 1] + ro * b_sin,
             ];
+            let b_turn = [-ro * b_sin, ro * b_cos];
             for ring in [false, true] {
                 let (a_flanks, a_centre, a_angle, a_thick) = if ring {
                     (
@@ -1161,11 +1191,7 @@ impl Model {
                     MAX_PAIRS_PER_MESH,
                 );
                 // Runout: the centre of the teeth turns with the gear.
-                let (ra, rb) = (if ring { e.ring_runout } else { e.sun_runout }, ro);
-                let (a_turn, b_turn) = (
-                    [-ra * a_angle.sin(), ra * a_angle.cos()],
-                    [-rb * b_angle.sin(), rb * b_angle.cos()],
-                );
+                let a_turn = if ring { ring_turn } else { sun_turn };
                 for sep in &self.separations {
                     let mut sep = *sep;
                     sep.gradient[2] += sep.gradient[0] * a_turn[0] + sep.gradient[1] * a_turn[1];
@@ -1207,7 +1233,7 @@ impl Model {
         self.active.clear();
         self.active_points.clear();
         for k in 0..m_all {
-            let pair = self.pairs[k];
+            let pair = &self.pairs[k];
             let (dofs, gr, nd) = pair.dofs();
             let (mut free_gap, mut estimate) = (pair.sep.gap, 0.0);
             for d in 0..nd {
@@ -1221,7 +1247,7 @@ impl Model {
             self.selected[k] = loaded_before || free_gap + estimate < self.screen_gap;
             if self.selected[k] {
                 self.lcp.set_warm_start(self.active.len(), loaded_before);
-                let pair = self.with_spread(pair, prev.map_or(0.0, |p| p.1));
+                let pair = self.with_spread(*pair, prev.map_or(0.0, |p| p.1));
                 self.active_points.push(pair.locate(&self.tables));
                 self.active.push(pair);
                 self.active_gap[self.active.len() - 1] = free_gap;
@@ -1239,14 +1265,15 @@ impl Model {
             // δq = K_eff⁻¹ G μ, then the exact gaps of the pairs left out.
             let mu = self.lcp.lambda(s);
             for i in 0..n {
-                self.contact_disp[i] = (0..s).map(|c| self.kg[i * s + c] * mu[c]).sum();
+                let row = &self.kg[i * s..(i + 1) * s];
+                self.contact_disp[i] = row.iter().zip(mu).map(|(k, m)| k * m).sum();
             }
             let before = s;
             for k in 0..m_all {
                 if self.selected[k] {
                     continue;
                 }
-                let pair = self.pairs[k];
+                let pair = &self.pairs[k];
                 let (dofs, gr, nd) = pair.dofs();
                 let mut w = self.free_gap[k];
                 for d in 0..nd {
@@ -1257,18 +1284,29 @@ impl Model {
                 // its coupling need not be read from the tables (most candidates are the
                 // open coast flanks). The test is exact: it skips only candidates that the
                 // full sum would leave out.
-                let bound: f64 = (0..before)
-                    .filter(|&c| mu[c] > 0.0)
-                    .map(|c| mu[c] * self.coupling_bound(&pair, &self.active[c]))
-                    .sum();
+                let mut bound = 0.0;
+                for c in 0..before {
+                    let other = &self.active[c];
+                    let shared = if mu[c] > 0.0 {
+                        self.shared_teeth(pair, other)
+                    } else {
+                        (None, None)
+                    };
+                    self.shared[c] = shared;
+                    if shared != (None, None) {
+                        bound += mu[c] * self.coupling_bound(pair, other, shared);
+                    }
+                }
                 if w - bound >= -tolerance {
                     continue;
                 }
                 let points = pair.locate(&self.tables);
                 for c in 0..before {
-                    let other = &self.active[c];
-                    if mu[c] > 0.0 && (other.ring == pair.ring || other.planet == pair.planet) {
-                        w += self.pair_compliance(&pair, &points, other, &self.active_points[c])
+                    // Pairs that share no tooth within the tables' reach add nothing.
+                    if self.shared[c] != (None, None) {
+                        let other = &self.active[c];
+                        let at_other = &self.active_points[c];
+                        w += self.pair_compliance(pair, &points, other, at_other, self.shared[c])
                             * mu[c];
                     }
                 }
@@ -1278,7 +1316,7 @@ impl Model {
                         continue;
                     }
                     self.selected[k] = true;
-                    let pair = self.with_spread(pair, 0.0);
+                    let pair = self.with_spread(*pair, 0.0);
                     self.active_points.push(points);
                     self.active.push(pair);
                     self.active_gap[self.active.len() - 1] = self.free_gap[k];
@@ -1317,26 +1355,37 @@ impl Model {
         // K_eff⁻¹ couples only the bodies a bearing path joins (with the carrier held, none:
         // it is block-diagonal per body), so each column of K_eff⁻¹ G has a few non-zeros; the
         // sum runs over the non-zeros of K_eff⁻¹'s columns in the same order as the dense sum.
+        // Each pair also records its dofs and the rows its column can reach (bit masks).
+        self.kg[..n * s].fill(0.0);
         for c in 0..s {
             let (dofs, gr, nd) = self.active[c].dofs();
-            for i in 0..n {
-                self.kg[i * s + c] = 0.0;
-            }
+            let (mut own, mut reach) = (0, 0);
             for d in 0..nd {
+                own |= dof_bit(dofs[d]);
+                reach |= self.inverse_reach[dofs[d]];
                 for &(i, v) in self.k_eff_inv_columns.row(dofs[d]) {
                     self.kg[i * s + c] += v * gr[d];
                 }
             }
+            self.active_masks[c] = (own, reach);
         }
         for r in 0..s {
             let (dofs, gr, nd) = self.active[r].dofs();
+            let own = self.active_masks[r].0;
             let mut tangent_drop = 0.0;
             for c in 0..=r {
-                let rigid: f64 = (0..nd).map(|d| gr[d] * self.kg[dofs[d] * s + c]).sum();
+                // Where column c of K_eff⁻¹ G is zero at every dof of pair r (pairs on bodies
+                // no bearing path joins), each product is ±0 and the rigid part nothing.
+                let rigid: f64 = if own & self.active_masks[c].1 != 0 {
+                    (0..nd).map(|d| gr[d] * self.kg[dofs[d] * s + c]).sum()
+                } else {
+                    0.0
+                };
                 let (pr, pc) = (&self.active[r], &self.active[c]);
-                let pc_points = &self.active_points[c];
+                let (pr_points, pc_points) = (&self.active_points[r], &self.active_points[c]);
                 let elastic = if r == c {
-                    let secant = self.pair_compliance(pr, &self.active_points[r], pc, pc_points);
+                    let secant =
+                        self.pair_compliance(pr, pr_points, pc, pc_points, (Some(0), Some(0)));
                     // Real-time pairs: the tangent (see `with_spread`), kept to at least half
                     // the secant so that W stays positive definite whatever the load and the
                     // read depth. The reference tier's strips (no load guess) keep the secant.
@@ -1344,14 +1393,16 @@ impl Model {
                         tangent_drop = self.hertz_tangent().min(0.5 * secant);
                     }
                     secant - tangent_drop
-                } else if self.shared_teeth(pr, pc) == (None, None) {
-                    // Most pairs of pairs share no tooth within the tables' reach (the
-                    // offsets are symmetric, so neither direction reads a table).
-                    0.0
                 } else {
-                    let pr_points = &self.active_points[r];
-                    0.5 * (self.pair_compliance(pr, pr_points, pc, pc_points)
-                        + self.pair_compliance(pc, pc_points, pr, pr_points))
+                    // Most pairs of pairs share no tooth within the tables' reach.
+                    let forth = self.shared_teeth(pr, pc);
+                    if forth == (None, None) {
+                        0.0
+                    } else {
+                        let back = self.shared_teeth(pc, pr);
+                        0.5 * (self.pair_compliance(pr, pr_points, pc, pc_points, forth)
+                            + self.pair_compliance(pc, pc_points, pr, pr_points, back))
+                    }
                 };
                 let v = rigid + elastic;
                 self.w[r * s + c] = v;
@@ -1392,67 +1443,78 @@ impl Model {
         1.0 / (PI * self.contact_modulus * self.set.face_width)
     }
 
-    /// An upper bound of |`pair_compliance(at, load)`| [m/N] without reading the tables: the
-    /// largest structural sample of each shared gear times 3 (the two nested four-point
-    /// Lagrange stencils sum their weights' magnitudes to at most 1.63² = 2.7), and no bound
-    /// (infinity) where the near field could enter (same tooth and flank of a shared gear: the
-    /// reference tier's strips of one pair).
-    fn coupling_bound(&self, at: &ContactPair, load: &ContactPair) -> f64 {
+    /// An upper bound of |`pair_compliance(at, load)`| [m/N] without reading the tables, from
+    /// their tooth offsets `shared` ([`Model::shared_teeth`]): for each shared gear the
+    /// largest structural sample at that offset times 3 (the two nested four-point Lagrange
+    /// stencils sum their weights' magnitudes to at most 1.63² = 2.7), and no bound (infinity)
+    /// where the near field could enter (same tooth and flank of a shared gear: the reference
+    /// tier's strips of one pair).
+    fn coupling_bound(
+        &self,
+        at: &ContactPair,
+        load: &ContactPair,
+        shared: (Option<i64>, Option<i64>),
+    ) -> f64 {
         let (at_a, at_b) = at.flanks();
         let (load_a, load_b) = load.flanks();
+        let k = |offset: i64| (offset + crate::fe::tables::NEIGHBOURS) as usize;
         let mut bound = 0.0;
-        if at.ring == load.ring {
-            if at.sep.a_tooth == load.sep.a_tooth && at_a == load_a {
+        if let Some(offset) = shared.0 {
+            if offset == 0 && at_a == load_a {
                 return f64::INFINITY;
             }
-            bound += self.structural_bound[usize::from(at.ring)];
+            bound += self.structural_bound[usize::from(at.ring)][k(offset)];
         }
-        if at.planet == load.planet {
-            if at.sep.b_tooth == load.sep.b_tooth && at_b == load_b {
+        if let Some(offset) = shared.1 {
+            if offset == 0 && at_b == load_b {
                 return f64::INFINITY;
             }
-            bound += self.structural_bound[2];
+            bound += self.structural_bound[2][k(offset)];
         }
         bound
     }
 
-    /// Elastic compliance [m/N] of pair `at` under a unit load on pair `load`: the sum over
-    /// the gears the two pairs share.
     /// Tooth offsets of `at` from `load` on the gear A and on the planet they share, where
     /// the tables reach them (None: not shared, or more than
-    /// [`crate::fe::tables::NEIGHBOURS`] teeth apart). The same for both directions.
+    /// [`crate::fe::tables::NEIGHBOURS`] teeth apart).
     fn shared_teeth(&self, at: &ContactPair, load: &ContactPair) -> (Option<i64>, Option<i64>) {
-        let near = |offset: i64| offset.abs() <= crate::fe::tables::NEIGHBOURS;
-        let a_offset = (at.ring == load.ring)
-            .then(|| {
-                let z = if at.ring {
-                    self.set.ring.teeth
-                } else {
-                    self.set.sun.teeth
-                };
-                tooth_offset(at.sep.a_tooth, load.sep.a_tooth, z)
-            })
-            .filter(|&o| near(o));
-        let b_offset = (at.planet == load.planet)
-            .then(|| tooth_offset(at.sep.b_tooth, load.sep.b_tooth, self.set.planet.teeth))
-            .filter(|&o| near(o));
+        let near = |offset: i64| (offset.abs() <= crate::fe::tables::NEIGHBOURS).then_some(offset);
+        let a_offset = if at.ring == load.ring {
+            let z = if at.ring {
+                self.set.ring.teeth
+            } else {
+                self.set.sun.teeth
+            };
+            near(tooth_offset(at.sep.a_tooth, load.sep.a_tooth, z))
+        } else {
+            None
+        };
+        let b_offset = if at.planet == load.planet {
+            near(tooth_offset(
+                at.sep.b_tooth,
+                load.sep.b_tooth,
+                self.set.planet.teeth,
+            ))
+        } else {
+            None
+        };
         (a_offset, b_offset)
     }
 
+    /// Elastic compliance [m/N] of pair `at` under a unit load on pair `load`: the sum over
+    /// the gears the two pairs share within the tables' reach, at their tooth offsets
+    /// `shared` ([`Model::shared_teeth`] of the two).
     fn pair_compliance(
         &self,
         at: &ContactPair,
         at_points: &[TablePoint; 2],
         load: &ContactPair,
         load_points: &[TablePoint; 2],
+        shared: (Option<i64>, Option<i64>),
     ) -> f64 {
-        let (a_offset, b_offset) = self.shared_teeth(at, load);
-        if a_offset.is_none() && b_offset.is_none() {
-            return 0.0;
-        }
         let spread = load.spread;
         let mut c = 0.0;
-        if let Some(offset) = a_offset {
+        if let Some(offset) = shared.0 {
             c += self.tables.flank_compliance_at(
                 at.a_gear(),
                 &load_points[0],
@@ -1461,7 +1523,7 @@ impl Model {
                 spread,
             );
         }
-        if let Some(offset) = b_offset {
+        if let Some(offset) = shared.1 {
             c += self.tables.flank_compliance_at(
                 GearId::Planet,
                 &load_points[1],
@@ -1963,7 +2025,8 @@ mod tests {
                             touched.push(tt);
                         }
                         for j in 0..2 * nf {
-                            full[tt * 2 * nf + j] += a * lo[k * 2 * nf + j] + b * hi[k * 2 * nf + j];
+                            full[tt * 2 * nf + j] +=
+                                a * lo[k * 2 * nf + j] + b * hi[k * 2 * nf + j];
                         }
                     }
                 }
@@ -1972,13 +2035,21 @@ mod tests {
                     for (s, flank) in Flank::BOTH.into_iter().enumerate() {
                         for &v in &full[(tooth * 2 + s) * nf..(tooth * 2 + s + 1) * nf] {
                             if v > want.max_tensile.value {
-                                want.max_tensile = StressExtreme { value: v, tooth, flank };
+                                want.max_tensile = StressExtreme {
+                                    value: v,
+                                    tooth,
+                                    flank,
+                                };
                             }
                         }
                         let row = &full[(tooth * 2 + s) * nf..(tooth * 2 + s + 1) * nf];
                         let min = row.iter().copied().fold(f64::MAX, f64::min);
                         if min < want.max_compressive.value {
-                            want.max_compressive = StressExtreme { value: min, tooth, flank };
+                            want.max_compressive = StressExtreme {
+                                value: min,
+                                tooth,
+                                flank,
+                            };
                         }
                     }
                 }
