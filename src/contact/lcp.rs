@@ -179,37 +179,42 @@ impl LcpSolver {
                 m += 1;
             }
         }
-        // Cholesky W_FF = L Lᵀ, L stored row-major in chol[..m*m].
+        // Cholesky W_FF = L Lᵀ, L stored row-major in chol[..m*m]. The dot products run over
+        // row slices (no index arithmetic or bounds check per term), in the same order.
+        let index = &self.index[..m];
+        let chol = &mut self.chol[..m * m];
         for a in 0..m {
+            let w_row = &w_matrix[index[a] * n..(index[a] + 1) * n];
             for b in 0..=a {
-                let mut sum = w_matrix[self.index[a] * n + self.index[b]];
-                for k in 0..b {
-                    sum -= self.chol[a * m + k] * self.chol[b * m + k];
+                let mut sum = w_row[index[b]];
+                for (x, y) in chol[a * m..a * m + b].iter().zip(&chol[b * m..b * m + b]) {
+                    sum -= x * y;
                 }
                 if a == b {
                     if sum <= 0.0 || !sum.is_finite() {
                         return false;
                     }
-                    self.chol[a * m + a] = sum.sqrt();
+                    chol[a * m + a] = sum.sqrt();
                 } else {
-                    self.chol[a * m + b] = sum / self.chol[b * m + b];
+                    chol[a * m + b] = sum / chol[b * m + b];
                 }
             }
         }
         // Forward and back substitution for L Lᵀ x = −q_F.
+        let rhs = &mut self.rhs[..m];
         for a in 0..m {
-            let mut sum = -q[self.index[a]];
-            for k in 0..a {
-                sum -= self.chol[a * m + k] * self.rhs[k];
+            let mut sum = -q[index[a]];
+            for (x, y) in chol[a * m..a * m + a].iter().zip(&rhs[..a]) {
+                sum -= x * y;
             }
-            self.rhs[a] = sum / self.chol[a * m + a];
+            rhs[a] = sum / chol[a * m + a];
         }
         for a in (0..m).rev() {
-            let mut sum = self.rhs[a];
+            let mut sum = rhs[a];
             for k in a + 1..m {
-                sum -= self.chol[k * m + a] * self.rhs[k];
+                sum -= chol[k * m + a] * rhs[k];
             }
-            self.rhs[a] = sum / self.chol[a * m + a];
+            rhs[a] = sum / chol[a * m + a];
         }
         self.lambda[..n].iter_mut().for_each(|l| *l = 0.0);
         for a in 0..m {

@@ -119,6 +119,40 @@ pub struct PairSeparation {
     pub gradient: [f64; 6],
 }
 
+// `floor`, `ceil` and `round` of a tooth count: exact integer versions of `x.floor() as i64`,
+// `x.ceil() as i64` and `x.round() as i64` (saturating, as those casts are; truncation is one
+// instruction, the float functions are library calls on baseline x86-64).
+fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x {
+        t.saturating_sub(1)
+    } else {
+        t
+    }
+}
+
+fn ceil_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) < x {
+        t.saturating_add(1)
+    } else {
+        t
+    }
+}
+
+/// Half away from zero, as `f64::round`.
+fn round_i64(x: f64) -> i64 {
+    let t = x as i64;
+    let rest = x - t as f64;
+    if rest >= 0.5 {
+        t.saturating_add(1)
+    } else if rest <= -0.5 {
+        t.saturating_sub(1)
+    } else {
+        t
+    }
+}
+
 fn e(tau: f64) -> [f64; 2] {
     [-tau.sin(), tau.cos()]
 }
@@ -184,7 +218,7 @@ pub fn mesh_pairs(
         } else {
             ((lo - l_a0) / pb, (hi - l_a0) / pb)
         };
-        for k in (k_from.ceil() as i64)..=(k_to.floor() as i64) {
+        for k in ceil_i64(k_from)..=floor_i64(k_to) {
             let ka = k.rem_euclid(a.teeth as i64) as usize;
             let l_a = l_a0
                 - sigma * pb * k as f64
@@ -194,7 +228,7 @@ pub fn mesh_pairs(
             if target < b.roll_range.0 || target > b.roll_range.1 {
                 continue;
             }
-            let kb = ((l_b0 - target) / (sigma * pb)).round() as i64;
+            let kb = round_i64((l_b0 - target) / (sigma * pb));
             let kb_index = kb.rem_euclid(b.teeth as i64) as usize;
             let l_b = l_b0
                 - sigma * pb * kb as f64
@@ -243,4 +277,46 @@ pub fn mesh_pairs(
         }
     }
     complete
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// TEST GOAL: the integer floor, ceil and round are the float functions cast to i64.
+    /// Reference: `f64::floor`, `ceil`, `round` and the saturating cast, on integers, halves,
+    /// their neighbours one ulp away, large magnitudes and non-finite values.
+    #[test]
+    fn integer_floor_ceil_round_match_the_float_functions() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            9.3e18,
+            -9.3e18,
+        ];
+        for k in -40..=40 {
+            for base in [
+                k as f64,
+                k as f64 + 0.5,
+                k as f64 * 1.0e15 + 0.5,
+                k as f64 * 2.0f64.powi(52),
+            ] {
+                xs.extend([
+                    base,
+                    base.next_up(),
+                    base.next_down(),
+                    base + 0.25,
+                    base - 0.25,
+                ]);
+            }
+        }
+        for x in xs {
+            assert_eq!(floor_i64(x), x.floor() as i64, "floor {x:e}");
+            assert_eq!(ceil_i64(x), x.ceil() as i64, "ceil {x:e}");
+            assert_eq!(round_i64(x), x.round() as i64, "round {x:e}");
+        }
+    }
 }

@@ -27,11 +27,38 @@ pub fn flamant_approach(material: &PlaneMaterial, w: f64, x: f64, h: f64) -> f64
 /// δ = 2w/(π E') · [ln(2h/a) − ν'/(2(1 − ν'))], E' = E/(1−ν²), ν' = ν (plane strain);
 /// in plane stress E' = E and ν' = ν/(1+ν) (the plane-stress equivalent Poisson ratio).
 pub fn weber_approach(material: &PlaneMaterial, w: f64, a: f64, h: f64) -> f64 {
-    let nu = match material.plane {
-        super::Plane::Strain => material.poissons_ratio,
-        super::Plane::Stress => material.poissons_ratio / (1.0 + material.poissons_ratio),
-    };
-    2.0 * w / (PI * material.effective_modulus()) * ((2.0 * h / a).ln() - nu / (2.0 * (1.0 - nu)))
+    Weber::new(material, w, h).approach(a)
+}
+
+/// [`weber_approach`] of one material, line load and depth, its constants worked out once
+/// (the model reads it for every contact pair of every solve): the same figure to the bit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Weber {
+    /// 2w/(π E').
+    scale: f64,
+    /// 2h.
+    two_h: f64,
+    /// ν'/(2(1 − ν')).
+    poisson_term: f64,
+}
+
+impl Weber {
+    pub fn new(material: &PlaneMaterial, w: f64, h: f64) -> Weber {
+        let nu = match material.plane {
+            super::Plane::Strain => material.poissons_ratio,
+            super::Plane::Stress => material.poissons_ratio / (1.0 + material.poissons_ratio),
+        };
+        Weber {
+            scale: 2.0 * w / (PI * material.effective_modulus()),
+            two_h: 2.0 * h,
+            poisson_term: nu / (2.0 * (1.0 - nu)),
+        }
+    }
+
+    /// The approach [m] under a Hertz strip of half-width `a` [m].
+    pub fn approach(&self, a: f64) -> f64 {
+        self.scale * ((self.two_h / a).ln() - self.poisson_term)
+    }
 }
 
 /// Hertz half-width of a line contact [m]: a² = 4 w R / (π E*), with 1/E* = Σ 1/E'_i and the

@@ -417,6 +417,13 @@ impl GearTables {
         }
     }
 
+    /// [`GearTables::near_field`] at the load point (distance 0) of a Hertz strip, its
+    /// constants worked out once: `weber_at_load().approach(a)` is `near_field(0, Hertz { a })`
+    /// for a ≥ 0, to the bit.
+    pub fn weber_at_load(&self) -> halfplane::Weber {
+        halfplane::Weber::new(&self.material(), 1.0 / self.face_width, self.depth)
+    }
+
     /// Flank compliance [m/N]: normal displacement of `at` on tooth `tooth_offset` per unit
     /// total normal force at `load` on tooth 0, structural part plus, on the loaded flank of
     /// the loaded tooth, the near-contact half-plane part of the load spread as `spread`.

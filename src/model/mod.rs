@@ -300,6 +300,38 @@ impl ContactPair {
 
 type PairKey = u64;
 
+/// Tooth offsets of one contact pair from another on the gear A (sun or ring) and on the
+/// planet, where the two share the gear and the tables reach (|offset| ≤
+/// [`crate::fe::tables::NEIGHBOURS`]); [`Shared::NONE`] elsewhere. Two bytes: the contact
+/// solve finds and keeps these for many pairs of pairs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Shared([i8; 2]);
+
+impl Shared {
+    const NONE: i8 = i8::MIN;
+    /// No gear shared within the tables' reach.
+    const NOTHING: Shared = Shared([Shared::NONE; 2]);
+    /// A pair and itself.
+    const ITSELF: Shared = Shared([0, 0]);
+
+    fn near(offset: i64) -> i8 {
+        if offset.abs() <= crate::fe::tables::NEIGHBOURS {
+            offset as i8
+        } else {
+            Shared::NONE
+        }
+    }
+    fn a(self) -> Option<i64> {
+        (self.0[0] != Shared::NONE).then_some(i64::from(self.0[0]))
+    }
+    fn b(self) -> Option<i64> {
+        (self.0[1] != Shared::NONE).then_some(i64::from(self.0[1]))
+    }
+    fn any(self) -> bool {
+        self != Shared::NOTHING
+    }
+}
+
 /// The nominal (rigid, error-free) motion at one instant of a step, and the loads it makes.
 #[derive(Debug, Clone, Copy)]
 struct NominalPose {
@@ -508,7 +540,8 @@ pub struct Model {
     mass: Vec<f64>,
     stiffness: SparseRows,
     damping: SparseRows,
-    k_eff_inv: Vec<f64>,
+    /// The non-zeros of K_eff⁻¹ by row.
+    k_eff_inv_rows: SparseRows,
     /// The non-zeros of K_eff⁻¹ by column: row j holds (i, K_eff⁻¹[i][j]).
     k_eff_inv_columns: SparseRows,
     /// 3 × the largest structural compliance sample of the sun, the ring and the planet at
@@ -571,8 +604,12 @@ pub struct Model {
     /// Per LCP pair: [`dof_bit`] masks of its dofs and of the rows its column of K_eff⁻¹ G
     /// can reach (`assemble_lcp`).
     active_masks: Vec<(u64, u64)>,
-    /// Per LCP pair: its tooth offsets from the candidate being checked (`solve_contact`).
-    shared: Vec<(Option<i64>, Option<i64>)>,
+    /// The LCP pairs loaded in this round, and those of them that share a tooth with the
+    /// candidate being checked (`solve_contact`).
+    loaded_now: Vec<usize>,
+    coupled: Vec<(usize, Shared)>,
+    /// [`GearTables::weber_at_load`] of the sun, the ring and the planet.
+    weber: [crate::fe::halfplane::Weber; 3],
     w: Vec<f64>,
     rhs_lcp: Vec<f64>,
     q_pred: Vec<f64>,
@@ -762,7 +799,7 @@ impl Model {
                     .collect::<Vec<_>>(),
                 n,
             ),
-            k_eff_inv,
+            k_eff_inv_rows: SparseRows::of(&k_eff_inv, n),
             bearing: [bs, bc, bp],
             carrier_held,
             contact_modulus,
@@ -795,7 +832,9 @@ impl Model {
             separations: Vec::with_capacity(MAX_PAIRS_PER_MESH),
             kg: vec![0.0; n * capacity],
             active_masks: vec![(0, 0); capacity],
-            shared: vec![(None, None); capacity],
+            loaded_now: Vec::with_capacity(capacity),
+            coupled: Vec::with_capacity(capacity),
+            weber: [&tables.sun, &tables.ring, &tables.planet].map(|t| t.weber_at_load()),
             w: vec![0.0; capacity * capacity],
             rhs_lcp: vec![0.0; capacity],
             q_pred: vec![0.0; n],
@@ -1092,12 +1131,11 @@ impl Model {
         Ok(())
     }
 
-    /// q_free = K_eff⁻¹ rhs.
+    /// q_free = K_eff⁻¹ rhs, over K_eff⁻¹'s non-zeros in the dense order (each product left
+    /// out is ±0).
     fn free_solution(&mut self) {
-        let n = self.n;
-        for i in 0..n {
-            let row = &self.k_eff_inv[i * n..(i + 1) * n];
-            self.q_free[i] = row.iter().zip(&self.rhs).map(|(a, b)| a * b).sum();
+        for i in 0..self.n {
+            self.q_free[i] = self.k_eff_inv_rows.row_dot(i, &self.rhs);
         }
     }
 
@@ -1269,6 +1307,8 @@ impl Model {
                 self.contact_disp[i] = row.iter().zip(mu).map(|(k, m)| k * m).sum();
             }
             let before = s;
+            self.loaded_now.clear();
+            self.loaded_now.extend((0..before).filter(|&c| mu[c] > 0.0));
             for k in 0..m_all {
                 if self.selected[k] {
                     continue;
@@ -1283,17 +1323,15 @@ impl Model {
                 // `coupling_bound`): a candidate open by more than that cannot touch, and
                 // its coupling need not be read from the tables (most candidates are the
                 // open coast flanks). The test is exact: it skips only candidates that the
-                // full sum would leave out.
+                // full sum would leave out. The loaded pairs that share a tooth with the
+                // candidate within the tables' reach are kept for the read.
+                self.coupled.clear();
                 let mut bound = 0.0;
-                for c in 0..before {
+                for &c in &self.loaded_now {
                     let other = &self.active[c];
-                    let shared = if mu[c] > 0.0 {
-                        self.shared_teeth(pair, other)
-                    } else {
-                        (None, None)
-                    };
-                    self.shared[c] = shared;
-                    if shared != (None, None) {
+                    let shared = self.shared_teeth(pair, other);
+                    if shared.any() {
+                        self.coupled.push((c, shared));
                         bound += mu[c] * self.coupling_bound(pair, other, shared);
                     }
                 }
@@ -1301,14 +1339,10 @@ impl Model {
                     continue;
                 }
                 let points = pair.locate(&self.tables);
-                for c in 0..before {
-                    // Pairs that share no tooth within the tables' reach add nothing.
-                    if self.shared[c] != (None, None) {
-                        let other = &self.active[c];
-                        let at_other = &self.active_points[c];
-                        w += self.pair_compliance(pair, &points, other, at_other, self.shared[c])
-                            * mu[c];
-                    }
+                for &(c, shared) in &self.coupled {
+                    // (Pairs that share no tooth within the tables' reach add nothing.)
+                    let (other, at_other) = (&self.active[c], &self.active_points[c]);
+                    w += self.pair_compliance(pair, &points, other, at_other, shared) * mu[c];
                 }
                 if w < -tolerance {
                     if self.active.len() >= self.max_unknowns {
@@ -1384,8 +1418,7 @@ impl Model {
                 let (pr, pc) = (&self.active[r], &self.active[c]);
                 let (pr_points, pc_points) = (&self.active_points[r], &self.active_points[c]);
                 let elastic = if r == c {
-                    let secant =
-                        self.pair_compliance(pr, pr_points, pc, pc_points, (Some(0), Some(0)));
+                    let secant = self.own_compliance(pr, pr_points);
                     // Real-time pairs: the tangent (see `with_spread`), kept to at least half
                     // the secant so that W stays positive definite whatever the load and the
                     // read depth. The reference tier's strips (no load guess) keep the secant.
@@ -1396,7 +1429,7 @@ impl Model {
                 } else {
                     // Most pairs of pairs share no tooth within the tables' reach.
                     let forth = self.shared_teeth(pr, pc);
-                    if forth == (None, None) {
+                    if !forth.any() {
                         0.0
                     } else {
                         let back = self.shared_teeth(pc, pr);
@@ -1449,23 +1482,18 @@ impl Model {
     /// stencils sum their weights' magnitudes to at most 1.63² = 2.7), and no bound (infinity)
     /// where the near field could enter (same tooth and flank of a shared gear: the reference
     /// tier's strips of one pair).
-    fn coupling_bound(
-        &self,
-        at: &ContactPair,
-        load: &ContactPair,
-        shared: (Option<i64>, Option<i64>),
-    ) -> f64 {
+    fn coupling_bound(&self, at: &ContactPair, load: &ContactPair, shared: Shared) -> f64 {
         let (at_a, at_b) = at.flanks();
         let (load_a, load_b) = load.flanks();
         let k = |offset: i64| (offset + crate::fe::tables::NEIGHBOURS) as usize;
         let mut bound = 0.0;
-        if let Some(offset) = shared.0 {
+        if let Some(offset) = shared.a() {
             if offset == 0 && at_a == load_a {
                 return f64::INFINITY;
             }
             bound += self.structural_bound[usize::from(at.ring)][k(offset)];
         }
-        if let Some(offset) = shared.1 {
+        if let Some(offset) = shared.b() {
             if offset == 0 && at_b == load_b {
                 return f64::INFINITY;
             }
@@ -1477,28 +1505,42 @@ impl Model {
     /// Tooth offsets of `at` from `load` on the gear A and on the planet they share, where
     /// the tables reach them (None: not shared, or more than
     /// [`crate::fe::tables::NEIGHBOURS`] teeth apart).
-    fn shared_teeth(&self, at: &ContactPair, load: &ContactPair) -> (Option<i64>, Option<i64>) {
-        let near = |offset: i64| (offset.abs() <= crate::fe::tables::NEIGHBOURS).then_some(offset);
-        let a_offset = if at.ring == load.ring {
+    fn shared_teeth(&self, at: &ContactPair, load: &ContactPair) -> Shared {
+        let a = if at.ring == load.ring {
             let z = if at.ring {
                 self.set.ring.teeth
             } else {
                 self.set.sun.teeth
             };
-            near(tooth_offset(at.sep.a_tooth, load.sep.a_tooth, z))
+            Shared::near(tooth_offset(at.sep.a_tooth, load.sep.a_tooth, z))
         } else {
-            None
+            Shared::NONE
         };
-        let b_offset = if at.planet == load.planet {
-            near(tooth_offset(
-                at.sep.b_tooth,
-                load.sep.b_tooth,
-                self.set.planet.teeth,
-            ))
+        let b = if at.planet == load.planet {
+            let z = self.set.planet.teeth;
+            Shared::near(tooth_offset(at.sep.b_tooth, load.sep.b_tooth, z))
         } else {
-            None
+            Shared::NONE
         };
-        (a_offset, b_offset)
+        Shared([a, b])
+    }
+
+    /// [`Model::pair_compliance`] of a pair under its own load (W's diagonal), with the
+    /// near field of a Hertz strip from the gears' Weber constants: the same figure.
+    fn own_compliance(&self, pair: &ContactPair, points: &[TablePoint; 2]) -> f64 {
+        let half_width = match pair.spread {
+            LoadSpread::Hertz { half_width } if half_width >= 0.0 => half_width,
+            _ => return self.pair_compliance(pair, points, pair, points, Shared::ITSELF),
+        };
+        let a_gear = self.tables.gear(pair.a_gear());
+        let a_weber = &self.weber[usize::from(pair.ring)];
+        let planet = &self.tables.planet;
+        let mut c = 0.0;
+        c += a_gear.structural_compliance_at(&points[0], &points[0], 0)
+            + a_weber.approach(half_width);
+        c += planet.structural_compliance_at(&points[1], &points[1], 0)
+            + self.weber[2].approach(half_width);
+        c
     }
 
     /// Elastic compliance [m/N] of pair `at` under a unit load on pair `load`: the sum over
@@ -1510,11 +1552,11 @@ impl Model {
         at_points: &[TablePoint; 2],
         load: &ContactPair,
         load_points: &[TablePoint; 2],
-        shared: (Option<i64>, Option<i64>),
+        shared: Shared,
     ) -> f64 {
         let spread = load.spread;
         let mut c = 0.0;
-        if let Some(offset) = shared.0 {
+        if let Some(offset) = shared.a() {
             c += self.tables.flank_compliance_at(
                 at.a_gear(),
                 &load_points[0],
@@ -1523,7 +1565,7 @@ impl Model {
                 spread,
             );
         }
-        if let Some(offset) = shared.1 {
+        if let Some(offset) = shared.b() {
             c += self.tables.flank_compliance_at(
                 GearId::Planet,
                 &load_points[1],
@@ -1761,16 +1803,14 @@ struct FilletField {
     points: usize,
     /// Per table block and block row (tooth offset k and side s at k·2 + s): the largest and
     /// the smallest of its samples [Pa/N over the face width].
-    row_max: Vec<f64>,
-    row_min: Vec<f64>,
+    row_extremes: Vec<[f64; 2]>,
     /// The largest magnitude of any sample.
     largest: f64,
     loads: Vec<FilletLoad>,
     /// Σ (a + b) over the loads: every term summed into a row is at most `largest` times it.
     weight: f64,
-    /// Per row (tooth·2 + side) of the touched teeth: bounds of its values.
-    upper: Vec<f64>,
-    lower: Vec<f64>,
+    /// Per row (tooth·2 + side) of the touched teeth: upper and lower bound of its values.
+    bounds: Vec<[f64; 2]>,
     dirty: Vec<bool>,
     touched: Vec<usize>,
     /// Per row (tooth·2 + side): its (max, min) once summed in this step.
@@ -1784,12 +1824,14 @@ impl FilletField {
         let points = t.fillet_t.len();
         let blocks = t.fillet_stress_blocks();
         let rows = blocks * 2 * FILLET_SPAN;
-        let (mut row_max, mut row_min) = (Vec::with_capacity(rows), Vec::with_capacity(rows));
+        let mut row_extremes = Vec::with_capacity(rows);
         let mut largest = 0.0_f64;
         for block in 0..blocks {
             for row in t.fillet_stress_block_at(block).chunks_exact(points) {
-                row_max.push(row.iter().copied().fold(f64::MIN, f64::max));
-                row_min.push(row.iter().copied().fold(f64::MAX, f64::min));
+                row_extremes.push([
+                    row.iter().copied().fold(f64::MIN, f64::max),
+                    row.iter().copied().fold(f64::MAX, f64::min),
+                ]);
                 largest = row.iter().fold(largest, |m, v| m.max(v.abs()));
             }
         }
@@ -1797,13 +1839,11 @@ impl FilletField {
             gear,
             teeth,
             points,
-            row_max,
-            row_min,
+            row_extremes,
             largest,
             loads: Vec::with_capacity(loads),
             weight: 0.0,
-            upper: vec![0.0; 2 * teeth],
-            lower: vec![0.0; 2 * teeth],
+            bounds: vec![[0.0; 2]; 2 * teeth],
             dirty: vec![false; teeth],
             touched: Vec::with_capacity(teeth),
             summed: vec![None; 2 * teeth],
@@ -1830,33 +1870,29 @@ impl FilletField {
         let first = (tooth as i64 - neighbours).rem_euclid(self.teeth as i64) as usize;
         self.loads.push(FilletLoad { first, block, a, b });
         self.weight += a + b;
-        // The block's teeth are consecutive: one or two runs of rows (two where they wrap past
-        // the last tooth), each bound by one blend of the block rows' extremes.
+        // Each row's bounds take the blend of its block rows' extremes.
         let rows = 2 * FILLET_SPAN;
-        let (lo, hi) = (block * rows, (block + 1) * rows);
-        let (mut done, mut t) = (0, first);
-        while done < FILLET_SPAN {
-            let run = (FILLET_SPAN - done).min(self.teeth - t);
-            for k in t..t + run {
-                if !self.dirty[k] {
-                    self.dirty[k] = true;
-                    self.touched.push(k);
-                    self.upper[2 * k..2 * k + 2].fill(0.0);
-                    self.lower[2 * k..2 * k + 2].fill(0.0);
-                }
+        let (lo, hi) = (
+            &self.row_extremes[block * rows..(block + 1) * rows],
+            &self.row_extremes[(block + 1) * rows..(block + 2) * rows],
+        );
+        let mut t = first;
+        for k in 0..FILLET_SPAN {
+            if !self.dirty[t] {
+                self.dirty[t] = true;
+                self.touched.push(t);
+                self.bounds[2 * t] = [0.0; 2];
+                self.bounds[2 * t + 1] = [0.0; 2];
             }
-            let (r, j) = (2 * t..2 * (t + run), 2 * done..2 * (done + run));
-            let (l, h) = (lo + j.start..lo + j.end, hi + j.start..hi + j.end);
-            kernels::add_blend(
-                &mut self.upper[r.clone()],
-                &self.row_max[l.clone()],
-                &self.row_max[h.clone()],
-                a,
-                b,
-            );
-            kernels::add_blend(&mut self.lower[r], &self.row_min[l], &self.row_min[h], a, b);
-            done += run;
-            t = 0;
+            for s in 0..2 {
+                let (l, h, bound) = (lo[2 * k + s], hi[2 * k + s], &mut self.bounds[2 * t + s]);
+                bound[0] += a * l[0] + b * h[0];
+                bound[1] += a * l[1] + b * h[1];
+            }
+            t += 1;
+            if t == self.teeth {
+                t = 0;
+            }
         }
     }
 
@@ -1908,11 +1944,12 @@ impl FilletField {
         for &t in &self.touched {
             for r in 2 * t..2 * t + 2 {
                 self.summed[r] = None;
-                if self.upper[r] > top {
-                    (top, seed_hi) = (self.upper[r], r);
+                let [upper, lower] = self.bounds[r];
+                if upper > top {
+                    (top, seed_hi) = (upper, r);
                 }
-                if self.lower[r] < bottom {
-                    (bottom, seed_lo) = (self.lower[r], r);
+                if lower < bottom {
+                    (bottom, seed_lo) = (lower, r);
                 }
             }
         }
@@ -1923,7 +1960,8 @@ impl FilletField {
             let tooth = self.touched[j];
             for (s, flank) in Flank::BOTH.into_iter().enumerate() {
                 let r = 2 * tooth + s;
-                if self.upper[r] < floor && self.lower[r] > ceiling {
+                let [upper, lower] = self.bounds[r];
+                if upper < floor && lower > ceiling {
                     continue;
                 }
                 let (max, min) = self.summed_row(tables, r);
