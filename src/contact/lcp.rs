@@ -191,7 +191,8 @@ impl LcpSolver {
                     sum -= x * y;
                 }
                 if a == b {
-                    if sum <= 0.0 || !sum.is_finite() {
+                    // Not positive, or not finite (NaN fails both comparisons).
+                    if !(sum > 0.0 && sum < f64::INFINITY) {
                         return false;
                     }
                     chol[a * m + a] = sum.sqrt();

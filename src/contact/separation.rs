@@ -218,8 +218,16 @@ pub fn mesh_pairs(
         } else {
             ((lo - l_a0) / pb, (hi - l_a0) / pb)
         };
-        for k in ceil_i64(k_from)..=floor_i64(k_to) {
-            let ka = k.rem_euclid(a.teeth as i64) as usize;
+        let (k_first, k_last) = (ceil_i64(k_from), floor_i64(k_to));
+        // k mod z, stepped with k (a remainder per tooth costs a division).
+        let mut ka = k_first.rem_euclid(a.teeth as i64) as usize;
+        for k in k_first..=k_last {
+            if k > k_first {
+                ka += 1;
+                if ka == a.teeth {
+                    ka = 0;
+                }
+            }
             let l_a = l_a0
                 - sigma * pb * k as f64
                 - sigma * a.base_radius * a.thickness_shift(sigma, thickness(a_thickness, ka));

@@ -610,6 +610,10 @@ pub struct Model {
     coupled: Vec<(usize, Shared)>,
     /// [`GearTables::weber_at_load`] of the sun, the ring and the planet.
     weber: [crate::fe::halfplane::Weber; 3],
+    /// Sine and cosine of each planet's pin angle at the instant of the last `load_at`, and
+    /// of the ring's tooth-space axis (constant).
+    pin_angles: Vec<(f64, f64)>,
+    ring_sin_cos: (f64, f64),
     w: Vec<f64>,
     rhs_lcp: Vec<f64>,
     q_pred: Vec<f64>,
@@ -729,6 +733,7 @@ impl Model {
             )),
         };
         let capacity = MAX_PAIRS_PER_PLANET * planets * band.map_or(1, |(m, _)| m);
+        let ring_sin_cos = (set.ring_space_axis_angle + PI / set.ring.teeth as f64).sin_cos();
         let output = StepOutput {
             time: 0.0,
             sun: BearingForce::default(),
@@ -835,6 +840,8 @@ impl Model {
             loaded_now: Vec::with_capacity(capacity),
             coupled: Vec::with_capacity(capacity),
             weber: [&tables.sun, &tables.ring, &tables.planet].map(|t| t.weber_at_load()),
+            pin_angles: vec![(0.0, 1.0); planets],
+            ring_sin_cos,
             w: vec![0.0; capacity * capacity],
             rhs_lcp: vec![0.0; capacity],
             q_pred: vec![0.0; n],
@@ -1031,14 +1038,16 @@ impl Model {
         for (i, planet) in set.planets.iter().enumerate() {
             let p = planet_dof(i);
             let phi = pose.carrier_angle + planet.angle;
+            // The contact search of this instant (and the outputs after the last) use them too.
             let (s, c) = phi.sin_cos();
+            self.pin_angles[i] = (s, c);
             let a = set.centre_distance;
             // Centrifugal and Euler loads of the nominal pin motion.
             self.force[p] += mp * (w * w * a * c + dw * a * s);
             self.force[p + 1] += mp * (w * w * a * s - dw * a * c);
             self.force[p + 2] = -jp * dw * (1.0 + pose.spin_ratio / pose.carrier_ratio);
             // Pin position error: the bearing's unstretched position moves with the carrier.
-            let e = pin_offset(&self.errors, i, phi);
+            let e = pin_offset(&self.errors, i, (s, c));
             for d in 0..2 {
                 self.force[p + d] += kp * e[d];
                 self.force[CARRIER + d] -= kp * e[d];
@@ -1178,27 +1187,29 @@ impl Model {
             self.q_pred[SUN + 1] + e.sun_runout * sun_phi.sin(),
         ];
         let ring_phi = set.ring_space_axis_angle + PI / zr;
+        let (ring_sin, ring_cos) = self.ring_sin_cos;
         let ring_centre = [
-            e.ring_position_x + e.ring_runout * ring_phi.cos(),
-            e.ring_runout * ring_phi.sin(),
+            e.ring_position_x + e.ring_runout * ring_cos,
+            e.ring_runout * ring_sin,
         ];
         let mut complete = true;
         let carrier_angle = pose.carrier_angle;
         // Runout: the centre of the teeth turns with the gear (see below).
         let (sun_sin, sun_cos) = sun_phi.sin_cos();
-        let (ring_sin, ring_cos) = ring_phi.sin_cos();
         let sun_turn = [-e.sun_runout * sun_sin, e.sun_runout * sun_cos];
         let ring_turn = [-e.ring_runout * ring_sin, e.ring_runout * ring_cos];
         for (i, planet) in set.planets.iter().enumerate() {
             let p = planet_dof(i);
-            let phi = carrier_angle + planet.angle;
+            // `load_at` worked out the pin angle's sine and cosine at this instant.
+            let (phi_sin, phi_cos) = self.pin_angles[i];
+            debug_assert_eq!((phi_sin, phi_cos), (carrier_angle + planet.angle).sin_cos());
             let b_angle =
                 carrier_angle + planet.tooth_axis_angle + pose.planet_spin + self.q_pred[p + 2];
             let ro = ManufacturingErrors::of(&e.planet_runout, i);
             let (b_sin, b_cos) = b_angle.sin_cos();
             let b_centre = [
-                set.centre_distance * phi.cos() + self.q_pred[p] + ro * b_cos,
-                set.centre_distance * phi.sin() + self.q_pred[p + 1] + ro * b_sin,
+                set.centre_distance * phi_cos + self.q_pred[p] + ro * b_cos,
+                set.centre_distance * phi_sin + self.q_pred[p + 1] + ro * b_sin,
             ];
             let b_turn = [-ro * b_sin, ro * b_cos];
             for ring in [false, true] {
@@ -1270,6 +1281,7 @@ impl Model {
         // penetrate, so pruning never changes the solution (it only keeps W small).
         self.active.clear();
         self.active_points.clear();
+        let mut cursor = 0;
         for k in 0..m_all {
             let pair = &self.pairs[k];
             let (dofs, gr, nd) = pair.dofs();
@@ -1279,8 +1291,21 @@ impl Model {
                 estimate += gr[d] * self.contact_disp[dofs[d]];
             }
             self.free_gap[k] = free_gap;
+            // Keys are unique and the candidates come in nearly the order of last solve's
+            // loaded pairs: the search starts after the last match.
             let key = pair.key();
-            let prev = self.loaded_prev.iter().find(|(k, _)| *k == key);
+            let (head, tail) = self
+                .loaded_prev
+                .split_at(cursor.min(self.loaded_prev.len()));
+            let found = tail
+                .iter()
+                .position(|(k, _)| *k == key)
+                .map(|j| j + head.len())
+                .or_else(|| head.iter().position(|(k, _)| *k == key));
+            if let Some(j) = found {
+                cursor = j + 1;
+            }
+            let prev = found.map(|j| &self.loaded_prev[j]);
             let loaded_before = prev.is_some();
             self.selected[k] = loaded_before || free_gap + estimate < self.screen_gap;
             if self.selected[k] {
@@ -1437,12 +1462,16 @@ impl Model {
                             + self.pair_compliance(pc, pc_points, pr, pr_points, back))
                     }
                 };
-                let v = rigid + elastic;
-                self.w[r * s + c] = v;
-                self.w[c * s + r] = v;
+                self.w[r * s + c] = rigid + elastic;
             }
             // The tangent's offset δ(P₀) − δ'(P₀)P₀.
             self.rhs_lcp[r] = self.active_gap[r] + self.active[r].load_guess * tangent_drop;
+        }
+        // W is symmetric: its upper triangle from the lower.
+        for r in 0..s {
+            for c in 0..r {
+                self.w[c * s + r] = self.w[r * s + c];
+            }
         }
     }
 
@@ -1599,7 +1628,12 @@ impl Model {
         for (i, planet) in self.set.planets.iter().enumerate() {
             let p = planet_dof(i);
             let phi = carrier_angle + planet.angle;
-            let e = pin_offset(&self.errors, i, phi);
+            let e = pin_offset(&self.errors, i, self.pin_angles[i]);
+            debug_assert_eq!(
+                self.pin_angles[i],
+                phi.sin_cos(),
+                "the last load_at was at the end"
+            );
             let stretch = [q[p] - q[CARRIER] - e[0], q[p + 1] - q[CARRIER + 1] - e[1]];
             out.planets[i] = force([-bp * stretch[0], -bp * stretch[1]]);
             total += out.planets[i].magnitude;
@@ -1708,10 +1742,10 @@ fn hertz_half_width(pair: &ContactPair, line_load: f64, contact_modulus: f64) ->
 /// angle `phi`: radial outward, tangential positive against the carrier's rotation, so that a
 /// positive error makes the planet meet the sun's driving flanks first ("pushed ahead" in the
 /// paper's words) and carry the highest load.
-fn pin_offset(errors: &ManufacturingErrors, i: usize, phi: f64) -> [f64; 2] {
+/// `(s, c)` = `phi.sin_cos()`.
+fn pin_offset(errors: &ManufacturingErrors, i: usize, (s, c): (f64, f64)) -> [f64; 2] {
     let er = ManufacturingErrors::of(&errors.planet_radial, i);
     let et = ManufacturingErrors::of(&errors.planet_tangential, i);
-    let (s, c) = phi.sin_cos();
     [er * c + et * s, er * s - et * c]
 }
 
