@@ -271,15 +271,16 @@ impl ContactPair {
         }
     }
 
-    /// What identifies a contact point from one step to the next.
+    /// What identifies a contact point from one step to the next: planet, mesh, side, the
+    /// tooth of A and the strip, packed into one word (compared for every candidate against
+    /// every pair loaded last step).
     fn key(&self) -> PairKey {
-        (
-            self.planet,
-            self.ring,
-            self.sep.side,
-            self.sep.a_tooth,
-            self.point,
-        )
+        debug_assert!(self.planet < 1 << 16 && self.sep.a_tooth < 1 << 38);
+        (self.planet as u64) << 48
+            | u64::from(self.ring) << 47
+            | u64::from(self.sep.side == Side::Coast) << 46
+            | (self.sep.a_tooth as u64) << 8
+            | u64::from(self.point)
     }
 
     /// Whether two contact points belong to the same tooth pair.
@@ -297,7 +298,39 @@ impl ContactPair {
     }
 }
 
-type PairKey = (usize, bool, Side, usize, u8);
+type PairKey = u64;
+
+/// Tooth offsets of one contact pair from another on the gear A (sun or ring) and on the
+/// planet, where the two share the gear and the tables reach (|offset| ≤
+/// [`crate::fe::tables::NEIGHBOURS`]); [`Shared::NONE`] elsewhere. Two bytes: the contact
+/// solve finds and keeps these for many pairs of pairs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Shared([i8; 2]);
+
+impl Shared {
+    const NONE: i8 = i8::MIN;
+    /// No gear shared within the tables' reach.
+    const NOTHING: Shared = Shared([Shared::NONE; 2]);
+    /// A pair and itself.
+    const ITSELF: Shared = Shared([0, 0]);
+
+    fn near(offset: i64) -> i8 {
+        if offset.abs() <= crate::fe::tables::NEIGHBOURS {
+            offset as i8
+        } else {
+            Shared::NONE
+        }
+    }
+    fn a(self) -> Option<i64> {
+        (self.0[0] != Shared::NONE).then_some(i64::from(self.0[0]))
+    }
+    fn b(self) -> Option<i64> {
+        (self.0[1] != Shared::NONE).then_some(i64::from(self.0[1]))
+    }
+    fn any(self) -> bool {
+        self != Shared::NOTHING
+    }
+}
 
 /// The nominal (rigid, error-free) motion at one instant of a step, and the loads it makes.
 #[derive(Debug, Clone, Copy)]
@@ -440,6 +473,12 @@ const MAX_PAIRS_PER_MESH: usize = 16;
 /// ε ≈ 1.5–1.9, backlash keeps the coast flanks mostly open).
 const MAX_PAIRS_PER_PLANET: usize = 12;
 
+/// A dof's bit in a 64-bit mask; every bit beyond (more than 64 dofs: 19 planets), so that
+/// a mask test can only say "may overlap" there.
+fn dof_bit(d: usize) -> u64 {
+    if d < 64 { 1 << d } else { u64::MAX }
+}
+
 const SUN: usize = 0;
 const CARRIER: usize = 3;
 fn planet_dof(i: usize) -> usize {
@@ -501,12 +540,15 @@ pub struct Model {
     mass: Vec<f64>,
     stiffness: SparseRows,
     damping: SparseRows,
-    k_eff_inv: Vec<f64>,
+    /// The non-zeros of K_eff⁻¹ by row.
+    k_eff_inv_rows: SparseRows,
     /// The non-zeros of K_eff⁻¹ by column: row j holds (i, K_eff⁻¹[i][j]).
     k_eff_inv_columns: SparseRows,
-    /// 3 × the largest structural compliance sample of the sun, the ring and the planet
-    /// [m/N] (see `coupling_bound`).
-    structural_bound: [f64; 3],
+    /// 3 × the largest structural compliance sample of the sun, the ring and the planet at
+    /// each tooth offset −2…2 [m/N] (see `coupling_bound`).
+    structural_bound: [[f64; 5]; 3],
+    /// For each dof j, the rows i with K_eff⁻¹[i][j] ≠ 0 ([`dof_bit`] mask).
+    inverse_reach: Vec<u64>,
     bearing: [f64; 3],
     /// The carrier is held in translation (`bearings.carrier: fixed`): its x, y stay zero.
     carrier_held: bool,
@@ -559,6 +601,19 @@ pub struct Model {
     counted: Vec<ContactPair>,
     separations: Vec<PairSeparation>,
     kg: Vec<f64>,
+    /// Per LCP pair: [`dof_bit`] masks of its dofs and of the rows its column of K_eff⁻¹ G
+    /// can reach (`assemble_lcp`).
+    active_masks: Vec<(u64, u64)>,
+    /// The LCP pairs loaded in this round, and those of them that share a tooth with the
+    /// candidate being checked (`solve_contact`).
+    loaded_now: Vec<usize>,
+    coupled: Vec<(usize, Shared)>,
+    /// [`GearTables::weber_at_load`] of the sun, the ring and the planet.
+    weber: [crate::fe::halfplane::Weber; 3],
+    /// Sine and cosine of each planet's pin angle at the instant of the last `load_at`, and
+    /// of the ring's tooth-space axis (constant).
+    pin_angles: Vec<(f64, f64)>,
+    ring_sin_cos: (f64, f64),
     w: Vec<f64>,
     rhs_lcp: Vec<f64>,
     q_pred: Vec<f64>,
@@ -678,7 +733,7 @@ impl Model {
             )),
         };
         let capacity = MAX_PAIRS_PER_PLANET * planets * band.map_or(1, |(m, _)| m);
-        let nf = tables.sun.fillet_t.len();
+        let ring_sin_cos = (set.ring_space_axis_angle + PI / set.ring.teeth as f64).sin_cos();
         let output = StepOutput {
             time: 0.0,
             sun: BearingForce::default(),
@@ -717,14 +772,10 @@ impl Model {
             sun_thickness: vec![0.0; set.sun.teeth],
             ring_thickness: vec![0.0; set.ring.teeth],
             planet_thickness: vec![vec![0.0; set.planet.teeth]; planets],
-            stress_sun: FilletField::new(GearId::Sun, set.sun.teeth, nf),
-            stress_ring: FilletField::new(GearId::Ring, set.ring.teeth, tables.ring.fillet_t.len()),
+            stress_sun: FilletField::new(GearId::Sun, tables, set.sun.teeth, capacity),
+            stress_ring: FilletField::new(GearId::Ring, tables, set.ring.teeth, capacity),
             stress_planet: vec![
-                FilletField::new(
-                    GearId::Planet,
-                    set.planet.teeth,
-                    tables.planet.fillet_t.len()
-                );
+                FilletField::new(GearId::Planet, tables, set.planet.teeth, capacity);
                 planets
             ],
             tables: tables.clone(),
@@ -739,14 +790,21 @@ impl Model {
             stiffness: SparseRows::of(&stiffness, n),
             damping: SparseRows::of(&damping, n),
             structural_bound: [&tables.sun, &tables.ring, &tables.planet]
-                .map(|t| 3.0 * t.largest_structural_compliance()),
+                .map(|t| [-2, -1, 0, 1, 2].map(|k| 3.0 * t.largest_structural_compliance_at(k))),
+            inverse_reach: (0..n)
+                .map(|j| {
+                    (0..n)
+                        .filter(|&i| k_eff_inv[i * n + j] != 0.0)
+                        .fold(0, |m, i| m | dof_bit(i))
+                })
+                .collect(),
             k_eff_inv_columns: SparseRows::of(
                 &(0..n * n)
                     .map(|k| k_eff_inv[(k % n) * n + k / n])
                     .collect::<Vec<_>>(),
                 n,
             ),
-            k_eff_inv,
+            k_eff_inv_rows: SparseRows::of(&k_eff_inv, n),
             bearing: [bs, bc, bp],
             carrier_held,
             contact_modulus,
@@ -778,6 +836,12 @@ impl Model {
             counted: Vec::with_capacity(12 * planets),
             separations: Vec::with_capacity(MAX_PAIRS_PER_MESH),
             kg: vec![0.0; n * capacity],
+            active_masks: vec![(0, 0); capacity],
+            loaded_now: Vec::with_capacity(capacity),
+            coupled: Vec::with_capacity(capacity),
+            weber: [&tables.sun, &tables.ring, &tables.planet].map(|t| t.weber_at_load()),
+            pin_angles: vec![(0.0, 1.0); planets],
+            ring_sin_cos,
             w: vec![0.0; capacity * capacity],
             rhs_lcp: vec![0.0; capacity],
             q_pred: vec![0.0; n],
@@ -974,14 +1038,16 @@ impl Model {
         for (i, planet) in set.planets.iter().enumerate() {
             let p = planet_dof(i);
             let phi = pose.carrier_angle + planet.angle;
+            // The contact search of this instant (and the outputs after the last) use them too.
             let (s, c) = phi.sin_cos();
+            self.pin_angles[i] = (s, c);
             let a = set.centre_distance;
             // Centrifugal and Euler loads of the nominal pin motion.
             self.force[p] += mp * (w * w * a * c + dw * a * s);
             self.force[p + 1] += mp * (w * w * a * s - dw * a * c);
             self.force[p + 2] = -jp * dw * (1.0 + pose.spin_ratio / pose.carrier_ratio);
             // Pin position error: the bearing's unstretched position moves with the carrier.
-            let e = pin_offset(&self.errors, i, phi);
+            let e = pin_offset(&self.errors, i, (s, c));
             for d in 0..2 {
                 self.force[p + d] += kp * e[d];
                 self.force[CARRIER + d] -= kp * e[d];
@@ -1074,12 +1140,11 @@ impl Model {
         Ok(())
     }
 
-    /// q_free = K_eff⁻¹ rhs.
+    /// q_free = K_eff⁻¹ rhs, over K_eff⁻¹'s non-zeros in the dense order (each product left
+    /// out is ±0).
     fn free_solution(&mut self) {
-        let n = self.n;
-        for i in 0..n {
-            let row = &self.k_eff_inv[i * n..(i + 1) * n];
-            self.q_free[i] = row.iter().zip(&self.rhs).map(|(a, b)| a * b).sum();
+        for i in 0..self.n {
+            self.q_free[i] = self.k_eff_inv_rows.row_dot(i, &self.rhs);
         }
     }
 
@@ -1122,22 +1187,31 @@ impl Model {
             self.q_pred[SUN + 1] + e.sun_runout * sun_phi.sin(),
         ];
         let ring_phi = set.ring_space_axis_angle + PI / zr;
+        let (ring_sin, ring_cos) = self.ring_sin_cos;
         let ring_centre = [
-            e.ring_position_x + e.ring_runout * ring_phi.cos(),
-            e.ring_runout * ring_phi.sin(),
+            e.ring_position_x + e.ring_runout * ring_cos,
+            e.ring_runout * ring_sin,
         ];
         let mut complete = true;
         let carrier_angle = pose.carrier_angle;
+        // Runout: the centre of the teeth turns with the gear (see below).
+        let (sun_sin, sun_cos) = sun_phi.sin_cos();
+        let sun_turn = [-e.sun_runout * sun_sin, e.sun_runout * sun_cos];
+        let ring_turn = [-e.ring_runout * ring_sin, e.ring_runout * ring_cos];
         for (i, planet) in set.planets.iter().enumerate() {
             let p = planet_dof(i);
-            let phi = carrier_angle + planet.angle;
+            // `load_at` worked out the pin angle's sine and cosine at this instant.
+            let (phi_sin, phi_cos) = self.pin_angles[i];
+            debug_assert_eq!((phi_sin, phi_cos), (carrier_angle + planet.angle).sin_cos());
             let b_angle =
                 carrier_angle + planet.tooth_axis_angle + pose.planet_spin + self.q_pred[p + 2];
             let ro = ManufacturingErrors::of(&e.planet_runout, i);
+            let (b_sin, b_cos) = b_angle.sin_cos();
             let b_centre = [
-                set.centre_distance * phi.cos() + self.q_pred[p] + ro * b_angle.cos(),
-                set.centre_distance * phi.sin() + self.q_pred[p + 1] + ro * b_angle.sin(),
+                set.centre_distance * phi_cos + self.q_pred[p] + ro * b_cos,
+                set.centre_distance * phi_sin + self.q_pred[p + 1] + ro * b_sin,
             ];
+            let b_turn = [-ro * b_sin, ro * b_cos];
             for ring in [false, true] {
                 let (a_flanks, a_centre, a_angle, a_thick) = if ring {
                     (
@@ -1166,11 +1240,7 @@ impl Model {
                     MAX_PAIRS_PER_MESH,
                 );
                 // Runout: the centre of the teeth turns with the gear.
-                let (ra, rb) = (if ring { e.ring_runout } else { e.sun_runout }, ro);
-                let (a_turn, b_turn) = (
-                    [-ra * a_angle.sin(), ra * a_angle.cos()],
-                    [-rb * b_angle.sin(), rb * b_angle.cos()],
-                );
+                let a_turn = if ring { ring_turn } else { sun_turn };
                 for sep in &self.separations {
                     let mut sep = *sep;
                     sep.gradient[2] += sep.gradient[0] * a_turn[0] + sep.gradient[1] * a_turn[1];
@@ -1211,8 +1281,9 @@ impl Model {
         // penetrate, so pruning never changes the solution (it only keeps W small).
         self.active.clear();
         self.active_points.clear();
+        let mut cursor = 0;
         for k in 0..m_all {
-            let pair = self.pairs[k];
+            let pair = &self.pairs[k];
             let (dofs, gr, nd) = pair.dofs();
             let (mut free_gap, mut estimate) = (pair.sep.gap, 0.0);
             for d in 0..nd {
@@ -1220,13 +1291,26 @@ impl Model {
                 estimate += gr[d] * self.contact_disp[dofs[d]];
             }
             self.free_gap[k] = free_gap;
+            // Keys are unique and the candidates come in nearly the order of last solve's
+            // loaded pairs: the search starts after the last match.
             let key = pair.key();
-            let prev = self.loaded_prev.iter().find(|(k, _)| *k == key);
+            let (head, tail) = self
+                .loaded_prev
+                .split_at(cursor.min(self.loaded_prev.len()));
+            let found = tail
+                .iter()
+                .position(|(k, _)| *k == key)
+                .map(|j| j + head.len())
+                .or_else(|| head.iter().position(|(k, _)| *k == key));
+            if let Some(j) = found {
+                cursor = j + 1;
+            }
+            let prev = found.map(|j| &self.loaded_prev[j]);
             let loaded_before = prev.is_some();
             self.selected[k] = loaded_before || free_gap + estimate < self.screen_gap;
             if self.selected[k] {
                 self.lcp.set_warm_start(self.active.len(), loaded_before);
-                let pair = self.with_spread(pair, prev.map_or(0.0, |p| p.1));
+                let pair = self.with_spread(*pair, prev.map_or(0.0, |p| p.1));
                 self.active_points.push(pair.locate(&self.tables));
                 self.active.push(pair);
                 self.active_gap[self.active.len() - 1] = free_gap;
@@ -1244,14 +1328,17 @@ impl Model {
             // δq = K_eff⁻¹ G μ, then the exact gaps of the pairs left out.
             let mu = self.lcp.lambda(s);
             for i in 0..n {
-                self.contact_disp[i] = (0..s).map(|c| self.kg[i * s + c] * mu[c]).sum();
+                let row = &self.kg[i * s..(i + 1) * s];
+                self.contact_disp[i] = row.iter().zip(mu).map(|(k, m)| k * m).sum();
             }
             let before = s;
+            self.loaded_now.clear();
+            self.loaded_now.extend((0..before).filter(|&c| mu[c] > 0.0));
             for k in 0..m_all {
                 if self.selected[k] {
                     continue;
                 }
-                let pair = self.pairs[k];
+                let pair = &self.pairs[k];
                 let (dofs, gr, nd) = pair.dofs();
                 let mut w = self.free_gap[k];
                 for d in 0..nd {
@@ -1261,21 +1348,26 @@ impl Model {
                 // `coupling_bound`): a candidate open by more than that cannot touch, and
                 // its coupling need not be read from the tables (most candidates are the
                 // open coast flanks). The test is exact: it skips only candidates that the
-                // full sum would leave out.
-                let bound: f64 = (0..before)
-                    .filter(|&c| mu[c] > 0.0)
-                    .map(|c| mu[c] * self.coupling_bound(&pair, &self.active[c]))
-                    .sum();
+                // full sum would leave out. The loaded pairs that share a tooth with the
+                // candidate within the tables' reach are kept for the read.
+                self.coupled.clear();
+                let mut bound = 0.0;
+                for &c in &self.loaded_now {
+                    let other = &self.active[c];
+                    let shared = self.shared_teeth(pair, other);
+                    if shared.any() {
+                        self.coupled.push((c, shared));
+                        bound += mu[c] * self.coupling_bound(pair, other, shared);
+                    }
+                }
                 if w - bound >= -tolerance {
                     continue;
                 }
                 let points = pair.locate(&self.tables);
-                for c in 0..before {
-                    let other = &self.active[c];
-                    if mu[c] > 0.0 && (other.ring == pair.ring || other.planet == pair.planet) {
-                        w += self.pair_compliance(&pair, &points, other, &self.active_points[c])
-                            * mu[c];
-                    }
+                for &(c, shared) in &self.coupled {
+                    // (Pairs that share no tooth within the tables' reach add nothing.)
+                    let (other, at_other) = (&self.active[c], &self.active_points[c]);
+                    w += self.pair_compliance(pair, &points, other, at_other, shared) * mu[c];
                 }
                 if w < -tolerance {
                     if self.active.len() >= self.max_unknowns {
@@ -1283,7 +1375,7 @@ impl Model {
                         continue;
                     }
                     self.selected[k] = true;
-                    let pair = self.with_spread(pair, 0.0);
+                    let pair = self.with_spread(*pair, 0.0);
                     self.active_points.push(points);
                     self.active.push(pair);
                     self.active_gap[self.active.len() - 1] = self.free_gap[k];
@@ -1322,26 +1414,36 @@ impl Model {
         // K_eff⁻¹ couples only the bodies a bearing path joins (with the carrier held, none:
         // it is block-diagonal per body), so each column of K_eff⁻¹ G has a few non-zeros; the
         // sum runs over the non-zeros of K_eff⁻¹'s columns in the same order as the dense sum.
+        // Each pair also records its dofs and the rows its column can reach (bit masks).
+        self.kg[..n * s].fill(0.0);
         for c in 0..s {
             let (dofs, gr, nd) = self.active[c].dofs();
-            for i in 0..n {
-                self.kg[i * s + c] = 0.0;
-            }
+            let (mut own, mut reach) = (0, 0);
             for d in 0..nd {
+                own |= dof_bit(dofs[d]);
+                reach |= self.inverse_reach[dofs[d]];
                 for &(i, v) in self.k_eff_inv_columns.row(dofs[d]) {
                     self.kg[i * s + c] += v * gr[d];
                 }
             }
+            self.active_masks[c] = (own, reach);
         }
         for r in 0..s {
             let (dofs, gr, nd) = self.active[r].dofs();
+            let own = self.active_masks[r].0;
             let mut tangent_drop = 0.0;
             for c in 0..=r {
-                let rigid: f64 = (0..nd).map(|d| gr[d] * self.kg[dofs[d] * s + c]).sum();
+                // Where column c of K_eff⁻¹ G is zero at every dof of pair r (pairs on bodies
+                // no bearing path joins), each product is ±0 and the rigid part nothing.
+                let rigid: f64 = if own & self.active_masks[c].1 != 0 {
+                    (0..nd).map(|d| gr[d] * self.kg[dofs[d] * s + c]).sum()
+                } else {
+                    0.0
+                };
                 let (pr, pc) = (&self.active[r], &self.active[c]);
-                let pc_points = &self.active_points[c];
+                let (pr_points, pc_points) = (&self.active_points[r], &self.active_points[c]);
                 let elastic = if r == c {
-                    let secant = self.pair_compliance(pr, &self.active_points[r], pc, pc_points);
+                    let secant = self.own_compliance(pr, pr_points);
                     // Real-time pairs: the tangent (see `with_spread`), kept to at least half
                     // the secant so that W stays positive definite whatever the load and the
                     // read depth. The reference tier's strips (no load guess) keep the secant.
@@ -1349,21 +1451,27 @@ impl Model {
                         tangent_drop = self.hertz_tangent().min(0.5 * secant);
                     }
                     secant - tangent_drop
-                } else if self.shared_teeth(pr, pc) == (None, None) {
-                    // Most pairs of pairs share no tooth within the tables' reach (the
-                    // offsets are symmetric, so neither direction reads a table).
-                    0.0
                 } else {
-                    let pr_points = &self.active_points[r];
-                    0.5 * (self.pair_compliance(pr, pr_points, pc, pc_points)
-                        + self.pair_compliance(pc, pc_points, pr, pr_points))
+                    // Most pairs of pairs share no tooth within the tables' reach.
+                    let forth = self.shared_teeth(pr, pc);
+                    if !forth.any() {
+                        0.0
+                    } else {
+                        let back = self.shared_teeth(pc, pr);
+                        0.5 * (self.pair_compliance(pr, pr_points, pc, pc_points, forth)
+                            + self.pair_compliance(pc, pc_points, pr, pr_points, back))
+                    }
                 };
-                let v = rigid + elastic;
-                self.w[r * s + c] = v;
-                self.w[c * s + r] = v;
+                self.w[r * s + c] = rigid + elastic;
             }
             // The tangent's offset δ(P₀) − δ'(P₀)P₀.
             self.rhs_lcp[r] = self.active_gap[r] + self.active[r].load_guess * tangent_drop;
+        }
+        // W is symmetric: its upper triangle from the lower.
+        for r in 0..s {
+            for c in 0..r {
+                self.w[c * s + r] = self.w[r * s + c];
+            }
         }
     }
 
@@ -1397,67 +1505,87 @@ impl Model {
         1.0 / (PI * self.contact_modulus * self.set.face_width)
     }
 
-    /// An upper bound of |`pair_compliance(at, load)`| [m/N] without reading the tables: the
-    /// largest structural sample of each shared gear times 3 (the two nested four-point
-    /// Lagrange stencils sum their weights' magnitudes to at most 1.63² = 2.7), and no bound
-    /// (infinity) where the near field could enter (same tooth and flank of a shared gear: the
-    /// reference tier's strips of one pair).
-    fn coupling_bound(&self, at: &ContactPair, load: &ContactPair) -> f64 {
+    /// An upper bound of |`pair_compliance(at, load)`| [m/N] without reading the tables, from
+    /// their tooth offsets `shared` ([`Model::shared_teeth`]): for each shared gear the
+    /// largest structural sample at that offset times 3 (the two nested four-point Lagrange
+    /// stencils sum their weights' magnitudes to at most 1.63² = 2.7), and no bound (infinity)
+    /// where the near field could enter (same tooth and flank of a shared gear: the reference
+    /// tier's strips of one pair).
+    fn coupling_bound(&self, at: &ContactPair, load: &ContactPair, shared: Shared) -> f64 {
         let (at_a, at_b) = at.flanks();
         let (load_a, load_b) = load.flanks();
+        let k = |offset: i64| (offset + crate::fe::tables::NEIGHBOURS) as usize;
         let mut bound = 0.0;
-        if at.ring == load.ring {
-            if at.sep.a_tooth == load.sep.a_tooth && at_a == load_a {
+        if let Some(offset) = shared.a() {
+            if offset == 0 && at_a == load_a {
                 return f64::INFINITY;
             }
-            bound += self.structural_bound[usize::from(at.ring)];
+            bound += self.structural_bound[usize::from(at.ring)][k(offset)];
         }
-        if at.planet == load.planet {
-            if at.sep.b_tooth == load.sep.b_tooth && at_b == load_b {
+        if let Some(offset) = shared.b() {
+            if offset == 0 && at_b == load_b {
                 return f64::INFINITY;
             }
-            bound += self.structural_bound[2];
+            bound += self.structural_bound[2][k(offset)];
         }
         bound
     }
 
-    /// Elastic compliance [m/N] of pair `at` under a unit load on pair `load`: the sum over
-    /// the gears the two pairs share.
     /// Tooth offsets of `at` from `load` on the gear A and on the planet they share, where
     /// the tables reach them (None: not shared, or more than
-    /// [`crate::fe::tables::NEIGHBOURS`] teeth apart). The same for both directions.
-    fn shared_teeth(&self, at: &ContactPair, load: &ContactPair) -> (Option<i64>, Option<i64>) {
-        let near = |offset: i64| offset.abs() <= crate::fe::tables::NEIGHBOURS;
-        let a_offset = (at.ring == load.ring)
-            .then(|| {
-                let z = if at.ring {
-                    self.set.ring.teeth
-                } else {
-                    self.set.sun.teeth
-                };
-                tooth_offset(at.sep.a_tooth, load.sep.a_tooth, z)
-            })
-            .filter(|&o| near(o));
-        let b_offset = (at.planet == load.planet)
-            .then(|| tooth_offset(at.sep.b_tooth, load.sep.b_tooth, self.set.planet.teeth))
-            .filter(|&o| near(o));
-        (a_offset, b_offset)
+    /// [`crate::fe::tables::NEIGHBOURS`] teeth apart).
+    fn shared_teeth(&self, at: &ContactPair, load: &ContactPair) -> Shared {
+        let a = if at.ring == load.ring {
+            let z = if at.ring {
+                self.set.ring.teeth
+            } else {
+                self.set.sun.teeth
+            };
+            Shared::near(tooth_offset(at.sep.a_tooth, load.sep.a_tooth, z))
+        } else {
+            Shared::NONE
+        };
+        let b = if at.planet == load.planet {
+            let z = self.set.planet.teeth;
+            Shared::near(tooth_offset(at.sep.b_tooth, load.sep.b_tooth, z))
+        } else {
+            Shared::NONE
+        };
+        Shared([a, b])
     }
 
+    /// [`Model::pair_compliance`] of a pair under its own load (W's diagonal), with the
+    /// near field of a Hertz strip from the gears' Weber constants: the same figure.
+    fn own_compliance(&self, pair: &ContactPair, points: &[TablePoint; 2]) -> f64 {
+        let half_width = match pair.spread {
+            LoadSpread::Hertz { half_width } if half_width >= 0.0 => half_width,
+            _ => return self.pair_compliance(pair, points, pair, points, Shared::ITSELF),
+        };
+        let a_gear = self.tables.gear(pair.a_gear());
+        let a_weber = &self.weber[usize::from(pair.ring)];
+        let planet = &self.tables.planet;
+        let mut c = 0.0;
+        c += a_gear.structural_compliance_at(&points[0], &points[0], 0)
+            + a_weber.approach(half_width);
+        c += planet.structural_compliance_at(&points[1], &points[1], 0)
+            + self.weber[2].approach(half_width);
+        c
+    }
+
+    /// Elastic compliance [m/N] of pair `at` under a unit load on pair `load`: the sum over
+    /// the gears the two pairs share within the tables' reach, at their tooth offsets
+    /// `shared` ([`Model::shared_teeth`] of the two).
     fn pair_compliance(
         &self,
         at: &ContactPair,
         at_points: &[TablePoint; 2],
         load: &ContactPair,
         load_points: &[TablePoint; 2],
+        shared: Shared,
     ) -> f64 {
-        let (a_offset, b_offset) = self.shared_teeth(at, load);
-        if a_offset.is_none() && b_offset.is_none() {
-            return 0.0;
-        }
         let spread = load.spread;
         let mut c = 0.0;
-        if let Some(offset) = a_offset {
+        if let Some(offset) = shared.a() {
             c += self.tables.flank_compliance_at(
                 at.a_gear(),
                 &load_points[0],
@@ -1466,7 +1594,7 @@ impl Model {
                 spread,
             );
         }
-        if let Some(offset) = b_offset {
+        if let Some(offset) = shared.b() {
             c += self.tables.flank_compliance_at(
                 GearId::Planet,
                 &load_points[1],
@@ -1500,7 +1628,12 @@ impl Model {
         for (i, planet) in self.set.planets.iter().enumerate() {
             let p = planet_dof(i);
             let phi = carrier_angle + planet.angle;
-            let e = pin_offset(&self.errors, i, phi);
+            let e = pin_offset(&self.errors, i, self.pin_angles[i]);
+            debug_assert_eq!(
+                self.pin_angles[i],
+                phi.sin_cos(),
+                "the last load_at was at the end"
+            );
             let stretch = [q[p] - q[CARRIER] - e[0], q[p + 1] - q[CARRIER + 1] - e[1]];
             out.planets[i] = force([-bp * stretch[0], -bp * stretch[1]]);
             total += out.planets[i].magnitude;
@@ -1580,10 +1713,10 @@ impl Model {
                 load,
             );
         }
-        out.sun_stress = self.stress_sun.extremes();
-        out.ring_stress = self.stress_ring.extremes();
-        for (o, field) in out.planet_stress.iter_mut().zip(&self.stress_planet) {
-            *o = field.extremes();
+        out.sun_stress = self.stress_sun.extremes(&self.tables);
+        out.ring_stress = self.stress_ring.extremes(&self.tables);
+        for (o, field) in out.planet_stress.iter_mut().zip(&mut self.stress_planet) {
+            *o = field.extremes(&self.tables);
         }
         out.lcp = report;
         out.sun_angle = self.sun_angle;
@@ -1609,10 +1742,10 @@ fn hertz_half_width(pair: &ContactPair, line_load: f64, contact_modulus: f64) ->
 /// angle `phi`: radial outward, tangential positive against the carrier's rotation, so that a
 /// positive error makes the planet meet the sun's driving flanks first ("pushed ahead" in the
 /// paper's words) and carry the highest load.
-fn pin_offset(errors: &ManufacturingErrors, i: usize, phi: f64) -> [f64; 2] {
+/// `(s, c)` = `phi.sin_cos()`.
+fn pin_offset(errors: &ManufacturingErrors, i: usize, (s, c): (f64, f64)) -> [f64; 2] {
     let er = ManufacturingErrors::of(&errors.planet_radial, i);
     let et = ManufacturingErrors::of(&errors.planet_tangential, i);
-    let (s, c) = phi.sin_cos();
     [er * c + et * s, er * s - et * c]
 }
 
@@ -1676,79 +1809,196 @@ impl SparseRows {
     }
 }
 
-/// Fillet principal stress of one gear at every sampled fillet point of the teeth loaded in a
-/// step (layout [tooth][side][point]). Only the rows of touched teeth are cleared and scanned.
+/// One load on a gear's fillets: the first tooth its table blocks reach (the loaded tooth less
+/// [`crate::fe::tables::NEIGHBOURS`]), the block of its lower roll sample (the upper is the
+/// next) and the blend's weights, force / face width included.
+#[derive(Debug, Clone, Copy)]
+struct FilletLoad {
+    first: usize,
+    block: usize,
+    a: f64,
+    b: f64,
+}
+
+/// Teeth a fillet stress block reaches (the loaded one and its neighbours on each side).
+const FILLET_SPAN: usize = (2 * crate::fe::tables::NEIGHBOURS + 1) as usize;
+
+/// Fillet principal stress of one gear in a step, at every sampled fillet point of the loaded
+/// teeth and their neighbours (layout [tooth][side][point]): each row (tooth, side) is the sum,
+/// in load order, of a·lo + b·hi over the loads that reach the tooth (a, b ≥ 0, the blend of
+/// the two roll samples about the load). Each load also adds a·max + b·max of its table rows
+/// to an upper bound of the row's values (a·min + b·min to a lower bound), so that
+/// [`FilletField::extremes`] sums point by point only the rows that can hold the gear's
+/// largest tensile or compressive stress: the same sums, the same extremes, to the bit.
 #[derive(Debug, Clone)]
 struct FilletField {
     gear: GearId,
     teeth: usize,
     points: usize,
-    values: Vec<f64>,
+    /// Per table block and block row (tooth offset k and side s at k·2 + s): the largest and
+    /// the smallest of its samples [Pa/N over the face width].
+    row_extremes: Vec<[f64; 2]>,
+    /// The largest magnitude of any sample.
+    largest: f64,
+    loads: Vec<FilletLoad>,
+    /// Σ (a + b) over the loads: every term summed into a row is at most `largest` times it.
+    weight: f64,
+    /// Per row (tooth·2 + side) of the touched teeth: upper and lower bound of its values.
+    bounds: Vec<[f64; 2]>,
     dirty: Vec<bool>,
     touched: Vec<usize>,
+    /// Per row (tooth·2 + side): its (max, min) once summed in this step.
+    summed: Vec<Option<(f64, f64)>>,
+    row: Vec<f64>,
 }
 
 impl FilletField {
-    fn new(gear: GearId, teeth: usize, points: usize) -> FilletField {
+    fn new(gear: GearId, tables: &Tables, teeth: usize, loads: usize) -> FilletField {
+        let t = tables.gear(gear);
+        let points = t.fillet_t.len();
+        let blocks = t.fillet_stress_blocks();
+        let rows = blocks * 2 * FILLET_SPAN;
+        let mut row_extremes = Vec::with_capacity(rows);
+        let mut largest = 0.0_f64;
+        for block in 0..blocks {
+            for row in t.fillet_stress_block_at(block).chunks_exact(points) {
+                row_extremes.push([
+                    row.iter().copied().fold(f64::MIN, f64::max),
+                    row.iter().copied().fold(f64::MAX, f64::min),
+                ]);
+                largest = row.iter().fold(largest, |m, v| m.max(v.abs()));
+            }
+        }
         FilletField {
             gear,
             teeth,
             points,
-            values: vec![0.0; teeth * 2 * points],
+            row_extremes,
+            largest,
+            loads: Vec::with_capacity(loads),
+            weight: 0.0,
+            bounds: vec![[0.0; 2]; 2 * teeth],
             dirty: vec![false; teeth],
             touched: Vec::with_capacity(teeth),
+            summed: vec![None; 2 * teeth],
+            row: vec![0.0; points],
         }
     }
 
     fn clear(&mut self) {
         for &t in &self.touched {
-            self.values[t * 2 * self.points..(t + 1) * 2 * self.points]
-                .iter_mut()
-                .for_each(|v| *v = 0.0);
             self.dirty[t] = false;
         }
         self.touched.clear();
+        self.loads.clear();
+        self.weight = 0.0;
     }
 
     /// Adds the stresses of `force` [N] at `load` on `tooth` to that tooth and its neighbours.
     fn add(&mut self, tables: &Tables, tooth: usize, load: FlankPoint, force: f64) {
         let gear = tables.gear(self.gear);
-        let (lo, hi, w) = gear.fillet_stress_block(load);
+        let (block, w) = gear.fillet_stress_block_index(load);
         let scale = force / gear.face_width;
         let (a, b) = (scale * (1.0 - w), scale * w);
-        let row = 2 * self.points;
         let neighbours = crate::fe::tables::NEIGHBOURS;
-        let span = lo.len() / row;
-        let mut t = (tooth as i64 - neighbours).rem_euclid(self.teeth as i64) as usize;
-        // The block's teeth are consecutive, so they are one or two runs of `values` (two
-        // where they wrap past the last tooth): long contiguous loops, which vectorise.
-        let mut done = 0;
-        while done < span {
-            let run = (span - done).min(self.teeth - t);
-            for k in t..t + run {
-                if !self.dirty[k] {
-                    self.dirty[k] = true;
-                    self.touched.push(k);
-                }
+        let first = (tooth as i64 - neighbours).rem_euclid(self.teeth as i64) as usize;
+        self.loads.push(FilletLoad { first, block, a, b });
+        self.weight += a + b;
+        // Each row's bounds take the blend of its block rows' extremes.
+        let rows = 2 * FILLET_SPAN;
+        let (lo, hi) = (
+            &self.row_extremes[block * rows..(block + 1) * rows],
+            &self.row_extremes[(block + 1) * rows..(block + 2) * rows],
+        );
+        let mut t = first;
+        for k in 0..FILLET_SPAN {
+            if !self.dirty[t] {
+                self.dirty[t] = true;
+                self.touched.push(t);
+                self.bounds[2 * t] = [0.0; 2];
+                self.bounds[2 * t + 1] = [0.0; 2];
             }
-            let out = &mut self.values[t * row..(t + run) * row];
-            let (lo, hi) = (
-                &lo[done * row..(done + run) * row],
-                &hi[done * row..(done + run) * row],
-            );
-            kernels::add_blend(out, lo, hi, a, b);
-            done += run;
-            t = 0;
+            for s in 0..2 {
+                let (l, h, bound) = (lo[2 * k + s], hi[2 * k + s], &mut self.bounds[2 * t + s]);
+                bound[0] += a * l[0] + b * h[0];
+                bound[1] += a * l[1] + b * h[1];
+            }
+            t += 1;
+            if t == self.teeth {
+                t = 0;
+            }
         }
     }
 
-    fn extremes(&self) -> GearStress {
+    /// The (max, min) of row `r` (tooth·2 + side), summed point by point once: every load
+    /// that reaches the tooth, in load order, as superposing them all would.
+    fn summed_row(&mut self, tables: &Tables, r: usize) -> (f64, f64) {
+        if let Some(v) = self.summed[r] {
+            return v;
+        }
+        let (tooth, s) = (r / 2, r % 2);
+        let gear = tables.gear(self.gear);
+        let nf = self.points;
+        self.row.fill(0.0);
+        for load in &self.loads {
+            let d = if tooth >= load.first {
+                tooth - load.first
+            } else {
+                tooth + self.teeth - load.first
+            };
+            // The tooth is row k = d of the block (and d + z, … on a gear of fewer teeth than
+            // the block reaches, where a block wraps onto the same tooth).
+            for k in (d..FILLET_SPAN).step_by(self.teeth) {
+                let at = (2 * k + s) * nf;
+                let lo = &gear.fillet_stress_block_at(load.block)[at..at + nf];
+                let hi = &gear.fillet_stress_block_at(load.block + 1)[at..at + nf];
+                kernels::add_blend(&mut self.row, lo, hi, load.a, load.b);
+            }
+        }
+        let v = kernels::max_min(&self.row);
+        self.summed[r] = Some(v);
+        v
+    }
+
+    /// The largest tensile and compressive stress and where they are: the first row (in the
+    /// order the teeth were touched, positive side first) that holds each, as a scan of
+    /// every row would give. A row whose bound (widened by far more than the round-off of the
+    /// sums, `margin`) cannot reach the largest value already found is not summed: it cannot
+    /// hold it.
+    fn extremes(&mut self, tables: &Tables) -> GearStress {
         let mut out = GearStress::default();
-        for &tooth in &self.touched {
+        if self.touched.is_empty() {
+            return out;
+        }
+        let margin = 1e-9 * self.largest * self.weight;
+        // Seeds: the rows of the largest upper and the smallest lower bound; the extremes
+        // are at least as far out as their values.
+        let (mut top, mut bottom) = (f64::NEG_INFINITY, f64::INFINITY);
+        let (mut seed_hi, mut seed_lo) = (0, 0);
+        for &t in &self.touched {
+            for r in 2 * t..2 * t + 2 {
+                self.summed[r] = None;
+                let [upper, lower] = self.bounds[r];
+                if upper > top {
+                    (top, seed_hi) = (upper, r);
+                }
+                if lower < bottom {
+                    (bottom, seed_lo) = (lower, r);
+                }
+            }
+        }
+        // The default (0 at tooth 0) stands unless a row goes beyond 0.
+        let floor = self.summed_row(tables, seed_hi).0.max(0.0) - margin;
+        let ceiling = self.summed_row(tables, seed_lo).1.min(0.0) + margin;
+        for j in 0..self.touched.len() {
+            let tooth = self.touched[j];
             for (s, flank) in Flank::BOTH.into_iter().enumerate() {
-                let row =
-                    &self.values[(tooth * 2 + s) * self.points..(tooth * 2 + s + 1) * self.points];
-                let (max, min) = kernels::max_min(row);
+                let r = 2 * tooth + s;
+                let [upper, lower] = self.bounds[r];
+                if upper < floor && lower > ceiling {
+                    continue;
+                }
+                let (max, min) = self.summed_row(tables, r);
                 if max > out.max_tensile.value {
                     out.max_tensile = StressExtreme {
                         value: max,
@@ -1795,6 +2045,89 @@ mod tests {
                 first_tooth: 10,
                 tooth_count: 25,
             },
+        }
+    }
+
+    /// TEST GOAL: the fillet field's bounded search finds the same extremes, to the bit and
+    /// at the same tooth and flank, as superposing every load on every tooth and scanning every
+    /// row (the model's method before the bounds). Reference: that full superposition, written
+    /// out here from the tables' blocks; 2000 random load sets on each gear of the 4-planet
+    /// preset (1 to 12 loads, any tooth, flank and roll, forces 0–20 kN), exact equality.
+    #[test]
+    fn fillet_extremes_match_the_full_superposition() {
+        let cfg = GearboxConfig::from_yaml_str(crate::config::OH58_4PLANET_YAML).unwrap();
+        let set = GearSet::new(&cfg).unwrap();
+        let (tables, _) =
+            crate::fe::cache::load_or_compute(&cfg, &set, &crate::fe::cache::default_dir())
+                .unwrap();
+        let mut seed = 0x2545f4914f6cdd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (gear, teeth) in [
+            (GearId::Sun, set.sun.teeth),
+            (GearId::Ring, set.ring.teeth),
+            (GearId::Planet, set.planet.teeth),
+        ] {
+            let t = tables.gear(gear);
+            let nf = t.fillet_t.len();
+            let (r0, r1) = (t.roll[0], t.roll[t.roll.len() - 1]);
+            let mut field = FilletField::new(gear, &tables, teeth, 12);
+            for _ in 0..2000 {
+                field.clear();
+                let mut full = vec![0.0; teeth * 2 * nf];
+                let mut touched: Vec<usize> = Vec::new();
+                let loads = 1 + (next() * 12.0) as usize;
+                for _ in 0..loads {
+                    let tooth = ((next() * teeth as f64) as usize).min(teeth - 1);
+                    let point = FlankPoint {
+                        flank: Flank::BOTH[usize::from(next() < 0.5)],
+                        roll: r0 + (r1 - r0) * (1.1 * next() - 0.05),
+                    };
+                    let force = 2e4 * next();
+                    field.add(&tables, tooth, point, force);
+                    let (lo, hi, w) = t.fillet_stress_block(point);
+                    let (a, b) = (force / t.face_width * (1.0 - w), force / t.face_width * w);
+                    for k in 0..FILLET_SPAN {
+                        let tt = (tooth + teeth + k - 2) % teeth;
+                        if !touched.contains(&tt) {
+                            touched.push(tt);
+                        }
+                        for j in 0..2 * nf {
+                            full[tt * 2 * nf + j] +=
+                                a * lo[k * 2 * nf + j] + b * hi[k * 2 * nf + j];
+                        }
+                    }
+                }
+                let mut want = GearStress::default();
+                for &tooth in &touched {
+                    for (s, flank) in Flank::BOTH.into_iter().enumerate() {
+                        for &v in &full[(tooth * 2 + s) * nf..(tooth * 2 + s + 1) * nf] {
+                            if v > want.max_tensile.value {
+                                want.max_tensile = StressExtreme {
+                                    value: v,
+                                    tooth,
+                                    flank,
+                                };
+                            }
+                        }
+                        let row = &full[(tooth * 2 + s) * nf..(tooth * 2 + s + 1) * nf];
+                        let min = row.iter().copied().fold(f64::MAX, f64::min);
+                        if min < want.max_compressive.value {
+                            want.max_compressive = StressExtreme {
+                                value: min,
+                                tooth,
+                                flank,
+                            };
+                        }
+                    }
+                }
+                let got = field.extremes(&tables);
+                assert_eq!(got, want, "{gear:?}, {loads} loads");
+            }
         }
     }
 
