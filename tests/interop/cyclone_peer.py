@@ -23,7 +23,6 @@ Exit code 0 when every check passes; otherwise the failed check is printed.
 import dataclasses
 import math
 import os
-import signal
 import subprocess
 import sys
 import tempfile
@@ -39,6 +38,8 @@ from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 from cyclonedds.util import duration
 from rosidl_adapter.parser import parse_message_file
+
+from checks import Failure, check, run_scenario  # noqa: F401 (the peers use them as cp.*)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 PRIMITIVES = {
@@ -130,16 +131,6 @@ def stamp_now():
 
 def ns_of(stamp):
     return stamp.sec * 1_000_000_000 + stamp.nanosec
-
-
-class Failure(Exception):
-    pass
-
-
-def check(cond, what):
-    if not cond:
-        raise Failure(what)
-    print(f"  ok: {what}", flush=True)
 
 
 class Peer:
@@ -386,35 +377,6 @@ def main():
     peer = Peer()
     sys.exit(run_scenario(proc, lambda: (interop if mode == "interop" else bad_input)(peer), 10))
 
-
-def run_scenario(proc, scenario, shutdown_timeout):
-    """Runs `scenario()` against the node process `proc`, then shuts the node down with
-    SIGTERM and checks it exits 0; prints the node's output on any failure. Returns the exit
-    code for the peer (0: every check held)."""
-    code = 0
-    try:
-        scenario()
-    except Failure as f:
-        print(f"FAILED: {f}", flush=True)
-        code = 1
-    finally:
-        proc.send_signal(signal.SIGTERM)
-        try:
-            out, _ = proc.communicate(timeout=shutdown_timeout)
-            rc = proc.returncode
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            out, _ = proc.communicate()
-            rc = "killed"
-        if code or rc != 0:
-            print("---- node output ----\n" + out[-4000:])
-    if code == 0:
-        if rc == 0:
-            print("  ok: SIGTERM shuts the node down with exit code 0")
-        else:
-            print(f"FAILED: node exit code after SIGTERM: {rc}")
-            code = 1
-    return code
 
 if __name__ == "__main__":
     main()

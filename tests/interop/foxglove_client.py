@@ -35,7 +35,6 @@ import base64
 import json
 import math
 import os
-import signal
 import socket
 import struct
 import subprocess
@@ -46,6 +45,8 @@ import time
 from mcap_ros2._dynamic import generate_dynamic
 from websockets.exceptions import ConnectionClosed, InvalidStatus
 from websockets.sync.client import connect
+
+from checks import Failure, check, exit_report, stop_node
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 PORT = 18765
@@ -60,16 +61,6 @@ OUR_TOPICS = {
     "/status": "TwinStatus",
 }
 SEPARATOR = "\n" + "=" * 80 + "\n"
-
-
-class Failure(Exception):
-    pass
-
-
-def check(cond, what):
-    if not cond:
-        raise Failure(what)
-    print(f"  ok: {what}", flush=True)
 
 
 def connect_when_up(deadline):
@@ -279,14 +270,7 @@ def live(binary, cache):
         print(f"FAILED: {type(e).__name__}: {e}", flush=True)
         code = 1
     finally:
-        proc.send_signal(signal.SIGTERM)
-        try:
-            proc.wait(timeout=30)
-            rc = proc.returncode
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-            rc = "killed"
+        rc, _ = stop_node(proc, 30)
         if ws is not None and code == 0:
             try:
                 while True:
@@ -301,15 +285,7 @@ def live(binary, cache):
             stalled.close()
         log.seek(0)
         out = log.read()
-        if code or rc != 0:
-            print("---- node output ----\n" + out[-4000:])
-    if code == 0:
-        if rc == 0:
-            print("  ok: SIGTERM shuts the node down with exit code 0")
-        else:
-            print(f"FAILED: node exit code after SIGTERM: {rc}")
-            code = 1
-    return code
+    return exit_report(code, rc, out)
 
 
 def main():

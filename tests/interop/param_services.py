@@ -27,28 +27,17 @@ Exit code 0 when every check passes; otherwise the failed check is printed.
 """
 
 import os
-import signal
 import subprocess
 import sys
 import tempfile
 import time
 
+from checks import Failure, check, run_scenario
+
 NODE = "/plant3/twin_p"
 PARAMS = "/**:\n  ros__parameters:\n    publish_rate: 50\n    input_timeout: 0.5\n"
 # rcl_interfaces/msg/ParameterType
 DOUBLE = 3
-
-
-# Failure and check as in cyclone_peer.py, written again on purpose: the `fastdds` mode runs
-# in .venv-rclpy, where importing cyclone_peer (it loads the Cyclone DDS types at import) fails.
-class Failure(Exception):
-    pass
-
-
-def check(cond, what):
-    if not cond:
-        raise Failure(what)
-    print(f"  ok: {what}", flush=True)
 
 
 def start_node(binary, cache):
@@ -59,22 +48,6 @@ def start_node(binary, cache):
         [binary, "run", "--params-file", f.name, "--cache-dir", cache,
          "--namespace", "/plant3", "--name", "twin_p"],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-
-
-def finish(proc, code):
-    proc.send_signal(signal.SIGTERM)
-    try:
-        out, _ = proc.communicate(timeout=20)
-        rc = proc.returncode
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        out, _ = proc.communicate()
-        rc = "killed"
-    if code or rc != 0:
-        print("---- node output ----\n" + out[-4000:])
-    if code == 0 and rc == 0:
-        print("  ok: SIGTERM shuts the node down with exit code 0")
-    return code or (rc != 0)
 
 
 def scenario(get, set_double):
@@ -211,14 +184,7 @@ def cyclone(binary, cache):
         check(len(reply.results) == 1, f"set {name}: one result")
         return reply.results[0].successful, reply.results[0].reason
 
-    proc = start_node(binary, cache)
-    try:
-        scenario(get, set_double)
-        code = 0
-    except Failure as f:
-        print(f"FAILED: {f}", flush=True)
-        code = 1
-    return finish(proc, code)
+    return run_scenario(start_node(binary, cache), lambda: scenario(get, set_double), 20)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -256,16 +222,12 @@ def fastdds(binary, cache):
         check(len(r.results) == 1, f"set {name}: one result")
         return r.results[0].successful, r.results[0].reason
 
-    proc = start_node(binary, cache)
-    try:
+    def both():
         for cli in (get_cli, set_cli):
             check(cli.wait_for_service(timeout_sec=120), f"{cli.srv_name} is available")
         scenario(get, set_double)
-        code = 0
-    except Failure as f:
-        print(f"FAILED: {f}", flush=True)
-        code = 1
-    code = finish(proc, code)
+
+    code = run_scenario(start_node(binary, cache), both, 20)
     node.destroy_node()
     rclpy.shutdown()
     return code
