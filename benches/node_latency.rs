@@ -185,8 +185,9 @@ fn main() {
         }
         while let Ok(Some((s, _))) = status.take() {
             rtf.push(s.real_time_factor);
-            if s.step_time_mean > 0.0 {
-                crtf.push(1e-4 / s.step_time_mean);
+            let step_time_mean = s.step_time_mean.as_secs_f64();
+            if step_time_mean > 0.0 {
+                crtf.push(1e-4 / step_time_mean);
             }
         }
     };

@@ -1,5 +1,6 @@
-# The force on one bearing at every internal step of a window, in the frame of its BearingLoad
-# (FRAME_GLOBAL for sun and carrier, FRAME_PLANET_PIN for planets) [N].
+# The force on the sun or the carrier bearing at every internal step of a window (in
+# BearingLoadWaveform), in the header's frame_id (the gearbox's fixed frame) [N], with the sign
+# of BearingLoad.
 
 # x component at each step [N]; as long as the waveform's time_offset.
 float64[] x

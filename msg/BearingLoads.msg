@@ -1,22 +1,26 @@
 # Bearing loads of the whole gear set over one publish window (topic bearing_loads; the same type
 # carries measured loads on measured/bearing_loads, where the fields a sensor cannot give are
 # NaN and window.step_count is the number of samples averaged).
+#
+# Frames (docs/ros.md "Frames"): the only vectors, sun.mean_force and carrier.mean_force, are in
+# header.frame_id, the gearbox's fixed frame; the planets' loads are scalar components along
+# their pins (PlanetBearingLoad), which need no frame.
 
-# stamp: model time of the start of the window, mapped onto ROS time.
-# frame_id: name of the gearbox's global frame.
+# stamp: the start of the window: ROS time of its first step's model time (docs/ros.md "Time").
+# frame_id: the gearbox's fixed frame (parameter frame_id), the frame of the vectors below.
 std_msgs/Header header
 
 # Which steps the statistics cover, and their flags.
 PublishWindow window
 
-# Load on the sun bearing.
+# Load on the sun bearing, in header.frame_id.
 BearingLoad sun
 
-# Load on the carrier (output) bearing.
+# Load on the carrier (output) bearing, in header.frame_id.
 BearingLoad carrier
 
 # Load on each planet bearing, planet 1 first, one per planet.
-BearingLoad[] planets
+PlanetBearingLoad[] planets
 
 # Load sharing of each planet [-]: the window mean of LS_i = |F_i| / sum_j |F_j| (paper eq. 5)
 # with F the planet bearing forces at each step; one per planet, they sum to 1.

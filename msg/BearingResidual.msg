@@ -1,6 +1,7 @@
-# Measured minus predicted load of one bearing over one window.
+# Measured minus predicted load of the sun or the carrier bearing over one window.
 
-# Measured minus predicted mean force vector [N], in the frame of the bearing's BearingLoad.
+# Measured minus predicted mean force vector [N], in the header's frame_id (the gearbox's fixed
+# frame).
 geometry_msgs/Vector3 mean_force
 
 # Measured minus predicted mean force magnitude [N].

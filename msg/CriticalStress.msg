@@ -1,7 +1,7 @@
 # Critical tooth root stresses of every gear over one publish window (topic critical_stress).
 
-# stamp: model time of the start of the window, mapped onto ROS time.
-# frame_id: name of the gearbox's global frame.
+# stamp: the start of the window: ROS time of its first step's model time (docs/ros.md "Time").
+# frame_id: the gearbox's fixed frame (parameter frame_id); the message holds no vector.
 std_msgs/Header header
 
 # Which steps the extremes cover, and their flags.

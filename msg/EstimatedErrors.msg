@@ -3,13 +3,15 @@
 # (measured/bearing_loads) and the operating points, with the model's sensitivities computed in
 # the background at the window's operating point (docs/identify.md, "Live estimation").
 
-# stamp: end of the last measured window used. frame_id: name of the gearbox's global frame.
+# stamp: end of the last measured window used (ROS time, docs/ros.md "Time").
+# frame_id: the gearbox's fixed frame (parameter frame_id), in which the errors are defined
+# (ManufacturingErrors); the message holds no vector.
 std_msgs/Header header
 
-# Start of the first measured window used (its stamp).
+# Start of the first measured window used (its stamp; ROS time, as header.stamp).
 builtin_interfaces/Time window_start
 
-# End of the last measured window used (its stamp plus its duration).
+# End of the last measured window used (its stamp plus its duration; ROS time).
 builtin_interfaces/Time window_end
 
 # Measured windows used (at most one per publish window of the measurement).

@@ -21,8 +21,9 @@ uint32 max_tensile_tooth
 # Flank of the fillet that carries max_tensile_stress: one of FLANK_*.
 uint8 max_tensile_flank
 
-# Offset of the step at which max_tensile_stress occurs from the window start [s].
-float64 max_tensile_time_offset
+# Model time of the step at which max_tensile_stress occurs after the window start (the
+# header's stamp); 0 with FLANK_NONE.
+builtin_interfaces/Duration max_tensile_time_offset
 
 # Largest compressive principal stress in any fillet of the gear [Pa], <= 0 (the most negative).
 float64 max_compressive_stress
@@ -33,5 +34,6 @@ uint32 max_compressive_tooth
 # Flank of the fillet that carries max_compressive_stress: one of FLANK_*.
 uint8 max_compressive_flank
 
-# Offset of the step at which max_compressive_stress occurs from the window start [s].
-float64 max_compressive_time_offset
+# Model time of the step at which max_compressive_stress occurs after the window start (the
+# header's stamp); 0 with FLANK_NONE.
+builtin_interfaces/Duration max_compressive_time_offset

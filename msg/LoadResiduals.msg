@@ -3,13 +3,14 @@
 # stamp.
 
 # stamp: start of the predicted window the measurement was aligned with (as in BearingLoads).
-# frame_id: name of the gearbox's global frame.
+# frame_id: the gearbox's fixed frame (parameter frame_id), the frame of the sun's and the
+# carrier's mean_force residuals.
 std_msgs/Header header
 
 # The predicted window compared with, and its flags.
 PublishWindow window
 
-# Stamp of the measured BearingLoads message compared with.
+# Stamp of the measured BearingLoads message compared with (ROS time, as header.stamp).
 builtin_interfaces/Time measured_stamp
 
 # Load that normalises every residual [N], > 0: the configured reference, by default the
@@ -30,7 +31,7 @@ BearingResidual sun
 BearingResidual carrier
 
 # Residual of each planet bearing, planet 1 first, one per planet.
-BearingResidual[] planets
+PlanetBearingResidual[] planets
 
 # Measured minus predicted load sharing of each planet [-], one per planet.
 float64[] load_sharing

@@ -5,22 +5,26 @@
 # zero for an error-free gearbox; the node rejects a non-finite value or one whose magnitude
 # exceeds 0.2 mm (errors::MAX_ERROR), and then keeps the set in force.
 #
-# Frames and signs: the global frame is fixed in space with its origin on the carrier axis;
-# rotations are positive in the direction of input (sun) rotation. A gear's own frame rotates
-# with the gear; its x axis is the axis of its tooth 0. Teeth are numbered 0 .. Z-1 in the
-# direction of positive rotation.
+# Frames and signs (REP 103, docs/ros.md "Frames"): the gearbox's fixed frame (the frame_id of
+# the outputs) is right-handed, its origin on the carrier axis, x and y in the plane of the
+# gears and z along the axis, pointing so that the input (sun) rotation is positive about +z
+# (counterclockwise seen from +z). Rotations are positive in that direction. A gear's own frame
+# rotates with the gear about the same z; its x axis is the axis of its tooth 0. Teeth are
+# numbered 0 .. Z-1 in the direction of positive rotation.
 # Per-planet arrays hold at most one entry per planet, planet 1 first, in the order of the
 # configured planet angles; missing entries are zero, and more entries than planets reject the
 # message.
 
-# stamp: when the set was issued. frame_id: unused, may be empty.
+# stamp: when the set was issued (ROS time on the node's clock; it applies from the first step
+# that ends after it). frame_id: not read (the errors are scalars in the frames above), may be
+# empty.
 std_msgs/Header header
 
-# Displacement of the sun's axis along the global x axis [m] (fixed in space, so it rotates in
-# the carrier frame).
+# Displacement of the sun's axis along the fixed frame's x axis [m] (fixed in space, so it
+# turns relative to the carrier).
 float64 sun_position_x
 
-# Displacement of the ring's axis along the global x axis [m].
+# Displacement of the ring's axis along the fixed frame's x axis [m].
 float64 ring_position_x
 
 # Radial position error of each planet pin [m], positive away from the carrier axis.

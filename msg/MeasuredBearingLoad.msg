@@ -2,12 +2,11 @@
 # the force that the gear (or carrier) body exerts on its bearing in the plane of the gears (the
 # sign of BearingLoad), either as a vector or only as its magnitude.
 #
-# Frames (REP 103: right-handed, z = x cross y): for the sun and the carrier, the gearbox's
-# global frame (fixed in space, origin on the carrier axis, z along the axis so that input
-# rotation is positive about +z); for a planet, its pin frame, which rotates with the carrier:
-# x radially outward from the carrier axis through the pin, y in the direction of positive
-# rotation, z parallel to the global z. The twin applies no transform: a sensor mounted in
-# another frame must be rotated into this one before it is published.
+# Frames (docs/ros.md "Frames"): the sun's and the carrier's vector is `force`, in the header's
+# frame_id, which must then be the gearbox's fixed frame (the twin's parameter frame_id); a
+# planet's is given as scalar components along its pin, radial_force and tangential_force (as
+# PlanetBearingLoad), which need no frame. The twin applies no transform: a sensor mounted
+# otherwise must be rotated into these axes before it is published.
 
 # Possible values of bearing.
 
@@ -20,9 +19,11 @@ uint8 BEARING_PLANET=2
 
 # Possible values of quantity.
 
-# force.x and force.y are measured; magnitude is ignored (the twin takes |(force.x, force.y)|).
+# The force is measured: force.x and force.y for the sun and the carrier, radial_force and
+# tangential_force for a planet; magnitude is ignored (the twin takes the vector's length).
 uint8 QUANTITY_VECTOR=0
-# Only the magnitude is measured (e.g. a single load cell); force is ignored.
+# Only the magnitude is measured (e.g. a single load cell); force, radial_force and
+# tangential_force are ignored.
 uint8 QUANTITY_MAGNITUDE=1
 
 # Which bearing: one of BEARING_*.
@@ -35,9 +36,18 @@ uint32 planet
 # What was measured: one of QUANTITY_*.
 uint8 quantity
 
-# Force vector [N] (QUANTITY_VECTOR), finite, in the bearing's frame above; z is ignored (plane
-# model).
+# Sun or carrier force vector [N] (QUANTITY_VECTOR), finite, in the header's frame_id; z is
+# ignored (plane model). Must be 0 for a planet with QUANTITY_VECTOR (its components are below).
 geometry_msgs/Vector3 force
+
+# Planet force along the line from the carrier axis through its pin [N], positive outward
+# (QUANTITY_VECTOR), finite. Must be 0 for the sun and the carrier with QUANTITY_VECTOR.
+float64 radial_force
+
+# Planet force perpendicular to radial_force in the plane of the gears [N], positive in the
+# direction of positive rotation (QUANTITY_VECTOR), finite. Must be 0 for the sun and the
+# carrier with QUANTITY_VECTOR.
+float64 tangential_force
 
 # Force magnitude [N], finite and >= 0 (QUANTITY_MAGNITUDE).
 float64 magnitude

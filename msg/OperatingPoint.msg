@@ -2,8 +2,9 @@
 # The twin holds or interpolates it between messages; a NaN, infinite or out-of-range value
 # rejects the whole message and the last valid operating point stays in force.
 
-# stamp: when the speed and torque were measured (ROS time; simulated time under use_sim_time).
-# frame_id: unused, may be empty.
+# stamp: when the speed and torque were measured: ROS time on the node's clock (system time, or
+# /clock under use_sim_time; docs/ros.md "Time"); 0 means "when received".
+# frame_id: not read (the message holds no vector), may be empty.
 std_msgs/Header header
 
 # Angular speed of the sun (input) shaft [rad/s], >= 0, positive in the direction of input

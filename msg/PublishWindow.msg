@@ -24,8 +24,8 @@ uint64 first_step
 # Number of internal steps aggregated in the window, >= 1.
 uint32 step_count
 
-# The internal time step of the model [s].
-float64 step_size
+# The internal time step of the model (model time).
+builtin_interfaces/Duration step_size
 
 # Bitwise OR of the FLAG_* values above; 0 for a normal window.
 uint32 flags

@@ -252,7 +252,7 @@ def main():
                     last_runq = w
                 st = latest["status"]
                 row = (now - t0, rss_kb(proc.pid), cpu,
-                       st.lag if st else float("nan"),
+                       st.lag.sec + st.lag.nanosec * 1e-9 if st else float("nan"),
                        st.skipped_steps if st else 0,
                        STATES.get(st.state, st.state) if st else "none",
                        st.real_time_factor if st else float("nan"),

@@ -307,7 +307,7 @@ fn cdr(data: &[u8], _: &Path) -> Outcome {
         }
         2 => {
             let m = cdr_as::<msgs::BearingLoads>(bytes)?;
-            input::validate_measured(&m, 4).map_err(kind)
+            input::validate_measured(&m, 4, "gearbox").map_err(kind)
         }
         4 => {
             let m = cdr_as::<msgs::sensor_msgs::JointState>(bytes)?;

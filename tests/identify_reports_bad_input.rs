@@ -73,7 +73,7 @@ fn bad_input_is_named_and_nothing_is_written() {
     let nan = dir.path().join("nan");
     edited_bag(&nan, |k, m| {
         if k == 7 {
-            m.planets[2].mean_force.y = f64::NAN;
+            m.planets[2].mean_tangential_force = f64::NAN;
         }
         true
     });
@@ -81,7 +81,7 @@ fn bad_input_is_named_and_nothing_is_written() {
     assert_eq!(code, 1, "{err}");
     assert!(
         err.contains("measured window 7")
-            && err.contains("`planets[2].mean_force.y` = NaN")
+            && err.contains("`planets[2].mean_tangential_force` = NaN")
             && err.contains("valid range"),
         "{err}"
     );

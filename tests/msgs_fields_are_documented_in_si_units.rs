@@ -62,3 +62,54 @@ fn every_stamped_message_has_a_std_msgs_header_first() {
         );
     }
 }
+
+/// Issue 18 item 10, one time convention (docs/ros.md "Time"): an instant is a
+/// `builtin_interfaces/Time` and a span a `builtin_interfaces/Duration`; no field holds a time
+/// as float64 seconds (the unit `[s]` on a float field), and a Time or Duration field carries no
+/// unit of its own.
+#[test]
+fn every_time_is_a_builtin_interfaces_time_or_duration() {
+    let mut wrong = Vec::new();
+    for m in MESSAGES.iter().filter(|m| m.package == PACKAGE) {
+        for f in m.fields {
+            let float = f.idl_type.starts_with("double") || f.idl_type.starts_with("float");
+            if float && (f.doc.contains("[s]") || f.doc.contains("[ns]")) {
+                wrong.push(format!("{}.{}: a time as {}", m.name, f.name, f.msg_type));
+            }
+            let time = f.msg_type.starts_with("builtin_interfaces/");
+            if time && f.doc.contains("[s]") {
+                wrong.push(format!(
+                    "{}.{}: a {} with a unit",
+                    m.name, f.name, f.msg_type
+                ));
+            }
+        }
+    }
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+}
+
+/// Issue 18 item 10, one frame per message (docs/ros.md "Frames"): a vector field says it is in
+/// the header's frame_id, and no field tags an element with a frame of its own (the former
+/// `BearingLoad.frame`, which mixed the fixed frame and the planets' pin frames under one
+/// frame_id).
+#[test]
+fn every_vector_is_in_the_header_frame() {
+    let mut wrong = Vec::new();
+    for m in MESSAGES.iter().filter(|m| m.package == PACKAGE) {
+        for f in m.fields {
+            if f.msg_type.starts_with("geometry_msgs/") && !f.doc.contains("header's frame_id") {
+                wrong.push(format!(
+                    "{}.{}: a vector not said to be in the header's frame_id",
+                    m.name, f.name
+                ));
+            }
+            if f.name == "frame" || f.name.ends_with("_frame") {
+                wrong.push(format!("{}.{}: a per-element frame", m.name, f.name));
+            }
+        }
+        if m.constants.iter().any(|c| c.name.starts_with("FRAME_")) {
+            wrong.push(format!("{}: FRAME_* constants", m.name));
+        }
+    }
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+}

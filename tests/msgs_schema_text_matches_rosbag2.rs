@@ -79,6 +79,7 @@ fn bearing_loads_schema_is_ordered_as_rosbag2_orders_it() {
         [
             "gearbox_twin_msgs/BearingLoad",
             "geometry_msgs/Vector3",
+            "gearbox_twin_msgs/PlanetBearingLoad",
             "gearbox_twin_msgs/PublishWindow",
             "builtin_interfaces/Duration",
             "std_msgs/Header",

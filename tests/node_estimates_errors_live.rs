@@ -92,12 +92,11 @@ fn live_estimates_arrive_at_1_hz_a_tolerance_breach_warns_and_a_bad_tolerance_fi
         / 4.0;
     let sigma = 0.002 * mean_planet;
     let mut noise = Noise(31);
-    let mut bearing = |b: &msgs::BearingLoad| {
-        let (x, y) = (
-            b.mean_force.x + sigma * noise.normal(),
-            b.mean_force.y + sigma * noise.normal(),
-        );
-        json!([x, y, x.hypot(y), b.frame])
+    // [x, y, |F|] of the sun and the carrier (fixed frame), [radial, tangential, |F|] of a
+    // planet, each component with noise.
+    let mut noisy = |x: f64, y: f64| {
+        let (x, y) = (x + sigma * noise.normal(), y + sigma * noise.normal());
+        json!([x, y, x.hypot(y)])
     };
     let ws: Vec<serde_json::Value> = windows
         .iter()
@@ -105,9 +104,13 @@ fn live_estimates_arrive_at_1_hz_a_tolerance_breach_warns_and_a_bad_tolerance_fi
             json!({
                 "stamp": w.header.stamp.to_nanos() - t0,
                 "duration": w.window.duration.to_nanos(),
-                "sun": bearing(&w.sun),
-                "carrier": bearing(&w.carrier),
-                "planets": w.planets.iter().map(&mut bearing).collect::<Vec<_>>(),
+                "sun": noisy(w.sun.mean_force.x, w.sun.mean_force.y),
+                "carrier": noisy(w.carrier.mean_force.x, w.carrier.mean_force.y),
+                "planets": w
+                    .planets
+                    .iter()
+                    .map(|p| noisy(p.mean_radial_force, p.mean_tangential_force))
+                    .collect::<Vec<_>>(),
             })
         })
         .collect();

@@ -79,13 +79,21 @@ fn loads_close(a: &BearingLoads, b: &BearingLoads) -> bool {
             && close(x.mean_force.x, y.mean_force.x)
             && close(x.mean_force.y, y.mean_force.y)
     };
+    let p = |x: &msgs::PlanetBearingLoad, y: &msgs::PlanetBearingLoad| {
+        close(x.mean_magnitude, y.mean_magnitude)
+            && close(x.peak_magnitude, y.peak_magnitude)
+            && close(x.min_magnitude, y.min_magnitude)
+            && close(x.rms_magnitude, y.rms_magnitude)
+            && close(x.mean_radial_force, y.mean_radial_force)
+            && close(x.mean_tangential_force, y.mean_tangential_force)
+    };
     a.header == b.header
         && a.window == b.window
         && a.window.step_count == b.window.step_count
         && l(&a.sun, &b.sun)
         && l(&a.carrier, &b.carrier)
         && a.planets.len() == b.planets.len()
-        && a.planets.iter().zip(&b.planets).all(|(x, y)| l(x, y))
+        && a.planets.iter().zip(&b.planets).all(|(x, y)| p(x, y))
         && a.load_sharing
             .iter()
             .zip(&b.load_sharing)

@@ -78,7 +78,7 @@ fn windows_tile_model_time_with_stamps_in_model_time() {
     for w in &out {
         let b = &w.messages.bearing_loads;
         assert_eq!(b.window.step_count, 100);
-        assert_eq!(b.window.step_size, 1e-4);
+        assert_eq!(b.window.step_size.to_nanos(), 100_000);
         assert_eq!(b.window.duration.to_nanos(), 10 * MS);
         assert_eq!(b.planets.len(), 4);
         assert_eq!(b.load_sharing.len(), 4);
@@ -92,11 +92,12 @@ fn windows_tile_model_time_with_stamps_in_model_time() {
         assert_eq!(w.messages.critical_stress.header, b.header);
         assert_eq!(w.messages.waveform.window, b.window);
         assert_eq!(w.messages.waveform.time_offset.len(), 100);
-        assert_eq!(w.messages.waveform.planets[0].x.len(), 100);
+        assert_eq!(w.messages.waveform.planets[0].radial.len(), 100);
+        assert_eq!(w.messages.waveform.time_offset[99].to_nanos(), 99 * 100_000);
         assert_eq!(b.header.frame_id, "gearbox");
         // Model time reached = window end; the model keeps up, so no lag.
         assert_eq!(w.status.model_time.to_nanos(), start + 10 * MS);
-        assert_eq!(w.status.lag, 0.0);
+        assert_eq!(w.status.lag.to_nanos(), 0);
     }
     // The first window starts on the step grid at the first input's clock time (3 ms).
     let first = &out[0].messages.bearing_loads;
@@ -138,7 +139,8 @@ fn stale_after_the_input_timeout_and_resumes() {
     );
     let w = quiet.last().unwrap();
     assert_eq!(w.status.state, S::STATE_STALE);
-    assert!(w.status.input_age > 0.03, "{}", w.status.input_age);
+    let age = w.status.input_age.as_secs_f64();
+    assert!(age > 0.03, "{age}");
     assert!(w.status.message.contains("input_timeout"));
     let diag = e.diagnostics(&w.status, "/gearbox_twin", "test");
     assert_eq!(

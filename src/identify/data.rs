@@ -11,20 +11,21 @@ use crate::record::replay::input_namespace;
 /// One measured force component: which bearing, which component, in which frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum Channel {
-    /// Planet `i` (0-based), component 0 = radial (x of the pin frame), 1 = tangential (y).
+    /// Planet `i` (0-based), component 0 = radial, 1 = tangential (along its pin).
     Planet(usize, usize),
-    /// The sun bearing, global x (0) or y (1).
+    /// The sun bearing, fixed-frame x (0) or y (1).
     Sun(usize),
-    /// The carrier bearing, global x (0) or y (1).
+    /// The carrier bearing, fixed-frame x (0) or y (1).
     Carrier(usize),
 }
 
 impl Channel {
-    /// The message field this channel is read from, e.g. `planets[1].mean_force.y`.
+    /// The message field this channel is read from, e.g. `planets[1].mean_tangential_force`.
     pub fn field(&self) -> String {
         let c = |k: usize| if k == 0 { "x" } else { "y" };
+        let p = |k: usize| if k == 0 { "radial" } else { "tangential" };
         match *self {
-            Channel::Planet(i, k) => format!("planets[{i}].mean_force.{}", c(k)),
+            Channel::Planet(i, k) => format!("planets[{i}].mean_{}_force", p(k)),
             Channel::Sun(k) => format!("sun.mean_force.{}", c(k)),
             Channel::Carrier(k) => format!("carrier.mean_force.{}", c(k)),
         }
@@ -40,7 +41,13 @@ impl Channel {
             }
         };
         match *self {
-            Channel::Planet(i, k) => w.planets.get(i).map_or(f64::NAN, |b| v(b, k)),
+            Channel::Planet(i, k) => w.planets.get(i).map_or(f64::NAN, |b| {
+                if k == 0 {
+                    b.mean_radial_force
+                } else {
+                    b.mean_tangential_force
+                }
+            }),
             Channel::Sun(k) => v(&w.sun, k),
             Channel::Carrier(k) => v(&w.carrier, k),
         }

@@ -241,6 +241,6 @@ mod tests {
         );
         assert_eq!(find("gearbox_twin_msgs/msg/Nope"), None);
         assert_eq!(diagnostic_msgs::DiagnosticStatus::STALE, 3);
-        assert_eq!(BearingLoad::FRAME_PLANET_PIN, 1);
+        assert_eq!(MeasuredBearingLoad::BEARING_PLANET, 2);
     }
 }

@@ -53,6 +53,13 @@ impl Time {
 }
 
 impl Duration {
+    /// The largest span (`from_secs_f64(f64::INFINITY)` saturates to it): what a message gives
+    /// for "never" (e.g. TwinStatus.input_age before any input).
+    pub const MAX: Duration = Duration {
+        sec: i32::MAX,
+        nanosec: 999_999_999,
+    };
+
     /// A span of `nanos` nanoseconds.
     pub fn from_nanos(nanos: i64) -> Self {
         let (sec, nanosec) = split_nanos(nanos);
@@ -109,6 +116,7 @@ mod tests {
 
     #[test]
     fn out_of_range_seconds_saturate() {
+        assert_eq!(Duration::from_secs_f64(f64::INFINITY), Duration::MAX);
         let t = Time::from_nanos(i64::MAX);
         assert_eq!((t.sec, t.nanosec), (i32::MAX, 999_999_999));
         let d = Duration::from_nanos(i64::MIN);

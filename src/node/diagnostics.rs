@@ -397,12 +397,17 @@ mod tests {
             alarm: n.abs() > 0.1,
             ..Default::default()
         };
+        let p = |n: f64| msgs::PlanetBearingResidual {
+            normalized_mean_magnitude: n,
+            alarm: n.abs() > 0.1,
+            ..Default::default()
+        };
         msgs::LoadResiduals {
             threshold: 0.1,
             load_sharing_threshold: 0.02,
             sun: b(f64::NAN),
             carrier: b(0.0),
-            planets: vec![b(planet1), b(0.0)],
+            planets: vec![p(planet1), p(0.0)],
             load_sharing: vec![ls1, 0.0],
             alarm: planet1.abs() > 0.1 || ls1.abs() > 0.02,
             ..Default::default()

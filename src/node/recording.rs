@@ -74,7 +74,10 @@ impl Record {
                 let values = wf.time_offset.len()
                     + series(&wf.sun)
                     + series(&wf.carrier)
-                    + wf.planets.iter().map(series).sum::<usize>();
+                    + wf.planets
+                        .iter()
+                        .map(|p| p.radial.len() + p.tangential.len())
+                        .sum::<usize>();
                 4 * OTHER + 8 * values
             }
             Record::Diagnostics(_, d) => {

@@ -233,8 +233,8 @@ pub fn replay(
      -> Result<(), ReplayError> {
         while let Progress::Window(mut w) = engine.advance(until) {
             // No wall-clock timings in a reproducible bag.
-            w.status.step_time_mean = 0.0;
-            w.status.step_time_max = 0.0;
+            w.status.step_time_mean = Default::default();
+            w.status.step_time_max = Default::default();
             // Logged when the window completed, as the node records it.
             let b = &w.messages.bearing_loads;
             let end = b.header.stamp.to_nanos() + b.window.duration.to_nanos();

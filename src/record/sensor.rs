@@ -144,6 +144,11 @@ fn samples(s: &msgs::BearingForceSeries) -> impl Iterator<Item = [f64; 2]> + '_ 
     s.x.iter().zip(&s.y).map(|(&x, &y)| [x, y])
 }
 
+/// A planet's series as [radial, tangential].
+fn planet_samples(s: &msgs::PlanetForceSeries) -> impl Iterator<Item = [f64; 2]> + '_ {
+    s.radial.iter().zip(&s.tangential).map(|(&r, &t)| [r, t])
+}
+
 /// Writes bag `out`: the reference's operating points and synthetic measured loads.
 /// `provenance`: key-value pairs recorded in the bag's `custom_data` beside the sensor model's
 /// own (what made the reference, e.g. its command, tier, time step and error set).
@@ -168,7 +173,7 @@ pub fn measure(
     let ops = reference.decode_topic::<OperatingPoint>(&qualified(&ns, topics::OPERATING_POINT))?;
     let (sum, count) = waves
         .iter()
-        .flat_map(|(_, w)| w.planets.iter().flat_map(samples))
+        .flat_map(|(_, w)| w.planets.iter().flat_map(planet_samples))
         .fold((0.0, 0usize), |(s, n), f| (s + f[0].hypot(f[1]), n + 1));
     let mean_planet_load = sum / count.max(1) as f64;
     let sigma = sensor.noise * mean_planet_load;
@@ -208,7 +213,7 @@ pub fn measure(
     let mut planet = vec![Channel::default(); planets];
     let mut k = 0;
     for (_, w) in &waves {
-        let dt = w.window.step_size;
+        let dt = w.window.step_size.as_secs_f64();
         let a = 1.0 - (-std::f64::consts::TAU * sensor.bandwidth * dt).exp();
         let sun_s: Vec<_> = samples(&w.sun)
             .map(|f| sun.sample(f, a, sigma, &mut noise))
@@ -221,7 +226,7 @@ pub fn measure(
             .iter()
             .zip(&mut planet)
             .map(|(s, c)| {
-                samples(s)
+                planet_samples(s)
                     .map(|f| c.sample(f, a, sigma, &mut noise))
                     .collect()
             })

@@ -370,8 +370,14 @@ pub fn errors_to_msg(set: &ManufacturingErrors) -> msgs::ManufacturingErrors {
 
 /// Checks a measured `BearingLoads` message: `planets` holds one entry per planet, the
 /// `load_sharing` arrays one per planet or none; a value a sensor cannot give is NaN, but an
-/// infinite value, or a negative magnitude, rejects the message.
-pub fn validate_measured(msg: &msgs::BearingLoads, planets: usize) -> Result<(), InputError> {
+/// infinite value, or a negative magnitude, rejects the message; and when the sun's or the
+/// carrier's `mean_force` is measured (not NaN), `header.frame_id` must be the gearbox's fixed
+/// frame `fixed_frame`, the frame of those vectors (no transform is applied).
+pub fn validate_measured(
+    msg: &msgs::BearingLoads,
+    planets: usize,
+    fixed_frame: &str,
+) -> Result<(), InputError> {
     const TOPIC: &str = "measured/bearing_loads";
     let err = |field: String, value: String, range: String| InputError {
         topic: TOPIC,
@@ -407,19 +413,53 @@ pub fn validate_measured(msg: &msgs::BearingLoads, planets: usize) -> Result<(),
             }
         }
     }
-    let bearings = std::iter::once(("sun".to_string(), &msg.sun))
-        .chain(std::iter::once(("carrier".to_string(), &msg.carrier)))
-        .chain(
-            msg.planets
-                .iter()
-                .enumerate()
-                .map(|(i, p)| (format!("planets[{i}]"), p)),
-        );
-    for (name, b) in bearings {
-        for (field, v) in [
-            ("mean_force.x", b.mean_force.x),
-            ("mean_force.y", b.mean_force.y),
-        ] {
+    let vector = |name: &str, b: &msgs::BearingLoad| {
+        let f = b.mean_force.clone();
+        let m = [
+            b.mean_magnitude,
+            b.min_magnitude,
+            b.peak_magnitude,
+            b.rms_magnitude,
+        ];
+        (
+            name.to_string(),
+            ["mean_force.x", "mean_force.y"],
+            [f.x, f.y],
+            m,
+        )
+    };
+    let bearings = [vector("sun", &msg.sun), vector("carrier", &msg.carrier)]
+        .into_iter()
+        .chain(msg.planets.iter().enumerate().map(|(i, p)| {
+            let m = [
+                p.mean_magnitude,
+                p.min_magnitude,
+                p.peak_magnitude,
+                p.rms_magnitude,
+            ];
+            (
+                format!("planets[{i}]"),
+                ["mean_radial_force", "mean_tangential_force"],
+                [p.mean_radial_force, p.mean_tangential_force],
+                m,
+            )
+        }));
+    let vectors = [&msg.sun, &msg.carrier]
+        .iter()
+        .any(|b| !(b.mean_force.x.is_nan() && b.mean_force.y.is_nan()));
+    if vectors && msg.header.frame_id != fixed_frame {
+        return Err(err(
+            "header.frame_id".into(),
+            format!("{:?}", msg.header.frame_id),
+            format!(
+                "{fixed_frame:?}, the gearbox's fixed frame (parameter frame_id), the frame of \
+                 sun.mean_force and carrier.mean_force (the twin applies no transform; a \
+                 message whose vectors are NaN may have any frame_id)"
+            ),
+        ));
+    }
+    for (name, names, forces, mags) in bearings {
+        for (field, v) in names.into_iter().zip(forces) {
             if v.is_infinite() {
                 return Err(err(
                     format!("{name}.{field}"),
@@ -428,12 +468,13 @@ pub fn validate_measured(msg: &msgs::BearingLoads, planets: usize) -> Result<(),
                 ));
             }
         }
-        for (field, v) in [
-            ("mean_magnitude", b.mean_magnitude),
-            ("min_magnitude", b.min_magnitude),
-            ("peak_magnitude", b.peak_magnitude),
-            ("rms_magnitude", b.rms_magnitude),
-        ] {
+        let fields = [
+            "mean_magnitude",
+            "min_magnitude",
+            "peak_magnitude",
+            "rms_magnitude",
+        ];
+        for (field, v) in fields.into_iter().zip(mags) {
             if v.is_infinite() || v < 0.0 {
                 return Err(err(
                     format!("{name}.{field}"),
@@ -730,16 +771,36 @@ mod tests {
             planets: vec![Default::default(); 4],
             ..Default::default()
         };
-        assert!(validate_measured(&m, 4).is_ok());
+        m.header.frame_id = "gearbox".into();
+        assert!(validate_measured(&m, 4, "gearbox").is_ok());
+        // The sun's and the carrier's vectors are in the header's frame: it must be the fixed
+        // frame, unless both are NaN (not measured).
+        let e = validate_measured(&m, 4, "base").unwrap_err();
+        assert_eq!(
+            (e.field.as_str(), e.value.as_str()),
+            ("header.frame_id", "\"gearbox\"")
+        );
+        let mut nan = m.clone();
+        for b in [&mut nan.sun, &mut nan.carrier] {
+            b.mean_force.x = f64::NAN;
+            b.mean_force.y = f64::NAN;
+        }
+        assert!(validate_measured(&nan, 4, "base").is_ok());
+        m.planets[1].mean_tangential_force = f64::INFINITY;
+        assert_eq!(
+            validate_measured(&m, 4, "gearbox").unwrap_err().field,
+            "planets[1].mean_tangential_force"
+        );
+        m.planets[1].mean_tangential_force = 0.0;
         m.planets[2].mean_magnitude = f64::NAN; // not measured: fine
-        assert!(validate_measured(&m, 4).is_ok());
+        assert!(validate_measured(&m, 4, "gearbox").is_ok());
         m.planets[2].mean_magnitude = -3.0;
         assert_eq!(
-            validate_measured(&m, 4).unwrap_err().field,
+            validate_measured(&m, 4, "gearbox").unwrap_err().field,
             "planets[2].mean_magnitude"
         );
         m.planets.push(Default::default());
-        let e = validate_measured(&m, 4).unwrap_err();
+        let e = validate_measured(&m, 4, "gearbox").unwrap_err();
         assert_eq!(
             (e.field.as_str(), e.value.as_str()),
             ("planets", "5 entries")

@@ -13,7 +13,8 @@
 //! end. A sample of a window already closed is counted as unmatched (`residuals_unmatched`).
 
 use super::input::InputError;
-use crate::msgs::{self, BearingLoad, MeasuredBearingLoad as M};
+use super::window::{bearing_load, planet_load};
+use crate::msgs::{self, MeasuredBearingLoad as M, PlanetBearingLoad};
 use std::collections::VecDeque;
 
 /// Clock time after a window's end [ns] at which it closes even when a bearing seen before has
@@ -58,6 +59,18 @@ impl Bearing {
         }
     }
 
+    /// The frame of this bearing's `WrenchStamped` (its `header.frame_id`) when the gearbox's
+    /// fixed frame is `fixed`: `fixed` for the sun and the carrier; for planet i (1-based),
+    /// its pin frame `<fixed>_planet_<i>_pin` (docs/ros.md "Frames"): x radially outward from
+    /// the carrier axis through the pin, y in the direction of positive rotation, z the fixed
+    /// frame's z; it turns with the carrier.
+    pub fn wrench_frame(self, fixed: &str) -> String {
+        match self {
+            Bearing::Sun | Bearing::Carrier => fixed.to_string(),
+            Bearing::Planet(i) => format!("{fixed}_planet_{}_pin", i + 1),
+        }
+    }
+
     /// Every bearing of a gear set of `planets` planets.
     pub fn all(planets: usize) -> impl Iterator<Item = Bearing> {
         [Bearing::Sun, Bearing::Carrier]
@@ -72,7 +85,8 @@ pub struct MeasuredSample {
     /// When it was measured [ns of ROS time] (the header stamp; the receipt time if zero).
     pub stamp: i64,
     pub bearing: Bearing,
-    /// The force in the bearing's frame [N] (x, y), when the sensor gives a vector.
+    /// The force [N] when the sensor gives it: (x, y) in the fixed frame for the sun and the
+    /// carrier, (radial, tangential) for a planet.
     pub force: Option<[f64; 2]>,
     /// Its magnitude [N], >= 0.
     pub magnitude: f64,
@@ -91,16 +105,52 @@ fn finite_force(topic: &'static str, field: &str, v: f64) -> Result<f64, InputEr
     }
 }
 
-/// The sample of a `WrenchStamped` on `bearing`'s topic `topic`: force x and y in the
-/// bearing's frame (global for sun and carrier, the pin frame for a planet), finite; force z
-/// and the torque are ignored (the model is plane: they are not compared, whatever they are).
-/// `stamp` is the header stamp, or the receipt time when it is zero.
+/// The frame a vector's `header.frame_id` must name, `expected`, or the error naming the field.
+fn frame_is(
+    topic: &'static str,
+    field: &str,
+    frame_id: &str,
+    expected: &str,
+    what: &str,
+) -> Result<(), InputError> {
+    if frame_id == expected {
+        return Ok(());
+    }
+    Err(InputError {
+        topic,
+        field: field.into(),
+        value: format!("{frame_id:?}"),
+        range: format!(
+            "{expected:?}, {what} (parameter frame_id; the twin applies no transform: rotate a \
+             sensor's force into that frame before publishing it)"
+        ),
+    })
+}
+
+/// The sample of a `WrenchStamped` on `bearing`'s topic `topic`: force x and y, finite, in the
+/// frame that `header.frame_id` must name, [`Bearing::wrench_frame`] of the fixed frame
+/// `fixed_frame` (the fixed frame for the sun and the carrier, the pin frame for a planet, whose
+/// x and y are its radial and tangential components); force z and the torque are ignored (the
+/// model is plane: they are not compared, whatever they are). `stamp` is the header stamp, or
+/// the receipt time when it is zero.
 pub fn sample_from_wrench(
     msg: &msgs::geometry_msgs::WrenchStamped,
     bearing: Bearing,
     topic: &'static str,
     stamp: i64,
+    fixed_frame: &str,
 ) -> Result<MeasuredSample, InputError> {
+    let what = match bearing {
+        Bearing::Planet(_) => "the planet's pin frame",
+        _ => "the gearbox's fixed frame",
+    };
+    frame_is(
+        topic,
+        "header.frame_id",
+        &msg.header.frame_id,
+        &bearing.wrench_frame(fixed_frame),
+        what,
+    )?;
     let f = &msg.wrench.force;
     let x = finite_force(topic, "wrench.force.x", f.x)?;
     let y = finite_force(topic, "wrench.force.y", f.y)?;
@@ -115,11 +165,14 @@ pub fn sample_from_wrench(
 /// The samples of a `MeasuredBearingLoads` of a gear set of `planets` planets, stamped `stamp`
 /// (header stamp, or receipt time when zero): at least one entry, each bearing at most once,
 /// each entry's bearing, planet and quantity one of the defined values and its measured value
-/// finite (a magnitude >= 0).
+/// finite (a magnitude >= 0); a vector entry's fields of the other kind of bearing 0 (a
+/// planet's load in `force` is refused, not misread), and the header's frame_id `fixed_frame`
+/// when a sun or carrier entry gives a vector.
 pub fn samples_from_loads(
     msg: &msgs::MeasuredBearingLoads,
     planets: usize,
     stamp: i64,
+    fixed_frame: &str,
 ) -> Result<Vec<MeasuredSample>, InputError> {
     const TOPIC: &str = LOAD_SAMPLES_TOPIC;
     let err = |field: String, value: String, range: String| InputError {
@@ -170,8 +223,42 @@ pub fn samples_from_loads(
         }
         let sample = match l.quantity {
             M::QUANTITY_VECTOR => {
-                let x = finite_force(TOPIC, &format!("loads[{k}].force.x"), l.force.x)?;
-                let y = finite_force(TOPIC, &format!("loads[{k}].force.y"), l.force.y)?;
+                let f = |name: &str, v: f64| finite_force(TOPIC, &format!("loads[{k}].{name}"), v);
+                let zero = |name: &str, v: f64, range: &str| {
+                    if v == 0.0 {
+                        Ok(())
+                    } else {
+                        Err(err(
+                            format!("loads[{k}].{name}"),
+                            format!("{v} N"),
+                            range.into(),
+                        ))
+                    }
+                };
+                let (x, y) = if let Bearing::Planet(_) = bearing {
+                    let range = "0: a planet's load is radial_force and tangential_force, \
+                                 components along its pin (force is the sun's or the carrier's, \
+                                 in the header's frame)";
+                    zero("force.x", l.force.x, range)?;
+                    zero("force.y", l.force.y, range)?;
+                    (
+                        f("radial_force", l.radial_force)?,
+                        f("tangential_force", l.tangential_force)?,
+                    )
+                } else {
+                    let range = "0: radial_force and tangential_force are a planet's; the sun's \
+                                 and the carrier's load is force, in the header's frame";
+                    zero("radial_force", l.radial_force, range)?;
+                    zero("tangential_force", l.tangential_force, range)?;
+                    frame_is(
+                        TOPIC,
+                        "header.frame_id",
+                        &msg.header.frame_id,
+                        fixed_frame,
+                        "the gearbox's fixed frame, the frame of `force`",
+                    )?;
+                    (f("force.x", l.force.x)?, f("force.y", l.force.y)?)
+                };
                 MeasuredSample {
                     stamp,
                     bearing,
@@ -317,60 +404,42 @@ impl SampleAssembler {
     /// duration; `window.step_count` is the largest number of samples of any bearing.
     fn assemble(&self, w: &Open, samples: &[MeasuredSample]) -> msgs::BearingLoads {
         let nan = f64::NAN;
-        let load = |b: Bearing| {
-            let frame = match b {
-                Bearing::Planet(_) => BearingLoad::FRAME_PLANET_PIN,
-                _ => BearingLoad::FRAME_GLOBAL,
-            };
+        // Per bearing: the number of samples, the mean force (NaN unless every sample has one)
+        // and the magnitudes' mean, min, peak and rms (NaN without samples).
+        let load = |b: Bearing| -> (usize, [f64; 2], [f64; 4]) {
             let of: Vec<&MeasuredSample> = samples.iter().filter(|s| s.bearing == b).collect();
             if of.is_empty() {
-                return (
-                    0,
-                    BearingLoad {
-                        frame,
-                        mean_force: msgs::geometry_msgs::Vector3 {
-                            x: nan,
-                            y: nan,
-                            z: nan,
-                        },
-                        mean_magnitude: nan,
-                        min_magnitude: nan,
-                        peak_magnitude: nan,
-                        rms_magnitude: nan,
-                    },
-                );
+                return (0, [nan; 2], [nan; 4]);
             }
             let n = of.len() as f64;
             let vectors: Option<Vec<[f64; 2]>> = of.iter().map(|s| s.force).collect();
-            let mean_force = match vectors {
-                Some(v) => msgs::geometry_msgs::Vector3 {
-                    x: v.iter().map(|f| f[0]).sum::<f64>() / n,
-                    y: v.iter().map(|f| f[1]).sum::<f64>() / n,
-                    z: 0.0,
-                },
-                None => msgs::geometry_msgs::Vector3 {
-                    x: nan,
-                    y: nan,
-                    z: nan,
-                },
+            let mean = match vectors {
+                Some(v) => [
+                    v.iter().map(|f| f[0]).sum::<f64>() / n,
+                    v.iter().map(|f| f[1]).sum::<f64>() / n,
+                ],
+                None => [nan; 2],
             };
             let mags = of.iter().map(|s| s.magnitude);
             (
                 of.len(),
-                BearingLoad {
-                    frame,
-                    mean_force,
-                    mean_magnitude: mags.clone().sum::<f64>() / n,
-                    min_magnitude: mags.clone().fold(f64::INFINITY, f64::min),
-                    peak_magnitude: mags.clone().fold(0.0, f64::max),
-                    rms_magnitude: (mags.map(|m| m * m).sum::<f64>() / n).sqrt(),
-                },
+                mean,
+                [
+                    mags.clone().sum::<f64>() / n,
+                    mags.clone().fold(f64::INFINITY, f64::min),
+                    mags.clone().fold(0.0, f64::max),
+                    (mags.map(|m| m * m).sum::<f64>() / n).sqrt(),
+                ],
             )
         };
-        let (ns, sun) = load(Bearing::Sun);
-        let (nc, carrier) = load(Bearing::Carrier);
-        let planets: Vec<(usize, BearingLoad)> = (0..self.planets)
-            .map(|i| load(Bearing::Planet(i)))
+        let vector = |(n, mean, mags)| (n, bearing_load(mean, mags));
+        let (ns, sun) = vector(load(Bearing::Sun));
+        let (nc, carrier) = vector(load(Bearing::Carrier));
+        let planets: Vec<(usize, PlanetBearingLoad)> = (0..self.planets)
+            .map(|i| {
+                let (n, mean, mags) = load(Bearing::Planet(i));
+                (n, planet_load(mean, mags))
+            })
             .collect();
         let most = planets.iter().map(|(n, _)| *n).fold(ns.max(nc), usize::max);
         msgs::BearingLoads {
@@ -407,7 +476,7 @@ mod tests {
             window: msgs::PublishWindow {
                 duration: Duration::from_nanos(10_000_000),
                 step_count: 200,
-                step_size: 5e-5,
+                step_size: Duration::from_nanos(50_000),
                 first_step: 7,
                 flags: 0,
             },
@@ -452,11 +521,10 @@ mod tests {
         assert_eq!(m.sun.mean_magnitude, 7.5);
         assert_eq!((m.sun.min_magnitude, m.sun.peak_magnitude), (5.0, 10.0));
         assert!((m.sun.rms_magnitude - (62.5f64).sqrt()).abs() < 1e-12);
-        assert_eq!(m.sun.frame, BearingLoad::FRAME_GLOBAL);
-        // A magnitude alone: no vector.
-        assert!(m.planets[1].mean_force.x.is_nan());
+        // A magnitude alone: no components.
+        assert!(m.planets[1].mean_radial_force.is_nan());
+        assert!(m.planets[1].mean_tangential_force.is_nan());
         assert_eq!(m.planets[1].mean_magnitude, 900.0);
-        assert_eq!(m.planets[1].frame, BearingLoad::FRAME_PLANET_PIN);
         // Not measured: NaN, and no load sharing.
         assert!(m.carrier.mean_magnitude.is_nan() && m.planets[0].peak_magnitude.is_nan());
         assert!(m.load_sharing.is_empty() && m.overload_sharing.is_nan());
@@ -488,6 +556,10 @@ mod tests {
     #[test]
     fn bad_samples_are_rejected_naming_the_field_and_range() {
         let w = msgs::geometry_msgs::WrenchStamped {
+            header: msgs::std_msgs::Header {
+                frame_id: "gearbox".into(),
+                ..Default::default()
+            },
             wrench: msgs::geometry_msgs::Wrench {
                 force: msgs::geometry_msgs::Vector3 {
                     x: 3.0,
@@ -499,7 +571,8 @@ mod tests {
             },
             ..Default::default()
         };
-        let e = sample_from_wrench(&w, Bearing::Sun, "measured/wrench/sun", 0).unwrap_err();
+        let e =
+            sample_from_wrench(&w, Bearing::Sun, "measured/wrench/sun", 0, "gearbox").unwrap_err();
         assert_eq!(
             e.to_string(),
             "measured/wrench/sun: field `wrench.force.y` = NaN N: valid range is a finite force \
@@ -508,47 +581,65 @@ mod tests {
         let mut ok = w.clone();
         ok.wrench.force.y = 4.0;
         ok.wrench.torque.z = f64::NAN;
-        let got = sample_from_wrench(&ok, Bearing::Planet(2), "measured/wrench/planet_3", 5);
+        // A planet's wrench is in its pin frame, which its frame_id must name.
+        let planet3 = |w: &msgs::geometry_msgs::WrenchStamped| {
+            sample_from_wrench(
+                w,
+                Bearing::Planet(2),
+                "measured/wrench/planet_3",
+                5,
+                "gearbox",
+            )
+        };
+        let e = planet3(&ok).unwrap_err();
         assert_eq!(
-            got.map(|s| (s.force, s.magnitude)),
+            e.to_string(),
+            "measured/wrench/planet_3: field `header.frame_id` = \"gearbox\": valid range is \
+             \"gearbox_planet_3_pin\", the planet's pin frame (parameter frame_id; the twin \
+             applies no transform: rotate a sensor's force into that frame before publishing \
+             it); the last valid input stays in force"
+        );
+        ok.header.frame_id = "gearbox_planet_3_pin".into();
+        assert_eq!(
+            planet3(&ok).map(|s| (s.force, s.magnitude)),
             Ok((Some([3.0, 4.0]), 5.0))
         );
         let entry = |bearing, planet, quantity, magnitude| M {
             bearing,
             planet,
             quantity,
-            force: Default::default(),
             magnitude,
+            ..Default::default()
         };
         let loads = |l: Vec<M>| msgs::MeasuredBearingLoads {
             loads: l,
             ..Default::default()
         };
-        let e = samples_from_loads(&loads(vec![]), 4, 0).unwrap_err();
+        let samples =
+            |m: &msgs::MeasuredBearingLoads, stamp| samples_from_loads(m, 4, stamp, "gearbox");
+        let e = samples(&loads(vec![]), 0).unwrap_err();
         assert_eq!(
             (e.field.as_str(), e.range.as_str()),
             ("loads", "1 to 6 entries (sun, carrier, 4 planets)")
         );
-        let e = samples_from_loads(&loads(vec![entry(2, 4, 1, 1.0)]), 4, 0).unwrap_err();
+        let e = samples(&loads(vec![entry(2, 4, 1, 1.0)]), 0).unwrap_err();
         assert_eq!(
             e.to_string(),
             "measured/load_samples: field `loads[0].planet` = 4: valid range is 0 <= planet < 4 \
              (0-based: planet 1 is 0); the last valid input stays in force"
         );
-        let e = samples_from_loads(&loads(vec![entry(7, 0, 1, 1.0)]), 4, 0).unwrap_err();
+        let e = samples(&loads(vec![entry(7, 0, 1, 1.0)]), 0).unwrap_err();
         assert_eq!(e.field, "loads[0].bearing");
-        let e = samples_from_loads(&loads(vec![entry(0, 0, 1, -1.0)]), 4, 0).unwrap_err();
+        let e = samples(&loads(vec![entry(0, 0, 1, -1.0)]), 0).unwrap_err();
         assert_eq!(
             (e.field.as_str(), e.range.as_str()),
             ("loads[0].magnitude", "a finite magnitude >= 0 N")
         );
-        let e = samples_from_loads(&loads(vec![entry(0, 0, 9, 1.0)]), 4, 0).unwrap_err();
+        let e = samples(&loads(vec![entry(0, 0, 9, 1.0)]), 0).unwrap_err();
         assert_eq!(e.field, "loads[0].quantity");
-        let e = samples_from_loads(&loads(vec![entry(1, 0, 1, 1.0), entry(1, 3, 1, 2.0)]), 4, 0)
-            .unwrap_err();
+        let e = samples(&loads(vec![entry(1, 0, 1, 1.0), entry(1, 3, 1, 2.0)]), 0).unwrap_err();
         assert_eq!(e.field, "loads[1]");
-        let got = samples_from_loads(&loads(vec![entry(2, 3, 1, 7.0), entry(0, 9, 1, 1.0)]), 4, 9)
-            .unwrap();
+        let got = samples(&loads(vec![entry(2, 3, 1, 7.0), entry(0, 9, 1, 1.0)]), 9).unwrap();
         assert_eq!(got[0].bearing, Bearing::Planet(3));
         assert_eq!(
             (got[0].stamp, got[0].magnitude, got[0].force),
@@ -558,6 +649,47 @@ mod tests {
             got[1].bearing,
             Bearing::Sun,
             "planet is ignored for the sun"
+        );
+        // Vectors: a planet's as its components along the pin, the sun's in the header's
+        // frame, which must be the fixed frame; a planet's load in `force` is refused.
+        let planet = M {
+            bearing: M::BEARING_PLANET,
+            planet: 1,
+            quantity: M::QUANTITY_VECTOR,
+            radial_force: 6.0,
+            tangential_force: -8.0,
+            ..Default::default()
+        };
+        let mut sun = M {
+            bearing: M::BEARING_SUN,
+            quantity: M::QUANTITY_VECTOR,
+            ..Default::default()
+        };
+        sun.force.x = 1.0;
+        let mut m = loads(vec![planet.clone()]);
+        let got = samples(&m, 1).unwrap();
+        assert_eq!((got[0].force, got[0].magnitude), (Some([6.0, -8.0]), 10.0));
+        m.loads.push(sun.clone());
+        let e = samples(&m, 1).unwrap_err();
+        assert_eq!(
+            (e.field.as_str(), e.value.as_str()),
+            ("header.frame_id", "\"\"")
+        );
+        m.header.frame_id = "gearbox".into();
+        assert_eq!(samples(&m, 1).unwrap()[1].force, Some([1.0, 0.0]));
+        m.loads[0].force.y = 8.0;
+        let e = samples(&m, 1).unwrap_err();
+        assert_eq!(e.field, "loads[0].force.y");
+        assert!(
+            e.range.contains("radial_force and tangential_force"),
+            "{}",
+            e.range
+        );
+        m.loads[0].force.y = 0.0;
+        m.loads[1].tangential_force = 2.0;
+        assert_eq!(
+            samples(&m, 1).unwrap_err().field,
+            "loads[1].tangential_force"
         );
     }
 }

@@ -44,7 +44,9 @@ use crate::contact::LcpStatus;
 use crate::errors::ManufacturingErrors;
 use crate::fe::tables::Tables;
 use crate::model::{Model, ModelError, StepInput};
-use crate::msgs::{self, PublishWindow as W, TwinStatus as S, diagnostic_msgs};
+use crate::msgs::{
+    self, PublishWindow as W, TwinStatus as S, builtin_interfaces::Duration, diagnostic_msgs,
+};
 use input::{InputError, OperatingSample, OperatingTrack};
 use measured::{Bearing, SampleAssembler};
 use params::{ModelSettings, TwinSettings};
@@ -451,23 +453,25 @@ impl Engine {
         topic: &'static str,
     ) -> Result<Vec<Assembled>, InputError> {
         let stamp = self.sample_stamp(msg.header.stamp.to_nanos());
-        let r = measured::sample_from_wrench(msg, bearing, topic, stamp).and_then(|s| {
-            if matches!(bearing, Bearing::Planet(i) if i >= self.planets) {
-                return Err(InputError {
+        let r = measured::sample_from_wrench(msg, bearing, topic, stamp, &self.frame_id).and_then(
+            |s| {
+                if matches!(bearing, Bearing::Planet(i) if i >= self.planets) {
+                    return Err(InputError {
+                        topic,
+                        field: "(topic)".into(),
+                        value: format!("{bearing:?}"),
+                        range: format!("a planet of the gear set ({})", self.planets),
+                    });
+                }
+                input::check_stamp(
                     topic,
-                    field: "(topic)".into(),
-                    value: format!("{bearing:?}"),
-                    range: format!("a planet of the gear set ({})", self.planets),
-                });
-            }
-            input::check_stamp(
-                topic,
-                msg.header.stamp.to_nanos(),
-                self.clock_seen,
-                MAX_STAMP_LEAD,
-            )?;
-            Ok(s)
-        });
+                    msg.header.stamp.to_nanos(),
+                    self.clock_seen,
+                    MAX_STAMP_LEAD,
+                )?;
+                Ok(s)
+            },
+        );
         let sample = self.checked(topic, r)?;
         self.assembler.push(sample);
         Ok(self.close_measured())
@@ -481,15 +485,16 @@ impl Engine {
     ) -> Result<Vec<Assembled>, InputError> {
         const TOPIC: &str = measured::LOAD_SAMPLES_TOPIC;
         let stamp = self.sample_stamp(msg.header.stamp.to_nanos());
-        let r = measured::samples_from_loads(msg, self.planets, stamp).and_then(|s| {
-            input::check_stamp(
-                TOPIC,
-                msg.header.stamp.to_nanos(),
-                self.clock_seen,
-                MAX_STAMP_LEAD,
-            )?;
-            Ok(s)
-        });
+        let r =
+            measured::samples_from_loads(msg, self.planets, stamp, &self.frame_id).and_then(|s| {
+                input::check_stamp(
+                    TOPIC,
+                    msg.header.stamp.to_nanos(),
+                    self.clock_seen,
+                    MAX_STAMP_LEAD,
+                )?;
+                Ok(s)
+            });
         for s in self.checked(TOPIC, r)? {
             self.assembler.push(s);
         }
@@ -579,7 +584,7 @@ impl Engine {
     ) -> Result<Option<msgs::LoadResiduals>, InputError> {
         const TOPIC: &str = "measured/bearing_loads";
         let stamp = msg.header.stamp.to_nanos();
-        let r = input::validate_measured(&msg, self.planets)
+        let r = input::validate_measured(&msg, self.planets, &self.frame_id)
             .and_then(|()| input::check_stamp(TOPIC, stamp, self.clock_seen, MAX_STAMP_LEAD));
         self.checked(TOPIC, r)?;
         Ok(self.aligner.add_measured(msg, &self.settings.residuals))
@@ -847,13 +852,14 @@ impl Engine {
             message: notes.join("; "),
             model_time: msgs::builtin_interfaces::Time::from_nanos(self.epoch + self.model_ns),
             real_time_factor: self.rtf,
-            lag,
-            input_age,
+            lag: Duration::from_secs_f64(lag),
+            // Infinite before any operating point: the largest Duration.
+            input_age: Duration::from_secs_f64(input_age),
             step_count: self.counters.steps,
             skipped_steps: self.counters.skipped_steps,
             quarantined_steps: self.counters.quarantined_steps,
-            step_time_mean: self.window_step_time.0 / n,
-            step_time_max: self.window_step_time.1,
+            step_time_mean: Duration::from_secs_f64(self.window_step_time.0 / n),
+            step_time_max: Duration::from_secs_f64(self.window_step_time.1),
             errors: self.errors_msg.clone(),
         }
     }
@@ -912,8 +918,9 @@ fn diagnostics(
         _ => "FAULT",
     };
     let c = engine.counters;
-    let compute_rtf = if status.step_time_mean > 0.0 {
-        engine.time_step() / status.step_time_mean
+    let step_time_mean = status.step_time_mean.as_secs_f64();
+    let compute_rtf = if step_time_mean > 0.0 {
+        engine.time_step() / step_time_mean
     } else {
         0.0
     };
@@ -952,13 +959,20 @@ fn diagnostics(
                 format!("{:.3}", status.real_time_factor),
             ),
             kv("compute_real_time_factor", format!("{compute_rtf:.3}")),
-            kv("lag [s]", format!("{:.6}", status.lag)),
-            kv("input_age [s]", format!("{:.6}", status.input_age)),
+            kv("lag [s]", format!("{:.6}", status.lag.as_secs_f64())),
             kv(
-                "step_time_mean [s]",
-                format!("{:.3e}", status.step_time_mean),
+                "input_age [s]",
+                if status.input_age == Duration::MAX {
+                    "inf".to_string()
+                } else {
+                    format!("{:.6}", status.input_age.as_secs_f64())
+                },
             ),
-            kv("step_time_max [s]", format!("{:.3e}", status.step_time_max)),
+            kv("step_time_mean [s]", format!("{step_time_mean:.3e}")),
+            kv(
+                "step_time_max [s]",
+                format!("{:.3e}", status.step_time_max.as_secs_f64()),
+            ),
             kv("time_step [s]", engine.time_step()),
             // How well the step resolves the sun's response ([`steps_per_third_mesh_harmonic`]).
             kv(

@@ -110,14 +110,27 @@ impl ResidualAligner {
     }
 }
 
+/// Measured − predicted of the magnitudes: (mean, peak, normalised mean, alarm).
+fn magnitudes(m: [f64; 2], p: [f64; 2], reference: f64, threshold: f64) -> (f64, f64, f64, bool) {
+    let mean = m[0] - p[0];
+    let normalized = mean / reference;
+    // NaN (not measured) never alarms.
+    (mean, m[1] - p[1], normalized, normalized.abs() > threshold)
+}
+
+/// The residual of the sun or the carrier: its vector in the fixed frame.
 fn bearing(
     m: &msgs::BearingLoad,
     p: &msgs::BearingLoad,
     reference: f64,
     threshold: f64,
 ) -> msgs::BearingResidual {
-    let mean = m.mean_magnitude - p.mean_magnitude;
-    let normalized = mean / reference;
+    let (mean, peak, normalized, alarm) = magnitudes(
+        [m.mean_magnitude, m.peak_magnitude],
+        [p.mean_magnitude, p.peak_magnitude],
+        reference,
+        threshold,
+    );
     msgs::BearingResidual {
         mean_force: msgs::geometry_msgs::Vector3 {
             x: m.mean_force.x - p.mean_force.x,
@@ -125,10 +138,32 @@ fn bearing(
             z: 0.0,
         },
         mean_magnitude: mean,
-        peak_magnitude: m.peak_magnitude - p.peak_magnitude,
+        peak_magnitude: peak,
         normalized_mean_magnitude: normalized,
-        // NaN (not measured) never alarms.
-        alarm: normalized.abs() > threshold,
+        alarm,
+    }
+}
+
+/// The residual of a planet: its components along the pin.
+fn planet(
+    m: &msgs::PlanetBearingLoad,
+    p: &msgs::PlanetBearingLoad,
+    reference: f64,
+    threshold: f64,
+) -> msgs::PlanetBearingResidual {
+    let (mean, peak, normalized, alarm) = magnitudes(
+        [m.mean_magnitude, m.peak_magnitude],
+        [p.mean_magnitude, p.peak_magnitude],
+        reference,
+        threshold,
+    );
+    msgs::PlanetBearingResidual {
+        mean_radial_force: m.mean_radial_force - p.mean_radial_force,
+        mean_tangential_force: m.mean_tangential_force - p.mean_tangential_force,
+        mean_magnitude: mean,
+        peak_magnitude: peak,
+        normalized_mean_magnitude: normalized,
+        alarm,
     }
 }
 
@@ -161,7 +196,7 @@ pub fn residual(
         .planets
         .iter()
         .zip(&predicted.planets)
-        .map(|(m, p)| bearing(m, p, reference, s.threshold))
+        .map(|(m, p)| planet(m, p, reference, s.threshold))
         .collect();
     let load_sharing: Vec<f64> = if measured.load_sharing.is_empty() {
         vec![f64::NAN; predicted.load_sharing.len()]
@@ -206,6 +241,12 @@ mod tests {
             peak_magnitude: m,
             ..Default::default()
         };
+        let planet_load = |m: f64| msgs::PlanetBearingLoad {
+            mean_magnitude: m,
+            peak_magnitude: m,
+            mean_radial_force: m / 2.0,
+            ..Default::default()
+        };
         msgs::BearingLoads {
             header: msgs::std_msgs::Header {
                 stamp: Time::from_nanos(stamp_ms * 1_000_000),
@@ -218,7 +259,7 @@ mod tests {
             },
             sun: b(10.0),
             carrier: b(20.0),
-            planets: vec![b(planet), b(1000.0)],
+            planets: vec![planet_load(planet), planet_load(1000.0)],
             load_sharing: vec![planet / (planet + 1000.0), 1000.0 / (planet + 1000.0)],
             load_sharing_peak: vec![],
             overload_sharing: 1.0,
@@ -240,6 +281,7 @@ mod tests {
         assert_eq!(r.measured_stamp, Time::from_nanos(25_000_000));
         assert_eq!(r.reference_load, 1000.0);
         assert_eq!(r.planets[0].mean_magnitude, 200.0);
+        assert_eq!(r.planets[0].mean_radial_force, 100.0);
         assert!((r.planets[0].normalized_mean_magnitude - 0.2).abs() < 1e-12);
         assert!(r.planets[0].alarm && !r.planets[1].alarm && r.alarm);
         // A measurement of a computed window is answered at once, with its own window.

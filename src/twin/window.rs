@@ -2,13 +2,15 @@
 //! `CriticalStress` and `BearingLoadWaveform` messages.
 //!
 //! Bearing loads are the force of the body on its bearing, i.e. minus the model's
-//! `BearingForce` on its member (msg/BearingLoad.msg). Sun and carrier are in the global frame;
-//! planets in their pin frame (x radial through the pin, y in the direction of positive
-//! rotation), which rotates with the carrier, so a steady planet load has a steady vector.
+//! `BearingForce` on its member (msg/BearingLoad.msg). Sun and carrier are vectors in the
+//! gearbox's fixed frame (the header's frame_id); planets are scalar components along their pin
+//! (radial outward through the pin, tangential in the direction of positive rotation;
+//! msg/PlanetBearingLoad.msg), which turn with the carrier, so a steady planet load has steady
+//! components. Internally a planet's `[f64; 2]` is `[radial, tangential]`.
 
 use crate::fe::tables::Flank;
 use crate::model::{BearingForce, GearStress, StepOutput, StressExtreme};
-use crate::msgs::{self, geometry_msgs::Vector3};
+use crate::msgs::{self, builtin_interfaces::Duration, geometry_msgs::Vector3};
 
 /// Running statistics of one bearing's load over a window.
 #[derive(Debug, Clone, Default)]
@@ -51,26 +53,70 @@ impl LoadStats {
         self.x.push(v[0]);
         self.y.push(v[1]);
     }
-    fn message(&self, frame: u8) -> msgs::BearingLoad {
+    /// Mean vector and magnitude statistics: ([mean x, mean y], [mean, min, peak, rms]).
+    fn stats(&self) -> ([f64; 2], [f64; 4]) {
         let n = self.x.len().max(1) as f64;
-        msgs::BearingLoad {
-            frame,
-            mean_force: Vector3 {
-                x: self.sum[0] / n,
-                y: self.sum[1] / n,
-                z: 0.0,
-            },
-            mean_magnitude: self.sum_mag / n,
-            min_magnitude: if self.x.is_empty() { 0.0 } else { self.min },
-            peak_magnitude: self.peak,
-            rms_magnitude: (self.sum_sq / n).sqrt(),
-        }
+        (
+            [self.sum[0] / n, self.sum[1] / n],
+            [
+                self.sum_mag / n,
+                if self.x.is_empty() { 0.0 } else { self.min },
+                self.peak,
+                (self.sum_sq / n).sqrt(),
+            ],
+        )
+    }
+    /// The load of the sun or the carrier: a vector in the fixed frame.
+    fn message(&self) -> msgs::BearingLoad {
+        let (mean, mags) = self.stats();
+        bearing_load(mean, mags)
+    }
+    /// The load of a planet, whose samples are `[radial, tangential]`.
+    fn planet_message(&self) -> msgs::PlanetBearingLoad {
+        let (mean, mags) = self.stats();
+        planet_load(mean, mags)
     }
     fn series(&self) -> msgs::BearingForceSeries {
         msgs::BearingForceSeries {
             x: self.x.clone(),
             y: self.y.clone(),
         }
+    }
+    fn planet_series(&self) -> msgs::PlanetForceSeries {
+        msgs::PlanetForceSeries {
+            radial: self.x.clone(),
+            tangential: self.y.clone(),
+        }
+    }
+}
+
+/// The load of the sun or the carrier from its window mean vector `[x, y]` in the fixed frame
+/// and its magnitudes `[mean, min, peak, rms]` [N]; z is 0 (NaN with a NaN vector: not
+/// measured).
+pub fn bearing_load([x, y]: [f64; 2], [mean, min, peak, rms]: [f64; 4]) -> msgs::BearingLoad {
+    let z = if x.is_nan() { f64::NAN } else { 0.0 };
+    msgs::BearingLoad {
+        mean_force: Vector3 { x, y, z },
+        mean_magnitude: mean,
+        min_magnitude: min,
+        peak_magnitude: peak,
+        rms_magnitude: rms,
+    }
+}
+
+/// The load of a planet from its window mean `[radial, tangential]` and its magnitudes `[mean,
+/// min, peak, rms]` [N].
+pub fn planet_load(
+    [radial, tangential]: [f64; 2],
+    [mean, min, peak, rms]: [f64; 4],
+) -> msgs::PlanetBearingLoad {
+    msgs::PlanetBearingLoad {
+        mean_radial_force: radial,
+        mean_tangential_force: tangential,
+        mean_magnitude: mean,
+        min_magnitude: min,
+        peak_magnitude: peak,
+        rms_magnitude: rms,
     }
 }
 
@@ -106,9 +152,9 @@ impl StressStats {
                 e.value,
                 u32::try_from(e.tooth).unwrap_or(u32::MAX),
                 flank(e.flank),
-                t,
+                Duration::from_secs_f64(t),
             ),
-            None => (0.0, 0, msgs::GearStress::FLANK_NONE, 0.0),
+            None => (0.0, 0, msgs::GearStress::FLANK_NONE, Duration::default()),
         };
         let (ts, tt, tf, to) = part(self.tensile);
         let (cs, ct, cf, co) = part(self.compressive);
@@ -165,7 +211,8 @@ pub struct WindowAccumulator {
     offsets: Vec<f64>,
 }
 
-/// Rotates a global vector into the frame at angle `phi` (x along the angle).
+/// Rotates a fixed-frame vector into the axes at angle `phi` (x along the angle): for a planet
+/// at `phi`, [radial, tangential].
 fn to_frame(v: [f64; 2], phi: f64) -> [f64; 2] {
     let (s, c) = phi.sin_cos();
     [c * v[0] + s * v[1], -s * v[0] + c * v[1]]
@@ -250,7 +297,7 @@ impl WindowAccumulator {
             duration: msgs::builtin_interfaces::Duration::from_secs_f64(meta.duration),
             first_step: meta.first_step,
             step_count: u32::try_from(steps).unwrap_or(u32::MAX),
-            step_size: meta.step_size,
+            step_size: Duration::from_secs_f64(meta.step_size),
             flags: meta.flags,
         };
         let n = steps.max(1) as f64;
@@ -261,13 +308,9 @@ impl WindowAccumulator {
             bearing_loads: msgs::BearingLoads {
                 header: header.clone(),
                 window: window.clone(),
-                sun: self.sun.message(msgs::BearingLoad::FRAME_GLOBAL),
-                carrier: self.carrier.message(msgs::BearingLoad::FRAME_GLOBAL),
-                planets: self
-                    .planets
-                    .iter()
-                    .map(|p| p.message(msgs::BearingLoad::FRAME_PLANET_PIN))
-                    .collect(),
+                sun: self.sun.message(),
+                carrier: self.carrier.message(),
+                planets: self.planets.iter().map(LoadStats::planet_message).collect(),
                 load_sharing,
                 load_sharing_peak: self.ls_peak.clone(),
                 overload_sharing: overload,
@@ -286,17 +329,21 @@ impl WindowAccumulator {
             waveform: msgs::BearingLoadWaveform {
                 header,
                 window,
-                time_offset: self.offsets.clone(),
+                time_offset: self
+                    .offsets
+                    .iter()
+                    .map(|&t| Duration::from_secs_f64(t))
+                    .collect(),
                 sun: self.sun.series(),
                 carrier: self.carrier.series(),
-                planets: self.planets.iter().map(LoadStats::series).collect(),
+                planets: self.planets.iter().map(LoadStats::planet_series).collect(),
             },
         }
     }
 }
 
-/// The `BearingLoads` of a window from sampled force vectors, e.g. of a sensor (sun and
-/// carrier in the global frame, planets in their pin frames; one sample per step, the same
+/// The `BearingLoads` of a window from sampled forces, e.g. of a sensor (sun and carrier as
+/// vectors in the fixed frame, planets as [radial, tangential]; one sample per step, the same
 /// number for every bearing), with the statistics and load sharing the twin computes.
 pub fn bearing_loads_of_samples(
     header: msgs::std_msgs::Header,
@@ -329,12 +376,9 @@ pub fn bearing_loads_of_samples(
     msgs::BearingLoads {
         header,
         window,
-        sun: stats(sun).message(msgs::BearingLoad::FRAME_GLOBAL),
-        carrier: stats(carrier).message(msgs::BearingLoad::FRAME_GLOBAL),
-        planets: planets
-            .iter()
-            .map(|p| stats(p).message(msgs::BearingLoad::FRAME_PLANET_PIN))
-            .collect(),
+        sun: stats(sun).message(),
+        carrier: stats(carrier).message(),
+        planets: planets.iter().map(|p| stats(p).planet_message()).collect(),
         load_sharing: ls_sum.iter().map(|s| s / steps.max(1) as f64).collect(),
         load_sharing_peak: ls_peak,
         overload_sharing: overload,
@@ -422,18 +466,22 @@ mod tests {
         assert_eq!(b.window.step_count, 2);
         assert_eq!(b.window.first_step, 7);
         assert_eq!(b.window.duration.nanosec, 200_000);
+        assert_eq!(b.window.step_size.nanosec, 100_000);
         // Sun: minus the member force [1, -2].
         assert_eq!((b.sun.mean_force.x, b.sun.mean_force.y), (-1.0, 2.0));
-        assert_eq!(b.sun.frame, msgs::BearingLoad::FRAME_GLOBAL);
         // Planet 1 at 0°: body on bearing = +3, +5 along x = radial.
         let p1 = &b.planets[0];
-        assert_eq!(p1.frame, msgs::BearingLoad::FRAME_PLANET_PIN);
-        assert!((p1.mean_force.x - 4.0).abs() < 1e-12 && p1.mean_force.y.abs() < 1e-12);
+        assert!(
+            (p1.mean_radial_force - 4.0).abs() < 1e-12 && p1.mean_tangential_force.abs() < 1e-12
+        );
         assert_eq!((p1.min_magnitude, p1.peak_magnitude), (3.0, 5.0));
         assert!((p1.rms_magnitude - 17f64.sqrt()).abs() < 1e-12);
-        // Planet 2 at 90°: +1 along global x is along -y of its pin frame.
+        // Planet 2 at 90°: +1 along the fixed x is against the direction of positive rotation
+        // at its pin: tangential -1.
         let p2 = &b.planets[1];
-        assert!((p2.mean_force.y + 1.0).abs() < 1e-12 && p2.mean_force.x.abs() < 1e-12);
+        assert!(
+            (p2.mean_tangential_force + 1.0).abs() < 1e-12 && p2.mean_radial_force.abs() < 1e-12
+        );
         // LS: (3/4 + 5/6) / 2, peak 5/6; overload = 2 · 5/6.
         assert!((b.load_sharing[0] - (0.75 + 5.0 / 6.0) / 2.0).abs() < 1e-12);
         assert!((b.load_sharing.iter().sum::<f64>() - 1.0).abs() < 1e-12);
@@ -443,13 +491,16 @@ mod tests {
         assert_eq!(s.sun.max_tensile_stress, 300.0);
         assert_eq!(s.sun.max_tensile_tooth, 5);
         assert_eq!(s.sun.max_tensile_flank, msgs::GearStress::FLANK_NEGATIVE);
-        assert_eq!(s.sun.max_tensile_time_offset, 1e-4);
+        assert_eq!(s.sun.max_tensile_time_offset.nanosec, 100_000);
         assert_eq!(s.sun.max_compressive_stress, -600.0);
         assert_eq!(s.sun.max_compressive_tooth, 6);
         assert_eq!(s.ring.max_tensile_flank, msgs::GearStress::FLANK_NONE);
         // Waveform: every step.
-        assert_eq!(m.waveform.time_offset, vec![0.0, 1e-4]);
-        assert_eq!(m.waveform.planets[0].x, vec![3.0, 5.0]);
+        assert_eq!(
+            m.waveform.time_offset,
+            vec![Duration::from_nanos(0), Duration::from_nanos(100_000)]
+        );
+        assert_eq!(m.waveform.planets[0].radial, vec![3.0, 5.0]);
         // The same samples as a sensor would give them: the same loads.
         let series = |f: &msgs::BearingForceSeries| -> Vec<[f64; 2]> {
             f.x.iter().zip(&f.y).map(|(&x, &y)| [x, y]).collect()
@@ -460,7 +511,16 @@ mod tests {
             b.window.clone(),
             &series(&w.sun),
             &series(&w.carrier),
-            &w.planets.iter().map(series).collect::<Vec<_>>(),
+            &w.planets
+                .iter()
+                .map(|p| {
+                    p.radial
+                        .iter()
+                        .zip(&p.tangential)
+                        .map(|(&r, &t)| [r, t])
+                        .collect()
+                })
+                .collect::<Vec<_>>(),
         );
         assert_eq!(&sampled, b);
         acc.clear();

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use gearbox_twin::msgs::builtin_interfaces::{Duration, Time};
-use gearbox_twin::msgs::{BearingLoad, BearingLoads, PublishWindow, std_msgs};
+use gearbox_twin::msgs::{BearingLoad, BearingLoads, PlanetBearingLoad, PublishWindow, std_msgs};
 
 /// Jan 2 2024 03:04:05 UTC [ns].
 pub const T0: i64 = 1_704_164_645_000_000_000;
@@ -45,6 +45,16 @@ fn load(m: f64) -> BearingLoad {
     }
 }
 
+fn planet_load(m: f64) -> PlanetBearingLoad {
+    PlanetBearingLoad {
+        mean_magnitude: m,
+        min_magnitude: m,
+        peak_magnitude: m,
+        rms_magnitude: m,
+        ..Default::default()
+    }
+}
+
 /// One message stamped `stamp_ns` with a window of `WINDOW_NS`.
 pub fn message(stamp_ns: i64, v: &Values) -> BearingLoads {
     BearingLoads {
@@ -56,12 +66,12 @@ pub fn message(stamp_ns: i64, v: &Values) -> BearingLoads {
             duration: Duration::from_nanos(WINDOW_NS),
             first_step: 0,
             step_count: 100,
-            step_size: 1e-4,
+            step_size: Duration::from_nanos(100_000),
             flags: 0,
         },
         sun: load(v.sun),
         carrier: load(v.carrier),
-        planets: v.planets.iter().map(|&p| load(p)).collect(),
+        planets: v.planets.iter().map(|&p| planet_load(p)).collect(),
         load_sharing: v.load_sharing.clone().unwrap_or_default(),
         load_sharing_peak: v.load_sharing.clone().unwrap_or_default(),
         overload_sharing: 1.0,

@@ -221,6 +221,42 @@ def diag_with(peer, *words, seconds=20.0, feed=True):
     return peer.wait_for(pred, seconds, feed=feed)
 
 
+def frames(peer, rel):
+    """One frame per message: every output's header names the fixed frame (the node's
+    frame_id, default `gearbox`), the only vectors (sun, carrier) are in it, and the planets'
+    loads are components along their pins, steady at a steady operating point."""
+    for name in ["bearing_loads", "critical_stress", "bearing_load_waveform", "status"]:
+        ids = {m.header.frame_id for k in (0, 1) for m in peer.got[name][k]}
+        check(ids == {"gearbox"}, f"{name}: header.frame_id {sorted(ids)} is the fixed frame")
+    p = T["PlanetBearingLoad"]
+    check(not hasattr(p(), "mean_force") and hasattr(p(), "mean_radial_force")
+          and hasattr(T["BearingLoad"](), "mean_force"),
+          "planets carry scalar radial / tangential components, sun and carrier a vector")
+    # Steady input (169.65 rad/s, 1412 N·m): the windows after the start-up transient.
+    steady = [m for m in rel if m.window.flags == 0][-10:]
+    check(len(steady) >= 5, f"{len(steady)} steady windows (no flag)")
+    for i in range(4):
+        rad = [m.planets[i].mean_radial_force for m in steady]
+        tan = [m.planets[i].mean_tangential_force for m in steady]
+        mag = [m.planets[i].mean_magnitude for m in steady]
+        spread = (max(tan) - min(tan)) / (sum(tan) / len(tan))
+        # The body pushes its pin forward, in the direction of carrier (positive) rotation,
+        # and the components are those of the load's vector: |(r, t)| of the window means is
+        # at most the mean magnitude (|mean of F| <= mean of |F|), and within the load's
+        # fluctuation over a window of it (0.9999 in a simulation at this operating point).
+        check(all(t > 0 for t in tan) and all(abs(r) < t for r, t in zip(rad, tan)),
+              f"planet {i + 1}: tangential {sum(tan) / len(tan):.0f} N > 0 dominates radial "
+              f"{sum(rad) / len(rad):.0f} N")
+        # A simulation at this operating point varies it by 0.25% across windows (the mesh
+        # content inside a 10 ms window that is no whole number of mesh periods).
+        check(spread < 0.02, f"planet {i + 1}: tangential component steady "
+              f"(spread {100 * spread:.2f}% over {len(steady)} windows)")
+        ratio = [math.hypot(r, t) / m for r, t, m in zip(rad, tan, mag)]
+        check(all(0.99 < x <= 1.0 + 1e-9 for x in ratio),
+              f"planet {i + 1}: |(radial, tangential)| / mean_magnitude in "
+              f"[{min(ratio):.4f}, {max(ratio):.4f}]")
+
+
 def interop(peer):
     print("startup: waiting for the first bearing_loads", flush=True)
     first = peer.wait_for(lambda n, m: n == "bearing_loads", 180.0)
@@ -241,11 +277,15 @@ def interop(peer):
     check(abs(sum(last.load_sharing) - 1.0) < 1e-6, f"LS sums to 1 ({sum(last.load_sharing)})")
     p1 = last.planets[0].mean_magnitude
     check(5e3 < p1 < 5e4, f"planet 1 mean bearing load at 1412 N·m is {p1:.0f} N")
-    check(last.planets[0].frame == 1 and last.sun.frame == 0, "frames PLANET_PIN / GLOBAL")
-    check(last.window.step_size == 1e-4, "step_size 1e-4 s (the presets')")
+    frames(peer, rel)
+    check(ns_of(last.window.step_size) == 100_000, "step_size a Duration of 1e-4 s (the presets')")
     wf = peer.got["bearing_load_waveform"][0][-1]
-    check(len(wf.time_offset) == wf.window.step_count and len(wf.planets[0].x) == wf.window.step_count,
-          f"waveform carries every step ({wf.window.step_count})")
+    steps = wf.window.step_count
+    check(len(wf.time_offset) == steps and len(wf.planets[0].radial) == steps
+          and len(wf.planets[0].tangential) == steps and len(wf.sun.x) == steps,
+          f"waveform carries every step ({steps})")
+    check([ns_of(d) for d in wf.time_offset] == [k * 100_000 for k in range(steps)],
+          "waveform time_offset: Durations k * step_size after header.stamp")
     stamps = [ns_of(m.header.stamp) for m in rel]
     check(all(b > a for a, b in zip(stamps, stamps[1:])), "stamps strictly ascending")
     tiled = all(ns_of(b.header.stamp) == ns_of(a.header.stamp) + ns_of(a.window.duration)
@@ -287,6 +327,10 @@ def interop(peer):
     check(r.alarm and r.planets[0].alarm and not r.planets[1].alarm,
           f"alarm on planet 1 only (normalised {r.planets[0].normalized_mean_magnitude:.3f})")
     check(ns_of(r.measured_stamp) == ns_of(m.header.stamp), "residual names the measured stamp")
+    check(r.header.frame_id == "gearbox" and all(abs(x.mean_radial_force) < 1e-9
+                                                 and abs(x.mean_tangential_force) < 1e-9
+                                                 for x in r.planets),
+          "residuals in the fixed frame; the planets' components unchanged by the magnitude")
 
     # Input stops: STALE, then resumes.
     stale = peer.wait_for(lambda n, x: n == "status" and x.state == 2, 20.0, feed=False)
@@ -344,6 +388,16 @@ def bad_input(peer):
         d = diag_with(peer, *words)
         check(d is not None, f"{what}: /diagnostics names {' '.join(words)}")
         still_running(what)
+
+    # Measured loads whose vectors are in another frame: the twin applies no transform, so it
+    # refuses them, naming the field and the frame it needs.
+    m = peer.got["bearing_loads"][0][-1]
+    m.header.frame_id = "base_link"
+    peer.writers["measured/bearing_loads"].write(m)
+    d = diag_with(peer, "measured/bearing_loads", "`header.frame_id`", '"base_link"', '"gearbox"')
+    check(d is not None, "measured loads in frame base_link: /diagnostics names header.frame_id "
+                         "and the fixed frame gearbox")
+    still_running("measured loads in another frame")
 
     # A message of an incompatible layout under our type name: undecodable.
     @dataclasses.dataclass

@@ -57,13 +57,25 @@ def stamp(ns):
 
 
 def bearing(b):
+    """The sun's or the carrier's load [x, y, |F|]: a vector in the header's frame."""
     x = cp.default(cp.T["BearingLoad"])
     x.mean_force = cp.T["Vector3"](x=b[0], y=b[1], z=0.0)
     x.mean_magnitude = b[2]
     x.min_magnitude = float("nan")
     x.peak_magnitude = float("nan")
     x.rms_magnitude = float("nan")
-    x.frame = b[3]
+    return x
+
+
+def planet(b):
+    """A planet's load [radial, tangential, |F|]: components along its pin."""
+    x = cp.default(cp.T["PlanetBearingLoad"])
+    x.mean_radial_force = b[0]
+    x.mean_tangential_force = b[1]
+    x.mean_magnitude = b[2]
+    x.min_magnitude = float("nan")
+    x.peak_magnitude = float("nan")
+    x.rms_magnitude = float("nan")
     return x
 
 
@@ -125,7 +137,7 @@ def live(peer, data):
                                                  nanosec=e["duration"] % 1_000_000_000)
             m.sun = bearing(e["sun"])
             m.carrier = bearing(e["carrier"])
-            m.planets = [bearing(p) for p in e["planets"]]
+            m.planets = [planet(p) for p in e["planets"]]
             total = sum(p[2] for p in e["planets"])
             m.load_sharing = [p[2] / total for p in e["planets"]]
             m.load_sharing_peak = [float("nan")] * len(e["planets"])

@@ -90,20 +90,30 @@ def equivalent(stamp, k):
     """The BearingLoads that window k's samples amount to (what the twin assembles)."""
     nan = float("nan")
 
-    def load(bearing, frame, vector=True):
+    def stats(bearing, vector):
         fs = [sample_force(bearing, k, j) for j in (0, 1)]
         mags = [math.hypot(*f) for f in fs]
-        mean = (vec(sum(f[0] for f in fs) / 2, sum(f[1] for f in fs) / 2) if vector
-                else vec(nan, nan, nan))
-        return T["BearingLoad"](frame=frame, mean_force=mean, mean_magnitude=sum(mags) / 2,
-                                min_magnitude=min(mags), peak_magnitude=max(mags),
-                                rms_magnitude=math.sqrt(sum(m * m for m in mags) / 2))
+        mean = ((sum(f[0] for f in fs) / 2, sum(f[1] for f in fs) / 2) if vector
+                else (nan, nan))
+        return mean, dict(mean_magnitude=sum(mags) / 2, min_magnitude=min(mags),
+                          peak_magnitude=max(mags),
+                          rms_magnitude=math.sqrt(sum(m * m for m in mags) / 2))
+
+    def load(bearing):
+        """The sun's or the carrier's: a vector in the header's (fixed) frame."""
+        (x, y), mags = stats(bearing, True)
+        return T["BearingLoad"](mean_force=vec(x, y), **mags)
+
+    def planet(bearing, vector=True):
+        """A planet's: its samples' (x, y) are (radial, tangential), as the pin frame's."""
+        (x, y), mags = stats(bearing, vector)
+        return T["PlanetBearingLoad"](mean_radial_force=x, mean_tangential_force=y, **mags)
     window = T["PublishWindow"](duration=T["Duration"](sec=0, nanosec=WINDOW), first_step=0,
-                                step_count=2, step_size=0.0, flags=0)
+                                step_count=2, step_size=T["Duration"](sec=0, nanosec=0), flags=0)
     return T["BearingLoads"](
         header=T["Header"](stamp=t_of(stamp), frame_id="gearbox"), window=window,
-        sun=load(0, 0), carrier=load(1, 0),
-        planets=[load(2, 1), load(3, 1), load(4, 1), load(5, 1, vector=False)],
+        sun=load(0), carrier=load(1),
+        planets=[planet(2), planet(3), planet(4), planet(5, vector=False)],
         load_sharing=[], load_sharing_peak=[], overload_sharing=nan)
 
 
@@ -154,6 +164,9 @@ class Peer:
         self.js = writer("rt/js/joint_states", "JointState")
         self.wrench = [writer(f"rt/js/measured/wrench/{b}", "WrenchStamped")
                        for b in ("sun", "carrier", "planet_1", "planet_2")]
+        # Each wrench in the frame its topic needs: the fixed frame, or the planet's pin frame.
+        self.wrench_frames = ["gearbox", "gearbox", "gearbox_planet_1_pin",
+                              "gearbox_planet_2_pin"]
         self.samples = writer("rt/js/measured/load_samples", "MeasuredBearingLoads")
         self.rd = {"op": rp.Readers(dp, "/op"), "js": rp.Readers(dp, "/js")}
         self.now = T0
@@ -188,17 +201,19 @@ class Peer:
                 for b, w in enumerate(self.wrench):
                     x, y = sample_force(b, k, j)
                     # z and the torque are ignored by the twin: give them values.
-                    w.write(T["WrenchStamped"](header=T["Header"](stamp=t_of(t),
-                                                                  frame_id=f"bearing_{b}"),
+                    frame = self.wrench_frames[b]
+                    w.write(T["WrenchStamped"](header=T["Header"](stamp=t_of(t), frame_id=frame),
                                                wrench=T["Wrench"](force=vec(x, y, 123.0),
                                                                   torque=vec(1.0, 2.0, 3.0))))
                 x3, y3 = sample_force(4, k, j)
                 x4, y4 = sample_force(5, k, j)
                 M = T["MeasuredBearingLoad"]
+                # Planets only: their components need no frame, so frame_id is not read.
                 self.samples.write(T["MeasuredBearingLoads"](header=header(t), loads=[
-                    M(bearing=2, planet=2, quantity=0, force=vec(x3, y3, -9.0), magnitude=0.0),
-                    M(bearing=2, planet=3, quantity=1, force=vec(0.0, 0.0),
-                      magnitude=math.hypot(x4, y4))]))
+                    M(bearing=2, planet=2, quantity=0, force=vec(0.0, 0.0, -9.0),
+                      radial_force=x3, tangential_force=y3, magnitude=0.0),
+                    M(bearing=2, planet=3, quantity=1, force=vec(0.0, 0.0), radial_force=0.0,
+                      tangential_force=0.0, magnitude=math.hypot(x4, y4))]))
                 if j == 1:
                     self.measured.write(equivalent(self.first + k * WINDOW, k))
 
@@ -263,7 +278,7 @@ def standard_inputs(binary, cache):
                        f"first differences: {bad[:2]})")
         r = rj[rboth[-1]]
         check(not math.isnan(r.planets[0].mean_magnitude)
-              and math.isnan(r.planets[3].mean_force.x)
+              and math.isnan(r.planets[3].mean_radial_force)
               and not math.isnan(r.planets[3].mean_magnitude),
               "a vector gives a vector residual, a magnitude only a magnitude residual")
 
@@ -307,11 +322,19 @@ def standard_inputs(binary, cache):
               "it gives the value and the range in rad/s")
         time.sleep(1.2)
         kv = bad_input(lambda: p.wrench[0].write(T["WrenchStamped"](
-            header=header(t), wrench=T["Wrench"](force=vec(float("nan"), 1.0),
-                                                 torque=vec(0.0, 0.0)))),
+            header=T["Header"](stamp=t_of(t), frame_id="gearbox"),
+            wrench=T["Wrench"](force=vec(float("nan"), 1.0), torque=vec(0.0, 0.0)))),
             "wrench.force.x", "a WrenchStamped with a NaN force x")
         check(kv["topic"] == "measured/wrench/sun" and kv["valid_range"] == "a finite force [N]",
               "it names the bearing's topic and the range")
+        time.sleep(1.2)
+        kv = bad_input(lambda: p.wrench[2].write(T["WrenchStamped"](
+            header=T["Header"](stamp=t_of(t), frame_id="gearbox"),
+            wrench=T["Wrench"](force=vec(6000.0, 300.0), torque=vec(0.0, 0.0)))),
+            "header.frame_id", "planet 1's WrenchStamped in the fixed frame")
+        check(kv["topic"] == "measured/wrench/planet_1" and kv["value"] == '"gearbox"'
+              and '"gearbox_planet_1_pin"' in kv["valid_range"],
+              "it names the planet's pin frame that the wrench must be in")
         counts = {}
         for d in p.rd["js"].got["diagnostics"]:
             for st in d.status:

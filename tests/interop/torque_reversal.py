@@ -84,8 +84,9 @@ def reversal(peer):
     drive_stress = stresses_from(peer, t_settled)
     n = len(drive[-1].planets)
     mean = [sum(w.planets[i].mean_magnitude for w in drive) / len(drive) for i in range(n)]
-    vec = [(sum(w.planets[i].mean_force.x for w in drive), sum(w.planets[i].mean_force.y for w in drive))
-           for i in range(n)]
+    # Each planet's load as (radial, tangential), its components along the pin.
+    vec = [(sum(w.planets[i].mean_radial_force for w in drive),
+            sum(w.planets[i].mean_tangential_force for w in drive)) for i in range(n)]
     print(f"  +1412 N*m: planet mean bearing force {[round(x) for x in mean]} N", flush=True)
     cp.check(all(5e3 < x < 5e4 for x in mean), "planet loads plausible at +1412 N*m")
     for name in ("sun", "ring"):
@@ -125,9 +126,10 @@ def reversal(peer):
         d = after[i] / mean[i] - 1.0
         cp.check(abs(d) <= 0.01, f"planet {i + 1}: mean {after[i]:.0f} N vs {mean[i]:.0f} N at "
                  f"+1412 N*m ({100 * d:+.3f}%, within 1%)")
-        v = (sum(w.planets[i].mean_force.x for w in coast), sum(w.planets[i].mean_force.y for w in coast))
+        v = (sum(w.planets[i].mean_radial_force for w in coast),
+             sum(w.planets[i].mean_tangential_force for w in coast))
         cos = (v[0] * vec[i][0] + v[1] * vec[i][1]) / (math.hypot(*v) * math.hypot(*vec[i]))
-        cp.check(cos < -0.99, f"planet {i + 1}: mean force vector reversed (cosine {cos:.4f})")
+        cp.check(cos < -0.99, f"planet {i + 1}: mean force (radial, tangential) reversed (cosine {cos:.4f})")
     coast_stress = stresses_from(peer, t_after)
     cp.check(len(coast_stress) > 0, "critical_stress windows at -1412 N*m")
     for name in ("sun", "ring"):
