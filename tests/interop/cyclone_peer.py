@@ -228,9 +228,9 @@ def frames(peer, rel):
     for name in ["bearing_loads", "critical_stress", "bearing_load_waveform", "status"]:
         ids = {m.header.frame_id for k in (0, 1) for m in peer.got[name][k]}
         check(ids == {"gearbox"}, f"{name}: header.frame_id {sorted(ids)} is the fixed frame")
-    p = T["PlanetBearingLoad"]
-    check(not hasattr(p(), "mean_force") and hasattr(p(), "mean_radial_force")
-          and hasattr(T["BearingLoad"](), "mean_force"),
+    p, b = T["PlanetBearingLoad"].__dataclass_fields__, T["BearingLoad"].__dataclass_fields__
+    check("mean_force" not in p and "mean_radial_force" in p and "mean_tangential_force" in p
+          and "mean_force" in b and "frame" not in b,
           "planets carry scalar radial / tangential components, sun and carrier a vector")
     # Steady input (169.65 rad/s, 1412 N·m): the windows after the start-up transient.
     steady = [m for m in rel if m.window.flags == 0][-10:]
