@@ -49,7 +49,7 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_7ee649ffd35dbfb610830ecf410e4384b883588fe26224daabddcb3a34ad999e
+      type_description_hash: RIHS01_391c1b8de33fa1eace6772b05c6e6a47e2d9b421d77d6c38d941d05909ba8ebb
     message_count: 40
   compression_format: ''
   compression_mode: ''

@@ -4,7 +4,7 @@ rosbag2_bagfile_information:
   duration:
     nanoseconds: 2100000000
   starting_time:
-    nanoseconds_since_epoch: 0
+    nanoseconds_since_epoch: 1797552000000000000
   message_count: 631
   topics_with_message_count:
   - topic_metadata:
@@ -49,7 +49,7 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_7ee649ffd35dbfb610830ecf410e4384b883588fe26224daabddcb3a34ad999e
+      type_description_hash: RIHS01_391c1b8de33fa1eace6772b05c6e6a47e2d9b421d77d6c38d941d05909ba8ebb
     message_count: 210
   compression_format: ''
   compression_mode: ''
@@ -58,14 +58,15 @@ rosbag2_bagfile_information:
   files:
   - path: ring_runout_25um_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 0
+      nanoseconds_since_epoch: 1797552000000000000
     duration:
       nanoseconds: 2100000000
     message_count: 631
   custom_data:
     gearbox_twin.errors: 'ring_runout: 25 um'
-    gearbox_twin.made_by: 'scripts/make-identify-data: simulate --config oh58-4planet --tier reference --settle 0.1 --duration 2.0; measure --seed 19 --noise 0.02 --input-rate 200'
+    gearbox_twin.made_by: 'scripts/make-identify-data: simulate --config oh58-4planet --tier reference --settle 0.1 --duration 2.0 --start-time 2026-12-18T00:00:00Z; measure --seed 19 --noise 0.02 --input-rate 200'
     gearbox_twin.sensor: 'synthetic: first-order 500 Hz low-pass, white noise σ = 0.02 × mean planet load (370.9 N), seed 19'
     gearbox_twin.tier: reference
     gearbox_twin.time_step: 5e-5 s
-  ros_distro: ''
+    gearbox_twin.upgraded: 'scripts/upgrade-measured-bags: re-encoded for issue 18 item 10 (planet loads as radial / tangential components, step_size a Duration) and moved to start at 2026-12-18T00:00:00Z; every value unchanged'
+  ros_distro: jazzy
