@@ -169,7 +169,8 @@ fn a_flood_of_sets_ahead_fills_a_bounded_queue_and_every_rejection_is_counted() 
     // Measured loads stamped far ahead are rejected too (they would wait in the aligner).
     let w = run(&mut e, &mut now, 1);
     let mut m = w[0].messages.bearing_loads.clone();
-    m.header = stamp(now + 1_000_000 * S);
+    // Only the stamp: the frame stays the fixed frame its vectors are in.
+    m.header.stamp = stamp(now + 1_000_000 * S).stamp;
     let err = e.push_measured(m).unwrap_err();
     assert_eq!(
         (err.topic, err.field.as_str()),
