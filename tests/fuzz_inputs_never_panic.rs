@@ -318,9 +318,15 @@ fn cdr(data: &[u8], _: &Path) -> Outcome {
         5 => {
             use gearbox_twin::twin::measured::{Bearing, sample_from_wrench};
             let m = cdr_as::<msgs::geometry_msgs::WrenchStamped>(bytes)?;
-            sample_from_wrench(&m, Bearing::Planet(1), "measured/wrench/planet_2", 1, "gearbox")
-                .map(|_| ())
-                .map_err(kind)
+            sample_from_wrench(
+                &m,
+                Bearing::Planet(1),
+                "measured/wrench/planet_2",
+                1,
+                "gearbox",
+            )
+            .map(|_| ())
+            .map_err(kind)
         }
         6 => {
             let m = cdr_as::<msgs::MeasuredBearingLoads>(bytes)?;
