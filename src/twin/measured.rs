@@ -569,7 +569,6 @@ mod tests {
                 },
                 ..Default::default()
             },
-            ..Default::default()
         };
         let e =
             sample_from_wrench(&w, Bearing::Sun, "measured/wrench/sun", 0, "gearbox").unwrap_err();
