@@ -33,6 +33,14 @@ pub struct SensorModel {
     pub seed: u64,
     /// Operating points kept per second [Hz], in (0, 1e6] (the reference has one per step).
     pub input_rate: f64,
+    /// The record starts this long after the reference's first operating point [s], in
+    /// [0, 1e5] (default 0): the sensors run from the start (their filters and noise are the
+    /// same), but the operating points and windows before it are left out, as a logger
+    /// switched on later. A measurement that starts with the gear set turned from its
+    /// assembly pose: after whole carrier revolutions the meshes are as at the start and the
+    /// sun's and planets' tooth-0 axes have turned by whole pitches, so a runout along tooth 0
+    /// is seen at another phase from the record's first operating point (docs/identify.md).
+    pub start: f64,
 }
 
 impl Default for SensorModel {
@@ -42,6 +50,7 @@ impl Default for SensorModel {
             noise: 0.01,
             seed: 1,
             input_rate: 1000.0,
+            start: 0.0,
         }
     }
 }
@@ -67,6 +76,12 @@ impl SensorModel {
             self.input_rate,
             self.input_rate > 0.0 && self.input_rate <= 1e6,
             "0 < value <= 1e6 Hz",
+        )?;
+        check(
+            "start",
+            self.start,
+            (0.0..=1e5).contains(&self.start),
+            "0 <= value <= 1e5 s",
         )
     }
 }
@@ -166,8 +181,29 @@ pub fn measure(
         });
     }
     let ops = reference.decode_topic::<OperatingPoint>(&qualified(&ns, topics::OPERATING_POINT))?;
+    // The record starts with the first window at or after `start` from the first operating
+    // point (so that its windows lie on the twin's grid from its first operating point).
+    let origin = ops
+        .first()
+        .map_or(waves[0].1.header.stamp.to_nanos(), |(_, o)| {
+            o.header.stamp.to_nanos()
+        });
+    let wanted = origin + (sensor.start * 1e9).round() as i64;
+    let Some(cut) = waves
+        .iter()
+        .map(|(_, w)| w.header.stamp.to_nanos())
+        .find(|&s| s >= wanted)
+    else {
+        return Err(MeasureError::Options(format!(
+            "--start = {}: valid range is 0 <= value < the reference's duration (its last window starts {:.6} s after its first operating point)",
+            sensor.start,
+            (waves[waves.len() - 1].1.header.stamp.to_nanos() - origin) as f64 * 1e-9
+        )));
+    };
+    let recorded = |w: &BearingLoadWaveform| w.header.stamp.to_nanos() >= cut;
     let (sum, count) = waves
         .iter()
+        .filter(|(_, w)| recorded(w))
         .flat_map(|(_, w)| w.planets.iter().flat_map(samples))
         .fold((0.0, 0usize), |(s, n), f| (s + f[0].hypot(f[1]), n + 1));
     let mean_planet_load = sum / count.max(1) as f64;
@@ -195,7 +231,7 @@ pub fn measure(
     let mut kept = Vec::new();
     for (t, op) in &ops {
         let stamp = op.header.stamp.to_nanos();
-        if stamp >= next {
+        if stamp >= next && stamp >= cut {
             kept.push((*t, op));
             next = stamp + period;
         }
@@ -226,6 +262,9 @@ pub fn measure(
                     .collect()
             })
             .collect();
+        if !recorded(w) {
+            continue;
+        }
         let mut window = w.window.clone();
         window.flags = 0;
         let m = bearing_loads_of_samples(w.header.clone(), window, &sun_s, &carrier_s, &planet_s);
@@ -242,7 +281,7 @@ pub fn measure(
     bag.finish()?;
     Ok(MeasureReport {
         namespace: ns,
-        windows: waves.len(),
+        windows: waves.iter().filter(|(_, w)| recorded(w)).count(),
         operating_points: kept.len(),
         noise_sigma: sigma,
         mean_planet_load,
