@@ -221,6 +221,17 @@ struct IdentifyArgs {
     /// Threads for the model runs of the sensitivities (default: the cores, at most 2).
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
+    /// Do not estimate the calibration unknowns (bearing stiffnesses, damping, a floating
+    /// carrier's mass): one model run fewer each.
+    #[arg(long)]
+    no_calibration: bool,
+    /// Largest relative standard deviation of a calibration unknown for it to count as
+    /// identifiable (0.05: ±15% at 3σ).
+    #[arg(long, default_value_t = 0.05, value_name = "X")]
+    relative_resolution: f64,
+    /// Do not write the plots of measured against predicted loads.
+    #[arg(long)]
+    no_plots: bool,
 }
 
 #[derive(Args)]
@@ -243,6 +254,10 @@ struct MeasureArgs {
     /// Operating points kept per second [Hz].
     #[arg(long, default_value_t = 1000.0, value_name = "HZ")]
     input_rate: f64,
+    /// Start the record this long after the reference's first operating point [s] (at the
+    /// first window from there): the sensors run from the start, the logger from here.
+    #[arg(long, default_value_t = 0.0, value_name = "S")]
+    start: f64,
     /// What made the reference, recorded in the new bag's metadata.yaml `custom_data` as
     /// `gearbox_twin.KEY: VALUE` (repeatable), e.g. `--provenance tier=reference`.
     #[arg(long, value_name = "KEY=VALUE")]
@@ -1196,6 +1211,8 @@ fn identify(args: IdentifyArgs) -> Result<ExitCode, Failure> {
         model_error: args.model_error,
         response_error: args.response_error,
         threads,
+        calibrate: !args.no_calibration,
+        relative_resolution: args.relative_resolution,
     };
     if let Err(e) = options.validate() {
         eprintln!("error: {e}");
@@ -1213,6 +1230,7 @@ fn identify(args: IdentifyArgs) -> Result<ExitCode, Failure> {
             .cache_dir
             .unwrap_or_else(gearbox_twin::fe::cache::default_dir),
         options,
+        plots: !args.no_plots,
     };
     match cli::run(&run) {
         Ok(outcome) => {
@@ -1233,6 +1251,7 @@ fn measure(args: MeasureArgs) -> Result<(), Failure> {
         noise: args.noise,
         seed: args.seed,
         input_rate: args.input_rate,
+        start: args.start,
     };
     model
         .validate()

@@ -91,6 +91,9 @@ fn live_estimate_names_and_sizes_the_error_like_identify() {
     let tol_file: TolerancesFile = serde_yaml_ng::from_str("planet_tangential: 20 um\n").unwrap();
     let settings = LiveSettings {
         tolerances: Some(Tolerances::from_parts(&tol_file).unwrap()),
+        // The sensitivities at full speed (the CPU budget beside a twin is the benchmark's
+        // subject, benches/identify.rs, not this test's).
+        cpu_fraction: 1.0,
         ..LiveSettings::default()
     };
     let resolution = settings.options.resolution;

@@ -20,6 +20,8 @@ pub struct IdentifyArgs {
     pub out: PathBuf,
     pub cache_dir: PathBuf,
     pub options: IdentifyOptions,
+    /// Write the plots of measured against predicted loads (`fit_*.svg`, `.png`).
+    pub plots: bool,
 }
 
 /// What the command did.
@@ -64,6 +66,7 @@ pub fn run(args: &IdentifyArgs) -> Result<Outcome, IdentifyError> {
         .map_err(|e| IdentifyError::Input(e.to_string()))?;
     let (id, _) = super::identify(&cfg, &tables, &measured, &args.options, None)?;
     let estimates = report::estimates(&id, args.options.resolution);
+    let calibration = report::calibration(&id, &cfg, args.options.relative_resolution);
     let verdict = tol.as_ref().map(|t| t.judge(&estimates));
     let torque = id
         .solution
@@ -90,22 +93,41 @@ pub fn run(args: &IdentifyArgs) -> Result<Outcome, IdentifyError> {
         selected: &id.solution.selected,
         torque_scale: torque,
         estimates: &estimates,
+        calibration: &calibration,
         tolerances: verdict.as_ref(),
+        plots: Vec::new(),
     };
-    let md = report::markdown(&doc);
-    let json = serde_json::to_string_pretty(&doc)
-        .map_err(|e| IdentifyError::Input(format!("report.json: {e}")))?;
-    write_all(
-        &args.out,
-        &[("report.md", &md), ("report.json", &(json + "\n"))],
-    )?;
-    let mut text = summary(&estimates, &doc);
+    let mut plot_note = None;
+    write_all(&args.out, |dir| {
+        let mut doc = doc;
+        if args.plots {
+            let (files, note) = super::plots::write(&id, &measured.namespace, dir)
+                .map_err(|e| format!("plots: {e}"))?;
+            doc.plots = files;
+            plot_note = note;
+        }
+        let md = report::markdown(&doc);
+        let json = serde_json::to_string_pretty(&doc).map_err(|e| format!("report.json: {e}"))?;
+        Ok(vec![
+            ("report.md".to_string(), md),
+            ("report.json".to_string(), json + "\n"),
+        ])
+    })?;
+    let mut text = summary(&estimates, &calibration, &id);
+    if let Some(n) = plot_note {
+        text.push_str(&format!("note: {n}\n"));
+    }
     if let Some(v) = &verdict {
         text.push_str(&v.text());
     }
     text.push_str(&format!(
-        "wrote {}/report.md and report.json\n",
-        args.out.display()
+        "wrote {}/report.md and report.json{}\n",
+        args.out.display(),
+        if args.plots {
+            " and the plots fit_*.svg / fit_*.png"
+        } else {
+            ""
+        }
     ));
     Ok(Outcome {
         text,
@@ -114,11 +136,16 @@ pub fn run(args: &IdentifyArgs) -> Result<Outcome, IdentifyError> {
 }
 
 /// The estimated errors and the count of the others, for the terminal.
-fn summary(estimates: &[report::ErrorEstimate], doc: &report::Document) -> String {
+fn summary(
+    estimates: &[report::ErrorEstimate],
+    calibration: &[report::CalibrationEstimate],
+    id: &super::Identification,
+) -> String {
     use super::solve::Status;
+    let sol = &id.solution;
     let mut s = format!(
         "identify: {} windows ({:.2} s), {} features, {} model runs; χ² {:.1} → {:.1} ({:.0} dof)\n",
-        doc.windows, doc.span_s, doc.features, doc.model_runs, doc.chi2_nominal, doc.chi2, doc.dof
+        id.windows, id.span, sol.features, id.runs, sol.chi2_nominal, sol.chi2, sol.dof
     );
     let est: Vec<_> = estimates
         .iter()
@@ -144,12 +171,18 @@ fn summary(estimates: &[report::ErrorEstimate], doc: &report::Document) -> Strin
         s.push_str(&format!("; not identifiable: {}", not.join(", ")));
     }
     s.push('\n');
+    for c in calibration {
+        s.push_str(&format!("  {}: {}\n", c.description, c.verdict));
+    }
     s
 }
 
-/// Writes the files into a fresh directory `out` via a sibling temporary one, so an error
-/// leaves nothing half written.
-fn write_all(out: &Path, files: &[(&str, &str)]) -> Result<(), IdentifyError> {
+/// Writes the files `make(dir)` writes or returns (name, text) into a fresh directory `out`,
+/// via a sibling temporary one, so an error leaves nothing half written.
+fn write_all(
+    out: &Path,
+    make: impl FnOnce(&Path) -> Result<Vec<(String, String)>, String>,
+) -> Result<(), IdentifyError> {
     let io = |what: &Path, e: std::io::Error| {
         IdentifyError::Input(format!("--out {}: {e}", what.display()))
     };
@@ -160,7 +193,17 @@ fn write_all(out: &Path, files: &[(&str, &str)]) -> Result<(), IdentifyError> {
     let tmp = out.with_file_name(format!(".{name}.partial"));
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir_all(&tmp).map_err(|e| io(&tmp, e))?;
-    for (f, text) in files {
+    let files = match make(&tmp) {
+        Ok(f) => f,
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&tmp);
+            return Err(IdentifyError::Input(format!(
+                "--out {}: {e}",
+                out.display()
+            )));
+        }
+    };
+    for (f, text) in &files {
         let p = tmp.join(f);
         if let Err(e) = std::fs::write(&p, text) {
             let _ = std::fs::remove_dir_all(&tmp);

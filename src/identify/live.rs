@@ -24,7 +24,7 @@ use super::features::{Basis, Regressor};
 use super::report::{self, ErrorEstimate};
 use super::solve::{self, Status};
 use super::tolerances::{Tolerances, Verdict};
-use super::{Identification, IdentifyError, IdentifyOptions, Kind, Param, data, sensitivity};
+use super::{Identification, IdentifyError, IdentifyOptions, Kind, Param, data};
 use crate::config::GearboxConfig;
 use crate::fe::tables::Tables;
 use crate::geometry::GearSet;
@@ -62,6 +62,13 @@ pub struct LiveSettings {
     /// the node passes its configuration's operating point, so that an estimate can follow
     /// the first whole window when the gearbox runs there.
     pub initial: Option<(f64, f64)>,
+    /// The share of a core a background sensitivity computation may use once measured loads
+    /// arrive, in (0, 1] (default 0.25: it sleeps 3× as long as each model run took), so that
+    /// the estimator stays within its budget beside the twin; such a recomputation takes about
+    /// 4× its CPU time. Before the first measured window (the computation at start, when there
+    /// is nothing to estimate yet) it runs at full speed. Either way at nice +10: the twin
+    /// comes first.
+    pub cpu_fraction: f64,
 }
 
 impl Default for LiveSettings {
@@ -73,6 +80,7 @@ impl Default for LiveSettings {
             options: IdentifyOptions::default(),
             tolerances: None,
             initial: None,
+            cpu_fraction: 0.25,
         }
     }
 }
@@ -194,8 +202,10 @@ fn steady_ops(speed: f64, torque: f64, t0: i64, duration: f64) -> Vec<(u64, Oper
 }
 
 /// The sensitivities of `cfg`'s model at a steady `speed` and `torque` over `span` seconds
-/// after `options.skip`: the offline [`sensitivity`] of a steady record (one nominal run for
-/// the window grid, then one run per in-phase error), kept as regressor coefficients.
+/// after `options.skip`: the offline [`super::sensitivity`] of a steady record (one nominal run for
+/// the window grid, then one run per in-phase error; the errors only, not the calibration
+/// unknowns), kept as regressor coefficients; each model run using at most `duty` of a core
+/// (see [`super::sensitivity_paced`]).
 pub fn live_sensitivity(
     cfg: &GearboxConfig,
     tables: &Tables,
@@ -203,12 +213,21 @@ pub fn live_sensitivity(
     torque: f64,
     span: f64,
     options: &IdentifyOptions,
+    duty: f64,
 ) -> Result<LiveSensitivity, IdentifyError> {
     let started = Instant::now();
+    let options = &IdentifyOptions {
+        calibrate: false,
+        ..*options
+    };
     let set = GearSet::new(cfg).map_err(|e| IdentifyError::Input(e.to_string()))?;
     let planets = set.planets.len();
     let ops = steady_ops(speed, torque, 1_000_000_000, options.skip + span + 0.02);
+    let run = Instant::now();
     let windows = super::predict(cfg, tables, &ops, &Default::default(), 1.0)?;
+    if duty < 1.0 {
+        std::thread::sleep(run.elapsed().mul_f64(1.0 / duty.max(0.01) - 1.0));
+    }
     let measured = data::Measured {
         namespace: String::new(),
         operating_points: ops,
@@ -216,7 +235,7 @@ pub fn live_sensitivity(
         channels: Channel::all(planets),
         provenance: Vec::new(),
     };
-    let s = sensitivity(cfg, tables, &measured, options)?;
+    let s = super::sensitivity_paced(cfg, tables, &measured, options, duty)?;
     let m = s.basis.len();
     let nch = s.channels.len();
     let np = s.params.len();
@@ -351,9 +370,15 @@ pub struct LiveCore {
     planet_per_relative_sun: f64,
     track: Track,
     windows: VecDeque<BearingLoads>,
-    next_fit: Option<i64>,
-    /// A fit is due but waits for sensitivities.
-    pending: bool,
+    /// The end [ns, measured time] of the next cut on the grid: the first a whole window after
+    /// the settling, then one every period.
+    next_cut: Option<i64>,
+    /// Cuts due (the measured data reached them), oldest first, not yet fitted: several when
+    /// the windows arrive in a burst, one while the sensitivities are computed.
+    cuts: VecDeque<i64>,
+    /// Whether a measured window has arrived (from then on a sensitivity computation is paced
+    /// to `cpu_fraction`).
+    measuring: bool,
     sensitivity: Option<Arc<LiveSensitivity>>,
     job: Option<Job>,
     failed_at: Option<(f64, f64)>,
@@ -380,8 +405,9 @@ impl LiveCore {
             planet_per_relative_sun: ppr,
             track: Track::default(),
             windows: VecDeque::new(),
-            next_fit: None,
-            pending: false,
+            next_cut: None,
+            cuts: VecDeque::new(),
+            measuring: false,
             sensitivity: None,
             job: None,
             failed_at: None,
@@ -424,13 +450,14 @@ impl LiveCore {
                     // again; the sensitivity is kept (it is of an operating point, not a time).
                     self.track = Track::default();
                     self.windows.clear();
-                    self.next_fit = None;
-                    self.pending = false;
+                    self.next_cut = None;
+                    self.cuts.clear();
                     self.track.push(stamp, speed, torque);
                 }
                 self.maybe_start_job();
             }
             LiveInput::Measured(w) => {
+                self.measuring = true;
                 let s = w.header.stamp.to_nanos();
                 let pos = self
                     .windows
@@ -444,28 +471,22 @@ impl LiveCore {
                 }
                 self.windows.insert(pos, *w);
                 let end = self.latest_end();
-                let keep_from = end - self.window_ns() - 1_000_000_000;
-                while self
-                    .windows
-                    .front()
-                    .is_some_and(|x| x.header.stamp.to_nanos() < keep_from)
-                {
-                    self.windows.pop_front();
-                }
-                self.track.prune(keep_from);
                 let Some(first) = self.track.first else {
+                    self.prune(end);
                     return;
                 };
                 let settled = first + (self.settings.options.skip * 1e9) as i64;
-                // Due once a whole window after the settling is measured (half a measured
-                // window of slack for the grid), then every period.
-                let due_at = *self.next_fit.get_or_insert(
-                    settled + self.window_ns() - self.window_duration().unwrap_or(0) / 2,
-                );
-                if end >= due_at {
-                    self.pending = true;
-                    self.next_fit = Some(end + (self.settings.period * 1e9) as i64 - 1_000_000);
+                // Cuts on a grid of measured time: the first a whole window after the settling,
+                // then one every period, each due once the measured windows reach its end, so
+                // that neither a late delivery nor a burst moves them (or skips one).
+                let period = (self.settings.period * 1e9).round() as i64;
+                let mut cut = *self.next_cut.get_or_insert(settled + self.window_ns());
+                while end >= cut {
+                    self.cuts.push_back(cut);
+                    cut += period;
                 }
+                self.next_cut = Some(cut);
+                self.prune(end);
             }
             LiveInput::Config(cfg) => {
                 // The node's parameter store reports every parameter once at start: only model
@@ -492,8 +513,19 @@ impl LiveCore {
         }
     }
 
-    fn window_duration(&self) -> Option<i64> {
-        self.windows.back().map(|w| w.window.duration.to_nanos())
+    /// Forgets the windows and operating points that no cut due or to come needs: those
+    /// older than a window (and a second) before the oldest cut not yet fitted, or before `end`.
+    fn prune(&mut self, end: i64) {
+        let oldest = self.cuts.front().copied().unwrap_or(end).min(end);
+        let keep_from = oldest - self.window_ns() - 1_000_000_000;
+        while self
+            .windows
+            .front()
+            .is_some_and(|x| x.header.stamp.to_nanos() < keep_from)
+        {
+            self.windows.pop_front();
+        }
+        self.track.prune(keep_from);
     }
 
     fn latest_end(&self) -> i64 {
@@ -533,11 +565,22 @@ impl LiveCore {
         let cfg = self.cfg.clone();
         let tables = Arc::clone(&self.tables);
         let (span, options) = (self.settings.window, self.settings.options);
+        let duty = if self.measuring {
+            self.settings.cpu_fraction
+        } else {
+            1.0
+        };
         let spawned = std::thread::Builder::new()
             .name("identify-sensitivity".into())
             .spawn(move || {
+                // Below the twin in the scheduler (nice +10 for this thread and the one it
+                // starts; Linux sets the nice value per thread), and paced to `duty`.
+                // SAFETY: setpriority(2) on this thread's own id.
+                unsafe {
+                    libc::setpriority(libc::PRIO_PROCESS, libc::gettid() as libc::id_t, 10);
+                }
                 let _ = tx.send(live_sensitivity(
-                    &cfg, &tables, speed, torque, span, &options,
+                    &cfg, &tables, speed, torque, span, &options, duty,
                 ));
             });
         match spawned {
@@ -591,8 +634,16 @@ impl LiveCore {
                 }
             }
         }
-        if self.pending {
-            self.fit_due();
+        while let Some(&cut) = self.cuts.front() {
+            if !self.fit_due(cut) {
+                // Waiting for the sensitivities: only the latest cut is kept (it is fitted when
+                // they are ready; the older ones would be stale).
+                while self.cuts.len() > 1 {
+                    self.cuts.pop_front();
+                }
+                break;
+            }
+            self.cuts.pop_front();
         }
     }
 
@@ -601,9 +652,9 @@ impl LiveCore {
     pub fn wait_for_sensitivity(&mut self) {
         while self.job.is_some() {
             std::thread::sleep(Duration::from_millis(20));
-            let pending = std::mem::replace(&mut self.pending, false);
+            let cuts = std::mem::take(&mut self.cuts);
             self.poll();
-            self.pending = pending;
+            self.cuts = cuts;
         }
     }
 
@@ -612,23 +663,23 @@ impl LiveCore {
         std::mem::take(&mut self.reports)
     }
 
-    fn fit_due(&mut self) {
-        let end = self.latest_end();
+    /// Fits the cut that ends at `cut` [ns]: the measured windows that lie in the `window`
+    /// before it (after the settling). False when it must wait for sensitivities at its
+    /// operating point (it stays due); true when it is done (an estimate, or why there is none).
+    fn fit_due(&mut self, cut: i64) -> bool {
         let Some(first) = self.track.first else {
-            return;
+            return true;
         };
         let settled = first + (self.settings.options.skip * 1e9) as i64;
-        let start = (end - self.window_ns()).max(settled);
-        let Some((speed, torque, dev)) = self.track.stats(start, end) else {
-            self.pending = false;
+        let start = (cut - self.window_ns()).max(settled);
+        let Some((speed, torque, dev)) = self.track.stats(start, cut) else {
             self.state(
                 "no operating point before the measured window".into(),
                 false,
             );
-            return;
+            return true;
         };
         if dev > self.settings.retune {
-            self.pending = false;
             self.state(
                 format!(
                     "no estimate: the operating point varies by {:.1}% in the window, more than identify.retune_fraction ({:.1}%)",
@@ -637,7 +688,7 @@ impl LiveCore {
                 ),
                 false,
             );
-            return;
+            return true;
         }
         let near = |s: &LiveSensitivity| {
             relative(speed, s.speed) <= self.settings.retune
@@ -646,30 +697,38 @@ impl LiveCore {
         let sens = match &self.sensitivity {
             Some(s) if near(s) => Arc::clone(s),
             _ => {
-                // Wait (the fit stays due) for sensitivities at this operating point.
+                // Wait (the cut stays due) for sensitivities at this operating point.
                 let job_near = self.job.as_ref().is_some_and(|(w, m, _)| {
                     relative(speed, *w) <= self.settings.retune
                         && relative(torque, *m) <= self.settings.retune
                 });
-                if !job_near
-                    && self.failed_at.is_none_or(|f| {
-                        relative(speed, f.0) > self.settings.retune
-                            || relative(torque, f.1) > self.settings.retune
-                    })
-                {
+                if job_near {
+                    return false;
+                }
+                if self.failed_at.is_none_or(|f| {
+                    relative(speed, f.0) > self.settings.retune
+                        || relative(torque, f.1) > self.settings.retune
+                }) {
                     self.job = None;
                     self.start_job(speed, torque);
-                } else if !job_near {
-                    self.pending = false;
+                    return false;
                 }
-                return;
+                return true;
             }
         };
-        self.pending = false;
+        // The windows inside the cut (half a window of slack for a grid that does not divide
+        // the period).
+        let slack = self
+            .windows
+            .back()
+            .map_or(0, |w| w.window.duration.to_nanos() / 2);
         let used: Vec<&BearingLoads> = self
             .windows
             .iter()
-            .filter(|w| w.header.stamp.to_nanos() >= start)
+            .filter(|w| {
+                let s = w.header.stamp.to_nanos();
+                s >= start && s + w.window.duration.to_nanos() <= cut + slack
+            })
             .collect();
         match fit(
             &sens,
@@ -683,6 +742,7 @@ impl LiveCore {
             Ok(e) => self.reports.push(LiveReport::Estimate(Box::new(e))),
             Err(message) => self.state(format!("no estimate: {message}"), false),
         }
+        true
     }
 }
 
@@ -792,7 +852,9 @@ fn fit(
         jacobian: &jw,
         residual: &residual,
         resolution: settings.options.resolution,
+        relative_resolution: settings.options.relative_resolution,
         detection: settings.options.detection,
+        start: None,
     };
     let solution = solve::solve(&problem, None, &measured_w);
     let x = DVector::from_column_slice(&solution.values);
@@ -815,6 +877,7 @@ fn fit(
         measured_features: z_meas,
         nominal_features: nominal,
         fitted_features: fitted,
+        series: None,
         solution,
     };
     let estimates = report::estimates(&id, settings.options.resolution);
@@ -1002,5 +1065,133 @@ impl Drop for LiveEstimator {
         if let Some(t) = self.thread.take() {
             let _ = t.join();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The cuts of the live estimate lie on a grid of measured time however the windows
+    //! arrive (one by one, or in bursts that pass several cuts before the estimator runs).
+    //! Reference: the grid itself (the first cut a whole window after the settling, then one
+    //! every period); the sensitivity is a stand-in (zero response: only the cut is tested).
+    use super::*;
+    use crate::config::{GearboxConfig, OH58_4PLANET_YAML};
+
+    fn window(stamp: i64, planets: usize, k: i64) -> BearingLoads {
+        // Some loads (a slow wave and a deterministic scatter), so that the fit has a noise floor.
+        let v = |c: i64| 1000.0 + 10.0 * ((k * 7919 + c * 104_729) % 997) as f64 / 997.0;
+        let load = |c: i64| msgs::BearingLoad {
+            mean_force: msgs::geometry_msgs::Vector3 {
+                x: v(c),
+                y: v(c + 1),
+                z: 0.0,
+            },
+            ..Default::default()
+        };
+        BearingLoads {
+            header: msgs::std_msgs::Header {
+                stamp: msgs::builtin_interfaces::Time::from_nanos(stamp),
+                frame_id: String::new(),
+            },
+            window: msgs::PublishWindow {
+                duration: msgs::builtin_interfaces::Duration::from_nanos(10_000_000),
+                ..Default::default()
+            },
+            sun: load(100),
+            carrier: load(200),
+            planets: (0..planets as i64).map(|i| load(2 * i)).collect(),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn cuts_lie_on_a_grid_of_measured_time_through_bursts() {
+        let cfg = GearboxConfig::from_yaml_str(OH58_4PLANET_YAML).unwrap();
+        let set = GearSet::new(&cfg).unwrap();
+        let tables = Arc::new(
+            crate::fe::cache::load_or_compute(&cfg, &set, &crate::fe::cache::default_dir())
+                .unwrap()
+                .0,
+        );
+        let planets = set.planets.len();
+        let (speed, torque) = (169.6, 1412.0);
+        let settings = LiveSettings::default();
+        let mut core = LiveCore::new(cfg, tables, settings.clone(), "gearbox").unwrap();
+        // A stand-in sensitivity at the data's operating point (no model runs).
+        let params = super::super::parameters(planets);
+        let (cps, ppr) = super::super::ratios(&set);
+        let rates = [speed * cps, speed * (1.0 - cps), speed * (1.0 - cps) * ppr];
+        let regressors = Basis::new(&[[0.0; 3]; 4], rates, settings.window, 100.0).regressors;
+        let m = 1 + 2 * regressors.len();
+        let channels = Channel::all(planets);
+        let n = channels.len() * m;
+        core.sensitivity = Some(Arc::new(LiveSensitivity {
+            speed,
+            torque,
+            params: params.clone(),
+            regressors,
+            channels,
+            m,
+            beta_nominal: DVector::zeros(n),
+            beta_jacobian: DMatrix::zeros(n, params.len()),
+            runs: 0,
+            seconds: 0.0,
+        }));
+        let t0: i64 = 5_000_000_000;
+        let mut ends = Vec::new();
+        let mut k = 0i64;
+        // 9.5 s of data: operating points every 5 ms, windows every 10 ms; the estimator runs
+        // after each window for the first 4 s, then only every 1.3 s (a burst of 130 windows
+        // passes a cut, sometimes two).
+        let mut last_poll = t0;
+        while k * 10_000_000 < 9_500_000_000 {
+            let s = t0 + k * 10_000_000;
+            for d in [0, 5_000_000] {
+                core.push(LiveInput::OperatingPoint {
+                    stamp: s + d,
+                    speed,
+                    torque,
+                });
+            }
+            core.push(LiveInput::Measured(Box::new(window(s, planets, k))));
+            k += 1;
+            let end = s + 10_000_000;
+            if end - t0 <= 4_000_000_000 || end - last_poll >= 1_300_000_000 {
+                core.poll();
+                last_poll = end;
+            }
+            for r in core.take_reports() {
+                match r {
+                    LiveReport::Estimate(e) => ends.push((
+                        e.message.window_start.to_nanos(),
+                        e.message.window_end.to_nanos(),
+                        e.message.windows,
+                    )),
+                    LiveReport::State { message, error } => {
+                        assert!(!error, "{message}")
+                    }
+                    LiveReport::Sensitivity { .. } => panic!("no sensitivity is computed"),
+                }
+            }
+        }
+        core.poll();
+        for r in core.take_reports() {
+            if let LiveReport::Estimate(e) = r {
+                ends.push((
+                    e.message.window_start.to_nanos(),
+                    e.message.window_end.to_nanos(),
+                    e.message.windows,
+                ));
+            }
+        }
+        // The grid: the first cut 0.1 s (skip) + 2 s (window) after the first operating
+        // point, then every 1 s, to the last whole one: 2.1, 3.1, ..., 9.1 s.
+        let want: Vec<(i64, i64, u32)> = (0..8)
+            .map(|j| {
+                let end = t0 + 2_100_000_000 + j * 1_000_000_000;
+                (end - 2_000_000_000, end, 200)
+            })
+            .collect();
+        assert_eq!(ends, want);
     }
 }

@@ -19,6 +19,7 @@ pub mod cli;
 pub mod data;
 pub mod features;
 pub mod live;
+pub mod plots;
 pub mod report;
 pub mod solve;
 pub mod tolerances;
@@ -77,6 +78,19 @@ pub enum Kind {
     RingThickness,
     /// Nuisance: the measured input torque's scale error (relative, dimensionless).
     TorqueScale,
+    /// Calibration unknowns (the paper does not give them), each relative to its configured
+    /// value: the carrier's mass (a carrier on a bearing only),
+    CarrierMass,
+    /// the sun bearing's translational stiffness,
+    SunBearingStiffness,
+    /// the planet bearings' translational stiffness (one for all planets, as configured),
+    PlanetBearingStiffness,
+    /// the carrier bearing's translational stiffness (a carrier on a bearing only),
+    CarrierBearingStiffness,
+    /// Rayleigh damping's mass coefficient μ,
+    DampingMass,
+    /// and its stiffness coefficient η.
+    DampingStiffness,
 }
 
 impl Kind {
@@ -94,7 +108,53 @@ impl Kind {
             Kind::SunThickness => "sun_thickness",
             Kind::RingThickness => "ring_thickness",
             Kind::TorqueScale => "torque_scale",
+            Kind::CarrierMass => "carrier_mass",
+            Kind::SunBearingStiffness => "sun_bearing_stiffness",
+            Kind::PlanetBearingStiffness => "planet_bearing_stiffness",
+            Kind::CarrierBearingStiffness => "carrier_bearing_stiffness",
+            Kind::DampingMass => "damping_mass_coefficient",
+            Kind::DampingStiffness => "damping_stiffness_coefficient",
         }
+    }
+
+    /// The calibration unknowns, in report order.
+    pub const CALIBRATION: [Kind; 6] = [
+        Kind::CarrierMass,
+        Kind::CarrierBearingStiffness,
+        Kind::SunBearingStiffness,
+        Kind::PlanetBearingStiffness,
+        Kind::DampingMass,
+        Kind::DampingStiffness,
+    ];
+
+    /// Whether this is a calibration unknown (relative to its configured value).
+    pub fn is_calibration(&self) -> bool {
+        Kind::CALIBRATION.contains(self)
+    }
+
+    /// Whether the value is relative (the torque scale and the calibration unknowns), not a
+    /// length.
+    pub fn is_relative(&self) -> bool {
+        *self == Kind::TorqueScale || self.is_calibration()
+    }
+
+    /// The configured value of a calibration unknown in `cfg` and its unit; None when `cfg`
+    /// has no such parameter (a held carrier has no carrier bearing and no mass in the model)
+    /// or it is zero (a damping term that is not there cannot be scaled).
+    pub fn configured(&self, cfg: &GearboxConfig) -> Option<(f64, &'static str)> {
+        let carrier = cfg.bearings.carrier.bearing();
+        let v = match self {
+            Kind::CarrierMass => (carrier.and(cfg.carrier)?.mass.si(), "kg"),
+            Kind::CarrierBearingStiffness => (carrier?.translational_stiffness.si(), "N/m"),
+            Kind::SunBearingStiffness => (cfg.bearings.sun.translational_stiffness.si(), "N/m"),
+            Kind::PlanetBearingStiffness => {
+                (cfg.bearings.planet.translational_stiffness.si(), "N/m")
+            }
+            Kind::DampingMass => (cfg.damping.mass_coefficient.si(), "1/s"),
+            Kind::DampingStiffness => (cfg.damping.stiffness_coefficient.si(), "s"),
+            _ => return None,
+        };
+        (v.0 > 0.0).then_some(v)
     }
 
     /// Every error kind (not the nuisance).
@@ -161,6 +221,12 @@ impl Param {
             Kind::SunThickness => "sun tooth thickness error (quarter from tooth 0)".into(),
             Kind::RingThickness => "ring tooth thickness error (quarter from tooth 0)".into(),
             Kind::TorqueScale => "input torque scale (nuisance)".into(),
+            Kind::CarrierMass => "carrier mass".into(),
+            Kind::SunBearingStiffness => "sun bearing stiffness".into(),
+            Kind::PlanetBearingStiffness => "planet bearing stiffness".into(),
+            Kind::CarrierBearingStiffness => "carrier bearing stiffness".into(),
+            Kind::DampingMass => "Rayleigh damping mass coefficient μ".into(),
+            Kind::DampingStiffness => "Rayleigh damping stiffness coefficient η".into(),
         };
         if self.quadrature {
             format!("{base}, 90° component")
@@ -169,23 +235,30 @@ impl Param {
         }
     }
 
-    /// Finite-difference step (and unit of the value): 10 µm for errors, 1% for the torque.
+    /// Finite-difference step: 10 µm for errors, 1% for the torque, 5% for a calibration
+    /// unknown (whose effect on the loads is small: a larger step keeps round-off out).
     fn step(&self) -> f64 {
-        if self.kind == Kind::TorqueScale {
-            0.01
-        } else {
-            10e-6
+        match self.kind {
+            Kind::TorqueScale => 0.01,
+            k if k.is_calibration() => 0.05,
+            _ => 10e-6,
         }
     }
 
     /// The prior standard deviation (a weak regularisation): the largest error accepted
-    /// (errors::MAX_ERROR) for errors, 10% for the torque scale.
+    /// (errors::MAX_ERROR) for errors, 10% for the torque scale, 50% of the configured value
+    /// for a calibration unknown.
     pub fn prior_sigma(&self) -> f64 {
-        if self.kind == Kind::TorqueScale {
-            0.1
-        } else {
-            crate::errors::MAX_ERROR
+        match self.kind {
+            Kind::TorqueScale => 0.1,
+            k if k.is_calibration() => 0.5,
+            _ => crate::errors::MAX_ERROR,
         }
+    }
+
+    /// The unit the sensitivity is given per: 1 µm for an error, 1% for a relative one.
+    pub fn unit(&self) -> f64 {
+        if self.kind.is_relative() { 0.01 } else { 1e-6 }
     }
 }
 
@@ -215,6 +288,82 @@ pub fn parameters(planets: usize) -> Vec<Param> {
     }
     v.push(p(Kind::TorqueScale, None, false));
     v
+}
+
+/// [`parameters`] and, with `calibrate`, the calibration unknowns `cfg` has (see
+/// [`Kind::configured`]).
+pub fn parameters_of(cfg: &GearboxConfig, planets: usize, calibrate: bool) -> Vec<Param> {
+    let mut v = parameters(planets);
+    if calibrate {
+        v.extend(
+            Kind::CALIBRATION
+                .into_iter()
+                .filter(|k| k.configured(cfg).is_some())
+                .map(|kind| Param {
+                    kind,
+                    planet: None,
+                    quadrature: false,
+                }),
+        );
+    }
+    v
+}
+
+/// `cfg` with its calibration unknowns among `params` at `values` (each relative: the
+/// configured value times 1 + v, kept above 5% of it).
+pub fn calibrated(cfg: &GearboxConfig, params: &[Param], values: &[f64]) -> GearboxConfig {
+    use crate::config::CarrierSupport;
+    let mut c = cfg.clone();
+    for (p, &v) in params.iter().zip(values) {
+        if !p.kind.is_calibration() || v == 0.0 {
+            continue;
+        }
+        let f = (1.0 + v).max(0.05);
+        match p.kind {
+            Kind::CarrierMass => {
+                if let Some(m) = &mut c.carrier {
+                    m.mass.0 *= f;
+                }
+            }
+            Kind::CarrierBearingStiffness => {
+                if let CarrierSupport::Bearing(b) = &mut c.bearings.carrier {
+                    b.translational_stiffness.0 *= f;
+                }
+            }
+            Kind::SunBearingStiffness => c.bearings.sun.translational_stiffness.0 *= f,
+            Kind::PlanetBearingStiffness => c.bearings.planet.translational_stiffness.0 *= f,
+            Kind::DampingMass => c.damping.mass_coefficient.0 *= f,
+            Kind::DampingStiffness => c.damping.stiffness_coefficient.0 *= f,
+            _ => {}
+        }
+    }
+    c
+}
+
+/// `f` of every item, spread over `threads` scoped threads; in the items' order.
+fn par_map<T: Sync, R: Send>(threads: usize, items: &[T], f: &(dyn Fn(&T) -> R + Sync)) -> Vec<R> {
+    let threads = threads.min(items.len()).max(1);
+    let mut out: Vec<(usize, R)> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads)
+            .map(|t| {
+                s.spawn(move || {
+                    items
+                        .iter()
+                        .enumerate()
+                        .skip(t)
+                        .step_by(threads)
+                        .map(|(k, x)| (k, f(x)))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("a sensitivity thread panicked"))
+            .collect()
+    });
+    out.sort_by_key(|(k, _)| *k);
+    out.into_iter().map(|(_, r)| r).collect()
 }
 
 /// The error set with the in-phase parameters at `values` (quadratures and the torque scale
@@ -256,7 +405,8 @@ pub fn error_set(
             Kind::RingThickness => {
                 e.ring_thickness = run(e.ring_thickness.thickness + v, ring_teeth)
             }
-            Kind::TorqueScale => {}
+            // Not errors: the torque scale, the calibration unknowns.
+            _ => {}
         }
     }
     e
@@ -338,6 +488,13 @@ pub struct IdentifyOptions {
     pub response_error: f64,
     /// Worker threads for the sensitivity runs, in [1, 256].
     pub threads: usize,
+    /// Also estimate the calibration unknowns the configuration has ([`Kind::CALIBRATION`]:
+    /// bearing stiffnesses, Rayleigh damping, a floating carrier's mass), one model run each
+    /// (default true; the live estimator does not).
+    pub calibrate: bool,
+    /// The resolution of a calibration unknown, relative to its configured value [-], in
+    /// (0, 1] (default 0.05: a 3σ band of ±15%, inside the 20%).
+    pub relative_resolution: f64,
 }
 
 impl Default for IdentifyOptions {
@@ -349,6 +506,8 @@ impl Default for IdentifyOptions {
             model_error: 1e-3,
             response_error: 0.03,
             threads: 1,
+            calibrate: true,
+            relative_resolution: 0.05,
         }
     }
 }
@@ -389,6 +548,12 @@ impl IdentifyOptions {
             (0.0..=0.5).contains(&self.response_error),
             "0 <= value <= 0.5",
         )?;
+        check(
+            "relative-resolution",
+            self.relative_resolution,
+            self.relative_resolution > 0.0 && self.relative_resolution <= 1.0,
+            "0 < value <= 1",
+        )?;
         if !(1..=256).contains(&self.threads) {
             return Err(IdentifyError::Usage(format!(
                 "--threads = {}: valid range is 1 <= value <= 256",
@@ -412,6 +577,8 @@ pub struct Sensitivity {
     ops: Vec<(u64, OperatingPoint)>,
     /// Model features at zero errors (unwhitened, channel-major) [N].
     pub nominal: DVector<f64>,
+    /// The model's window series at zero errors, per channel, at `stamps` [N].
+    pub nominal_series: Vec<DVector<f64>>,
     /// Derivative of the features by each parameter [N/m, or N for the torque scale].
     pub jacobian: DMatrix<f64>,
     /// Model runs made.
@@ -427,7 +594,43 @@ pub(crate) fn ratios(set: &GearSet) -> (f64, f64) {
     )
 }
 
-/// Series of `channels` at `stamps` from model windows; an error names the missing window.
+/// Each channel's series at `stamps` from windows (model or measured); an error names the
+/// missing window.
+fn channel_series(
+    windows: &[BearingLoads],
+    stamps: &[i64],
+    channels: &[data::Channel],
+) -> Result<Vec<DVector<f64>>, IdentifyError> {
+    let by_stamp: std::collections::HashMap<i64, &BearingLoads> = windows
+        .iter()
+        .map(|w| (w.header.stamp.to_nanos(), w))
+        .collect();
+    let ws: Vec<&BearingLoads> = stamps
+        .iter()
+        .map(|s| {
+            by_stamp.get(s).copied().ok_or_else(|| {
+                IdentifyError::Input(format!(
+                    "the model computed no window at stamp {s} ns, which the measured loads have; the measured windows must lie on the twin's window grid (publish_rate, time step) from the first operating point"
+                ))
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(channels
+        .iter()
+        .map(|ch| DVector::from_iterator(ws.len(), ws.iter().map(|w| ch.of(w))))
+        .collect())
+}
+
+/// The features (channel-major, `m` per channel) of per-channel series.
+fn features_of(series: &[DVector<f64>], m: usize, basis: &features::Basis) -> DVector<f64> {
+    let mut z = DVector::zeros(series.len() * m);
+    for (c, y) in series.iter().enumerate() {
+        z.rows_mut(c * m, m).copy_from(&basis.project(y));
+    }
+    z
+}
+
+/// Features of `channels` at `stamps` from model windows; an error names the missing window.
 fn series(
     windows: &[BearingLoads],
     stamps: &[i64],
@@ -435,24 +638,11 @@ fn series(
     m: usize,
     basis: &features::Basis,
 ) -> Result<DVector<f64>, IdentifyError> {
-    let by_stamp: std::collections::HashMap<i64, &BearingLoads> = windows
-        .iter()
-        .map(|w| (w.header.stamp.to_nanos(), w))
-        .collect();
-    let mut z = DVector::zeros(channels.len() * m);
-    for (c, ch) in channels.iter().enumerate() {
-        let mut y = DVector::zeros(stamps.len());
-        for (k, s) in stamps.iter().enumerate() {
-            let w = by_stamp.get(s).ok_or_else(|| {
-                IdentifyError::Input(format!(
-                    "the model computed no window at stamp {s} ns, which the measured loads have; the measured windows must lie on the twin's window grid (publish_rate, time step) from the first operating point"
-                ))
-            })?;
-            y[k] = ch.of(w);
-        }
-        z.rows_mut(c * m, m).copy_from(&basis.project(&y));
-    }
-    Ok(z)
+    Ok(features_of(
+        &channel_series(windows, stamps, channels)?,
+        m,
+        basis,
+    ))
 }
 
 /// The stamps (after `skip`) of the measured windows, the basis over them, and the nominal
@@ -463,12 +653,33 @@ pub fn sensitivity(
     measured: &data::Measured,
     options: &IdentifyOptions,
 ) -> Result<Sensitivity, IdentifyError> {
+    sensitivity_paced(cfg, tables, measured, options, 1.0)
+}
+
+/// [`sensitivity`], each worker using at most `duty` of a core (in (0, 1]: after each model
+/// run it sleeps for the run's time × (1/duty − 1)), so that a background computation beside
+/// the twin (the live estimator's) stays within a CPU budget.
+pub fn sensitivity_paced(
+    cfg: &GearboxConfig,
+    tables: &Tables,
+    measured: &data::Measured,
+    options: &IdentifyOptions,
+    duty: f64,
+) -> Result<Sensitivity, IdentifyError> {
     options.validate()?;
+    let duty = duty.clamp(0.01, 1.0);
+    let paced = |started: std::time::Instant| {
+        if duty < 1.0 {
+            std::thread::sleep(started.elapsed().mul_f64(1.0 / duty - 1.0));
+        }
+    };
     let set = GearSet::new(cfg).map_err(|e| IdentifyError::Input(e.to_string()))?;
     let planets = set.planets.len();
-    let params = parameters(planets);
+    let params = parameters_of(cfg, planets, options.calibrate);
     let ops = measured.operating_points.clone();
+    let started = std::time::Instant::now();
     let nominal_windows = predict(cfg, tables, &ops, &ManufacturingErrors::default(), 1.0)?;
+    paced(started);
     let model_stamps: std::collections::HashSet<i64> = nominal_windows
         .iter()
         .map(|w| w.header.stamp.to_nanos())
@@ -523,45 +734,28 @@ pub fn sensitivity(
         )));
     }
     let channels = measured.channels.clone();
-    let nominal = series(&nominal_windows, &stamps, &channels, m, &basis)?;
+    let nominal_series = channel_series(&nominal_windows, &stamps, &channels)?;
+    let nominal = features_of(&nominal_series, m, &basis);
     // One run per in-phase parameter, spread over the threads.
     let runs: Vec<usize> = (0..params.len())
         .filter(|&j| !params[j].quadrature)
         .collect();
     let (zs, zr) = (set.sun.teeth, set.ring.teeth);
-    let column = |j: usize| -> Result<DVector<f64>, IdentifyError> {
+    let column = |&j: &usize| -> Result<DVector<f64>, IdentifyError> {
+        let started = std::time::Instant::now();
         let p = params[j];
         let mut values = vec![0.0; params.len()];
         values[j] = p.step();
         let e = error_set(&params, &values, planets, zs, zr);
-        let w = predict(cfg, tables, &ops, &e, torque_factor(&params, &values))?;
+        let c = calibrated(cfg, &params, &values);
+        let w = predict(&c, tables, &ops, &e, torque_factor(&params, &values))?;
         let z = series(&w, &stamps, &channels, m, &basis)?;
+        paced(started);
         Ok((z - &nominal) / p.step())
     };
     let mut columns: Vec<Option<DVector<f64>>> = vec![None; params.len()];
-    let threads = options.threads.min(runs.len()).max(1);
-    let results: Vec<Result<(usize, DVector<f64>), IdentifyError>> = std::thread::scope(|s| {
-        let handles: Vec<_> = (0..threads)
-            .map(|t| {
-                let runs = &runs;
-                let column = &column;
-                s.spawn(move || {
-                    runs.iter()
-                        .skip(t)
-                        .step_by(threads)
-                        .map(|&j| column(j).map(|c| (j, c)))
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap_or_default())
-            .collect()
-    });
-    for r in results {
-        let (j, c) = r?;
-        columns[j] = Some(c);
+    for (&j, c) in runs.iter().zip(par_map(options.threads, &runs, &column)) {
+        columns[j] = Some(c?);
     }
     // Quadratures: the in-phase column with its gear's harmonics advanced by 90°, channel by
     // channel (sun: the sun's angle relative to the carrier; planets: their own angle).
@@ -601,6 +795,7 @@ pub fn sensitivity(
         stamps,
         ops,
         nominal,
+        nominal_series,
         jacobian,
         runs: runs.len() + 1,
     })
@@ -624,36 +819,45 @@ impl Sensitivity {
             && self.channels == measured.channels
     }
 
-    /// The measured features of `measured` and each channel's noise floor σ [N].
+    /// This sensitivity for a measurement of the same inputs and windows that has some of its
+    /// channels (e.g. the planets' of a bag that measured every bearing): its rows of those
+    /// channels, without a model run. None when the inputs, the windows or a channel differ.
+    pub fn restricted(&self, measured: &data::Measured, options: &IdentifyOptions) -> Option<Self> {
+        let all = data::Measured {
+            channels: self.channels.clone(),
+            ..measured.clone()
+        };
+        if !self.fits(&all, options) {
+            return None;
+        }
+        let m = self.basis.len();
+        let kept: Vec<usize> = measured
+            .channels
+            .iter()
+            .map(|ch| self.channels.iter().position(|c| c == ch))
+            .collect::<Option<Vec<usize>>>()?;
+        let rows: Vec<usize> = kept.iter().flat_map(|&c| c * m..(c + 1) * m).collect();
+        Some(Sensitivity {
+            channels: measured.channels.clone(),
+            nominal_series: kept
+                .iter()
+                .map(|&c| self.nominal_series[c].clone())
+                .collect(),
+            nominal: self.nominal.select_rows(&rows),
+            jacobian: self.jacobian.select_rows(&rows),
+            ..self.clone()
+        })
+    }
+
+    /// The measured features of `measured`, each channel's noise floor σ [N] and its series.
     pub fn measured_features(
         &self,
         measured: &data::Measured,
-    ) -> Result<(DVector<f64>, Vec<f64>), IdentifyError> {
-        let m = self.basis.len();
-        let z = series(
-            &measured.windows,
-            &self.stamps,
-            &self.channels,
-            m,
-            &self.basis,
-        )?;
-        let by_stamp: std::collections::HashMap<i64, &BearingLoads> = measured
-            .windows
-            .iter()
-            .map(|w| (w.header.stamp.to_nanos(), w))
-            .collect();
-        let sigmas = self
-            .channels
-            .iter()
-            .map(|ch| {
-                let y = DVector::from_iterator(
-                    self.stamps.len(),
-                    self.stamps.iter().map(|s| ch.of(by_stamp[s])),
-                );
-                self.basis.residual_sigma(&y)
-            })
-            .collect();
-        Ok((z, sigmas))
+    ) -> Result<(DVector<f64>, Vec<f64>, Vec<DVector<f64>>), IdentifyError> {
+        let y = channel_series(&measured.windows, &self.stamps, &self.channels)?;
+        let z = features_of(&y, self.basis.len(), &self.basis);
+        let sigmas = y.iter().map(|y| self.basis.residual_sigma(y)).collect();
+        Ok((z, sigmas, y))
     }
 }
 
@@ -696,11 +900,29 @@ pub struct Identification {
     pub measured_features: DVector<f64>,
     pub nominal_features: DVector<f64>,
     pub fitted_features: DVector<f64>,
+    /// The window series behind them (offline; the live estimate keeps none).
+    pub series: Option<Series>,
+}
+
+/// Measured and model window series of the analysed windows, per channel (the plots of
+/// measured against predicted, before and after).
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Window stamps [ns].
+    pub stamps: Vec<i64>,
+    pub channels: Vec<data::Channel>,
+    /// Per channel, per window [N].
+    pub measured: Vec<DVector<f64>>,
+    /// The model without errors (before).
+    pub nominal: Vec<DVector<f64>>,
+    /// The model at the estimate (after).
+    pub fitted: Vec<DVector<f64>>,
 }
 
 /// Identifies the errors of `measured` with the model of `cfg`; `reuse` is a sensitivity of
-/// the same inputs (see [`Sensitivity::fits`]), else one is computed (one model run per
-/// error). Returns the identification and the sensitivity used.
+/// the same inputs (see [`Sensitivity::fits`]; or of more channels, see
+/// [`Sensitivity::restricted`]), else one is computed (one model run per error). Returns the
+/// identification and the sensitivity used.
 pub fn identify(
     cfg: &GearboxConfig,
     tables: &Tables,
@@ -709,15 +931,21 @@ pub fn identify(
     reuse: Option<Sensitivity>,
 ) -> Result<(Identification, Sensitivity), IdentifyError> {
     options.validate()?;
-    let sens = match reuse {
-        Some(s) if s.fits(measured, options) => s,
-        _ => sensitivity(cfg, tables, measured, options)?,
+    let sens = match reuse.and_then(|s| {
+        if s.fits(measured, options) {
+            Some(s)
+        } else {
+            s.restricted(measured, options)
+        }
+    }) {
+        Some(s) => s,
+        None => sensitivity(cfg, tables, measured, options)?,
     };
     let set = GearSet::new(cfg).map_err(|e| IdentifyError::Input(e.to_string()))?;
     let planets = set.planets.len();
     let (zs, zr) = (set.sun.teeth, set.ring.teeth);
     let m = sens.basis.len();
-    let (z_meas, sigmas) = sens.measured_features(measured)?;
+    let (z_meas, sigmas, measured_series) = sens.measured_features(measured)?;
     // Whitening: each feature over its standard deviation: the channel's noise floor and,
     // in quadrature, the model's own error: a fraction of the feature's nominal value and a
     // fraction of its measured change from nominal
@@ -725,48 +953,117 @@ pub fn identify(
     let w = weights(&z_meas, &sens.nominal, &sigmas, m, options);
     let whiten =
         |v: &DVector<f64>| DVector::from_iterator(v.len(), (0..v.len()).map(|i| v[i] * w[i]));
-    let mut jw = sens.jacobian.clone();
-    for (i, &wi) in w.iter().enumerate() {
-        jw.row_mut(i).scale_mut(wi);
-    }
+    let whiten_matrix = |j: &DMatrix<f64>| {
+        let mut jw = j.clone();
+        for (i, &wi) in w.iter().enumerate() {
+            jw.row_mut(i).scale_mut(wi);
+        }
+        jw
+    };
     let measured_w = whiten(&z_meas);
     let residual = &measured_w - whiten(&sens.nominal);
-    let quadratures: Vec<usize> = (0..sens.params.len())
-        .filter(|&j| sens.params[j].quadrature)
+    let params = &sens.params;
+    let quadratures: Vec<usize> = (0..params.len())
+        .filter(|&j| params[j].quadrature)
         .collect();
-    let mut runs = sens.runs;
-    let mut fitted_raw: Option<DVector<f64>> = None;
-    let mut evaluate = |values: &[f64]| -> Option<DVector<f64>> {
-        let e = error_set(&sens.params, values, planets, zs, zr);
-        let windows = predict(
-            cfg,
-            tables,
-            &sens.ops,
-            &e,
-            torque_factor(&sens.params, values),
-        )
-        .ok()?;
-        runs += 1;
-        let mut z = series(&windows, &sens.stamps, &sens.channels, m, &sens.basis).ok()?;
-        for &q in &quadratures {
-            z += sens.jacobian.column(q) * values[q];
+    let runs = std::sync::atomic::AtomicUsize::new(sens.runs);
+    // The model at a full parameter vector: its window series per channel and its features
+    // (the quadratures' linear terms added, from the Jacobian `jac`).
+    // The last few runs, by the values the model saw (the in-phase ones): the estimate's own
+    // run is the last accepted trial's, so the report's "after" costs no run of its own.
+    let memo: std::sync::Mutex<Vec<(Vec<f64>, Vec<DVector<f64>>)>> = Default::default();
+    let model_at =
+        |values: &[f64], jac: &DMatrix<f64>| -> Option<(DVector<f64>, Vec<DVector<f64>>)> {
+            let key: Vec<f64> = params
+                .iter()
+                .zip(values)
+                .map(|(p, &v)| if p.quadrature { 0.0 } else { v })
+                .collect();
+            let known = memo
+                .lock()
+                .ok()
+                .and_then(|m| m.iter().find(|(k, _)| *k == key).map(|(_, y)| y.clone()));
+            let y = match known {
+                Some(y) => y,
+                None => {
+                    let e = error_set(params, values, planets, zs, zr);
+                    let c = calibrated(cfg, params, values);
+                    let windows =
+                        predict(&c, tables, &sens.ops, &e, torque_factor(params, values)).ok()?;
+                    runs.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let y = channel_series(&windows, &sens.stamps, &sens.channels).ok()?;
+                    if let Ok(mut m) = memo.lock() {
+                        if m.len() >= 8 {
+                            m.remove(0);
+                        }
+                        m.push((key, y.clone()));
+                    }
+                    y
+                }
+            };
+            let mut z = features_of(&y, m, &sens.basis);
+            for &q in &quadratures {
+                z += jac.column(q) * values[q];
+            }
+            Some((z, y))
+        };
+    let estimate = |jac: &DMatrix<f64>, start: Option<(&[usize], &[f64])>| {
+        let jw = whiten_matrix(jac);
+        let problem = solve::Problem {
+            params,
+            jacobian: &jw,
+            residual: &residual,
+            resolution: options.resolution,
+            relative_resolution: options.relative_resolution,
+            detection: options.detection,
+            start,
+        };
+        let mut evaluate = |values: &[f64]| model_at(values, jac).map(|(z, _)| whiten(&z));
+        solve::solve(&problem, Some(&mut evaluate), &measured_w)
+    };
+    let mut jac = sens.jacobian.clone();
+    let mut solution = estimate(&jac, None);
+    // The calibration unknowns at the estimate: a bearing's stiffness, the damping or a
+    // carrier's mass barely move the loads of a balanced gear set (their columns at zero
+    // errors are nearly zero), but they scale and shape the response to an error. With errors
+    // estimated, their columns are taken again at the estimate (one model run each, and one
+    // at the estimate), and the selection goes on from the estimate with them (a column taken
+    // at the estimate holds about the estimate, not from zero errors).
+    let calibration: Vec<usize> = (0..params.len())
+        .filter(|&j| params[j].kind.is_calibration())
+        .collect();
+    let any_error = solution
+        .results
+        .iter()
+        .any(|r| r.status == solve::Status::Estimated && !r.param.kind.is_relative());
+    if !calibration.is_empty() && any_error {
+        let at = solution.values.clone();
+        let mut trials: Vec<Vec<f64>> = vec![at.clone()];
+        for &j in &calibration {
+            let mut v = at.clone();
+            v[j] += params[j].step();
+            trials.push(v);
         }
-        fitted_raw = Some(z.clone());
-        Some(whiten(&z))
-    };
-    let problem = solve::Problem {
-        params: &sens.params,
-        jacobian: &jw,
-        residual: &residual,
-        resolution: options.resolution,
-        detection: options.detection,
-    };
-    let solution = solve::solve(&problem, Some(&mut evaluate), &measured_w);
-    // The features of the accepted estimate (the last evaluation may have been a rejected
-    // trial; the linear model gives the accepted one exactly enough for the report).
+        let z = par_map(options.threads, &trials, &|v: &Vec<f64>| {
+            model_at(v, &jac).map(|(z, _)| z)
+        });
+        if let Some(base) = z[0].clone() {
+            for (k, &j) in calibration.iter().enumerate() {
+                if let Some(zj) = &z[k + 1] {
+                    jac.set_column(j, &((zj - &base) / params[j].step()));
+                }
+            }
+            let (sel, at) = (solution.selection.clone(), solution.values.clone());
+            solution = estimate(&jac, Some((&sel, &at)));
+        }
+    }
+    // The model at the estimate (for the report's "after"); the linear model where the run
+    // fails.
     let x = DVector::from_column_slice(&solution.values);
-    let fitted = &sens.nominal + &sens.jacobian * x;
-    let _ = fitted_raw;
+    let (fitted, fitted_series) = match model_at(&solution.values, &jac) {
+        Some(f) => f,
+        None => (&sens.nominal + &jac * &x, sens.nominal_series.clone()),
+    };
     let duration = measured
         .windows
         .first()
@@ -776,11 +1073,18 @@ pub fn identify(
         regressors: sens.basis.regressors.clone(),
         windows: sens.stamps.len(),
         span: sens.stamps.len() as f64 * duration,
-        runs,
+        runs: runs.load(std::sync::atomic::Ordering::Relaxed),
         planets,
         measured_features: z_meas,
         nominal_features: sens.nominal.clone(),
         fitted_features: fitted,
+        series: Some(Series {
+            stamps: sens.stamps.clone(),
+            channels: sens.channels.clone(),
+            measured: measured_series,
+            nominal: sens.nominal_series.clone(),
+            fitted: fitted_series,
+        }),
         solution,
     };
     Ok((ident, sens))

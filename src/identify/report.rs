@@ -47,7 +47,7 @@ pub fn estimates(id: &Identification, resolution: f64) -> Vec<ErrorEstimate> {
     let mut out = Vec::new();
     for (k, r) in res.iter().enumerate() {
         let p = r.param;
-        if p.quadrature || p.kind == Kind::TorqueScale {
+        if p.quadrature || p.kind.is_relative() {
             continue;
         }
         let q = res.iter().position(|x| {
@@ -192,6 +192,136 @@ pub fn estimates(id: &Identification, resolution: f64) -> Vec<ErrorEstimate> {
     out
 }
 
+/// One calibration unknown as reported (relative to its configured value, and absolute).
+#[derive(Debug, Clone, Serialize)]
+pub struct CalibrationEstimate {
+    /// e.g. `carrier_mass`.
+    pub name: String,
+    pub description: String,
+    pub status: Status,
+    /// The configured value and its unit; None when the model has no such parameter.
+    pub configured: Option<f64>,
+    pub unit: &'static str,
+    /// The estimate relative to the configured value (0: as configured) and its σ; None when
+    /// not identifiable.
+    pub relative: Option<f64>,
+    pub relative_sigma: Option<f64>,
+    /// The same in the unit.
+    pub value: Option<f64>,
+    pub sigma: Option<f64>,
+    /// Its relative σ were it the only unknown, and how many noise σ (root sum of squares
+    /// over the features) 1% of it moves the features; None when not in the model.
+    pub sigma_alone: Option<f64>,
+    pub sensitivity_per_percent: Option<f64>,
+    /// For one not identifiable beside the estimated errors: the estimated parameter it is
+    /// most correlated with, and the correlation.
+    pub confounded_with: Option<(String, f64)>,
+    pub verdict: String,
+}
+
+/// The calibration unknowns of `cfg` (every one of [`Kind::CALIBRATION`], those the model has
+/// not with why), when the identification estimated them (`IdentifyOptions::calibrate`).
+pub fn calibration(
+    id: &Identification,
+    cfg: &crate::config::GearboxConfig,
+    relative_resolution: f64,
+) -> Vec<CalibrationEstimate> {
+    let res = &id.solution.results;
+    if !res.iter().any(|r| r.param.kind.is_calibration()) {
+        return Vec::new();
+    }
+    let pct = |v: f64| v * 100.0;
+    Kind::CALIBRATION
+        .into_iter()
+        .map(|kind| {
+            let description = super::Param {
+                kind,
+                planet: None,
+                quadrature: false,
+            }
+            .describe();
+            let name = kind.key().to_string();
+            let (Some((configured, unit)), Some(r)) = (
+                kind.configured(cfg),
+                res.iter().find(|r| r.param.kind == kind),
+            ) else {
+                let why = match kind {
+                    Kind::CarrierMass | Kind::CarrierBearingStiffness
+                        if cfg.bearings.carrier.bearing().is_none() =>
+                    {
+                        "the carrier is held in translation (bearings.carrier: fixed): it has no bearing, and its mass does not enter the model"
+                    }
+                    Kind::CarrierMass => "the configuration gives the carrier no mass",
+                    Kind::DampingMass | Kind::DampingStiffness => {
+                        "the configuration has no such damping term (zero): there is nothing to scale"
+                    }
+                    _ => "not in the model",
+                };
+                return CalibrationEstimate {
+                    name,
+                    description,
+                    status: Status::NotIdentifiable,
+                    configured: None,
+                    unit: "",
+                    relative: None,
+                    relative_sigma: None,
+                    value: None,
+                    sigma: None,
+                    sigma_alone: None,
+                    sensitivity_per_percent: None,
+                    confounded_with: None,
+                    verdict: format!("not identifiable: {why}"),
+                };
+            };
+            let ok = r.status != Status::NotIdentifiable;
+            let verdict = match r.status {
+                Status::Estimated => format!(
+                    "{:+.1}% ± {:.1}% of the configured {configured:.4e} {unit}: {:.4e} ± {:.2e} {unit}",
+                    pct(r.value),
+                    pct(r.sigma),
+                    configured * (1.0 + r.value),
+                    configured * r.sigma
+                ),
+                Status::ConsistentWithZero => format!(
+                    "consistent with the configured {configured:.4e} {unit}: {:+.1}% ± {:.1}%",
+                    pct(r.value),
+                    pct(r.sigma)
+                ),
+                Status::NotIdentifiable => match &r.confounded_with {
+                    Some((other, rho)) => format!(
+                        "not identifiable: 1% moves the features by {:.3} noise σ (alone its σ would be {:.1}%), but beside the estimated {other} (correlation {rho:+.3}) its σ is {:.1}%, above the resolution {:.1}%",
+                        r.sensitivity_per_micron,
+                        pct(r.sigma_alone),
+                        pct(r.sigma),
+                        pct(relative_resolution)
+                    ),
+                    None => format!(
+                        "not identifiable: 1% moves the features by {:.4} noise σ; alone its σ would be {:.1}%, above the resolution {:.1}%",
+                        r.sensitivity_per_micron,
+                        pct(r.sigma_alone),
+                        pct(relative_resolution)
+                    ),
+                },
+            };
+            CalibrationEstimate {
+                name,
+                description,
+                status: r.status,
+                configured: Some(configured),
+                unit,
+                relative: ok.then_some(r.value),
+                relative_sigma: ok.then_some(r.sigma),
+                value: ok.then_some(configured * (1.0 + r.value)),
+                sigma: ok.then_some(configured * r.sigma),
+                sigma_alone: Some(r.sigma_alone),
+                sensitivity_per_percent: Some(r.sensitivity_per_micron),
+                confounded_with: r.confounded_with.clone(),
+                verdict,
+            }
+        })
+        .collect()
+}
+
 /// report.json's document.
 #[derive(Debug, Serialize)]
 pub struct Document<'a> {
@@ -213,7 +343,11 @@ pub struct Document<'a> {
     pub selected: &'a [String],
     pub torque_scale: Option<(f64, f64)>,
     pub estimates: &'a [ErrorEstimate],
+    /// The calibration unknowns (empty when not estimated).
+    pub calibration: &'a [CalibrationEstimate],
     pub tolerances: Option<&'a super::tolerances::Verdict>,
+    /// The plots written beside the report (file names).
+    pub plots: Vec<String>,
 }
 
 pub const METHOD: &str = "features: per channel (each measured bearing force component, planets in the pin frame) the window-mean series projected on an orthonormal basis of a constant and carrier / sun / planet rotation harmonics; sensitivities: forward differences (10 um) of the real-time-tier model replaying the bag's inputs, runout quadratures by a 90-degree shift of the gear's harmonics; estimator: forward selection (chi2 improvement above the detection threshold in units of the reduced chi2), Gauss-Newton on the model, covariance scaled by sqrt(max(1, chi2/dof))";
@@ -265,8 +399,29 @@ pub fn markdown(doc: &Document) -> String {
             e.sensitivity_per_micron
         ));
     }
+    if !doc.calibration.is_empty() {
+        s.push_str("\n## Calibration unknowns\n\nParameters the paper does not give, relative to their configured values.\n\n| parameter | verdict | σ alone [%] | sensitivity [noise σ / %] |\n|---|---|---|---|\n");
+        for c in doc.calibration {
+            let opt =
+                |v: Option<f64>, f: f64| v.map_or("—".to_string(), |v| format!("{:.3}", v * f));
+            s.push_str(&format!(
+                "| {} (`{}`) | {} | {} | {} |\n",
+                c.description,
+                c.name,
+                c.verdict,
+                opt(c.sigma_alone, 100.0),
+                opt(c.sensitivity_per_percent, 1.0)
+            ));
+        }
+    }
     if let Some(t) = doc.tolerances {
         s.push_str(&format!("\n## Tolerances\n\n{}\n", t.text()));
+    }
+    if !doc.plots.is_empty() {
+        s.push_str("\n## Measured against predicted\n\nBefore (the model without errors) and after (the model at the estimate):\n\n");
+        for p in &doc.plots {
+            s.push_str(&format!("- [{p}]({p})\n"));
+        }
     }
     s.push_str("\n## Noise floor per channel [N]\n\n");
     for (ch, sd) in &doc.noise_floor_n {

@@ -67,6 +67,9 @@ pub struct Solution {
     pub iterations: usize,
     /// The selection, in the order the errors entered.
     pub selected: Vec<String>,
+    /// The selected parameters' indices (with the torque scale), in order.
+    #[serde(skip)]
+    pub selection: Vec<usize>,
 }
 
 /// The detection threshold on Δχ² for a block of `dof` parameters with the same tail
@@ -150,8 +153,25 @@ pub struct Problem<'a> {
     pub jacobian: &'a DMatrix<f64>,
     /// Whitened measured − nominal features.
     pub residual: &'a DVector<f64>,
+    /// The resolution of an error [m] and of a calibration unknown (relative).
     pub resolution: f64,
+    pub relative_resolution: f64,
     pub detection: f64,
+    /// Where the selection starts: an earlier solution's selection (parameter indices, with
+    /// the torque scale) and values, e.g. to go on with columns taken again at its estimate;
+    /// None: from no errors.
+    pub start: Option<(&'a [usize], &'a [f64])>,
+}
+
+impl Problem<'_> {
+    /// The resolution of parameter `k`.
+    fn resolution_of(&self, k: usize) -> f64 {
+        if self.params[k].kind.is_calibration() {
+            self.relative_resolution
+        } else {
+            self.resolution
+        }
+    }
 }
 
 /// Blocks of parameters estimated together: a runout's two components, else one each.
@@ -191,21 +211,15 @@ pub fn solve(
     let n = r0.len();
     let np = params.len();
     let prior: Vec<f64> = params.iter().map(|p| p.prior_sigma()).collect();
-    let unit = |p: &Param| {
-        if p.kind == Kind::TorqueScale {
-            0.01
-        } else {
-            1e-6
-        }
-    };
     let sens: Vec<f64> = (0..np).map(|k| j.column(k).norm()).collect();
     let all = blocks(params);
     let base: Vec<usize> = (0..np)
         .filter(|&k| params[k].kind == Kind::TorqueScale)
         .collect();
     let resolvable = |b: &[usize]| {
-        b.iter()
-            .all(|&k| params[k].kind != Kind::TorqueScale && 1.0 / sens[k] <= problem.resolution)
+        b.iter().all(|&k| {
+            params[k].kind != Kind::TorqueScale && 1.0 / sens[k] <= problem.resolution_of(k)
+        })
     };
     let candidates: Vec<&Vec<usize>> = all.iter().filter(|b| resolvable(b)).collect();
     let chi2_nominal = r0.norm_squared();
@@ -224,14 +238,40 @@ pub fn solve(
     let mut order: Vec<String> = Vec::new();
     let mut values = vec![0.0; np];
     let mut residual = r0.clone();
-    runs_accepted += refine(
-        j,
-        &prior,
-        &mut residual_at,
-        &mut values,
-        &mut residual,
-        &selected,
-    );
+    if let Some((sel, v)) = problem.start {
+        for &k in sel {
+            if !selected.contains(&k) {
+                selected.push(k);
+            }
+        }
+        let mut seen: Vec<String> = Vec::new();
+        for &k in sel {
+            let name = params[k].name().replace(".quadrature", "");
+            if params[k].kind != Kind::TorqueScale && !seen.contains(&name) {
+                seen.push(name);
+            }
+        }
+        order = seen;
+        if let Some(r) = residual_at(v) {
+            values = v.to_vec();
+            residual = r;
+        }
+        runs_accepted += refine(
+            j,
+            &prior,
+            &mut residual_at,
+            &mut values,
+            &mut residual,
+            &selected,
+        );
+    } else if let Some((x, _, _)) = lsq(j, r0, &selected, &prior) {
+        // The torque scale alone: linear (the loads scale with the torque), no model run; the
+        // first error that enters is refined with it on the model.
+        for (k, &c) in selected.iter().enumerate() {
+            values[c] = x[k];
+        }
+        residual = r0 - j * DVector::from_column_slice(&values);
+    }
     for _ in 0..8 {
         let chi2 = residual.norm_squared();
         let mut best: Option<Candidate> = None;
@@ -245,9 +285,12 @@ pub fn solve(
             };
             let dof = (n as f64 - cols.len() as f64).max(1.0);
             let s2 = (c2 / dof).max(1.0);
-            // Resolvable beside the errors already selected, too.
+            // Resolvable beside the errors already selected, too: by its σ from the noise and
+            // model floors, not scaled by this stage's reduced χ² (errors not yet selected
+            // inflate it: two strong errors would each hide the other). The final fit's scale
+            // is applied to the σs of the selection once it is complete.
             let resolved = (selected.len()..cols.len())
-                .all(|i| (s2 * hinv[(i, i)]).sqrt() <= problem.resolution);
+                .all(|i| hinv[(i, i)].sqrt() <= problem.resolution_of(cols[i]));
             let stat = (chi2 - c2) / s2;
             // Its size: an error smaller than the resolution is not claimed however
             // significant (that is the model's own accuracy, e.g. tier mismatch).
@@ -257,7 +300,7 @@ pub fn solve(
                 .sum::<f64>()
                 .sqrt();
             if stat > threshold(problem.detection, b.len())
-                && size > problem.resolution
+                && size > problem.resolution_of(b[0])
                 && resolved
                 && best.as_ref().is_none_or(|x| c2 < x.3)
             {
@@ -323,8 +366,16 @@ pub fn solve(
                 for &c in &block {
                     without += j.column(c) * values[c];
                 }
-                for c in &candidates {
-                    if c.iter().any(|x| selected.contains(x)) {
+                // Every other error, resolvable or not: an error the signals cannot resolve
+                // whose effect this estimate takes up (a planet's radial error seen as a small
+                // tangential one) is named beside it, with the value it would have.
+                for c in &all {
+                    // Errors are the alternatives of errors, calibration unknowns of
+                    // calibration unknowns (their units differ).
+                    if c.iter().any(|x| selected.contains(x))
+                        || params[c[0]].kind == Kind::TorqueScale
+                        || params[c[0]].kind.is_calibration() != p.kind.is_calibration()
+                    {
                         continue;
                     }
                     let cols: Vec<usize> = rest.iter().chain(c.iter()).copied().collect();
@@ -343,7 +394,7 @@ pub fn solve(
                 }
             }
             (Status::Estimated, values[k], covariance[(k, k)].sqrt())
-        } else if sigma_alone > problem.resolution || p.kind == Kind::TorqueScale {
+        } else if sigma_alone > problem.resolution_of(k) || p.kind == Kind::TorqueScale {
             let cols: Vec<usize> = selected.iter().copied().chain([k]).collect();
             let v = lsq(j, &residual, &cols, &prior)
                 .map(|(x, _, _)| x[cols.len() - 1])
@@ -360,7 +411,7 @@ pub fn solve(
                 Some((x, hinv, _)) => {
                     let at = cols.iter().rposition(|&c| c == k).unwrap_or(0);
                     let sigma = scale * hinv[(at, at)].sqrt();
-                    if sigma > problem.resolution {
+                    if sigma > problem.resolution_of(k) {
                         // Resolvable alone, but not beside the errors estimated: name the
                         // one it is most correlated with.
                         if let Some((b, rho)) = (0..cols.len())
@@ -388,7 +439,7 @@ pub fn solve(
             value,
             sigma,
             sigma_alone,
-            sensitivity_per_micron: sens[k] * unit(p),
+            sensitivity_per_micron: sens[k] * p.unit(),
             alternatives,
             confounded_with: confounded,
         });
@@ -404,5 +455,6 @@ pub fn solve(
         features: n,
         iterations,
         selected: order,
+        selection: selected,
     }
 }
