@@ -62,13 +62,18 @@ fn machine() -> String {
     format!(
         "machine: {} cores, {cpu}; load average {}",
         std::thread::available_parallelism().map_or(0, |n| n.get()),
-        load.split_whitespace().take(3).collect::<Vec<_>>().join(" ")
+        load.split_whitespace()
+            .take(3)
+            .collect::<Vec<_>>()
+            .join(" ")
     )
 }
 
 fn offline(cfg: &GearboxConfig, tables: &gearbox_twin::fe::tables::Tables) {
     println!("\n## Offline: identify on 2.1 s of measured loads (2 s analysed)\n");
-    println!("| bag | calibration unknowns | threads | wall [s] | CPU [s] | model runs | estimated |");
+    println!(
+        "| bag | calibration unknowns | threads | wall [s] | CPU [s] | model runs | estimated |"
+    );
     println!("|---|---|---|---|---|---|---|");
     for bag in ["planet1_tangential_25um", "nominal"] {
         let path = format!("bags/identify/{bag}");
@@ -134,12 +139,22 @@ fn live(cfg: &GearboxConfig, tables: gearbox_twin::fe::tables::Tables) {
         ..LiveSettings::default()
     };
     let estimator = Arc::new(Mutex::new(
-        LiveEstimator::spawn(cfg.clone(), Arc::clone(&tables), settings.clone(), "gearbox").unwrap(),
+        LiveEstimator::spawn(
+            cfg.clone(),
+            Arc::clone(&tables),
+            settings.clone(),
+            "gearbox",
+        )
+        .unwrap(),
     ));
     // Phase 1: the initial sensitivities (no input yet).
     let (w0, c0) = (Instant::now(), process_cpu());
     loop {
-        match estimator.lock().unwrap().report_within(Duration::from_secs(5)) {
+        match estimator
+            .lock()
+            .unwrap()
+            .report_within(Duration::from_secs(5))
+        {
             Some(LiveReport::Sensitivity { runs, seconds, .. }) => {
                 let (wall, cpu) = (w0.elapsed().as_secs_f64(), process_cpu() - c0);
                 println!(
@@ -199,8 +214,7 @@ fn live(cfg: &GearboxConfig, tables: gearbox_twin::fe::tables::Tables) {
                     }
                     while let Progress::Window(w) = engine.advance(now) {
                         let mut m = w.messages.bearing_loads.clone();
-                        let sigma = 0.002
-                            * m.planets.iter().map(|p| p.mean_magnitude).sum::<f64>()
+                        let sigma = 0.002 * m.planets.iter().map(|p| p.mean_magnitude).sum::<f64>()
                             / m.planets.len().max(1) as f64;
                         for p in &mut m.planets {
                             p.mean_radial_force += sigma * noise.normal();
@@ -248,7 +262,11 @@ fn live(cfg: &GearboxConfig, tables: gearbox_twin::fe::tables::Tables) {
                         estimates += 1;
                         summary = e.summary();
                     }
-                    if let LiveReport::State { message, error: true } = &r {
+                    if let LiveReport::State {
+                        message,
+                        error: true,
+                    } = &r
+                    {
                         panic!("{message}");
                     }
                     if until(&r, estimates) {
