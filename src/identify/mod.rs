@@ -564,6 +564,9 @@ impl IdentifyOptions {
     }
 }
 
+/// One series per measured channel (window means at the record's stamps) [N].
+pub type ChannelSeries = Vec<DVector<f64>>;
+
 /// The measured features and the model's sensitivities of one analysis.
 #[derive(Debug, Clone)]
 pub struct Sensitivity {
@@ -853,7 +856,7 @@ impl Sensitivity {
     pub fn measured_features(
         &self,
         measured: &data::Measured,
-    ) -> Result<(DVector<f64>, Vec<f64>, Vec<DVector<f64>>), IdentifyError> {
+    ) -> Result<(DVector<f64>, Vec<f64>, ChannelSeries), IdentifyError> {
         let y = channel_series(&measured.windows, &self.stamps, &self.channels)?;
         let z = features_of(&y, self.basis.len(), &self.basis);
         let sigmas = y.iter().map(|y| self.basis.residual_sigma(y)).collect();
@@ -971,42 +974,41 @@ pub fn identify(
     // (the quadratures' linear terms added, from the Jacobian `jac`).
     // The last few runs, by the values the model saw (the in-phase ones): the estimate's own
     // run is the last accepted trial's, so the report's "after" costs no run of its own.
-    let memo: std::sync::Mutex<Vec<(Vec<f64>, Vec<DVector<f64>>)>> = Default::default();
-    let model_at =
-        |values: &[f64], jac: &DMatrix<f64>| -> Option<(DVector<f64>, Vec<DVector<f64>>)> {
-            let key: Vec<f64> = params
-                .iter()
-                .zip(values)
-                .map(|(p, &v)| if p.quadrature { 0.0 } else { v })
-                .collect();
-            let known = memo
-                .lock()
-                .ok()
-                .and_then(|m| m.iter().find(|(k, _)| *k == key).map(|(_, y)| y.clone()));
-            let y = match known {
-                Some(y) => y,
-                None => {
-                    let e = error_set(params, values, planets, zs, zr);
-                    let c = calibrated(cfg, params, values);
-                    let windows =
-                        predict(&c, tables, &sens.ops, &e, torque_factor(params, values)).ok()?;
-                    runs.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let y = channel_series(&windows, &sens.stamps, &sens.channels).ok()?;
-                    if let Ok(mut m) = memo.lock() {
-                        if m.len() >= 8 {
-                            m.remove(0);
-                        }
-                        m.push((key, y.clone()));
+    let memo: std::sync::Mutex<Vec<(Vec<f64>, ChannelSeries)>> = Default::default();
+    let model_at = |values: &[f64], jac: &DMatrix<f64>| -> Option<(DVector<f64>, ChannelSeries)> {
+        let key: Vec<f64> = params
+            .iter()
+            .zip(values)
+            .map(|(p, &v)| if p.quadrature { 0.0 } else { v })
+            .collect();
+        let known = memo
+            .lock()
+            .ok()
+            .and_then(|m| m.iter().find(|(k, _)| *k == key).map(|(_, y)| y.clone()));
+        let y = match known {
+            Some(y) => y,
+            None => {
+                let e = error_set(params, values, planets, zs, zr);
+                let c = calibrated(cfg, params, values);
+                let windows =
+                    predict(&c, tables, &sens.ops, &e, torque_factor(params, values)).ok()?;
+                runs.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let y = channel_series(&windows, &sens.stamps, &sens.channels).ok()?;
+                if let Ok(mut m) = memo.lock() {
+                    if m.len() >= 8 {
+                        m.remove(0);
                     }
-                    y
+                    m.push((key, y.clone()));
                 }
-            };
-            let mut z = features_of(&y, m, &sens.basis);
-            for &q in &quadratures {
-                z += jac.column(q) * values[q];
+                y
             }
-            Some((z, y))
         };
+        let mut z = features_of(&y, m, &sens.basis);
+        for &q in &quadratures {
+            z += jac.column(q) * values[q];
+        }
+        Some((z, y))
+    };
     let estimate = |jac: &DMatrix<f64>, start: Option<(&[usize], &[f64])>| {
         let jw = whiten_matrix(jac);
         let problem = solve::Problem {

@@ -7,19 +7,25 @@ use super::data::Channel;
 use crate::plot::{Chart, Figure, PALETTE, Rgb, Series};
 use std::path::Path;
 
-/// The bearings of `channels`, in order, each with its channels: (file stem, title, channels).
-fn bearings(channels: &[Channel]) -> Vec<(String, String, Vec<(usize, Channel)>)> {
-    let mut out: Vec<(String, String, Vec<(usize, Channel)>)> = Vec::new();
+/// A measured bearing's plot: (file stem, title, its channels with their indices).
+type BearingPlot = (String, String, Vec<(usize, Channel)>);
+
+/// The bearings of `channels`, in order, each with its channels.
+fn bearings(channels: &[Channel]) -> Vec<BearingPlot> {
+    let mut out: Vec<BearingPlot> = Vec::new();
     for (k, ch) in channels.iter().enumerate() {
         let (stem, title) = match *ch {
             Channel::Planet(i, _) => (
                 format!("fit_planet{}", i + 1),
-                format!("planet {} bearing (pin frame)", i + 1),
+                format!(
+                    "planet {} bearing (radial / tangential along its pin)",
+                    i + 1
+                ),
             ),
-            Channel::Sun(_) => ("fit_sun".into(), "sun bearing (global frame)".into()),
+            Channel::Sun(_) => ("fit_sun".into(), "sun bearing (frame gearbox)".into()),
             Channel::Carrier(_) => (
                 "fit_carrier".into(),
-                "carrier bearing (global frame)".into(),
+                "carrier bearing (frame gearbox)".into(),
             ),
         };
         match out.iter_mut().find(|b| b.0 == stem) {
@@ -33,8 +39,8 @@ fn bearings(channels: &[Channel]) -> Vec<(String, String, Vec<(usize, Channel)>)
 /// The component's name in words.
 fn component(ch: Channel) -> &'static str {
     match ch {
-        Channel::Planet(_, 0) => "radial force (pin x)",
-        Channel::Planet(..) => "tangential force (pin y)",
+        Channel::Planet(_, 0) => "radial force",
+        Channel::Planet(..) => "tangential force",
         Channel::Sun(0) | Channel::Carrier(0) => "force x",
         _ => "force y",
     }
