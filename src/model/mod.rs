@@ -1629,10 +1629,17 @@ impl Model {
             let p = planet_dof(i);
             let phi = carrier_angle + planet.angle;
             let e = pin_offset(&self.errors, i, self.pin_angles[i]);
-            debug_assert_eq!(
+            // The last load_at was at the end of the step: exactly for HHT-α; for SDIRK at the
+            // last stage's instant, whose c (the tableau's row sum) is 1 within an ulp.
+            debug_assert!(
+                {
+                    let (s, c) = phi.sin_cos();
+                    let (ls, lc) = self.pin_angles[i];
+                    (ls - s).abs() <= 1e-14 && (lc - c).abs() <= 1e-14
+                },
+                "the last load_at was at the end: {:?} against {:?}",
                 self.pin_angles[i],
-                phi.sin_cos(),
-                "the last load_at was at the end"
+                phi.sin_cos()
             );
             let stretch = [q[p] - q[CARRIER] - e[0], q[p + 1] - q[CARRIER + 1] - e[1]];
             out.planets[i] = force([-bp * stretch[0], -bp * stretch[1]]);
