@@ -5,10 +5,14 @@
 //! presets' held carrier has no mass in the model and is said to have none.
 //!
 //! Data: SYNTHETIC reference-tier measurements (committed, made once by
-//! scripts/make-identify-data: the reference tier, 15 contact strips per tooth pair, 1620 rpm,
-//! 2 s after 0.1 s; `measure` with 2% noise per sample); identify uses the real-time tier.
-//! - bags/identify/sun_runout_25um: the 4-planet preset (carrier held in translation), sun
-//!   runout 25 µm, every parameter as configured.
+//! scripts/make-identify-data: the reference tier, 15 contact strips per tooth pair, with the
+//! preset's scheme and step (SDIRK3, 1e-4 s); `measure` with 2% noise per sample); identify
+//! uses the real-time tier.
+//! - bags/identify/p4_sun_runout_25um: the 4-planet preset (carrier held in translation) at
+//!   1400 rpm, sun runout 25 µm, every parameter as configured, recorded from 0.2 s for 2.1 s.
+//!   (Not bags/identify/sun_runout_25um: made with HHT-α at 5e-5 s, the preset's scheme of its
+//!   day, it gives a planet bearing stiffness of −13.9 ± 2.0%: the calibration unknowns absorb
+//!   a mismatch between the data's integrator and identify's, see docs/identify.md.)
 //! - bags/identify/cb_sun_runout_25um: the preset with its carrier on the bearing the preset's
 //!   comment gives (87.6e6 N/m), sun runout 25 µm, and TRUE parameters other than this test
 //!   configures: a carrier of 4 kg (configured 3 kg, +33%) and planet bearings of 109.5e6 N/m
@@ -115,7 +119,7 @@ fn not_identifiable_with_evidence(c: &CalibrationEstimate, resolution: f64) {
 fn a_held_carrier_has_no_mass_and_parameters_as_configured_are_not_estimated() {
     let cfg = GearboxConfig::from_yaml_str(OH58_4PLANET_YAML).unwrap();
     let res = IdentifyOptions::default().relative_resolution;
-    let cal = run(&cfg, "sun_runout_25um");
+    let cal = run(&cfg, "p4_sun_runout_25um");
     for name in ["carrier_mass", "carrier_bearing_stiffness"] {
         let c = find(&cal, name);
         assert_eq!(c.status, Status::NotIdentifiable);

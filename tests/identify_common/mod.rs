@@ -37,7 +37,19 @@ pub fn start_phases(cfg: &GearboxConfig, measured: &data::Measured) -> (f64, f64
         cfg.gears.ring.teeth as f64,
     );
     let (_, first) = &measured.operating_points[0];
-    let t = first.header.stamp.to_nanos() as f64 * 1e-9;
+    // Model time 0's ROS time: the `simulate --start-time` the bag's provenance names
+    // (scripts/make-identify-data), else 0 (bags made before simulate had the option).
+    let origin = measured
+        .provenance
+        .iter()
+        .find(|(k, _)| k == "gearbox_twin.made_by")
+        .and_then(|(_, v)| v.split("--start-time ").nth(1))
+        .map_or(0, |rest| {
+            let time = rest.split([' ', ';']).next().unwrap_or_default();
+            gearbox_twin::simulate::parse_start_time(time)
+                .unwrap_or_else(|e| panic!("the provenance's --start-time {time}: {e}"))
+        });
+    let t = (first.header.stamp.to_nanos() - origin) as f64 * 1e-9;
     for (_, op) in &measured.operating_points {
         assert_eq!(op.input_speed, first.input_speed, "a constant speed");
     }
@@ -307,11 +319,12 @@ pub fn run_cases(
             "{path}: not reference-tier data: {:?}",
             full.provenance
         );
+        // The phases from the whole bag (its provenance names model time 0's ROS time).
+        let phases = start_phases(cfg, &full);
         let measured = match sensors {
             Sensors::All => full,
             Sensors::Planets => planets_only(&path, dir.path(), planets),
         };
-        let phases = start_phases(cfg, &measured);
         // Keep the sensitivity of every channel for the next case (identify returns the one
         // it used, restricted for the planets only): replaced only when it did not serve.
         let served = sens
