@@ -58,13 +58,14 @@ pub struct ManufacturingErrors {
     pub ring_thickness: ToothRunError,
 }
 
-/// Why an error set was rejected; names the field and its valid range.
+/// Why an error set was rejected; names the field, its value and its valid range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("manufacturing error `{field}` = {value}: {reason}")]
+#[error("manufacturing error `{field}` = {value}: valid range is {range}")]
 pub struct ErrorSetError {
     pub field: String,
     pub value: String,
-    pub reason: String,
+    /// The valid range in words (e.g. "a finite value with |value| ≤ 200 µm").
+    pub range: String,
 }
 
 impl ManufacturingErrors {
@@ -101,10 +102,7 @@ impl ManufacturingErrors {
         sun_teeth: usize,
         ring_teeth: usize,
     ) -> Result<(), ErrorSetError> {
-        let range = format!(
-            "valid range is a finite value with |value| ≤ {} µm",
-            MAX_ERROR * 1e6
-        );
+        let range = format!("a finite value with |value| ≤ {} µm", MAX_ERROR * 1e6);
         let check = |field: &str, v: f64| -> Result<(), ErrorSetError> {
             if v.is_finite() && v.abs() <= MAX_ERROR {
                 Ok(())
@@ -112,7 +110,7 @@ impl ManufacturingErrors {
                 Err(ErrorSetError {
                     field: field.into(),
                     value: format!("{v} m"),
-                    reason: range.clone(),
+                    range: range.clone(),
                 })
             }
         };
@@ -132,7 +130,7 @@ impl ManufacturingErrors {
                 return Err(ErrorSetError {
                     field: name.into(),
                     value: format!("{} entries", list.len()),
-                    reason: format!("valid range is at most one entry per planet ({planets})"),
+                    range: format!("at most one entry per planet ({planets})"),
                 });
             }
             for (i, &v) in list.iter().enumerate() {
@@ -150,9 +148,7 @@ impl ManufacturingErrors {
                         "first_tooth {} tooth_count {}",
                         run.first_tooth, run.tooth_count
                     ),
-                    reason: format!(
-                        "valid range is first_tooth < {teeth} and tooth_count ≤ {teeth}"
-                    ),
+                    range: format!("first_tooth < {teeth} and tooth_count ≤ {teeth}"),
                 });
             }
         }
@@ -293,6 +289,16 @@ mod tests {
         assert_eq!(
             e.validate(4, 27, 99).unwrap_err().to_string(),
             "manufacturing error `planet_radial` = 5 entries: valid range is at most one entry per planet (4)"
+        );
+        // The range is a field of its own: no caller parses it back out of the message.
+        let e = e.validate(4, 27, 99).unwrap_err();
+        assert_eq!(
+            (e.field.as_str(), e.value.as_str(), e.range.as_str()),
+            (
+                "planet_radial",
+                "5 entries",
+                "at most one entry per planet (4)"
+            )
         );
     }
 }

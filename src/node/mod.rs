@@ -57,7 +57,7 @@ use crate::record::recorder::{RecordSet, TwinRecorder};
 use crate::twin::input::InputError;
 use crate::twin::measured::Bearing;
 use crate::twin::params::InputSource;
-use crate::twin::params::{ParamChange, ParamSet, ParamValue};
+use crate::twin::params::{ParamChange, ParamSet, ParamValue, use_sim_time};
 use crate::twin::{Engine, Progress, TwinError, WindowOutputs, demo};
 use crate::twin_log;
 use recording::Record;
@@ -177,7 +177,7 @@ fn to_ros(v: &ParamValue) -> ParameterValue {
     }
 }
 
-pub(crate) fn from_ros(v: &ParameterValue) -> Option<ParamValue> {
+fn from_ros(v: &ParameterValue) -> Option<ParamValue> {
     Some(match v {
         ParameterValue::Integer(i) => ParamValue::Integer(*i),
         ParameterValue::Double(d) => ParamValue::Double(*d),
@@ -189,6 +189,17 @@ pub(crate) fn from_ros(v: &ParameterValue) -> Option<ParamValue> {
         }
         _ => return None,
     })
+}
+
+/// `value` of parameter `name` as ours, to check or apply; `None` for `use_sim_time`, which
+/// ros2-client holds and applies itself.
+pub(crate) fn ours(name: &str, value: &ParameterValue) -> Result<Option<ParamValue>, String> {
+    if name == use_sim_time::NAME {
+        return Ok(None);
+    }
+    from_ros(value)
+        .map(Some)
+        .ok_or_else(|| format!("parameter `{name}`: unsupported type"))
 }
 
 /// QoS of the node's output topics: reliable, volatile, keep-last 100, and a write never
@@ -577,10 +588,9 @@ pub fn run(opts: RunOptions, runtime: &runtime::Runtime) -> Result<(), NodeError
     }
     let check = Arc::clone(&shared);
     options = options.parameter_validator(Box::new(move |name, value| {
-        if name == "use_sim_time" {
+        let Some(v) = ours(name, value)? else {
             return Ok(());
-        }
-        let v = from_ros(value).ok_or_else(|| format!("parameter `{name}`: unsupported type"))?;
+        };
         let p = check
             .lock()
             .map_err(|_| "parameter store poisoned".to_string())?;
@@ -589,10 +599,9 @@ pub fn run(opts: RunOptions, runtime: &runtime::Runtime) -> Result<(), NodeError
     let apply = Arc::clone(&shared);
     let change_tx = Mutex::new(change_tx);
     options = options.parameter_set_action(Box::new(move |name, value| {
-        if name == "use_sim_time" {
+        let Some(v) = ours(name, value)? else {
             return Ok(());
-        }
-        let v = from_ros(value).ok_or_else(|| format!("parameter `{name}`: unsupported type"))?;
+        };
         let mut p = apply
             .lock()
             .map_err(|_| "parameter store poisoned".to_string())?;
@@ -615,7 +624,7 @@ pub fn run(opts: RunOptions, runtime: &runtime::Runtime) -> Result<(), NodeError
     })?;
     let mut node = context.new_node(node_name, options).map_err(dds)?;
     if let Some(sim) = use_sim_time {
-        node.set_parameter("use_sim_time", ParameterValue::Boolean(sim))
+        node.set_parameter(use_sim_time::NAME, ParameterValue::Boolean(sim))
             .map_err(NodeError::Params)?;
     }
     let outputs = Outputs {

@@ -31,7 +31,7 @@
 //! read-only parameter (`frame_id`) is refused, as rclcpp refuses it.
 
 use super::NodeError;
-use crate::twin::params::{Descriptor, NumericRange, ParamKind, ParamSet, USE_SIM_TIME, spec_of};
+use crate::twin::params::{Descriptor, NumericRange, ParamKind, ParamSet, spec_of};
 use futures::{FutureExt, StreamExt};
 use ros2_client::dds::rustdds::{
     self, GUID, QosPolicies, RepresentationIdentifier, SequenceNumber, Timestamp, TopicKind,
@@ -380,7 +380,7 @@ fn result(r: Result<(), String>) -> raw::SetParametersResult {
 
 fn read_only_refusal(name: &str) -> Result<(), String> {
     match spec_of(name) {
-        Some(s) if s.read_only => Err(format!(
+        Some(s) if s.read_only() => Err(format!(
             "parameter `{name}` is read-only: it is read at start (set it in the params file)"
         )),
         _ => Ok(()),
@@ -418,9 +418,7 @@ fn set_atomically_all(
                 p.value.to_parameter_type()
             ));
         }
-        if p.name != USE_SIM_TIME.name {
-            let v = super::from_ros(&p.value)
-                .ok_or_else(|| format!("parameter `{}`: unsupported type", p.name))?;
+        if let Some(v) = super::ours(&p.name, &p.value)? {
             trial.apply(&p.name, &v).map_err(|e| e.to_string())?;
         }
     }

@@ -337,11 +337,7 @@ pub fn errors_from_msg(
             topic: "manufacturing_errors",
             field: e.field,
             value: e.value,
-            range: e
-                .reason
-                .strip_prefix("valid range is ")
-                .unwrap_or(&e.reason)
-                .to_string(),
+            range: e.range,
         })?;
     Ok(set)
 }

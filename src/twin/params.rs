@@ -1,6 +1,11 @@
-//! The node's settings as ROS parameters: one table of names, descriptions, units, ranges and
-//! defaults ([`SPECS`]), validation that names the parameter and its range, and the ROS-2-style
-//! params YAML file (`/**: ros__parameters:` or `<node name>: ros__parameters:`).
+//! The node's settings as ROS parameters: one registry ([`SPECS`]) from which everything about
+//! a parameter comes (the node's declarations, the descriptors `describe_parameters` answers,
+//! get, set and check, the params YAML file), each entry holding the parameter's name, what it
+//! does and its unit, its range (the configuration's own constants where the configuration has
+//! the quantity), the part of the engine a change affects (read-only: read at start), and typed
+//! accessors of its field in [`ParamSet`]. Validation names the parameter and its range; an
+//! unknown name is an error naming it. The params file is ROS 2's (`/**: ros__parameters:` or
+//! `<node name>: ros__parameters:`).
 //!
 //! Nothing here touches DDS: `node` declares the table with ros2-client, runs [`ParamSet::check`]
 //! as the parameter validator and [`ParamSet::apply`] when a value is set.
@@ -104,330 +109,580 @@ pub enum ParamKind {
     Double,
     String,
     DoubleArray,
-    /// Only `use_sim_time` (ros2-client's own parameter).
     Bool,
 }
 
-/// One declared parameter.
+/// A gear whose teeth bound a tooth-run parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Gear {
+    Sun,
+    Ring,
+}
+
+/// The valid range of a parameter's value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Range {
+    /// No numeric range (strings and booleans; a string's valid values are its `constraints`).
+    None,
+    /// `[from, to]`, both ends included (for a per-planet list: of each entry).
+    Closed(f64, f64),
+    /// A tooth of the gear: `0 <= value < teeth` (checked with the tooth run it starts).
+    Tooth(Gear),
+    /// A number of teeth of the gear: `0 <= value <= teeth` (checked with its tooth run).
+    TeethCount(Gear),
+}
+
+/// Where a parameter's value lives in a [`ParamSet`]: typed accessors of its field, so that a
+/// value of another type cannot reach it.
+#[derive(Debug, Clone, Copy)]
+pub enum Access {
+    Double(fn(&ParamSet) -> &f64, fn(&mut ParamSet) -> &mut f64),
+    /// An integer ≥ 0 (a tooth index or count).
+    Count(fn(&ParamSet) -> &usize, fn(&mut ParamSet) -> &mut usize),
+    /// One value per planet, planet 1 first, at most one per planet.
+    PerPlanet(
+        fn(&ParamSet) -> &Vec<f64>,
+        fn(&mut ParamSet) -> &mut Vec<f64>,
+    ),
+    /// A string: its value, and the setter, which refuses (`false`, nothing set) a value
+    /// outside the parameter's `constraints`.
+    Text(fn(&ParamSet) -> &str, fn(&mut ParamSet, &str) -> bool),
+    Bool(fn(&ParamSet) -> &bool, fn(&mut ParamSet) -> &mut bool),
+}
+
+/// What part of the engine a change affects.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ParamChange {
+    Settings,
+    Model,
+    Errors,
+    /// Read at start only: the parameter is read-only (the parameter services refuse to change
+    /// it; the params file and `-p` set it).
+    Startup,
+    /// What `/diagnostics` says (hardware_id), from the next publication on.
+    Diagnostics,
+}
+
+/// One parameter: the one entry every use of it is made from.
 #[derive(Debug, Clone, Copy)]
 pub struct ParamSpec {
     pub name: &'static str,
-    pub kind: ParamKind,
     /// What it does and its unit.
     pub description: &'static str,
-    /// Numeric range [from, to] (for arrays: of each element), if any.
-    pub range: Option<(f64, f64)>,
-    /// The range in words (also for strings).
+    pub range: Range,
+    /// The range in words (also for strings), as errors and descriptors state it.
     pub constraints: &'static str,
-    /// Set only at start (params file); the parameter services refuse to change it.
-    pub read_only: bool,
+    /// What a change affects; [`ParamChange::Startup`]: read-only.
+    pub change: ParamChange,
+    pub access: Access,
 }
 
-const fn spec(
+impl ParamSpec {
+    /// The parameter's type.
+    pub const fn kind(&self) -> ParamKind {
+        match self.access {
+            Access::Double(..) => ParamKind::Double,
+            Access::Count(..) => ParamKind::Integer,
+            Access::PerPlanet(..) => ParamKind::DoubleArray,
+            Access::Text(..) => ParamKind::String,
+            Access::Bool(..) => ParamKind::Bool,
+        }
+    }
+
+    /// Set only at start (params file, `-p`); the parameter services refuse to change it.
+    pub const fn read_only(&self) -> bool {
+        matches!(self.change, ParamChange::Startup)
+    }
+
+    /// Its value in `p`.
+    pub fn get(&self, p: &ParamSet) -> ParamValue {
+        match self.access {
+            Access::Double(get, _) => ParamValue::Double(*get(p)),
+            Access::Count(get, _) => {
+                ParamValue::Integer(i64::try_from(*get(p)).unwrap_or(i64::MAX))
+            }
+            Access::PerPlanet(get, _) => ParamValue::DoubleArray(get(p).clone()),
+            Access::Text(get, _) => ParamValue::String(get(p).to_string()),
+            Access::Bool(get, _) => ParamValue::Bool(*get(p)),
+        }
+    }
+
+    /// Sets its field of `p` to `value` after checking the type and this parameter's own range
+    /// (what depends on other parameters, the error set as a whole, is [`ParamSet::apply`]'s);
+    /// on error `p` is unchanged.
+    fn set(&self, p: &mut ParamSet, value: &ParamValue) -> Result<(), ParamError> {
+        let refused = |name: String, v: String, range: &str| ParamError::OutOfRange {
+            name,
+            value: v,
+            range: range.into(),
+        };
+        let out_of_range = |v: String| refused(self.name.into(), v, self.constraints);
+        let in_range = |v: f64| match self.range {
+            Range::None => true,
+            Range::Closed(lo, hi) => v.is_finite() && v >= lo && v <= hi,
+            Range::Tooth(_) | Range::TeethCount(_) => v >= 0.0,
+        };
+        match (self.access, value) {
+            (Access::Double(_, field), ParamValue::Double(v)) => {
+                if !in_range(*v) {
+                    return Err(out_of_range(format!("{v}")));
+                }
+                *field(p) = *v;
+            }
+            // A params file may write a whole number for a double.
+            (Access::Double(..), ParamValue::Integer(v)) => {
+                return self.set(p, &ParamValue::Double(*v as f64));
+            }
+            (Access::Count(_, field), ParamValue::Integer(v)) => {
+                match usize::try_from(*v).ok().filter(|_| in_range(*v as f64)) {
+                    Some(n) => *field(p) = n,
+                    None => return Err(out_of_range(format!("{v}"))),
+                }
+            }
+            (Access::PerPlanet(_, field), ParamValue::DoubleArray(v)) => {
+                if v.len() > p.planets {
+                    return Err(refused(
+                        self.name.into(),
+                        format!("{} entries", v.len()),
+                        &format!("at most one entry per planet ({})", p.planets),
+                    ));
+                }
+                if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !in_range(**x)) {
+                    let name = format!("{}[{i}]", self.name);
+                    return Err(refused(name, format!("{x}"), self.constraints));
+                }
+                *field(p) = v.clone();
+            }
+            (Access::Text(_, set), ParamValue::String(v)) => {
+                if !set(p, v) {
+                    return Err(out_of_range(format!("\"{v}\"")));
+                }
+            }
+            (Access::Bool(_, field), ParamValue::Bool(b)) => *field(p) = *b,
+            _ => {
+                return Err(ParamError::Type {
+                    name: self.name.into(),
+                    expected: self.kind(),
+                    got: format!("{value:?}"),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// ros2-client's built-in `use_sim_time`, described like ours. Its value lives in ros2-client's
+/// parameter store, not in a [`ParamSet`]: the node and the params file reader hand it on.
+pub mod use_sim_time {
+    pub const NAME: &str = "use_sim_time";
+    pub const DESCRIPTION: &str = "Pace the model against /clock (rosgraph_msgs/Clock) instead of the wall clock; the model stops when /clock stops";
+    pub const CONSTRAINTS: &str = "true or false";
+}
+
+/// A string parameter that takes one of a fixed set of names.
+trait Choice: Copy + 'static {
+    const ALL: &'static [Self];
+    fn name(self) -> &'static str;
+    fn parse(v: &str) -> Option<Self> {
+        Self::ALL.iter().copied().find(|c| c.name() == v)
+    }
+}
+
+impl Choice for InputMode {
+    const ALL: &'static [Self] = &[InputMode::Hold, InputMode::Interpolate];
+    fn name(self) -> &'static str {
+        match self {
+            InputMode::Hold => "hold",
+            InputMode::Interpolate => "interpolate",
+        }
+    }
+}
+
+impl Choice for InputSource {
+    const ALL: &'static [Self] = &[InputSource::OperatingPoint, InputSource::JointStates];
+    fn name(self) -> &'static str {
+        match self {
+            InputSource::OperatingPoint => "operating_point",
+            InputSource::JointStates => "joint_states",
+        }
+    }
+}
+
+/// Sets `field` to the choice named `v`; `false` (nothing set) if `v` names none.
+fn choose<T: Choice>(field: &mut T, v: &str) -> bool {
+    T::parse(v).map(|c| *field = c).is_some()
+}
+
+/// Sets `field` to `v` if `valid`.
+fn put(valid: bool, field: &mut String, v: &str) -> bool {
+    if valid {
+        *field = v.to_string();
+    }
+    valid
+}
+
+/// A name such as a ROS frame or joint name: non-empty, no whitespace.
+fn is_name(v: &str) -> bool {
+    !v.is_empty() && !v.contains(char::is_whitespace)
+}
+
+/// The accessors of the field at `path` of a [`ParamSet`], as `variant` (a scalar, list or
+/// boolean field); `choice` a [`Choice`] field, `text` a `String` field valid where
+/// `valid(&str)` holds.
+macro_rules! field {
+    ($variant:ident, $($path:ident).+) => {
+        Access::$variant(|p| &p.$($path).+, |p| &mut p.$($path).+)
+    };
+}
+macro_rules! choice {
+    ($($path:ident).+) => {
+        Access::Text(|p| p.$($path).+.name(), |p, v| choose(&mut p.$($path).+, v))
+    };
+}
+macro_rules! text {
+    ($($path:ident).+, $valid:expr) => {
+        Access::Text(|p| p.$($path).+.as_str(), |p, v| put($valid(v), &mut p.$($path).+, v))
+    };
+}
+
+const fn param(
+    change: ParamChange,
     name: &'static str,
-    kind: ParamKind,
-    description: &'static str,
-    range: Option<(f64, f64)>,
+    access: Access,
+    range: Range,
     constraints: &'static str,
+    description: &'static str,
 ) -> ParamSpec {
     ParamSpec {
         name,
-        kind,
         description,
         range,
         constraints,
-        read_only: false,
+        change,
+        access,
     }
 }
 
-/// `s`, read only.
-const fn read_only(s: ParamSpec) -> ParamSpec {
-    ParamSpec {
-        read_only: true,
-        ..s
-    }
-}
+use ParamChange::{Diagnostics, Errors, Model, Settings, Startup};
+use Range::{Closed, TeethCount, Tooth};
 
-/// ros2-client's built-in `use_sim_time`, described like ours.
-pub const USE_SIM_TIME: ParamSpec = spec(
-    "use_sim_time",
-    ParamKind::Bool,
-    "Pace the model against /clock (rosgraph_msgs/Clock) instead of the wall clock; the model stops when /clock stops",
-    None,
-    "true or false",
-);
+/// ±[`MAX_ERROR`]: the range of every manufacturing error.
+const ERROR_RANGE: Range = Closed(-MAX_ERROR, MAX_ERROR);
+const ERROR_TEXT: &str = "|value| <= 0.2 mm";
+const PER_PLANET_ERROR_TEXT: &str = "at most one entry per planet, each |value| <= 0.2 mm";
 
-use ParamKind::{Bool, Double, DoubleArray, Integer, String as Str};
-
-/// Every parameter of the node (besides ros2-client's `use_sim_time`).
+/// Every parameter of the node (besides ros2-client's [`use_sim_time`]), in declaration order.
 pub const SPECS: &[ParamSpec] = &[
-    spec(
+    param(
+        Settings,
         "publish_rate",
-        Double,
-        "Publish windows per second [Hz]; a window is the nearest whole number of internal steps",
-        Some((1.0, 1000.0)),
+        field!(Double, settings.publish_rate),
+        Closed(1.0, 1000.0),
         "1 <= value <= 1000 Hz",
+        "Publish windows per second [Hz]; a window is the nearest whole number of internal steps",
     ),
-    spec(
+    param(
+        Settings,
         "input_timeout",
-        Double,
-        "No valid operating_point for longer than this [s] makes the twin STALE",
-        Some((0.01, 60.0)),
+        field!(Double, settings.input_timeout),
+        Closed(0.01, 60.0),
         "0.01 <= value <= 60 s",
+        "No valid operating_point for longer than this [s] makes the twin STALE",
     ),
-    spec(
+    param(
+        Settings,
         "max_lag",
-        Double,
+        field!(Double, settings.max_lag),
+        Closed(0.0, 10.0),
+        "0 <= value <= 10 s",
         "Catch-up bound [s]: behind the clock by more than this, the model skips ahead",
-        Some((0.0, 10.0)),
-        "0 <= value <= 10 s",
     ),
-    spec(
+    param(
+        Settings,
         "input_mode",
-        Str,
-        "How the operating point is applied between messages: hold or interpolate (linear in the stamps)",
-        None,
+        choice!(settings.input_mode),
+        Range::None,
         "hold or interpolate",
+        "How the operating point is applied between messages: hold or interpolate (linear in the stamps)",
     ),
-    spec(
+    param(
+        Settings,
         "settle_time",
-        Double,
-        "Windows within this time of the model's start or reset are flagged SETTLING [s]",
-        Some((0.0, 10.0)),
+        field!(Double, settings.settle_time),
+        Closed(0.0, 10.0),
         "0 <= value <= 10 s",
+        "Windows within this time of the model's start or reset are flagged SETTLING [s]",
     ),
-    read_only(spec(
+    param(
+        Startup,
         "frame_id",
-        Str,
-        "frame_id of the output headers: the gearbox's global frame (read at start)",
-        None,
+        text!(frame_id, is_name),
+        Range::None,
         "a non-empty ROS frame name",
-    )),
-    spec(
+        "frame_id of the output headers: the gearbox's global frame (read at start)",
+    ),
+    param(
+        Diagnostics,
         "hardware_id",
-        Str,
-        "hardware_id of every /diagnostics status: which gearbox this twin watches (default: the configuration's name)",
-        None,
+        text!(hardware_id, |v: &str| !v.trim().is_empty()),
+        Range::None,
         "a non-empty string",
+        "hardware_id of every /diagnostics status: which gearbox this twin watches (default: the configuration's name)",
     ),
-    spec(
+    param(
+        Settings,
         "limits.max_input_speed",
-        Double,
-        "Largest accepted input_speed [rad/s]; faster is rejected as a sensor fault",
-        Some((1.0, crate::config::MAX_INPUT_SPEED)),
+        field!(Double, settings.limits.max_input_speed),
+        Closed(1.0, crate::config::MAX_INPUT_SPEED),
         "1 <= value <= 10000 rad/s",
+        "Largest accepted input_speed [rad/s]; faster is rejected as a sensor fault",
     ),
-    spec(
+    param(
+        Settings,
         "limits.max_input_torque",
-        Double,
-        "Largest accepted |input_torque| [N*m], of either sign (negative: braking, on the coast flanks); at most the model's bound, 10000 N*m",
-        Some((1.0, crate::config::MAX_INPUT_TORQUE)),
+        field!(Double, settings.limits.max_input_torque),
+        Closed(1.0, crate::config::MAX_INPUT_TORQUE),
         "1 <= value <= 10000 N*m",
+        "Largest accepted |input_torque| [N*m], of either sign (negative: braking, on the coast flanks); at most the model's bound, 10000 N*m",
     ),
-    spec(
+    param(
+        Settings,
         "residuals.threshold",
-        Double,
-        "Alarm threshold on |normalised mean-load residual| [-]",
-        Some((1e-6, 100.0)),
+        field!(Double, settings.residuals.threshold),
+        Closed(1e-6, 100.0),
         "1e-6 <= value <= 100",
+        "Alarm threshold on |normalised mean-load residual| [-]",
     ),
-    spec(
+    param(
+        Settings,
         "residuals.load_sharing_threshold",
-        Double,
-        "Alarm threshold on |load sharing residual| [-]",
-        Some((1e-6, 1.0)),
+        field!(Double, settings.residuals.load_sharing_threshold),
+        Closed(1e-6, 1.0),
         "1e-6 <= value <= 1",
+        "Alarm threshold on |load sharing residual| [-]",
     ),
-    spec(
+    param(
+        Settings,
         "residuals.reference_load",
-        Double,
-        "Load that normalises residuals [N]; 0 uses the predicted mean planet bearing load",
-        Some((0.0, 1.0e7)),
+        field!(Double, settings.residuals.reference_load),
+        Closed(0.0, 1.0e7),
         "0 <= value <= 1e7 N",
+        "Load that normalises residuals [N]; 0 uses the predicted mean planet bearing load",
     ),
-    spec(
+    param(
+        Model,
         "damping.mass_coefficient",
-        Double,
-        "Rayleigh damping mu of C = mu M + eta K [1/s] (rebuilds the model)",
-        Some(crate::config::MASS_COEFFICIENT_RANGE),
+        field!(Double, model.mass_coefficient),
+        closed(crate::config::MASS_COEFFICIENT_RANGE),
         "0 <= value <= 1e5 1/s",
+        "Rayleigh damping mu of C = mu M + eta K [1/s] (rebuilds the model)",
     ),
-    spec(
+    param(
+        Model,
         "damping.stiffness_coefficient",
-        Double,
-        "Rayleigh damping eta of C = mu M + eta K [s] (rebuilds the model)",
-        Some(crate::config::STIFFNESS_COEFFICIENT_RANGE),
+        field!(Double, model.stiffness_coefficient),
+        closed(crate::config::STIFFNESS_COEFFICIENT_RANGE),
         "0 <= value <= 1e-3 s",
+        "Rayleigh damping eta of C = mu M + eta K [s] (rebuilds the model)",
     ),
-    spec(
+    param(
+        Model,
         "solver.time_step",
-        Double,
-        "Internal time step of the model [s] (rebuilds the model)",
-        Some(crate::config::TIME_STEP_RANGE),
+        field!(Double, model.time_step),
+        closed(crate::config::TIME_STEP_RANGE),
         "1e-6 <= value <= 1e-3 s",
+        "Internal time step of the model [s] (rebuilds the model)",
     ),
-    spec(
+    param(
+        Model,
         "solver.hht_alpha",
-        Double,
-        "HHT-alpha of the time integration [-]; 0 is Newmark average acceleration (rebuilds the model)",
-        Some(crate::config::HHT_ALPHA_RANGE),
+        field!(Double, model.hht_alpha),
+        closed(crate::config::HHT_ALPHA_RANGE),
         "-1/3 <= value <= 0",
+        "HHT-alpha of the time integration [-]; 0 is Newmark average acceleration (rebuilds the model)",
     ),
-    read_only(spec(
+    param(
+        Startup,
         "input_source",
-        Str,
-        "Where the operating point comes from (read at start): operating_point (gearbox_twin_msgs/OperatingPoint on operating_point) or joint_states (sensor_msgs/JointState on joint_states: the velocity [rad/s] and effort [N*m] of joint joint_state.joint_name)",
-        None,
+        choice!(inputs.source),
+        Range::None,
         "operating_point or joint_states",
-    )),
-    read_only(spec(
+        "Where the operating point comes from (read at start): operating_point (gearbox_twin_msgs/OperatingPoint on operating_point) or joint_states (sensor_msgs/JointState on joint_states: the velocity [rad/s] and effort [N*m] of joint joint_state.joint_name)",
+    ),
+    param(
+        Startup,
         "joint_state.joint_name",
-        Str,
-        "The joint of joint_states whose velocity [rad/s] is the input speed and whose effort [N*m] is the input torque, positive in the direction of input rotation (read at start; with input_source joint_states)",
-        None,
+        text!(inputs.joint_name, is_name),
+        Range::None,
         "a joint name: non-empty, no whitespace",
-    )),
-    read_only(spec(
+        "The joint of joint_states whose velocity [rad/s] is the input speed and whose effort [N*m] is the input torque, positive in the direction of input rotation (read at start; with input_source joint_states)",
+    ),
+    param(
+        Startup,
         "measured.wrench_topics",
-        Bool,
+        field!(Bool, inputs.wrench_topics),
+        Range::None,
+        "true or false",
         "Also take measured loads from geometry_msgs/WrenchStamped on measured/wrench/sun, measured/wrench/carrier and measured/wrench/planet_1 ... planet_N: force x and y [N] in the bearing's frame, z and torque ignored (read at start)",
-        None,
-        "true or false",
-    )),
-    read_only(spec(
+    ),
+    param(
+        Startup,
         "identify.enabled",
-        Bool,
-        "Estimate the manufacturing errors while running, from measured/bearing_loads, and publish estimated_errors (read at start)",
-        None,
+        field!(Bool, identify.enabled),
+        Range::None,
         "true or false",
-    )),
-    read_only(spec(
+        "Estimate the manufacturing errors while running, from measured/bearing_loads, and publish estimated_errors (read at start)",
+    ),
+    param(
+        Startup,
         "identify.window",
-        Double,
-        "Measured data per live estimate [s] (read at start)",
-        Some((0.5, 30.0)),
+        field!(Double, identify.window),
+        Closed(0.5, 30.0),
         "0.5 <= value <= 30 s",
-    )),
-    read_only(spec(
+        "Measured data per live estimate [s] (read at start)",
+    ),
+    param(
+        Startup,
         "identify.period",
-        Double,
-        "Measured time between live estimates [s] (read at start)",
-        Some((0.1, 1.0)),
+        field!(Double, identify.period),
+        Closed(0.1, 1.0),
         "0.1 <= value <= 1 s",
-    )),
-    read_only(spec(
+        "Measured time between live estimates [s] (read at start)",
+    ),
+    param(
+        Startup,
         "identify.retune_fraction",
-        Double,
-        "The live sensitivities are recomputed when the window's mean input speed or torque moves by more than this fraction from theirs; a window varying by more is not fitted [-] (read at start)",
-        Some((0.01, 0.5)),
+        field!(Double, identify.retune_fraction),
+        Closed(0.01, 0.5),
         "0.01 <= value <= 0.5",
-    )),
-    read_only(spec(
+        "The live sensitivities are recomputed when the window's mean input speed or torque moves by more than this fraction from theirs; a window varying by more is not fitted [-] (read at start)",
+    ),
+    param(
+        Startup,
         "identify.tolerances",
-        Str,
-        "Tolerance file of the live estimate (the YAML of `identify --tolerances`); empty: none (read at start)",
-        None,
+        text!(identify.tolerances, |v: &str| v.trim() == v),
+        Range::None,
         "a path to a tolerances YAML file, or empty",
-    )),
-    spec(
+        "Tolerance file of the live estimate (the YAML of `identify --tolerances`); empty: none (read at start)",
+    ),
+    param(
+        Errors,
         "errors.sun_position_x",
-        Double,
+        field!(Double, errors.sun_position_x),
+        ERROR_RANGE,
+        ERROR_TEXT,
         "Sun axis displacement along global x [m]",
-        Some((-MAX_ERROR, MAX_ERROR)),
-        "|value| <= 0.2 mm",
     ),
-    spec(
+    param(
+        Errors,
         "errors.ring_position_x",
-        Double,
+        field!(Double, errors.ring_position_x),
+        ERROR_RANGE,
+        ERROR_TEXT,
         "Ring axis displacement along global x [m]",
-        Some((-MAX_ERROR, MAX_ERROR)),
-        "|value| <= 0.2 mm",
     ),
-    spec(
+    param(
+        Errors,
         "errors.planet_radial",
-        DoubleArray,
+        field!(PerPlanet, errors.planet_radial),
+        ERROR_RANGE,
+        PER_PLANET_ERROR_TEXT,
         "Radial pin position error of each planet [m], planet 1 first",
-        Some((-MAX_ERROR, MAX_ERROR)),
-        "at most one entry per planet, each |value| <= 0.2 mm",
     ),
-    spec(
+    param(
+        Errors,
         "errors.planet_tangential",
-        DoubleArray,
+        field!(PerPlanet, errors.planet_tangential),
+        ERROR_RANGE,
+        PER_PLANET_ERROR_TEXT,
         "Tangential pin position error of each planet [m], positive against carrier rotation",
-        Some((-MAX_ERROR, MAX_ERROR)),
-        "at most one entry per planet, each |value| <= 0.2 mm",
     ),
-    spec(
+    param(
+        Errors,
         "errors.sun_runout",
-        Double,
+        field!(Double, errors.sun_runout),
+        ERROR_RANGE,
+        ERROR_TEXT,
         "Sun runout along its own x axis [m]",
-        Some((-MAX_ERROR, MAX_ERROR)),
-        "|value| <= 0.2 mm",
     ),
-    spec(
+    param(
+        Errors,
         "errors.ring_runout",
-        Double,
+        field!(Double, errors.ring_runout),
+        ERROR_RANGE,
+        ERROR_TEXT,
         "Ring runout along its own x axis [m]",
-        Some((-MAX_ERROR, MAX_ERROR)),
-        "|value| <= 0.2 mm",
     ),
-    spec(
+    param(
+        Errors,
         "errors.planet_runout",
-        DoubleArray,
+        field!(PerPlanet, errors.planet_runout),
+        ERROR_RANGE,
+        PER_PLANET_ERROR_TEXT,
         "Runout of each planet [m]",
-        Some((-MAX_ERROR, MAX_ERROR)),
-        "at most one entry per planet, each |value| <= 0.2 mm",
     ),
-    spec(
+    param(
+        Errors,
         "errors.planet_thickness",
-        DoubleArray,
+        field!(PerPlanet, errors.planet_thickness),
+        ERROR_RANGE,
+        PER_PLANET_ERROR_TEXT,
         "Tooth thickness error of all teeth of each planet [m]",
-        Some((-MAX_ERROR, MAX_ERROR)),
-        "at most one entry per planet, each |value| <= 0.2 mm",
     ),
-    spec(
+    param(
+        Errors,
         "errors.sun_thickness.thickness",
-        Double,
+        field!(Double, errors.sun_thickness.thickness),
+        ERROR_RANGE,
+        ERROR_TEXT,
         "Tooth thickness error on a run of sun teeth [m]",
-        Some((-MAX_ERROR, MAX_ERROR)),
-        "|value| <= 0.2 mm",
     ),
-    spec(
+    param(
+        Errors,
         "errors.sun_thickness.first_tooth",
-        Integer,
-        "First sun tooth of the thickness error run",
-        Some((0.0, 1000.0)),
+        field!(Count, errors.sun_thickness.first_tooth),
+        Tooth(Gear::Sun),
         "0 <= value < sun teeth",
+        "First sun tooth of the thickness error run",
     ),
-    spec(
+    param(
+        Errors,
         "errors.sun_thickness.tooth_count",
-        Integer,
-        "Number of sun teeth in the run",
-        Some((0.0, 1000.0)),
+        field!(Count, errors.sun_thickness.tooth_count),
+        TeethCount(Gear::Sun),
         "0 <= value <= sun teeth",
+        "Number of sun teeth in the run",
     ),
-    spec(
+    param(
+        Errors,
         "errors.ring_thickness.thickness",
-        Double,
+        field!(Double, errors.ring_thickness.thickness),
+        ERROR_RANGE,
+        ERROR_TEXT,
         "Tooth thickness error on a run of ring teeth [m]",
-        Some((-MAX_ERROR, MAX_ERROR)),
-        "|value| <= 0.2 mm",
     ),
-    spec(
+    param(
+        Errors,
         "errors.ring_thickness.first_tooth",
-        Integer,
-        "First ring tooth of the thickness error run",
-        Some((0.0, 1000.0)),
+        field!(Count, errors.ring_thickness.first_tooth),
+        Tooth(Gear::Ring),
         "0 <= value < ring teeth",
+        "First ring tooth of the thickness error run",
     ),
-    spec(
+    param(
+        Errors,
         "errors.ring_thickness.tooth_count",
-        Integer,
-        "Number of ring teeth in the run",
-        Some((0.0, 1000.0)),
+        field!(Count, errors.ring_thickness.tooth_count),
+        TeethCount(Gear::Ring),
         "0 <= value <= ring teeth",
+        "Number of ring teeth in the run",
     ),
 ];
+
+/// A configuration range constant as a [`Range`].
+const fn closed((from, to): (f64, f64)) -> Range {
+    Closed(from, to)
+}
 
 /// The spec of `name`.
 pub fn spec_of(name: &str) -> Option<&'static ParamSpec> {
@@ -481,18 +736,6 @@ pub enum ParamError {
     Unknown { name: String },
     #[error("params file {path}: {message}")]
     File { path: String, message: String },
-}
-
-/// What part of the engine a change affects.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ParamChange {
-    Settings,
-    Model,
-    Errors,
-    /// Read at start only (frame_id).
-    Startup,
-    /// What `/diagnostics` says (hardware_id), from the next publication on.
-    Diagnostics,
 }
 
 /// The live estimator's parameters (`identify.*`, read at start).
@@ -589,122 +832,77 @@ impl ParamSet {
 
     /// The current value of every parameter, in [`SPECS`] order.
     pub fn values(&self) -> Vec<(&'static str, ParamValue)> {
-        SPECS
-            .iter()
-            .filter_map(|s| self.get(s.name).map(|v| (s.name, v)))
-            .collect()
+        SPECS.iter().map(|s| (s.name, s.get(self))).collect()
     }
 
     /// The value of `name`.
     pub fn get(&self, name: &str) -> Option<ParamValue> {
-        use ParamValue as V;
-        let s = &self.settings;
-        let e = &self.errors;
-        Some(match name {
-            "publish_rate" => V::Double(s.publish_rate),
-            "input_timeout" => V::Double(s.input_timeout),
-            "max_lag" => V::Double(s.max_lag),
-            "input_mode" => V::String(
-                match s.input_mode {
-                    InputMode::Hold => "hold",
-                    InputMode::Interpolate => "interpolate",
-                }
-                .into(),
-            ),
-            "settle_time" => V::Double(s.settle_time),
-            "frame_id" => V::String(self.frame_id.clone()),
-            "hardware_id" => V::String(self.hardware_id.clone()),
-            "limits.max_input_speed" => V::Double(s.limits.max_input_speed),
-            "limits.max_input_torque" => V::Double(s.limits.max_input_torque),
-            "residuals.threshold" => V::Double(s.residuals.threshold),
-            "residuals.load_sharing_threshold" => V::Double(s.residuals.load_sharing_threshold),
-            "residuals.reference_load" => V::Double(s.residuals.reference_load),
-            "damping.mass_coefficient" => V::Double(self.model.mass_coefficient),
-            "damping.stiffness_coefficient" => V::Double(self.model.stiffness_coefficient),
-            "solver.time_step" => V::Double(self.model.time_step),
-            "solver.hht_alpha" => V::Double(self.model.hht_alpha),
-            "input_source" => V::String(
-                match self.inputs.source {
-                    InputSource::OperatingPoint => "operating_point",
-                    InputSource::JointStates => "joint_states",
-                }
-                .into(),
-            ),
-            "joint_state.joint_name" => V::String(self.inputs.joint_name.clone()),
-            "measured.wrench_topics" => V::Bool(self.inputs.wrench_topics),
-            "identify.enabled" => V::Bool(self.identify.enabled),
-            "identify.window" => V::Double(self.identify.window),
-            "identify.period" => V::Double(self.identify.period),
-            "identify.retune_fraction" => V::Double(self.identify.retune_fraction),
-            "identify.tolerances" => V::String(self.identify.tolerances.clone()),
-            "errors.sun_position_x" => V::Double(e.sun_position_x),
-            "errors.ring_position_x" => V::Double(e.ring_position_x),
-            "errors.planet_radial" => V::DoubleArray(e.planet_radial.clone()),
-            "errors.planet_tangential" => V::DoubleArray(e.planet_tangential.clone()),
-            "errors.sun_runout" => V::Double(e.sun_runout),
-            "errors.ring_runout" => V::Double(e.ring_runout),
-            "errors.planet_runout" => V::DoubleArray(e.planet_runout.clone()),
-            "errors.planet_thickness" => V::DoubleArray(e.planet_thickness.clone()),
-            "errors.sun_thickness.thickness" => V::Double(e.sun_thickness.thickness),
-            "errors.sun_thickness.first_tooth" => V::Integer(e.sun_thickness.first_tooth as i64),
-            "errors.sun_thickness.tooth_count" => V::Integer(e.sun_thickness.tooth_count as i64),
-            "errors.ring_thickness.thickness" => V::Double(e.ring_thickness.thickness),
-            "errors.ring_thickness.first_tooth" => V::Integer(e.ring_thickness.first_tooth as i64),
-            "errors.ring_thickness.tooth_count" => V::Integer(e.ring_thickness.tooth_count as i64),
-            _ => return None,
-        })
+        spec_of(name).map(|s| s.get(self))
+    }
+
+    /// The number of teeth of `gear`.
+    fn teeth(&self, gear: Gear) -> usize {
+        match gear {
+            Gear::Sun => self.sun_teeth,
+            Gear::Ring => self.ring_teeth,
+        }
     }
 
     /// The descriptor of `name` (also `use_sim_time`): description, constraints, read-only flag
     /// and numeric range, with the tooth ranges of this gear set (first_tooth < teeth,
-    /// tooth_count <= teeth).
+    /// tooth_count <= teeth) and its planet count.
     pub fn descriptor(&self, name: &str) -> Option<Descriptor> {
-        let s = if name == USE_SIM_TIME.name {
-            &USE_SIM_TIME
-        } else {
-            spec_of(name)?
-        };
-        let teeth = if name.starts_with("errors.sun_thickness.") {
-            self.sun_teeth as i64
-        } else {
-            self.ring_teeth as i64
-        };
-        let (range, constraints) = match (s.kind, s.range) {
-            (ParamKind::Integer, Some(_)) if name.ends_with(".first_tooth") => (
+        if name == use_sim_time::NAME {
+            return Some(Descriptor {
+                name: use_sim_time::NAME,
+                kind: ParamKind::Bool,
+                description: use_sim_time::DESCRIPTION,
+                constraints: use_sim_time::CONSTRAINTS.into(),
+                read_only: false,
+                range: NumericRange::None,
+            });
+        }
+        let s = spec_of(name)?;
+        let (range, constraints) = match (s.range, s.kind()) {
+            (Range::Tooth(gear), _) => {
+                let last = self.teeth(gear) as i64 - 1;
+                (
+                    NumericRange::Integer { from: 0, to: last },
+                    format!("0 <= value <= {last} (a tooth of the gear)"),
+                )
+            }
+            (Range::TeethCount(gear), _) => {
+                let teeth = self.teeth(gear) as i64;
+                (
+                    NumericRange::Integer { from: 0, to: teeth },
+                    format!("0 <= value <= {teeth} teeth"),
+                )
+            }
+            (Range::Closed(from, to), ParamKind::Integer) => (
                 NumericRange::Integer {
-                    from: 0,
-                    to: teeth - 1,
-                },
-                format!("0 <= value <= {} (a tooth of the gear)", teeth - 1),
-            ),
-            (ParamKind::Integer, Some(_)) if name.ends_with(".tooth_count") => (
-                NumericRange::Integer { from: 0, to: teeth },
-                format!("0 <= value <= {teeth} teeth"),
-            ),
-            (ParamKind::Integer, Some((lo, hi))) => (
-                NumericRange::Integer {
-                    from: lo as i64,
-                    to: hi as i64,
+                    from: from as i64,
+                    to: to as i64,
                 },
                 s.constraints.to_string(),
             ),
-            (ParamKind::Double | ParamKind::DoubleArray, Some((lo, hi))) => (
-                NumericRange::FloatingPoint { from: lo, to: hi },
-                match s.kind {
-                    ParamKind::DoubleArray => {
-                        format!("{} ({} planets)", s.constraints, self.planets)
-                    }
-                    _ => s.constraints.to_string(),
-                },
+            (Range::Closed(from, to), ParamKind::DoubleArray) => (
+                NumericRange::FloatingPoint { from, to },
+                format!("{} ({} planets)", s.constraints, self.planets),
             ),
-            _ => (NumericRange::None, s.constraints.to_string()),
+            (Range::Closed(from, to), ParamKind::Double) => (
+                NumericRange::FloatingPoint { from, to },
+                s.constraints.to_string(),
+            ),
+            (Range::Closed(..), ParamKind::String | ParamKind::Bool) | (Range::None, _) => {
+                (NumericRange::None, s.constraints.to_string())
+            }
         };
         Some(Descriptor {
             name: s.name,
-            kind: s.kind,
+            kind: s.kind(),
             description: s.description,
             constraints,
-            read_only: s.read_only,
+            read_only: s.read_only(),
             range,
         })
     }
@@ -717,205 +915,29 @@ impl ParamSet {
     /// Sets `name` to `value` after checking its type and range; on error nothing changes.
     pub fn apply(&mut self, name: &str, value: &ParamValue) -> Result<ParamChange, ParamError> {
         let spec = spec_of(name).ok_or_else(|| ParamError::Unknown { name: name.into() })?;
-        let out_of_range = |v: String| ParamError::OutOfRange {
-            name: name.into(),
-            value: v,
-            range: spec.constraints.into(),
-        };
-        let type_error = || ParamError::Type {
-            name: name.into(),
-            expected: spec.kind,
-            got: format!("{value:?}"),
-        };
-        let in_range = |v: f64| {
-            spec.range
-                .is_none_or(|(lo, hi)| v.is_finite() && v >= lo && v <= hi)
-        };
+        self.apply_spec(spec, value)
+    }
+
+    /// [`Self::apply`] of the parameter of `spec`: its own range, then (for a manufacturing
+    /// error) the error set as a whole against this gear set.
+    fn apply_spec(
+        &mut self,
+        spec: &ParamSpec,
+        value: &ParamValue,
+    ) -> Result<ParamChange, ParamError> {
         let mut next = self.clone();
-        let change = match (spec.kind, value) {
-            (ParamKind::Double, ParamValue::Double(v)) => {
-                if !in_range(*v) {
-                    return Err(out_of_range(format!("{v}")));
-                }
-                next.set_double(name, *v)
-            }
-            (ParamKind::Integer, ParamValue::Integer(v)) => {
-                if !in_range(*v as f64) {
-                    return Err(out_of_range(format!("{v}")));
-                }
-                next.set_integer(name, *v as usize)
-            }
-            (ParamKind::DoubleArray, ParamValue::DoubleArray(v)) => {
-                if v.len() > self.planets {
-                    return Err(ParamError::OutOfRange {
-                        name: name.into(),
-                        value: format!("{} entries", v.len()),
-                        range: format!("at most one entry per planet ({})", self.planets),
-                    });
-                }
-                if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !in_range(**x)) {
-                    return Err(ParamError::OutOfRange {
-                        name: format!("{name}[{i}]"),
-                        value: format!("{x}"),
-                        range: spec.constraints.into(),
-                    });
-                }
-                next.set_array(name, v.clone())
-            }
-            (ParamKind::String, ParamValue::String(v)) => match name {
-                "input_mode" => {
-                    next.settings.input_mode = match v.as_str() {
-                        "hold" => InputMode::Hold,
-                        "interpolate" => InputMode::Interpolate,
-                        _ => return Err(out_of_range(format!("\"{v}\""))),
-                    };
-                    ParamChange::Settings
-                }
-                "hardware_id" => {
-                    if v.trim().is_empty() {
-                        return Err(out_of_range(format!("\"{v}\"")));
-                    }
-                    next.hardware_id = v.clone();
-                    ParamChange::Diagnostics
-                }
-                "input_source" => {
-                    next.inputs.source = match v.as_str() {
-                        "operating_point" => InputSource::OperatingPoint,
-                        "joint_states" => InputSource::JointStates,
-                        _ => return Err(out_of_range(format!("\"{v}\""))),
-                    };
-                    ParamChange::Startup
-                }
-                "joint_state.joint_name" => {
-                    if v.is_empty() || v.contains(char::is_whitespace) {
-                        return Err(out_of_range(format!("\"{v}\"")));
-                    }
-                    next.inputs.joint_name = v.clone();
-                    ParamChange::Startup
-                }
-                "identify.tolerances" => {
-                    if v.trim() != v.as_str() {
-                        return Err(out_of_range(format!("\"{v}\"")));
-                    }
-                    next.identify.tolerances = v.clone();
-                    ParamChange::Startup
-                }
-                _ => {
-                    if v.is_empty() || v.contains(char::is_whitespace) {
-                        return Err(out_of_range(format!("\"{v}\"")));
-                    }
-                    next.frame_id = v.clone();
-                    ParamChange::Startup
-                }
-            },
-            (ParamKind::Bool, ParamValue::Bool(b)) => {
-                match name {
-                    "measured.wrench_topics" => next.inputs.wrench_topics = *b,
-                    _ => next.identify.enabled = *b,
-                }
-                ParamChange::Startup
-            }
-            // A params file may write a whole number for a double.
-            (ParamKind::Double, ParamValue::Integer(v)) => {
-                return self.apply(name, &ParamValue::Double(*v as f64));
-            }
-            _ => return Err(type_error()),
-        };
-        if change == ParamChange::Errors {
+        spec.set(&mut next, value)?;
+        if spec.change == ParamChange::Errors {
             next.errors
                 .validate(self.planets, self.sun_teeth, self.ring_teeth)
                 .map_err(|e| ParamError::OutOfRange {
                     name: format!("errors.{}", e.field),
                     value: e.value,
-                    range: e
-                        .reason
-                        .strip_prefix("valid range is ")
-                        .unwrap_or(&e.reason)
-                        .into(),
+                    range: e.range,
                 })?;
         }
         *self = next;
-        Ok(change)
-    }
-
-    fn set_double(&mut self, name: &str, v: f64) -> ParamChange {
-        let s = &mut self.settings;
-        let e = &mut self.errors;
-        match name {
-            "publish_rate" => s.publish_rate = v,
-            "input_timeout" => s.input_timeout = v,
-            "max_lag" => s.max_lag = v,
-            "settle_time" => s.settle_time = v,
-            "limits.max_input_speed" => s.limits.max_input_speed = v,
-            "limits.max_input_torque" => s.limits.max_input_torque = v,
-            "residuals.threshold" => s.residuals.threshold = v,
-            "residuals.load_sharing_threshold" => s.residuals.load_sharing_threshold = v,
-            "residuals.reference_load" => s.residuals.reference_load = v,
-            "damping.mass_coefficient" => {
-                self.model.mass_coefficient = v;
-                return ParamChange::Model;
-            }
-            "damping.stiffness_coefficient" => {
-                self.model.stiffness_coefficient = v;
-                return ParamChange::Model;
-            }
-            "solver.time_step" => {
-                self.model.time_step = v;
-                return ParamChange::Model;
-            }
-            "solver.hht_alpha" => {
-                self.model.hht_alpha = v;
-                return ParamChange::Model;
-            }
-            "identify.window" => {
-                self.identify.window = v;
-                return ParamChange::Startup;
-            }
-            "identify.period" => {
-                self.identify.period = v;
-                return ParamChange::Startup;
-            }
-            "identify.retune_fraction" => {
-                self.identify.retune_fraction = v;
-                return ParamChange::Startup;
-            }
-            "errors.sun_position_x" => e.sun_position_x = v,
-            "errors.ring_position_x" => e.ring_position_x = v,
-            "errors.sun_runout" => e.sun_runout = v,
-            "errors.ring_runout" => e.ring_runout = v,
-            "errors.sun_thickness.thickness" => e.sun_thickness.thickness = v,
-            "errors.ring_thickness.thickness" => e.ring_thickness.thickness = v,
-            _ => {}
-        }
-        if name.starts_with("errors.") {
-            ParamChange::Errors
-        } else {
-            ParamChange::Settings
-        }
-    }
-
-    fn set_integer(&mut self, name: &str, v: usize) -> ParamChange {
-        let e = &mut self.errors;
-        match name {
-            "errors.sun_thickness.first_tooth" => e.sun_thickness.first_tooth = v,
-            "errors.sun_thickness.tooth_count" => e.sun_thickness.tooth_count = v,
-            "errors.ring_thickness.first_tooth" => e.ring_thickness.first_tooth = v,
-            "errors.ring_thickness.tooth_count" => e.ring_thickness.tooth_count = v,
-            _ => {}
-        }
-        ParamChange::Errors
-    }
-
-    fn set_array(&mut self, name: &str, v: Vec<f64>) -> ParamChange {
-        let e = &mut self.errors;
-        match name {
-            "errors.planet_radial" => e.planet_radial = v,
-            "errors.planet_tangential" => e.planet_tangential = v,
-            "errors.planet_runout" => e.planet_runout = v,
-            "errors.planet_thickness" => e.planet_thickness = v,
-            _ => {}
-        }
-        ParamChange::Errors
+        Ok(spec.change)
     }
 
     /// Reads and applies the params YAML file at `path` ([`Self::apply_yaml`]); returns its
@@ -927,12 +949,7 @@ impl ParamSet {
         namespace: &str,
     ) -> Result<Option<bool>, ParamError> {
         let shown = path.display().to_string();
-        let text = crate::files::read_text(path, crate::files::MAX_YAML_FILE_BYTES).map_err(
-            |message| ParamError::File {
-                path: shown.clone(),
-                message,
-            },
-        )?;
+        let text = read_file_text(path, &shown)?;
         let (_, use_sim_time) = self.apply_sections(&text, &shown, node_name, namespace)?;
         Ok(use_sim_time)
     }
@@ -962,30 +979,14 @@ impl ParamSet {
         node_name: &str,
         namespace: &str,
     ) -> Result<(Vec<&'static str>, Option<bool>), ParamError> {
-        let file_err = |message: String| ParamError::File {
-            path: path.into(),
-            message,
-        };
-        crate::files::check_yaml_nesting(text).map_err(file_err)?;
-        let doc: serde_yaml_ng::Value =
-            serde_yaml_ng::from_str(text).map_err(|e| file_err(e.to_string()))?;
-        let fqn = fully_qualified(namespace, node_name);
-        let mut sections = Vec::new();
-        node_sections("", &doc, &mut sections).map_err(file_err)?;
         let mut set = Vec::new();
         let mut use_sim_time = None;
-        let mut matched = false;
-        for (key, params) in sections {
-            if !node_key_matches(&key, &fqn).map_err(file_err)? {
-                continue;
+        for section in parse_sections(text, path, node_name, namespace)? {
+            if section.ours {
+                let (names, sim) = self.apply_values(&section.params, &[])?;
+                set.extend(names);
+                use_sim_time = sim.or(use_sim_time);
             }
-            matched = true;
-            let (names, sim) = self.apply_values(params, &[])?;
-            set.extend(names);
-            use_sim_time = sim.or(use_sim_time);
-        }
-        if !matched {
-            return Err(file_err(no_section(node_name, namespace)));
         }
         Ok((set, use_sim_time))
     }
@@ -1000,29 +1001,28 @@ impl ParamSet {
         let mut flat = Vec::new();
         flatten(&prefix.join("."), params, &mut flat);
         let mut set = Vec::new();
-        let mut use_sim_time = None;
+        let mut sim_time = None;
         for (name, value) in flat {
-            if name == "use_sim_time" {
+            if name == use_sim_time::NAME {
                 // ros2-client's own parameter: the node applies it; its type is ours to
                 // check (a YAML boolean: true / false).
-                use_sim_time = Some(value.as_bool().ok_or_else(|| ParamError::Type {
+                sim_time = Some(value.as_bool().ok_or_else(|| ParamError::Type {
                     name: name.clone(),
                     expected: ParamKind::Bool,
-                    got: format!("{value:?} (valid: true or false)"),
+                    got: format!("{value:?} (valid: {})", use_sim_time::CONSTRAINTS),
                 })?);
                 continue;
             }
+            let spec = spec_of(&name).ok_or_else(|| ParamError::Unknown { name: name.clone() })?;
             let value = yaml_value(&value).ok_or_else(|| ParamError::Type {
                 name: name.clone(),
-                expected: spec_of(&name).map(|s| s.kind).unwrap_or(ParamKind::String),
+                expected: spec.kind(),
                 got: format!("{value:?}"),
             })?;
-            self.apply(&name, &value)?;
-            if let Some(s) = spec_of(&name) {
-                set.push(s.name);
-            }
+            self.apply_spec(spec, &value)?;
+            set.push(spec.name);
         }
-        Ok((set, use_sim_time))
+        Ok((set, sim_time))
     }
 }
 
@@ -1038,30 +1038,69 @@ pub fn read_params_file(
     namespace: &str,
 ) -> Result<Sections, ParamError> {
     let shown = path.display().to_string();
+    let text = read_file_text(path, &shown)?;
+    Ok(parse_sections(&text, &shown, node_name, namespace)?
+        .into_iter()
+        .map(|section| {
+            let mut flat = Vec::new();
+            flatten("", &section.params, &mut flat);
+            (section.key, flat)
+        })
+        .collect())
+}
+
+/// The text of the params file at `path` (shown as `shown`), within the size cap.
+fn read_file_text(path: &std::path::Path, shown: &str) -> Result<String, ParamError> {
+    crate::files::read_text(path, crate::files::MAX_YAML_FILE_BYTES).map_err(|message| {
+        ParamError::File {
+            path: shown.into(),
+            message,
+        }
+    })
+}
+
+/// One node section of a params file.
+struct Section {
+    /// The node-name key (nested keys joined with `/`).
+    key: String,
+    /// Its `ros__parameters`.
+    params: serde_yaml_ng::Value,
+    /// Whether the key selects this node ([`node_key_matches`]).
+    ours: bool,
+}
+
+/// The node sections of the params file text `text` (shown as `path`), in file order; an
+/// error when the text is not a params file, a key is not a valid node-name key, or no
+/// section selects the node `node_name` in `namespace`.
+fn parse_sections(
+    text: &str,
+    path: &str,
+    node_name: &str,
+    namespace: &str,
+) -> Result<Vec<Section>, ParamError> {
     let file_err = |message: String| ParamError::File {
-        path: shown.clone(),
+        path: path.into(),
         message,
     };
-    let text =
-        crate::files::read_text(path, crate::files::MAX_YAML_FILE_BYTES).map_err(file_err)?;
-    crate::files::check_yaml_nesting(&text).map_err(file_err)?;
+    crate::files::check_yaml_nesting(text).map_err(file_err)?;
     let doc: serde_yaml_ng::Value =
-        serde_yaml_ng::from_str(&text).map_err(|e| file_err(e.to_string()))?;
-    let mut sections = Vec::new();
-    node_sections("", &doc, &mut sections).map_err(file_err)?;
+        serde_yaml_ng::from_str(text).map_err(|e| file_err(e.to_string()))?;
+    let mut found = Vec::new();
+    node_sections("", &doc, &mut found).map_err(file_err)?;
     let fqn = fully_qualified(namespace, node_name);
-    let mut matched = false;
-    let mut out = Vec::new();
-    for (key, params) in sections {
-        matched |= node_key_matches(&key, &fqn).map_err(file_err)?;
-        let mut flat = Vec::new();
-        flatten("", params, &mut flat);
-        out.push((key, flat));
+    let mut sections = Vec::new();
+    for (key, params) in found {
+        let ours = node_key_matches(&key, &fqn).map_err(file_err)?;
+        sections.push(Section {
+            key,
+            params: params.clone(),
+            ours,
+        });
     }
-    if !matched {
+    if !sections.iter().any(|s| s.ours) {
         return Err(file_err(no_section(node_name, namespace)));
     }
-    Ok(out)
+    Ok(sections)
 }
 
 fn no_section(node_name: &str, namespace: &str) -> String {
@@ -1242,6 +1281,163 @@ mod tests {
         assert_eq!(p.get("solver.time_step"), Some(ParamValue::Double(1e-4)));
     }
 
+    /// A valid value of `s` other than `now` (the registry's own ranges and choices; for a
+    /// string, the first of a few candidates the setter accepts).
+    fn another_value(p: &ParamSet, s: &ParamSpec, now: &ParamValue) -> ParamValue {
+        let inside = |lo: f64, hi: f64| {
+            let x = lo + 0.37 * (hi - lo);
+            if ParamValue::Double(x) == *now {
+                lo + 0.61 * (hi - lo)
+            } else {
+                x
+            }
+        };
+        match (s.access, s.range) {
+            (Access::Double(..), Range::Closed(lo, hi)) => ParamValue::Double(inside(lo, hi)),
+            (Access::PerPlanet(..), Range::Closed(lo, hi)) => ParamValue::DoubleArray(
+                (0..p.planets)
+                    .map(|i| inside(lo, hi) / (i + 1) as f64)
+                    .collect(),
+            ),
+            (Access::Count(get, _), _) => ParamValue::Integer(*get(p) as i64 + 1),
+            (Access::Bool(get, _), _) => ParamValue::Bool(!*get(p)),
+            (Access::Text(..), _) => {
+                let candidates = [
+                    "interpolate",
+                    "joint_states",
+                    "hold",
+                    "operating_point",
+                    "gearbox_b",
+                    "/tmp/t.yaml",
+                ];
+                candidates
+                    .iter()
+                    .map(|c| ParamValue::String(c.to_string()))
+                    .find(|v| v != now && p.check(s.name, v).is_ok())
+                    .unwrap_or_else(|| panic!("{}: no candidate value is accepted", s.name))
+            }
+            _ => panic!(
+                "{}: no test value for {:?} in {:?}",
+                s.name,
+                s.kind(),
+                s.range
+            ),
+        }
+    }
+
+    /// The registry is one table: no name in two entries, each entry's get gives a value of
+    /// its type, and for every entry get → set → get round-trips a new value (and then the old
+    /// one) through its own field and no other parameter's.
+    #[test]
+    fn every_spec_round_trips_through_its_own_field() {
+        for (i, s) in SPECS.iter().enumerate() {
+            assert!(
+                SPECS[i + 1..].iter().all(|t| t.name != s.name),
+                "`{}` is in two entries",
+                s.name
+            );
+            assert_ne!(s.name, use_sim_time::NAME);
+        }
+        for s in SPECS {
+            let mut p = set();
+            let before = p.values();
+            let old = p.get(s.name).unwrap();
+            let kind = match old {
+                ParamValue::Integer(_) => ParamKind::Integer,
+                ParamValue::Double(_) => ParamKind::Double,
+                ParamValue::String(_) => ParamKind::String,
+                ParamValue::DoubleArray(_) => ParamKind::DoubleArray,
+                ParamValue::Bool(_) => ParamKind::Bool,
+            };
+            assert_eq!(kind, s.kind(), "{}", s.name);
+            let new = another_value(&p, s, &old);
+            assert_ne!(new, old, "{}", s.name);
+            assert_eq!(p.apply(s.name, &new), Ok(s.change), "{} = {new:?}", s.name);
+            assert_eq!(p.get(s.name), Some(new.clone()), "{}", s.name);
+            for ((name, was), (_, is)) in before.iter().zip(p.values()) {
+                if *name != s.name {
+                    assert_eq!(*was, is, "setting {} changed {name}", s.name);
+                }
+            }
+            assert_eq!(p.apply(s.name, &old), Ok(s.change), "{} back", s.name);
+            assert_eq!(p.values(), before, "{} back", s.name);
+        }
+    }
+
+    /// Each range fits its type (a closed range on a number, a tooth range on an integer), and
+    /// the words a ROS user reads state the same bounds as the number the value is checked
+    /// against ("lo <= value <= hi unit" or "|value| <= hi unit", in SI or mm).
+    #[test]
+    fn the_constraints_state_the_checked_range() {
+        let number = |t: &str| -> f64 {
+            match t.split_once('/') {
+                Some((a, b)) => a.parse::<f64>().unwrap() / b.parse::<f64>().unwrap(),
+                None => t.parse().unwrap_or_else(|e| panic!("`{t}`: {e}")),
+            }
+        };
+        let scale = |unit: Option<&str>| if unit == Some("mm") { 1e-3 } else { 1.0 };
+        let mut closed = 0;
+        for s in SPECS {
+            match (s.range, s.kind()) {
+                (Range::None, ParamKind::String | ParamKind::Bool) => continue,
+                (Range::Tooth(_) | Range::TeethCount(_), ParamKind::Integer) => continue,
+                (Range::Closed(..), ParamKind::Double | ParamKind::DoubleArray) => {}
+                (r, k) => panic!("{}: range {r:?} on a {k:?}", s.name),
+            }
+            let Range::Closed(lo, hi) = s.range else {
+                unreachable!()
+            };
+            let text = s.constraints.rsplit(", each ").next().unwrap();
+            let (left, right) = text
+                .split_once(" <= value <= ")
+                .map(|(l, r)| (Some(l), r))
+                .or_else(|| text.strip_prefix("|value| <= ").map(|r| (None, r)))
+                .unwrap_or_else(|| panic!("{}: `{}` states no range", s.name, s.constraints));
+            let mut words = right.split(' ');
+            let top = number(words.next().unwrap());
+            let unit = words.next();
+            let k = scale(unit);
+            let bottom = left.map_or(-top, number);
+            for (stated, checked) in [(bottom * k, lo), (top * k, hi)] {
+                assert!(
+                    (stated - checked).abs() <= 1e-12 * checked.abs(),
+                    "{}: `{}` states {stated}, the check uses {checked}",
+                    s.name,
+                    s.constraints
+                );
+            }
+            closed += 1;
+        }
+        assert!(closed >= 20, "only {closed} closed ranges compared");
+    }
+
+    /// An unknown name is an error naming it, whatever its value (a params file's `null` too).
+    #[test]
+    fn an_unknown_name_is_an_error_naming_it() {
+        let mut p = set();
+        for v in [ParamValue::Double(1.0), ParamValue::Bool(true)] {
+            assert_eq!(
+                p.apply("publish_rat", &v).unwrap_err().to_string(),
+                "unknown parameter `publish_rat`"
+            );
+        }
+        for value in ["1.0", "~", "{a: 1}", "[x, 2]"] {
+            let text =
+                format!("/**:\n  ros__parameters:\n    residuals:\n      treshold: {value}\n");
+            let e = p
+                .apply_yaml(&text, "p.yaml", "gearbox_twin", "/")
+                .unwrap_err()
+                .to_string();
+            let name = if value.starts_with('{') {
+                "residuals.treshold.a"
+            } else {
+                "residuals.treshold"
+            };
+            assert_eq!(e, format!("unknown parameter `{name}`"), "{value}");
+        }
+        assert_eq!(p, set(), "nothing changed");
+    }
+
     #[test]
     fn identify_parameters_are_read_only_checked_and_read_from_a_params_file() {
         let mut p = set();
@@ -1371,7 +1567,7 @@ mod tests {
             ),
         ] {
             let s = spec_of(name).unwrap();
-            assert_eq!(s.range, Some(range), "{name}");
+            assert_eq!(s.range, Range::Closed(range.0, range.1), "{name}");
             assert_eq!(s.constraints, text, "{name}");
             let mut p = set();
             for ok in [range.0, range.1] {
@@ -1409,7 +1605,7 @@ mod tests {
     fn the_torque_limit_is_bounded_by_the_one_torque_bound() {
         let max = crate::config::MAX_INPUT_TORQUE;
         let s = spec_of("limits.max_input_torque").unwrap();
-        assert_eq!(s.range, Some((1.0, max)));
+        assert_eq!(s.range, Range::Closed(1.0, max));
         assert_eq!(s.constraints, format!("1 <= value <= {max} N*m"));
         assert!(s.description.contains(&format!("{max} N*m")));
         let mut p = set();
@@ -1465,7 +1661,7 @@ mod tests {
             let d = p.descriptor(s.name).unwrap();
             assert_eq!(
                 matches!(d.range, NumericRange::None),
-                s.range.is_none(),
+                s.range == Range::None,
                 "{}",
                 s.name
             );
