@@ -9,16 +9,17 @@
 //! then blanked (NaN: bearings without a sensor). Identifying with the model that made the
 //! data is a weaker test than with reference-tier data (the model error is zero, only the
 //! noise and the nonlinearity are tested); tests/identify_names_single_errors_from_reference_tier.rs
-//! is the one with a different model. Reference-tier data for 3 planets are not committed
-//! (issue 17's CI budget).
+//! is the one with a different model; 3 planets from reference-tier data:
+//! tests/identify_three_planets_reference_tier.rs.
 
-use gearbox_twin::bag::{BagReader, BagWriter, QosProfile};
+mod identify_common;
+
+use gearbox_twin::bag::BagReader;
 use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML};
 use gearbox_twin::errors::ManufacturingErrors;
 use gearbox_twin::identify::report::estimates;
 use gearbox_twin::identify::solve::Status;
-use gearbox_twin::identify::{IdentifyOptions, data, identify};
-use gearbox_twin::msgs::{BearingLoads, OperatingPoint};
+use gearbox_twin::identify::{IdentifyOptions, identify};
 use gearbox_twin::record::sensor::{SensorModel, measure};
 use gearbox_twin::simulate::{SimulateOptions, run};
 
@@ -58,42 +59,7 @@ fn two_errors_are_separated_from_the_planet_loads_of_three_planets() {
     let measured_bag = dir.path().join("measured");
     measure(&reference, None, &sensor, &[], &measured_bag).unwrap();
     // Planets only: the sun and carrier sensors removed (NaN in every window).
-    let src = BagReader::open(&measured_bag).unwrap();
-    let ops = src
-        .decode_topic::<OperatingPoint>("/operating_point")
-        .unwrap();
-    let ms = src
-        .decode_topic::<BearingLoads>("/measured/bearing_loads")
-        .unwrap();
-    let planets_only = dir.path().join("planets_only");
-    let mut bag = BagWriter::create(&planets_only).unwrap();
-    let qos = QosProfile::reliable(10);
-    let t_op = bag
-        .add_topic::<OperatingPoint>("/operating_point", &qos)
-        .unwrap();
-    let t_m = bag
-        .add_topic::<BearingLoads>("/measured/bearing_loads", &qos)
-        .unwrap();
-    for (t, op) in &ops {
-        bag.write(&t_op, *t, op).unwrap();
-    }
-    for (t, mut m) in ms {
-        for b in [&mut m.sun, &mut m.carrier] {
-            b.mean_force.x = f64::NAN;
-            b.mean_force.y = f64::NAN;
-        }
-        bag.write(&t_m, t, &m).unwrap();
-    }
-    bag.finish().unwrap();
-
-    let bag = BagReader::open(&planets_only).unwrap();
-    let measured = data::read(&bag, None, 3).unwrap();
-    assert_eq!(
-        measured.channels.len(),
-        6,
-        "planets only: {:?}",
-        measured.channels
-    );
+    let measured = identify_common::planets_only(measured_bag.to_str().unwrap(), dir.path(), 3);
     let options = IdentifyOptions {
         threads: 2,
         ..IdentifyOptions::default()
