@@ -85,8 +85,9 @@ operating_point:
 solver:
   # SDIRK3 (3 stages, order 3, L-stable; one contact LCP per stage) at 1e-4 s: against the
   # converged sweep the planet means are within 0.03%, the peaks within 4%, the sun force's
-  # mean to 4 kHz and its 3rd mesh harmonic within 3%, at about 3x real time on one core
-  # (docs/model.md, "Time integration", from scripts/scheme-sweep and scripts/bench).
+  # mean to 4 kHz and its 3rd mesh harmonic within 3%, at about 3.7x real time on one core
+  # with 4 planets, 5x with 3 (docs/model.md, "Time integration", from scripts/scheme-sweep
+  # and scripts/bench).
   time_step: 1e-4 s
   scheme: sdirk3
   # HHT-alpha, for `scheme: hht` only (one solve per step; at 1e-4 s the sun's 3rd mesh
