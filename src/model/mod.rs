@@ -833,7 +833,8 @@ impl Model {
             screen_gap: SCREEN_GAP,
             max_unknowns: capacity,
             band,
-            counted: Vec::with_capacity(12 * planets),
+            // At most one per LCP unknown: it never grows in `step`.
+            counted: Vec::with_capacity(capacity),
             separations: Vec::with_capacity(MAX_PAIRS_PER_MESH),
             kg: vec![0.0; n * capacity],
             active_masks: vec![(0, 0); capacity],
@@ -1679,7 +1680,10 @@ impl Model {
             // A tooth pair counts once, however many of its strips carry load.
             let new_pair = !pair.is_strip() || !self.counted.iter().any(|c| c.same_pair(pair));
             if new_pair {
-                if pair.is_strip() && self.counted.len() < self.counted.capacity() {
+                if pair.is_strip() {
+                    // Bounded by the active pairs (≤ max_unknowns, its capacity): no pair
+                    // is left out of the record, and none counted twice.
+                    debug_assert!(self.counted.len() < self.counted.capacity());
                     self.counted.push(*pair);
                 }
                 out.pairs_in_contact += 1;

@@ -87,15 +87,16 @@ pub fn steps_per_third_mesh_harmonic(
 
 /// Fewest steps per third-mesh-harmonic period at which a scheme's loads were measured within
 /// the real-time floor of issue 16 (planet means 1%, peaks 5%; the sun's mean to 4 kHz and its
-/// third harmonic 5%) on the OH-58 sweep (docs/model.md, "Time integration"): SDIRK3 at 1e-4 s
-/// (5.8 steps at 1620 rpm); SDIRK2 from 2.5e-5 s (23); HHT-α's planet peaks from 5e-5 s (11.6),
-/// its sun harmonic only from 1e-5 s (58).
+/// third harmonic 5%) on the OH-58 sweep (docs/model.md, "Time integration"), a little below
+/// the measured point: SDIRK3 at 1e-4 s (5.8 steps at 1620 rpm); SDIRK2 from 2.5e-5 s (23);
+/// HHT-α only from 1e-5 s (58: its planet peaks hold from 5e-5 s, 11.6 steps, but the sun's
+/// third harmonic is 33% low there, which the warning must say).
 pub fn steps_needed(scheme: crate::config::Scheme) -> f64 {
     use crate::config::Scheme;
     match scheme {
         Scheme::Sdirk3 => 5.5,
         Scheme::Sdirk2 => 23.0,
-        Scheme::Hht => 11.0,
+        Scheme::Hht => 55.0,
     }
 }
 
@@ -1080,5 +1081,32 @@ fn diagnostics(
     diagnostic_msgs::DiagnosticArray {
         header: status.header.clone(),
         status: vec![engine_status, inputs],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The start-up warning's thresholds against the measured sweep (docs/model.md, "Time
+    //! integration"): the closed form 1 / (3 f_mesh dt) at the OH-58's 1620 rpm (f_mesh =
+    //! 572.8 Hz) puts the presets' SDIRK3 at 1e-4 s (5.8 steps, within the floor) above its
+    //! threshold, and HHT-α at 5e-5 s (11.6 steps: planet peaks right, the sun's third
+    //! harmonic 33% low) and 2.5e-5 s below its own, 1e-5 s (58 steps, within 5%) above.
+    use super::*;
+    use crate::config::{GearboxConfig, OH58_4PLANET_YAML, Scheme};
+
+    #[test]
+    fn the_warning_thresholds_follow_the_sweep() {
+        let cfg = GearboxConfig::from_yaml_str(OH58_4PLANET_YAML).unwrap();
+        let set = crate::geometry::GearSet::new(&cfg).unwrap();
+        let speed = 1620.0 * std::f64::consts::PI / 30.0;
+        let steps = |dt| steps_per_third_mesh_harmonic(&set, speed, dt).unwrap();
+        assert!((steps(1e-4) - 5.82).abs() < 0.01, "{}", steps(1e-4));
+        assert!(steps(1e-4) >= steps_needed(Scheme::Sdirk3));
+        assert!(steps(2e-4) < steps_needed(Scheme::Sdirk3));
+        assert!(steps(5e-5) < steps_needed(Scheme::Hht));
+        assert!(steps(2.5e-5) < steps_needed(Scheme::Hht));
+        assert!(steps(1e-5) >= steps_needed(Scheme::Hht));
+        assert!(steps(2.5e-5) >= steps_needed(Scheme::Sdirk2));
+        assert!(steps_per_third_mesh_harmonic(&set, 0.0, 1e-4).is_none());
     }
 }
