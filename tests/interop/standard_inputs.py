@@ -257,7 +257,7 @@ def standard_inputs(binary, cache):
         both = sorted(set(wo) & set(wj))
         check(min(wo) == min(wj) == p.first,
               f"both nodes start their windows at the first operating point's stamp "
-              f"({p.first} ns)")
+              f"({p.first} ns; first windows: {min(wo)} and {min(wj)} ns)")
         check(len(both) >= 100, f"{len(both)} windows of both nodes with the same stamps")
         bad = differing(wo, wj, both)
         check(not bad, f"JointState-driven windows equal the OperatingPoint-driven ones within "
