@@ -634,7 +634,8 @@ fn named<'a>(names: &'a [String], traces: &'a [Vec<f64>]) -> Vec<(&'a str, &'a [
 
 /// The run's figures in the paper's style: `bearing_forces` (sun and carrier bearing forces and
 /// the planets' load sharing against tooth-mesh cycles) and `planet_forces` (planet bearing
-/// forces and the locus of planet 1's centre relative to its pin), each as SVG and PNG.
+/// forces and the locus of planet 1's centre relative to its pin, in µm), each as SVG and PNG,
+/// with a zoom panel of the last few mesh cycles beside each time panel.
 /// Returns a warning when the PNGs had to be drawn without a font.
 fn write_plots(
     out: &Path,
@@ -669,32 +670,42 @@ fn write_plots(
     // Planet 1's centre relative to its pin: the bearing force is −k × the stretch.
     let lx = column(&|o| -o.planets[0].vector[0] / planet_bearing_stiffness);
     let ly = column(&|o| -o.planets[0].vector[1] / planet_bearing_stiffness);
-    let figures = [
-        (
-            "bearing_forces",
-            paper::bearings_and_load_sharing_figure(
-                "Sun and carrier bearing forces and planet load sharing",
-                TimeAxis::MeshCycles(&cycles),
-                &sun,
-                &carrier,
-                &sharing_refs,
-            )
-            .with_size(1000, 900),
-        ),
-        (
-            "planet_forces",
-            paper::planet_forces_and_locus_figure(
-                "Planet bearing forces and the locus of planet 1's centre",
-                &cycles,
-                &force_refs,
-                Locus {
-                    name: "planet 1 (global x, y, from its pin)",
-                    x: &lx,
-                    y: &ly,
-                },
+    let bearings = paper::bearings_and_load_sharing_figure(
+        "Sun and carrier bearing forces and planet load sharing",
+        TimeAxis::MeshCycles(&cycles),
+        &sun,
+        &carrier,
+        &sharing_refs,
+    );
+    let planet = paper::planet_forces_and_locus_figure(
+        "Planet bearing forces and the locus of planet 1's centre",
+        &cycles,
+        &force_refs,
+        Locus {
+            name: "planet 1",
+            axes: ["Global x from the pin", "Global y from the pin"],
+            x: &lx,
+            y: &ly,
+        },
+    );
+    // A zoom of the last few mesh cycles beside each time panel (the paper's figures show a
+    // few cycles: a whole run of ~100 is a solid band).
+    let figures = match paper::zoom_window(&cycles) {
+        Some(window) => [
+            (
+                "bearing_forces",
+                paper::with_zoom(bearings, window).with_size(1500, 900),
             ),
-        ),
-    ];
+            (
+                "planet_forces",
+                paper::with_zoom(planet, window).with_size(1800, 600),
+            ),
+        ],
+        None => [
+            ("bearing_forces", bearings.with_size(1000, 900)),
+            ("planet_forces", planet.with_size(1400, 600)),
+        ],
+    };
     let mut warning = None;
     for (stem, figure) in figures {
         let written = figure

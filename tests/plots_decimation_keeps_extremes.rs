@@ -97,11 +97,12 @@ fn a_100k_point_locus_is_simplified_within_a_quarter_pixel() {
     assert!(svg.len() < 200_000, "SVG is {} bytes", svg.len());
     // The same simplification on the pixel points: every dropped point lies within 0.25 px of
     // the segment between the kept points around it.
+    // The locus is given in m and drawn in µm.
     let p = &fig.layout().expect("layout")[0];
     let px: Vec<[f64; 2]> = x
         .iter()
         .zip(&y)
-        .map(|(a, b)| [p.x.px(*a), p.y.px(*b)])
+        .map(|(a, b)| [p.x.px(*a * 1e6), p.y.px(*b * 1e6)])
         .collect();
     let keep = decimate::simplify(&px, 0.25);
     assert!(keep.len() < n / 10, "{} of {n} points kept", keep.len());

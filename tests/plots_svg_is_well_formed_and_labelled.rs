@@ -167,16 +167,110 @@ fn locus_has_equal_metres_per_pixel_and_covers_the_data() {
     let p = &fig.layout().expect("layout")[0];
     let sx = (p.x.hi - p.x.lo) / p.plot.w;
     let sy = (p.y.hi - p.y.lo) / p.plot.h;
-    assert!(((sx - sy) / sx).abs() < 1e-9, "{sx} vs {sy} m/px");
-    assert!(p.x.lo <= -17e-6 && p.x.hi >= 23e-6);
-    assert!(p.y.lo <= -6e-6 && p.y.hi >= 4e-6);
+    assert!(((sx - sy) / sx).abs() < 1e-9, "{sx} vs {sy} µm/px");
+    // Given in m, drawn in µm: the axes cover the ellipse in micrometres, no common factor.
+    assert!(p.x.lo <= -17.0 && p.x.hi >= 23.0, "{:?}", p.x);
+    assert!(p.y.lo <= -6.0 && p.y.hi >= 4.0, "{:?}", p.y);
+    assert!(p.x.hi - p.x.lo < 100.0, "{:?}", p.x);
     let svg = fig.to_svg().expect("svg");
     let doc = parse(&svg);
     let t = texts(&doc);
-    assert!(t.iter().any(|s| s == "x [m]") && t.iter().any(|s| s == "y [m]"));
+    assert!(t.iter().any(|s| s == "x [µm]") && t.iter().any(|s| s == "y [µm]"));
     assert!(t.iter().any(|s| s == "p1"));
-    // Micrometre ticks are shown with a common factor.
-    assert!(t.iter().any(|s| s == "×1e-6"), "{t:?}");
+    assert!(!t.iter().any(|s| s.starts_with("×1e")), "{t:?}");
+}
+
+#[test]
+fn a_common_factor_sits_left_of_the_plot_clear_of_the_title() {
+    // Values of order 1e-6 get a "×1e-6" factor; it must not overlap the panel title, which
+    // stays within the plot's width (estimated text widths, as the layout makes room).
+    let x: Vec<f64> = (0..50).map(f64::from).collect();
+    let y: Vec<f64> = x.iter().map(|v| 1e-6 * v.sin()).collect();
+    let title = "(b) A panel title long enough to reach the left edge of its plot area";
+    let fig = Figure::row(
+        "Two panels",
+        vec![
+            Chart::new("(a) left", "x [-]", "y [-]").with(Series::line("a", &x, &x)),
+            Chart::new(title, "x [-]", "y [m]").with(Series::line("", &x, &y)),
+        ],
+    );
+    let p = &fig.layout().expect("layout")[1];
+    let svg = fig.to_svg().expect("svg");
+    let doc = parse(&svg);
+    let node = |s: &str| {
+        doc.descendants()
+            .find(|n| n.has_tag_name("text") && n.text() == Some(s))
+            .unwrap_or_else(|| panic!("no text `{s}`"))
+    };
+    let attr = |n: roxmltree::Node<'_, '_>, a: &str| -> f64 {
+        n.attribute(a).and_then(|v| v.parse().ok()).expect(a)
+    };
+    let factor = node("×1e-6");
+    assert_eq!(factor.attribute("text-anchor"), Some("end"));
+    // The factor ends left of the plot area, where the title (over the plot) never reaches.
+    assert!(attr(factor, "x") < p.plot.x, "{} vs {}", attr(factor, "x"), p.plot.x);
+    let t = node(title);
+    let tx = attr(t, "x");
+    match t.attribute("text-anchor") {
+        Some("start") => assert!(tx >= p.plot.x),
+        _ => assert!((tx - (p.plot.x + p.plot.w / 2.0)).abs() < 0.01),
+    }
+}
+
+#[test]
+fn a_row_gives_each_column_its_own_legend_margin() {
+    // A long legend name in one panel of a row must not squash the other panel.
+    let x: Vec<f64> = (0..50).map(f64::from).collect();
+    let short = Chart::new("(a)", "x [-]", "y [-]").with(Series::line("p1", &x, &x));
+    let long = Chart::new("(b)", "x [-]", "y [-]").with(Series::line(
+        "a legend name of some fifty characters, drawn here",
+        &x,
+        &x,
+    ));
+    let fig = Figure::row("", vec![short.clone(), long]);
+    let alone = Figure::row("", vec![short.clone(), short]);
+    let (a, b) = (fig.layout().expect("layout"), alone.layout().expect("layout"));
+    assert_eq!(a[0].plot, b[0].plot);
+    assert!(a[1].plot.w < b[1].plot.w - 200.0, "{:?} vs {:?}", a[1].plot, b[1].plot);
+}
+
+#[test]
+fn zoom_column_shares_its_window_and_keeps_every_series() {
+    // 40 mesh cycles stacked in two panels; the zoom column shows the last 5, every series
+    // named in the legend once and drawn in both columns.
+    let x: Vec<f64> = (0..4001).map(|i| i as f64 * 0.01).collect();
+    let a: Vec<f64> = x.iter().map(|t| (t * 6.283).sin()).collect();
+    let b: Vec<f64> = x.iter().map(|t| (t * 6.283).cos()).collect();
+    let fig = paper::bearings_and_load_sharing_figure(
+        "Zoom",
+        paper::TimeAxis::MeshCycles(&x),
+        &a,
+        &b,
+        &[("p1", &a), ("p2", &b)],
+    );
+    let window = paper::zoom_window(&x).expect("40 cycles get a zoom");
+    assert!((window.0 - 35.0).abs() < 1e-9 && (window.1 - 40.0).abs() < 1e-9);
+    assert_eq!(paper::zoom_window(&x[..900]), None, "9 cycles need none");
+    let fig = paper::with_zoom(fig, window);
+    let panels = fig.layout().expect("layout");
+    assert_eq!(panels.len(), 6);
+    for row in panels.chunks(2) {
+        assert_eq!(row[0].x, panels[0].x, "whole run shares x");
+        assert_eq!(row[1].x, panels[1].x, "zoom shares x");
+        assert_eq!((row[1].x.lo, row[1].x.hi), window);
+        assert!(row[1].plot.x > row[0].plot.right());
+    }
+    let svg = fig.to_svg().expect("svg");
+    let doc = parse(&svg);
+    let t = texts(&doc);
+    for name in ["sun", "carrier", "p1", "p2"] {
+        assert_eq!(t.iter().filter(|s| *s == name).count(), 1, "legend `{name}`");
+    }
+    // The x label once under each column.
+    assert_eq!(
+        t.iter().filter(|s| *s == paper::MESH_CYCLES_LABEL).count(),
+        2
+    );
 }
 
 #[test]

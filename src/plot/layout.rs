@@ -269,27 +269,33 @@ pub(crate) fn build(fig: &Figure) -> Result<Scene, PlotError> {
     let n = fig.panels.len();
     let cols = fig.columns.min(n);
     let rows = n.div_ceil(cols);
-    let share_x = fig.share_x && cols == 1;
+    let share_x = fig.share_x;
+    let col_of = |k: usize| k % cols;
     let top = if fig.title.is_empty() { 8.0 } else { 44.0 };
     let cell_w = w / cols as f64;
     let cell_h = (h - top) / rows as f64;
     let x_intervals = (((cell_w - 200.0) / 90.0).floor() as usize).clamp(2, 10);
     let y_intervals = (((cell_h - 60.0) / 32.0).floor() as usize).clamp(3, 8);
 
-    // Shared x: the first fixed range of any panel, else the union of the data.
-    let shared_fixed = fig.panels.iter().find_map(|c| c.x.range);
-    let shared_data = fig
-        .panels
-        .iter()
-        .fold(None, |a, c| union(a, data_range(c, true)));
+    // Shared x (per column): the first fixed range of any panel of the column, else the union
+    // of the column's data.
+    let column_panels = |col: usize| fig.panels.iter().skip(col).step_by(cols);
+    let shared_fixed: Vec<Option<(f64, f64)>> = (0..cols)
+        .map(|col| column_panels(col).find_map(|c| c.x.range))
+        .collect();
+    let shared_data: Vec<Option<(f64, f64)>> = (0..cols)
+        .map(|col| column_panels(col).fold(None, |a, c| union(a, data_range(c, true))))
+        .collect();
     let mut xt: Vec<Ticks> = fig
         .panels
         .iter()
-        .map(|c| {
+        .enumerate()
+        .map(|(k, c)| {
             if !c.x.categories.is_empty() {
                 category_ticks(c.x.categories.len())
             } else if share_x {
-                axis_ticks(shared_fixed, shared_data, x_intervals, false)
+                let col = col_of(k);
+                axis_ticks(shared_fixed[col], shared_data[col], x_intervals, false)
             } else {
                 let pad = c.equal_aspect && !has_markers(c);
                 axis_ticks(c.x.range, data_range(c, true), x_intervals, pad)
@@ -309,24 +315,31 @@ pub(crate) fn build(fig: &Figure) -> Result<Scene, PlotError> {
         })
         .collect();
 
-    // Margins common to all panels, so that stacked x axes line up.
-    let tick_label_w = yt
+    // Margins common to the panels of one column, so that stacked x axes line up; each column
+    // makes room for its own tick labels and legends only.
+    let mut tick_label_w = vec![0.0f64; cols];
+    let mut legend_w: Vec<Option<f64>> = vec![None; cols];
+    for (k, (c, t)) in fig.panels.iter().zip(&yt).enumerate() {
+        let col = col_of(k);
+        for l in ticks::labels(t).0 {
+            tick_label_w[col] = tick_label_w[col].max(text_width(&l, TICK_SIZE));
+        }
+        for s in c.series.iter().filter(|s| !s.name.is_empty()) {
+            let tw = text_width(&s.name, LEGEND_SIZE);
+            legend_w[col] = Some(legend_w[col].map_or(tw, |a| a.max(tw)));
+        }
+    }
+    let left: Vec<f64> = tick_label_w
         .iter()
-        .flat_map(|t| ticks::labels(t).0)
-        .map(|l| text_width(&l, TICK_SIZE))
-        .fold(0.0, f64::max);
-    let left = 14.0 + LABEL_SIZE + 10.0 + tick_label_w + TICK_LEN + 6.0;
-    let legend_w = fig
-        .panels
+        .map(|tw| 14.0 + LABEL_SIZE + 10.0 + tw + TICK_LEN + 6.0)
+        .collect();
+    let right: Vec<f64> = legend_w
         .iter()
-        .flat_map(|c| c.series.iter())
-        .filter(|s| !s.name.is_empty())
-        .map(|s| text_width(&s.name, LEGEND_SIZE))
-        .fold(None, |a: Option<f64>, v| Some(a.map_or(v, |a| a.max(v))));
-    let right = match legend_w {
-        Some(tw) => 14.0 + LEGEND_SAMPLE + 8.0 + tw + 14.0,
-        None => 24.0,
-    };
+        .map(|lw| match lw {
+            Some(tw) => 14.0 + LEGEND_SAMPLE + 8.0 + tw + 14.0,
+            None => 24.0,
+        })
+        .collect();
 
     let mut prims = vec![Prim::Rect {
         r: Rect {
@@ -354,17 +367,25 @@ pub(crate) fn build(fig: &Figure) -> Result<Scene, PlotError> {
     let mut panels = Vec::new();
     for (k, chart) in fig.panels.iter().enumerate() {
         let (row, col) = (k / cols, k % cols);
-        let shows_x = !share_x || row == rows - 1;
+        // The bottom panel of its column (the last row may be short).
+        let shows_x = !share_x || k + cols >= n;
         let cx = col as f64 * cell_w;
         let cy = top + row as f64 * cell_h;
-        let title_band = if chart.title.is_empty() { 10.0 } else { 28.0 };
+        let (yl, ye) = ticks::labels(&yt[k]);
+        // The y multiplier (×1e-6) sits above the tick labels, left of the plot: room for it
+        // too when the panel has no title.
+        let title_band = if chart.title.is_empty() && ye.is_none() {
+            10.0
+        } else {
+            28.0
+        };
         let bottom_band = if shows_x {
             TICK_LEN + 4.0 + TICK_SIZE + 8.0 + LABEL_SIZE + 8.0
         } else {
             12.0
         };
-        let x0 = snap(cx + left);
-        let x1 = snap(cx + cell_w - right);
+        let x0 = snap(cx + left[col]);
+        let x1 = snap(cx + cell_w - right[col]);
         let y0 = snap(cy + title_band);
         let y1 = snap(cy + cell_h - bottom_band);
         let plot = Rect {
@@ -430,7 +451,6 @@ pub(crate) fn build(fig: &Figure) -> Result<Scene, PlotError> {
                 ));
             }
         }
-        let (yl, ye) = ticks::labels(&yt[k]);
         for (v, label) in yt[k].values.iter().zip(&yl) {
             let py = snap(ym.px(*v) - 0.5);
             prims.push(grid_line([plot.x, py], [plot.right(), py]));
@@ -444,12 +464,14 @@ pub(crate) fn build(fig: &Figure) -> Result<Scene, PlotError> {
             ));
         }
         if let Some(e) = ye {
+            // Right-aligned with the tick labels, above the top one: never under the title,
+            // which stays within the plot's width.
             prims.push(text(
-                plot.x,
-                plot.y - 6.0,
+                plot.x - TICK_LEN - 4.0,
+                plot.y - 10.0,
                 &format!("×1e{e}"),
                 TICK_SIZE,
-                Anchor::Start,
+                Anchor::End,
             ));
         }
         if shows_x {
@@ -481,12 +503,18 @@ pub(crate) fn build(fig: &Figure) -> Result<Scene, PlotError> {
             bold: false,
         });
         if !chart.title.is_empty() {
+            // Centred over the plot; one wider than the plot starts at its left edge.
+            let (tx, anchor) = if text_width(&chart.title, PANEL_TITLE_SIZE) > plot.w {
+                (plot.x, Anchor::Start)
+            } else {
+                (plot.x + plot.w / 2.0, Anchor::Middle)
+            };
             prims.push(Prim::Text {
-                x: plot.x + plot.w / 2.0,
+                x: tx,
                 y: plot.y - 9.0,
                 text: chart.title.clone(),
                 size: PANEL_TITLE_SIZE,
-                anchor: Anchor::Middle,
+                anchor,
                 rotate: false,
                 colour: INK,
                 bold: true,

@@ -11,8 +11,8 @@
 //!
 //! # PNG route
 //! The layout is rasterized with `tiny-skia` (pure Rust, anti-aliased fills and strokes, clip
-//! masks; built without its `png-format` feature) and encoded by the small PNG writer in
-//! `png.rs` over `miniz_oxide` (zlib). Text is drawn from glyph outlines read with `ttf-parser`
+//! masks; built without its `png-format` feature) and encoded by the maintained `png` crate
+//! (adaptive filters, zlib by its own deflate). Text is drawn from glyph outlines read with `ttf-parser`
 //! (pure Rust, built without its default layout features): the outlines become tiny-skia paths,
 //! so rotated axis labels cost nothing extra. The font is a file on disk, DejaVu Sans from
 //! Debian's `fonts-dejavu-core` (installed by `scripts/setup`), or `$GEARBOX_TWIN_FONT`; see
@@ -26,8 +26,8 @@
 //! image decoders) costs about 165 s of CPU, 8× more; `plotters` brings its own layout (we would
 //! still need our SVG conventions) and a font stack. Our charts need only lines, rectangles,
 //! circles and single-line text, which tiny-skia and ttf-parser cover directly. The tests'
-//! independent checkers (`roxmltree`, `png`) are dev-dependencies, about 20 s of CPU more for
-//! test builds only.
+//! XML checker (`roxmltree`) is a dev-dependency; the tests decode PNGs with the `png` crate's
+//! decoder, whose encoder writes them.
 //!
 //! Speed: a 1200×700 chart of a few thousand points renders in well under a second; anti-aliased
 //! filling costs per edge crossing a scanline, so a dense trace (≈ 4 decimated points per pixel
@@ -90,6 +90,12 @@ pub enum PlotError {
     NoFont { env: &'static str, searched: String },
     #[error("could not allocate a {width}×{height} px canvas")]
     Canvas { width: u32, height: u32 },
+    #[error("PNG of {width}×{height} px: {reason}")]
+    Encode {
+        width: u32,
+        height: u32,
+        reason: String,
+    },
     #[error("write {path}: {source}")]
     Write {
         path: PathBuf,
@@ -287,8 +293,9 @@ pub struct Figure {
     pub title: String,
     pub panels: Vec<Chart>,
     pub columns: usize,
-    /// With one column: one x range for all panels, x tick labels and x label on the bottom
-    /// panel only (the paper's sun / carrier / planet stacks).
+    /// One x range for the panels of each column, x tick labels and x label on the column's
+    /// bottom panel only (the paper's sun / carrier / planet stacks; with a zoom column, the
+    /// whole run on the left and a few mesh cycles on the right).
     pub share_x: bool,
     pub width: u32,
     pub height: u32,
@@ -332,6 +339,18 @@ impl Figure {
         }
     }
 
+    /// Panels in `columns` columns (row-major), the panels of each column sharing x.
+    pub fn grid_sharing_x(title: impl Into<String>, panels: Vec<Chart>, columns: usize) -> Self {
+        Self {
+            title: title.into(),
+            panels,
+            columns,
+            share_x: true,
+            width: DEFAULT_SIZE.0,
+            height: DEFAULT_SIZE.1,
+        }
+    }
+
     /// Size in pixels (the SVG's user units and the PNG's pixels).
     pub fn with_size(mut self, width: u32, height: u32) -> Self {
         self.width = width;
@@ -353,7 +372,7 @@ impl Figure {
     pub fn to_png(&self, font: Option<&Font>) -> Result<Vec<u8>, PlotError> {
         let scene = layout::build(self)?;
         let rgb = raster::render(&scene, font)?;
-        Ok(png::encode_rgb(scene.width, scene.height, &rgb))
+        png::encode_rgb(scene.width, scene.height, &rgb)
     }
 
     /// Writes `<stem>.svg` and `<stem>.png` (font from [`Font::system`]; without one the PNG is

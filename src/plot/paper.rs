@@ -135,29 +135,114 @@ pub fn bearings_and_load_sharing_figure(
     )
 }
 
-/// The path of a point in the plane (e.g. a planet centre's displacement [m]), equal aspect.
-pub fn locus_chart(title: &str, name: &str, x: &[f64], y: &[f64]) -> Chart {
-    Chart::new(title, "x [m]", "y [m]")
-        .equal_aspect()
-        .with(Series::line(name, x, y))
+/// Micrometres per metre: loci are drawn in µm (displacements of tens of µm read directly).
+const UM_PER_M: f64 = 1e6;
+
+/// The path of a point in the plane, equal aspect: displacements `x`, `y` given in metres,
+/// drawn in µm along the directions named by `axes` (e.g. `["x", "y"]`, labelled `x [µm]`).
+/// An empty `name` draws no legend.
+pub fn locus_chart(title: &str, name: &str, axes: [&str; 2], x: &[f64], y: &[f64]) -> Chart {
+    let um = |v: &[f64]| v.iter().map(|m| m * UM_PER_M).collect::<Vec<f64>>();
+    Chart::new(
+        title,
+        format!("{} [µm]", axes[0]),
+        format!("{} [µm]", axes[1]),
+    )
+    .equal_aspect()
+    .with(Series::line(name, &um(x), &um(y)))
 }
 
-/// [`locus_chart`] as a figure, square by default.
+/// [`locus_chart`] along x, y as a figure, square by default.
 pub fn locus_figure(title: &str, name: &str, x: &[f64], y: &[f64]) -> Figure {
-    Figure::single(locus_chart(title, name, x, y)).with_size(800, 700)
+    Figure::single(locus_chart(title, name, ["x", "y"], x, y)).with_size(800, 700)
 }
 
 /// The locus of one planet centre; the planet's traces in [`planet_forces_and_locus_figure`].
 #[derive(Debug, Clone, Copy)]
 pub struct Locus<'a> {
+    /// Which centre, in the panel title (e.g. `"planet 1"`).
     pub name: &'a str,
-    /// Displacement of the centre from its nominal position along global x, y [m].
+    /// The directions of `x` and `y` (axis labels, e.g. `["radial", "tangential"]`).
+    pub axes: [&'a str; 2],
+    /// Displacement of the centre from its nominal position along the two directions [m].
     pub x: &'a [f64],
     pub y: &'a [f64],
 }
 
+/// Tooth-mesh cycles shown by a zoom panel beside a whole run (the paper's figures show a few).
+pub const ZOOM_MESH_CYCLES: f64 = 5.0;
+
+/// The last [`ZOOM_MESH_CYCLES`] of a run whose x is in tooth-mesh cycles, or `None` when the
+/// run is shorter than twice that (the whole run already shows its cycles) or has no finite x.
+pub fn zoom_window(x_mesh_cycles: &[f64]) -> Option<(f64, f64)> {
+    let mut finite = x_mesh_cycles.iter().copied().filter(|v| v.is_finite());
+    let first = finite.next()?;
+    let (lo, hi) = finite.fold((first, first), |(a, b), v| (a.min(v), b.max(v)));
+    (hi - lo >= 2.0 * ZOOM_MESH_CYCLES).then_some((hi - ZOOM_MESH_CYCLES, hi))
+}
+
+/// `chart` over x in `window` only: its series cut to the points inside (and one either side,
+/// so the lines run to the frame), the x range fixed to the window, y fitted to what is shown.
+pub fn zoom_chart(chart: &Chart, window: (f64, f64), title: String) -> Chart {
+    let (lo, hi) = window;
+    let mut zoom = chart.clone();
+    zoom.title = title;
+    zoom.x.range = Some(window);
+    for s in &mut zoom.series {
+        let inside = |v: &f64| *v >= lo && *v <= hi;
+        let (Some(a), Some(b)) = (s.x.iter().position(inside), s.x.iter().rposition(inside))
+        else {
+            s.x.clear();
+            s.y.clear();
+            continue;
+        };
+        let keep = a.saturating_sub(1)..(b + 2).min(s.x.len());
+        s.x = s.x[keep.clone()].to_vec();
+        s.y = s.y[keep].to_vec();
+    }
+    zoom
+}
+
+/// `fig` with a zoom panel of x in `window` (see [`zoom_window`]) beside each time panel (one
+/// whose x is neither categorical nor equal-aspect): a stack becomes two columns, the whole run
+/// left and the zoom right, each column sharing x; a row gets each zoom right of its panel.
+/// The legend is drawn beside the zoom only (same series, same colours); the whole run's lines
+/// are at most 1 px wide.
+pub fn with_zoom(fig: Figure, window: (f64, f64)) -> Figure {
+    let stacked = fig.columns == 1;
+    let is_time = |c: &Chart| c.x.categories.is_empty() && !c.equal_aspect;
+    let mut panels = Vec::with_capacity(2 * fig.panels.len());
+    for c in fig.panels {
+        if !is_time(&c) {
+            panels.push(c);
+            continue;
+        }
+        let title = format!(
+            "{}, last {} mesh cycles",
+            if c.title.is_empty() { "Zoom" } else { &c.title },
+            ZOOM_MESH_CYCLES
+        );
+        let zoom = zoom_chart(&c, window, title);
+        // Thinner lines in the dense whole run, so that later series hide less of earlier ones.
+        let mut whole = c;
+        for s in &mut whole.series {
+            s.name.clear();
+            s.width = s.width.min(1.0);
+        }
+        panels.push(whole);
+        panels.push(zoom);
+    }
+    let columns = if stacked { 2 } else { panels.len() };
+    Figure {
+        panels,
+        columns,
+        share_x: stacked,
+        ..fig
+    }
+}
+
 /// Fig. 2: planet bearing forces [N] against tooth-mesh cycles beside the locus of one planet
-/// centre [m].
+/// centre (given in m, drawn in µm).
 pub fn planet_forces_and_locus_figure(
     title: &str,
     x_mesh_cycles: &[f64],
@@ -173,7 +258,8 @@ pub fn planet_forces_and_locus_figure(
     );
     let locus = locus_chart(
         &format!("(b) Locus of the {} centre", locus.name),
-        locus.name,
+        "",
+        locus.axes,
         locus.x,
         locus.y,
     );

@@ -94,6 +94,8 @@ fn case_figure(stem: &str, r: &CaseResult, caption: &str) -> Figure {
     let names: Vec<String> = (1..=s.planets.len())
         .map(|i| format!("planet {i}"))
         .collect();
+    // A zoom of the last few mesh cycles beside each time panel (a whole run is a solid band).
+    let zoom = paper::zoom_window(&x);
     if stem.ends_with("_planets") {
         let forces: Vec<(&str, &[f64])> = names
             .iter()
@@ -101,30 +103,38 @@ fn case_figure(stem: &str, r: &CaseResult, caption: &str) -> Figure {
             .map(|(n, v)| (n.as_str(), v.as_slice()))
             .collect();
         let (lx, ly): (Vec<f64>, Vec<f64>) = s.planet1_locus.iter().map(|p| (p[0], p[1])).unzip();
-        return paper::planet_forces_and_locus_figure(
+        let fig = paper::planet_forces_and_locus_figure(
             caption,
             &x,
             &forces,
             Locus {
-                name: "planet 1 (radial, tangential in the carrier frame)",
+                name: "planet 1",
+                axes: ["Radial (carrier frame)", "Tangential (carrier frame)"],
                 x: &lx,
                 y: &ly,
             },
         );
+        return match zoom {
+            Some(w) => paper::with_zoom(fig, w).with_size(1800, 600),
+            None => fig,
+        };
     }
     let sharing: Vec<(&str, &[f64])> = names
         .iter()
         .zip(&s.load_sharing)
         .map(|(n, v)| (n.as_str(), v.as_slice()))
         .collect();
-    paper::bearings_and_load_sharing_figure(
+    let fig = paper::bearings_and_load_sharing_figure(
         caption,
         TimeAxis::MeshCycles(&x),
         &s.sun,
         &s.carrier,
         &sharing,
-    )
-    .with_size(SIZE.0, SIZE.1 + 280)
+    );
+    match zoom {
+        Some(w) => paper::with_zoom(fig, w).with_size(SIZE.0 + 500, SIZE.1 + 280),
+        None => fig.with_size(SIZE.0, SIZE.1 + 280),
+    }
 }
 
 /// Trend figures (4 planets): for each error family, one panel per error kind with the maximum
