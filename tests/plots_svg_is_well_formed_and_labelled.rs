@@ -208,7 +208,12 @@ fn a_common_factor_sits_left_of_the_plot_clear_of_the_title() {
     let factor = node("×1e-6");
     assert_eq!(factor.attribute("text-anchor"), Some("end"));
     // The factor ends left of the plot area, where the title (over the plot) never reaches.
-    assert!(attr(factor, "x") < p.plot.x, "{} vs {}", attr(factor, "x"), p.plot.x);
+    assert!(
+        attr(factor, "x") < p.plot.x,
+        "{} vs {}",
+        attr(factor, "x"),
+        p.plot.x
+    );
     let t = node(title);
     let tx = attr(t, "x");
     match t.attribute("text-anchor") {
@@ -229,9 +234,17 @@ fn a_row_gives_each_column_its_own_legend_margin() {
     ));
     let fig = Figure::row("", vec![short.clone(), long]);
     let alone = Figure::row("", vec![short.clone(), short]);
-    let (a, b) = (fig.layout().expect("layout"), alone.layout().expect("layout"));
+    let (a, b) = (
+        fig.layout().expect("layout"),
+        alone.layout().expect("layout"),
+    );
     assert_eq!(a[0].plot, b[0].plot);
-    assert!(a[1].plot.w < b[1].plot.w - 200.0, "{:?} vs {:?}", a[1].plot, b[1].plot);
+    assert!(
+        a[1].plot.w < b[1].plot.w - 200.0,
+        "{:?} vs {:?}",
+        a[1].plot,
+        b[1].plot
+    );
 }
 
 #[test]
@@ -264,13 +277,27 @@ fn zoom_column_shares_its_window_and_keeps_every_series() {
     let doc = parse(&svg);
     let t = texts(&doc);
     for name in ["sun", "carrier", "p1", "p2"] {
-        assert_eq!(t.iter().filter(|s| *s == name).count(), 1, "legend `{name}`");
+        assert_eq!(
+            t.iter().filter(|s| *s == name).count(),
+            1,
+            "legend `{name}`"
+        );
     }
     // The x label once under each column.
     assert_eq!(
         t.iter().filter(|s| *s == paper::MESH_CYCLES_LABEL).count(),
         2
     );
+    // Traces that may coincide get distinct patterns in the zoom: p1 solid, p2 dashed.
+    let dashes = |name: &str| -> Vec<Option<String>> {
+        doc.descendants()
+            .filter(|n| n.has_tag_name("polyline") && n.attribute("data-name") == Some(name))
+            .map(|n| n.attribute("stroke-dasharray").map(str::to_string))
+            .collect()
+    };
+    let (p1, p2) = (dashes("p1"), dashes("p2"));
+    assert!(p1.iter().all(Option::is_none), "p1 {p1:?}");
+    assert!(p2.iter().any(Option::is_some), "p2 {p2:?}");
 }
 
 #[test]

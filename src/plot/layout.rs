@@ -3,7 +3,7 @@
 
 use super::decimate;
 use super::ticks::{self, Ticks};
-use super::{BACKGROUND, Chart, Figure, PALETTE, PlotError, Rgb, Style};
+use super::{BACKGROUND, Chart, Dash, Figure, PALETTE, PlotError, Rgb, Style};
 
 /// A rectangle in pixels, y down.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,7 +70,7 @@ pub(crate) enum Prim {
         points: Vec<[f64; 2]>,
         colour: Rgb,
         width: f64,
-        dashed: bool,
+        dash: Dash,
         clip: Option<usize>,
         /// Legend name when this is a data series.
         series: Option<String>,
@@ -537,7 +537,7 @@ pub(crate) fn build(fig: &Figure) -> Result<Scene, PlotError> {
                             points: pts,
                             colour,
                             width: s.width,
-                            dashed: s.dashed,
+                            dash: s.dash,
                             clip: Some(clip),
                             series: series.clone(),
                         });
@@ -571,7 +571,7 @@ pub(crate) fn build(fig: &Figure) -> Result<Scene, PlotError> {
                         points: vec![[lx, ly], [lx + LEGEND_SAMPLE, ly]],
                         colour,
                         width: s.width.max(2.0),
-                        dashed: s.dashed,
+                        dash: s.dash,
                         clip: None,
                         series: None,
                     });
@@ -621,7 +621,7 @@ fn grid_line(a: [f64; 2], b: [f64; 2]) -> Prim {
         points: vec![a, b],
         colour: GRID,
         width: 1.0,
-        dashed: false,
+        dash: Dash::Solid,
         clip: None,
         series: None,
     }
@@ -632,7 +632,7 @@ fn ink_line(a: [f64; 2], b: [f64; 2]) -> Prim {
         points: vec![a, b],
         colour: INK,
         width: 1.0,
-        dashed: false,
+        dash: Dash::Solid,
         clip: None,
         series: None,
     }

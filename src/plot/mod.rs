@@ -142,6 +142,33 @@ pub enum Style {
     LineMarkers,
 }
 
+/// The line pattern of a series (the paper's solid, dashed, dotted and dash-dot lines: traces
+/// that coincide still all show, the later ones' gaps letting the earlier ones through).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Dash {
+    #[default]
+    Solid,
+    Dashed,
+    Dotted,
+    DashDot,
+}
+
+impl Dash {
+    /// The patterns in order, for series of a chart that may coincide.
+    pub const CYCLE: [Dash; 4] = [Dash::Solid, Dash::Dashed, Dash::Dotted, Dash::DashDot];
+
+    /// On / off lengths [px] for a line `width` px wide; `None`: solid.
+    pub fn pattern(self, width: f64) -> Option<Vec<f64>> {
+        let units: &[f64] = match self {
+            Dash::Solid => return None,
+            Dash::Dashed => &[4.0, 3.0],
+            Dash::Dotted => &[1.5, 2.0],
+            Dash::DashDot => &[6.0, 2.5, 1.5, 2.5],
+        };
+        Some(units.iter().map(|u| u * width).collect())
+    }
+}
+
 /// A named set of points of one chart.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
@@ -156,8 +183,8 @@ pub struct Series {
     pub width: f64,
     /// Marker radius [px].
     pub marker_radius: f64,
-    /// Dashed line (e.g. a mean or a reference level).
-    pub dashed: bool,
+    /// Line pattern (e.g. dashed for a mean or a reference level).
+    pub dash: Dash,
 }
 
 impl Series {
@@ -170,7 +197,7 @@ impl Series {
             colour: None,
             width: 1.5,
             marker_radius: 3.5,
-            dashed: false,
+            dash: Dash::Solid,
         }
     }
 
@@ -201,7 +228,13 @@ impl Series {
     }
 
     pub fn dashed(mut self) -> Self {
-        self.dashed = true;
+        self.dash = Dash::Dashed;
+        self
+    }
+
+    /// Line pattern.
+    pub fn dash(mut self, dash: Dash) -> Self {
+        self.dash = dash;
         self
     }
 }

@@ -21,7 +21,7 @@
 //! # Ok(()) }
 //! ```
 
-use super::{Chart, Figure, Series};
+use super::{Chart, Dash, Figure, Series};
 
 /// x label of time in tooth-mesh cycles (the paper's TMC).
 pub const MESH_CYCLES_LABEL: &str = "Time [tooth-mesh cycles, -]";
@@ -190,8 +190,7 @@ pub fn zoom_chart(chart: &Chart, window: (f64, f64), title: String) -> Chart {
     zoom.x.range = Some(window);
     for s in &mut zoom.series {
         let inside = |v: &f64| *v >= lo && *v <= hi;
-        let (Some(a), Some(b)) = (s.x.iter().position(inside), s.x.iter().rposition(inside))
-        else {
+        let (Some(a), Some(b)) = (s.x.iter().position(inside), s.x.iter().rposition(inside)) else {
             s.x.clear();
             s.y.clear();
             continue;
@@ -206,8 +205,8 @@ pub fn zoom_chart(chart: &Chart, window: (f64, f64), title: String) -> Chart {
 /// `fig` with a zoom panel of x in `window` (see [`zoom_window`]) beside each time panel (one
 /// whose x is neither categorical nor equal-aspect): a stack becomes two columns, the whole run
 /// left and the zoom right, each column sharing x; a row gets each zoom right of its panel.
-/// The legend is drawn beside the zoom only (same series, same colours); the whole run's lines
-/// are at most 1 px wide.
+/// The legend is drawn beside the zoom only (same series, same colours); the zoom's solid lines
+/// take the patterns of [`Dash::CYCLE`] in turn; the whole run's lines are at most 1 px wide.
 pub fn with_zoom(fig: Figure, window: (f64, f64)) -> Figure {
     let stacked = fig.columns == 1;
     let is_time = |c: &Chart| c.x.categories.is_empty() && !c.equal_aspect;
@@ -222,7 +221,14 @@ pub fn with_zoom(fig: Figure, window: (f64, f64)) -> Figure {
             if c.title.is_empty() { "Zoom" } else { &c.title },
             ZOOM_MESH_CYCLES
         );
-        let zoom = zoom_chart(&c, window, title);
+        // Solid, dashed, dotted, dash-dot in turn: traces that coincide (planets meshing in
+        // phase) all show in the zoom.
+        let mut zoom = zoom_chart(&c, window, title);
+        for (k, s) in zoom.series.iter_mut().enumerate() {
+            if s.dash == Dash::Solid {
+                s.dash = Dash::CYCLE[k % Dash::CYCLE.len()];
+            }
+        }
         // Thinner lines in the dense whole run, so that later series hide less of earlier ones.
         let mut whole = c;
         for s in &mut whole.series {

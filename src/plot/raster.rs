@@ -173,16 +173,14 @@ pub(crate) fn render(scene: &Scene, font: Option<&Font>) -> Result<Vec<u8>, Plot
                 points,
                 colour,
                 width,
-                dashed,
+                dash,
                 clip,
                 ..
             } => {
                 let w = *width as f32;
-                let dash = if *dashed {
-                    StrokeDash::new(vec![4.0 * w, 3.0 * w], 0.0)
-                } else {
-                    None
-                };
+                let dash = dash
+                    .pattern(*width)
+                    .and_then(|p| StrokeDash::new(p.iter().map(|&v| v as f32).collect(), 0.0));
                 // Long polylines are stroked in short overlapping pieces: tiny-skia's
                 // anti-aliased fill slows down sharply with the number of edges crossing one
                 // row, which a dense trace (thousands of zigzags) maximises. Round caps join

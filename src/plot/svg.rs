@@ -66,7 +66,7 @@ pub(crate) fn write(scene: &Scene) -> String {
                 points,
                 colour,
                 width,
-                dashed,
+                dash,
                 clip,
                 series,
             } => {
@@ -80,14 +80,12 @@ pub(crate) fn write(scene: &Scene) -> String {
                         p[1]
                     );
                 }
-                let dash = if *dashed {
-                    format!(
-                        " stroke-dasharray=\"{:.1},{:.1}\"",
-                        4.0 * width,
-                        3.0 * width
-                    )
-                } else {
-                    String::new()
+                let dash = match dash.pattern(*width) {
+                    Some(p) => {
+                        let p: Vec<String> = p.iter().map(|v| format!("{v:.1}")).collect();
+                        format!(" stroke-dasharray=\"{}\"", p.join(","))
+                    }
+                    None => String::new(),
                 };
                 let _ = writeln!(
                     out,

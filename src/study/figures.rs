@@ -159,7 +159,8 @@ fn trend_figures(s: &StudyResults) -> Vec<(String, Figure, String)> {
             if runs.len() < 2 {
                 continue;
             }
-            let sizes = [0.0, 25e-6, 50e-6];
+            // Error sizes in µm (the cases' 0, 25 and 50 µm).
+            let sizes = [0.0, 25.0, 50.0];
             let all = [normal, runs[0], runs[1]];
             let q = |f: &dyn Fn(&CaseResult) -> f64| -> Vec<f64> {
                 let base = f(normal);
@@ -173,7 +174,7 @@ fn trend_figures(s: &StudyResults) -> Vec<(String, Figure, String)> {
             let smin = q(&|r| r.metrics.min_critical_stress);
             let chart = paper::trend_figure(
                 kind.label(),
-                "Error size [m]",
+                "Error size [µm]",
                 "Relative to normal [-]",
                 &sizes,
                 &[
