@@ -252,8 +252,14 @@ fn zoom_column_shares_its_window_and_keeps_every_series() {
     // 40 mesh cycles stacked in two panels; the zoom column shows the last 5, every series
     // named in the legend once and drawn in both columns.
     let x: Vec<f64> = (0..4001).map(|i| i as f64 * 0.01).collect();
-    let a: Vec<f64> = x.iter().map(|t| (t * 6.283).sin()).collect();
-    let b: Vec<f64> = x.iter().map(|t| (t * 6.283).cos()).collect();
+    let a: Vec<f64> = x
+        .iter()
+        .map(|t| (t * std::f64::consts::TAU).sin())
+        .collect();
+    let b: Vec<f64> = x
+        .iter()
+        .map(|t| (t * std::f64::consts::TAU).cos())
+        .collect();
     let fig = paper::bearings_and_load_sharing_figure(
         "Zoom",
         paper::TimeAxis::MeshCycles(&x),
