@@ -10,9 +10,8 @@
 //! uses the real-time tier.
 //! - bags/identify/p4_sun_runout_25um: the 4-planet preset (carrier held in translation) at
 //!   1400 rpm, sun runout 25 µm, every parameter as configured, recorded from 0.2 s for 2.1 s.
-//!   (Not bags/identify/sun_runout_25um: made with HHT-α at 5e-5 s, the preset's scheme of its
-//!   day, it gives a planet bearing stiffness of −13.9 ± 2.0%: the calibration unknowns absorb
-//!   a mismatch between the data's integrator and identify's, see docs/identify.md.)
+//!   (The data's integrator must be identify's: on bags/identify/sun_runout_25um made with
+//!   HHT-α at 5e-5 s the planet bearing stiffness came out −13.9 ± 2.0%, docs/identify.md.)
 //! - bags/identify/cb_sun_runout_25um: the preset with its carrier on the bearing the preset's
 //!   comment gives (87.6e6 N/m), sun runout 25 µm, and TRUE parameters other than this test
 //!   configures: a carrier of 4 kg (configured 3 kg, +33%) and planet bearings of 109.5e6 N/m

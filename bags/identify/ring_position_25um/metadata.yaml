@@ -64,9 +64,11 @@ rosbag2_bagfile_information:
     message_count: 631
   custom_data:
     gearbox_twin.errors: 'ring_position_x: 25 um'
-    gearbox_twin.made_by: 'scripts/make-identify-data: simulate --config oh58-4planet --tier reference --settle 0.1 --duration 2.0 --start-time 2026-12-18T00:00:00Z; measure --seed 17 --noise 0.02 --input-rate 200'
+    gearbox_twin.input_speed: 1620 rpm
+    gearbox_twin.made_by: 'scripts/make-identify-data: simulate --config oh58-4planet (input_speed 1620 rpm) --tier reference --settle 0.1 --duration 2.000 --start-time 2026-12-18T00:00:00Z; measure --seed 17 --noise 0.02 --input-rate 200 --start 0'
+    gearbox_twin.preset: oh58-4planet
+    gearbox_twin.record_start: 0 s
     gearbox_twin.sensor: 'synthetic: first-order 500 Hz low-pass, white noise σ = 0.02 × mean planet load (370.9 N), seed 17'
     gearbox_twin.tier: reference
-    gearbox_twin.time_step: 5e-5 s
-    gearbox_twin.upgraded: 'scripts/upgrade-measured-bags: re-encoded for issue 18 item 10 (planet loads as radial / tangential components, step_size a Duration) and moved to start at 2026-12-18T00:00:00Z; every value unchanged'
+    gearbox_twin.time_step: 1e-4 s
   ros_distro: jazzy
