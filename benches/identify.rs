@@ -24,6 +24,7 @@ use gearbox_twin::errors::ManufacturingErrors;
 use gearbox_twin::identify::live::{LiveEstimator, LiveInput, LiveReport, LiveSettings};
 use gearbox_twin::identify::{IdentifyOptions, data, identify};
 use gearbox_twin::msgs;
+use gearbox_twin::record::sensor::Noise;
 use gearbox_twin::twin::params::TwinSettings;
 use gearbox_twin::twin::{Engine, Progress};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -98,23 +99,6 @@ fn offline(cfg: &GearboxConfig, tables: &gearbox_twin::fe::tables::Tables) {
                 }
             );
         }
-    }
-}
-
-/// A seeded standard normal (64-bit LCG, Box–Muller).
-struct Noise(u64);
-
-impl Noise {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn normal(&mut self) -> f64 {
-        let (a, b) = (self.uniform(), self.uniform());
-        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
     }
 }
 
@@ -193,7 +177,7 @@ fn live(cfg: &GearboxConfig, tables: gearbox_twin::fe::tables::Tables) {
                     .unwrap();
                 let start = Instant::now();
                 let mut next_op = t0;
-                let mut noise = Noise(17);
+                let mut noise = Noise::new(17);
                 while !shared.stop.load(Ordering::Relaxed) {
                     let now = t0 + start.elapsed().as_nanos() as i64;
                     while next_op <= now {

@@ -29,24 +29,8 @@ mod interop_common;
 use gearbox_twin::config::{GearboxConfig, OH58_4PLANET_YAML};
 use gearbox_twin::errors::ManufacturingErrors;
 use gearbox_twin::msgs;
+use gearbox_twin::record::sensor::Noise;
 use serde_json::json;
-
-/// A seeded standard normal (64-bit LCG, Box–Muller).
-struct Noise(u64);
-
-impl Noise {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn normal(&mut self) -> f64 {
-        let (a, b) = (self.uniform(), self.uniform());
-        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
-    }
-}
 
 #[test]
 fn live_estimates_arrive_at_1_hz_a_tolerance_breach_warns_and_a_bad_tolerance_file_is_reported() {
@@ -91,7 +75,7 @@ fn live_estimates_arrive_at_1_hz_a_tolerance_breach_warns_and_a_bad_tolerance_fi
         .sum::<f64>()
         / 4.0;
     let sigma = 0.002 * mean_planet;
-    let mut noise = Noise(31);
+    let mut noise = Noise::new(31);
     // [x, y, |F|] of the sun and the carrier (fixed frame), [radial, tangential, |F|] of a
     // planet, each component with noise.
     let mut noisy = |x: f64, y: f64| {

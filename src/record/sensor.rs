@@ -117,10 +117,15 @@ pub struct MeasureReport {
     pub mean_planet_load: f64,
 }
 
-/// splitmix64: a small, well-mixed generator; enough for reproducible sensor noise.
-struct Noise(u64);
+/// splitmix64: a small, well-mixed generator; enough for reproducible sensor noise (also the
+/// seeded noise of the identify tests and benchmark).
+pub struct Noise(u64);
 
 impl Noise {
+    /// The generator seeded with `seed`.
+    pub fn new(seed: u64) -> Self {
+        Self(seed)
+    }
     fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
         let mut z = self.0;
@@ -133,7 +138,7 @@ impl Noise {
         ((self.next_u64() >> 11) as f64 + 1.0) / (1u64 << 53) as f64
     }
     /// Standard normal (Box–Muller).
-    fn normal(&mut self) -> f64 {
+    pub fn normal(&mut self) -> f64 {
         let (u, v) = (self.uniform(), self.uniform());
         (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
     }
