@@ -8,9 +8,9 @@
 //! repeats, and the mean LCP size and solves.
 
 use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML, Scheme, Tier};
-use gearbox_twin::errors::{ManufacturingErrors, ToothRunError};
 use gearbox_twin::fe::cache;
 use gearbox_twin::geometry::GearSet;
+use gearbox_twin::manufacturing::{ManufacturingErrors, ToothRunError};
 use gearbox_twin::model::{Model, StepInput};
 use gearbox_twin::units::Time;
 use std::time::Instant;

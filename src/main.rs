@@ -1,5 +1,7 @@
 //! `gearbox-twin`: command-line entry point.
 
+mod cli;
+
 use clap::{Args, Parser, Subcommand};
 use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML, format_errors};
 use gearbox_twin::geometry::{GearSet, report};
@@ -55,7 +57,7 @@ enum Command {
     Identify(IdentifyArgs),
     /// Inspect and repair rosbag2 MCAP bags (`info`, `recover`).
     #[command(subcommand)]
-    Bag(gearbox_twin::bag::cli::BagCommand),
+    Bag(cli::bag::BagCommand),
     /// Compare predicted with measured bearing loads (two bags, or one twice): per bearing
     /// RMSE, normalised RMSE, peak error, correlation and lag; report.md, report.json and
     /// plots; exit 0 pass, 1 input error, 2 usage error, 3 threshold breached (docs/compare.md).
@@ -736,8 +738,8 @@ fn duration_flag(name: &str, value: f64, allow_zero: bool) -> Result<f64, Failur
 }
 
 fn simulate(args: SimulateArgs) -> Result<(), Failure> {
-    use gearbox_twin::errors::ErrorsFile;
     use gearbox_twin::fe::cache;
+    use gearbox_twin::manufacturing::ErrorsFile;
     let mut cfg = load(&args.config)?;
     if let Some(tier) = &args.tier {
         cfg.solver.tier = tier
@@ -1030,7 +1032,7 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
             Ok(())
         }
         Command::Msgs(MsgsCommand::Export { dir }) => {
-            let files = gearbox_twin::msgs::export::export_package(&dir)?;
+            let files = gearbox_twin::node::export::export_package(&dir)?;
             println!(
                 "wrote ROS 2 interface package {} ({} files) to {}",
                 gearbox_twin::msgs::PACKAGE,
@@ -1323,8 +1325,8 @@ fn start_runtime() -> Result<gearbox_twin::node::runtime::Runtime, Failure> {
 }
 
 /// `gearbox-twin bag …` (src/bag/cli.rs).
-fn run_bag(command: &gearbox_twin::bag::cli::BagCommand) -> Result<(), Failure> {
-    emit(&gearbox_twin::bag::cli::run(command).map_err(Failure)?);
+fn run_bag(command: &cli::bag::BagCommand) -> Result<(), Failure> {
+    emit(&cli::bag::run(command).map_err(Failure)?);
     Ok(())
 }
 

@@ -2,8 +2,8 @@
 //! as CSV plus a summary (`gearbox-twin simulate`). The same `Model` as the node's.
 
 use crate::config::GearboxConfig;
-use crate::errors::ManufacturingErrors;
 use crate::fe::tables::Tables;
+use crate::manufacturing::ManufacturingErrors;
 use crate::model::{Model, ModelError, StepInput, StepOutput};
 use serde::Serialize;
 use std::fmt::Write as _;

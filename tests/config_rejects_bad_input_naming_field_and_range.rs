@@ -230,8 +230,8 @@ fn overflowing_and_unphysical_values_are_refused_with_the_one_range() {
 /// reader; here the config and the errors file.
 #[test]
 fn huge_endless_and_deeply_nested_files_are_refused_before_parsing() {
-    use gearbox_twin::errors::ErrorsFile;
     use gearbox_twin::files::{MAX_YAML_DEPTH, MAX_YAML_FILE_BYTES};
+    use gearbox_twin::manufacturing::ErrorsFile;
     assert_eq!((MAX_YAML_FILE_BYTES, MAX_YAML_DEPTH), (1 << 20, 64));
     let e = GearboxConfig::from_file(std::path::Path::new("/dev/zero")).unwrap_err();
     assert_eq!(

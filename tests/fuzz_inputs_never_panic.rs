@@ -24,7 +24,7 @@
 
 use gearbox_twin::bag::{BagInfo, BagReader};
 use gearbox_twin::config::GearboxConfig;
-use gearbox_twin::errors::ErrorsFile;
+use gearbox_twin::manufacturing::ErrorsFile;
 use gearbox_twin::msgs::{self, RosMessage};
 use gearbox_twin::simulate::OperatingProfile;
 use gearbox_twin::twin::input;

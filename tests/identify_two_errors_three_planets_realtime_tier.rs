@@ -16,10 +16,10 @@ mod identify_common;
 
 use gearbox_twin::bag::BagReader;
 use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML};
-use gearbox_twin::errors::ManufacturingErrors;
 use gearbox_twin::identify::report::estimates;
 use gearbox_twin::identify::solve::Status;
 use gearbox_twin::identify::{IdentifyOptions, identify};
+use gearbox_twin::manufacturing::ManufacturingErrors;
 use gearbox_twin::record::sensor::{SensorModel, measure};
 use gearbox_twin::simulate::{SimulateOptions, run};
 

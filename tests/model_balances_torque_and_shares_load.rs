@@ -14,8 +14,8 @@ mod common;
 
 use common::*;
 use gearbox_twin::config::GearboxConfig;
-use gearbox_twin::errors::ManufacturingErrors;
 use gearbox_twin::geometry::GearSet;
+use gearbox_twin::manufacturing::ManufacturingErrors;
 use gearbox_twin::model::StepOutput;
 
 /// Settles for 30 ms (the transient decays with μ = 479/s in ~5 ms), then records one

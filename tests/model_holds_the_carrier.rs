@@ -11,7 +11,7 @@
 mod common;
 
 use gearbox_twin::config::CarrierSupport;
-use gearbox_twin::errors::{ManufacturingErrors, ToothRunError};
+use gearbox_twin::manufacturing::{ManufacturingErrors, ToothRunError};
 use gearbox_twin::model::StepInput;
 
 #[test]

@@ -23,8 +23,8 @@
 mod common;
 
 use common::*;
-use gearbox_twin::errors::ManufacturingErrors;
 use gearbox_twin::fe::{iso6336, report};
+use gearbox_twin::manufacturing::ManufacturingErrors;
 use gearbox_twin::model::{Model, StepInput};
 
 fn mean(v: &[f64]) -> f64 {

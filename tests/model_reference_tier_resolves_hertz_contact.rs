@@ -22,8 +22,8 @@ mod common;
 
 use common::*;
 use gearbox_twin::config::{GearboxConfig, Tier};
-use gearbox_twin::errors::ManufacturingErrors;
 use gearbox_twin::fe::{halfplane, tables::plane_material};
+use gearbox_twin::manufacturing::ManufacturingErrors;
 use gearbox_twin::model::{ContactState, Model, StepInput};
 
 const SPEED: f64 = 10.0;

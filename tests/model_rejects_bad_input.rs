@@ -7,8 +7,8 @@
 mod common;
 
 use common::*;
-use gearbox_twin::errors::ManufacturingErrors;
 use gearbox_twin::fe::cache;
+use gearbox_twin::manufacturing::ManufacturingErrors;
 use gearbox_twin::model::{Model, ModelError, StepInput};
 use std::path::Path;
 

@@ -55,7 +55,7 @@ fn rosidl_parses_every_exported_and_vendored_definition_as_we_generate_it() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let dir = tempfile::tempdir().expect("temp dir");
     let pkg = dir.path().join("gearbox_twin_msgs");
-    gearbox_twin::msgs::export::export_package(&pkg).expect("export");
+    gearbox_twin::node::export::export_package(&pkg).expect("export");
     let expect = dir.path().join("expected.json");
     std::fs::write(&expect, expected_json().to_string()).expect("write expected.json");
 

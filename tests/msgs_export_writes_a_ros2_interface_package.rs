@@ -7,7 +7,7 @@
 //! (`msgs_accepted_by_rosidl` runs rosidl and catkin_pkg on the output, and
 //! `msgs_package_builds_with_colcon` builds it with colcon.)
 
-use gearbox_twin::msgs::export::{dependencies, own_messages};
+use gearbox_twin::node::export::{dependencies, own_messages};
 use std::path::Path;
 use std::process::Command;
 
@@ -96,7 +96,7 @@ fn export_into_an_unwritable_place_names_the_path() {
     let dir = tempfile::tempdir().expect("temp dir");
     let file = dir.path().join("not_a_dir");
     std::fs::write(&file, "x").expect("file");
-    let err = gearbox_twin::msgs::export::export_package(&file.join("pkg")).expect_err("fails");
+    let err = gearbox_twin::node::export::export_package(&file.join("pkg")).expect_err("fails");
     assert!(
         err.to_string()
             .starts_with(&format!("cannot write {}", file.join("pkg").display())),

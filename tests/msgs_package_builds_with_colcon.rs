@@ -7,7 +7,7 @@
 //! `scripts/check_msgs_colcon` builds stand-ins from msg/std/ and a C-only generator set
 //! (documented there); our two files are used unchanged. Fails (never skips) without colcon.
 
-use gearbox_twin::msgs::export::{export_package, own_messages};
+use gearbox_twin::node::export::{export_package, own_messages};
 use std::path::Path;
 use std::process::Command;
 

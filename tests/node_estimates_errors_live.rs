@@ -27,7 +27,7 @@
 mod interop_common;
 
 use gearbox_twin::config::{GearboxConfig, OH58_4PLANET_YAML};
-use gearbox_twin::errors::ManufacturingErrors;
+use gearbox_twin::manufacturing::ManufacturingErrors;
 use gearbox_twin::msgs;
 use gearbox_twin::record::sensor::Noise;
 use serde_json::json;

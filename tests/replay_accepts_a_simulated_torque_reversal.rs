@@ -11,7 +11,7 @@
 mod common;
 
 use gearbox_twin::bag::BagReader;
-use gearbox_twin::errors::ManufacturingErrors;
+use gearbox_twin::manufacturing::ManufacturingErrors;
 use gearbox_twin::msgs::{BearingLoads, OperatingPoint};
 use gearbox_twin::record::replay;
 use gearbox_twin::simulate::{self, OperatingProfile, SimulateOptions};

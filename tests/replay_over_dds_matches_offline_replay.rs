@@ -55,7 +55,7 @@ fn write_input_bag(dir: &Path) {
         };
         bag.write(&op, t, &m).unwrap();
         if k == 25 {
-            let mut e = errors_to_msg(&gearbox_twin::errors::ManufacturingErrors {
+            let mut e = errors_to_msg(&gearbox_twin::manufacturing::ManufacturingErrors {
                 planet_tangential: vec![25e-6],
                 ..Default::default()
             });

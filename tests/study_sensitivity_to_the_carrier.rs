@@ -12,7 +12,7 @@
 mod common;
 
 use gearbox_twin::config::{Bearing, Carrier, CarrierSupport, GearboxConfig};
-use gearbox_twin::errors::ManufacturingErrors;
+use gearbox_twin::manufacturing::ManufacturingErrors;
 use gearbox_twin::study::{self, sensitivity};
 use gearbox_twin::units::{LinearStiffness, Mass, Time};
 

@@ -26,9 +26,9 @@ pub mod tolerances;
 
 use crate::bag::BagError;
 use crate::config::GearboxConfig;
-use crate::errors::{ManufacturingErrors, ToothRunError};
 use crate::fe::tables::Tables;
 use crate::geometry::GearSet;
+use crate::manufacturing::{ManufacturingErrors, ToothRunError};
 use crate::msgs::{BearingLoads, OperatingPoint};
 use crate::record::replay::ReplayError;
 use crate::twin::params::TwinSettings;
@@ -252,7 +252,7 @@ impl Param {
         match self.kind {
             Kind::TorqueScale => 0.1,
             k if k.is_calibration() => 0.5,
-            _ => crate::errors::MAX_ERROR,
+            _ => crate::manufacturing::MAX_ERROR,
         }
     }
 

@@ -41,7 +41,7 @@ pub struct Tolerances {
 }
 
 /// Largest tolerance accepted [m]: five times the largest error the model takes.
-const MAX_TOLERANCE: f64 = 5.0 * crate::errors::MAX_ERROR;
+const MAX_TOLERANCE: f64 = 5.0 * crate::manufacturing::MAX_ERROR;
 
 impl Tolerances {
     /// Reads and checks `path`; the message names the file, the field and its valid range.

@@ -40,6 +40,7 @@ pub mod args;
 pub mod clock;
 pub mod diagnostics;
 pub mod discovery;
+pub mod export;
 pub mod input;
 pub mod live_view;
 pub mod log;

@@ -10,9 +10,9 @@ pub mod report;
 pub mod sensitivity;
 
 use crate::config::GearboxConfig;
-use crate::errors::{ManufacturingErrors, ToothRunError};
 use crate::fe::tables::Tables;
 use crate::geometry::GearSet;
+use crate::manufacturing::{ManufacturingErrors, ToothRunError};
 use crate::model::{Model, ModelError, StepInput};
 use serde::Serialize;
 use std::sync::Mutex;

@@ -156,7 +156,7 @@ pub fn tables(cfg: &GearboxConfig) -> gearbox_twin::fe::tables::Tables {
 /// A model of `cfg` with `errors` set, and the configuration's operating point.
 pub fn model_at_operating_point(
     cfg: &GearboxConfig,
-    errors: &gearbox_twin::errors::ManufacturingErrors,
+    errors: &gearbox_twin::manufacturing::ManufacturingErrors,
 ) -> (gearbox_twin::model::Model, gearbox_twin::model::StepInput) {
     let mut model = gearbox_twin::model::Model::new(cfg, &tables(cfg)).expect("model");
     model.set_errors(errors).expect("errors");
@@ -219,7 +219,7 @@ pub const REPRODUCED_FLOOR: f64 = 1e-3;
 /// one carrier revolution after 0.03 s, as scripts/dt-sweep and scripts/scheme-sweep run it.
 pub fn simulate_sweep_case(cfg: &GearboxConfig, errors: &str) -> gearbox_twin::simulate::Summary {
     let set = GearSet::new(cfg).unwrap();
-    let errors: gearbox_twin::errors::ErrorsFile = serde_yaml_ng::from_str(errors).unwrap();
+    let errors: gearbox_twin::manufacturing::ErrorsFile = serde_yaml_ng::from_str(errors).unwrap();
     let errors = errors.to_errors(set.sun.teeth, set.ring.teeth);
     let (tables, _) = gearbox_twin::fe::cache::load_or_compute(
         cfg,

@@ -1,0 +1,12 @@
+//! The numerics of gearbox-twin, without DDS, MCAP, a command line or plotting: the stages
+//! `config → geometry → fe → compliance tables → model` of the one-way pipeline (README
+//! "Layout", DESIGN.md §2), the manufacturing errors the model carries, and units.
+
+pub mod config;
+pub mod contact;
+pub mod fe;
+pub mod files;
+pub mod geometry;
+pub mod manufacturing;
+pub mod model;
+pub mod units;
