@@ -9,7 +9,7 @@
 //! offline drivers; it re-exports the stages under their pipeline names.
 
 pub use gearbox_bag as bag;
-pub use gearbox_core::{config, contact, fe, files, geometry, manufacturing, model, units};
+pub use gearbox_core::{config, contact, fe, files, geometry, manufacturing, model, signal, units};
 pub use gearbox_engine as twin;
 pub use gearbox_msgs as msgs;
 pub use gearbox_plot as plot;

@@ -1,5 +1,6 @@
 //! The `gearbox-twin bag` subcommands, defined here so that `main.rs` only routes to them.
 
+use super::{Failure, emit};
 use gearbox_twin::bag::{BagInfo, BagReader, recover};
 use std::path::PathBuf;
 
@@ -26,26 +27,32 @@ pub enum BagCommand {
     },
 }
 
-/// Runs a `bag` subcommand; the text to print, or the error message.
-pub fn run(command: &BagCommand) -> Result<String, String> {
+/// Runs a `bag` subcommand and prints what it found.
+pub fn run(command: &BagCommand) -> Result<(), Failure> {
+    emit(&text(command)?);
+    Ok(())
+}
+
+/// What a `bag` subcommand prints.
+fn text(command: &BagCommand) -> Result<String, Failure> {
     match command {
         BagCommand::Info { bag, json } => {
-            let reader = BagReader::open(bag).map_err(|e| format!("error: {e}"))?;
+            let reader = BagReader::open(bag)?;
             let info = BagInfo::of(&reader);
             if *json {
                 serde_json::to_string_pretty(&info)
                     .map(|s| s + "\n")
-                    .map_err(|e| e.to_string())
+                    .map_err(Failure::from)
             } else {
                 Ok(info.to_text())
             }
         }
         BagCommand::Recover { bag, json } => {
-            let report = recover(bag).map_err(|e| format!("error: {e}"))?;
+            let report = recover(bag)?;
             if *json {
                 return serde_json::to_string_pretty(&report)
                     .map(|s| s + "\n")
-                    .map_err(|e| e.to_string());
+                    .map_err(Failure::from);
             }
             let mut out = String::new();
             for w in &report.warnings {

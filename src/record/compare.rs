@@ -15,11 +15,11 @@
 //! residuals pair the same samples. Several measurements may fall into one window (a faster
 //! sensor); each is one aligned sample against that window's prediction.
 
-pub mod cli;
 pub mod report;
 
 use crate::msgs::{BearingLoads, PublishWindow};
 use crate::plot::PlotError;
+use crate::signal::pearson;
 use crate::twin::residuals::{window_contains, window_span};
 use serde::{Deserialize, Serialize, Serializer};
 use std::fmt;
@@ -514,33 +514,6 @@ fn raw_stats(samples: &[(i64, f64, f64)]) -> Raw {
         peak,
         correlation: pearson(samples.iter().map(|s| (s.1, s.2))),
     }
-}
-
-/// Pearson correlation of finite pairs (two-pass); `None` with fewer than 3 pairs or when
-/// either side is constant to round-off (its spread below 1e-12 of its magnitude).
-pub fn pearson(pairs: impl Iterator<Item = (f64, f64)> + Clone) -> Option<f64> {
-    let (mut n, mut sx, mut sy) = (0usize, 0.0, 0.0);
-    for (x, y) in pairs.clone() {
-        n += 1;
-        sx += x;
-        sy += y;
-    }
-    if n < 3 {
-        return None;
-    }
-    let (mx, my) = (sx / n as f64, sy / n as f64);
-    let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
-    for (x, y) in pairs {
-        let (dx, dy) = (x - mx, y - my);
-        sxx += dx * dx;
-        syy += dy * dy;
-        sxy += dx * dy;
-    }
-    let flat = |s: f64, m: f64| s <= n as f64 * (1e-12 * m.abs()).powi(2);
-    if flat(sxx, mx) || flat(syy, my) {
-        return None;
-    }
-    Some((sxy / (sxx * syy).sqrt()).clamp(-1.0, 1.0))
 }
 
 /// The lag of `measured` behind `predicted`, both sampled on one uniform grid (NaN where
@@ -1266,21 +1239,6 @@ pub fn run_compare(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn pearson_is_one_for_a_linear_relation_and_undefined_for_a_constant() {
-        let x = [1.0, 2.0, 4.0, 8.0];
-        let r = pearson(x.iter().map(|&v| (v, 3.0 * v - 7.0))).unwrap();
-        assert!((r - 1.0).abs() < 1e-15, "{r}");
-        let r = pearson(x.iter().map(|&v| (v, -v))).unwrap();
-        assert!((r + 1.0).abs() < 1e-15, "{r}");
-        assert_eq!(pearson(x.iter().map(|&v| (v, 3000.0))), None);
-        assert_eq!(
-            pearson([(1.0, 2.0), (2.0, 3.0)].into_iter()),
-            None,
-            "< 3 pairs"
-        );
-    }
 
     #[test]
     fn bearings_are_listed_sun_carrier_planets_then_load_sharing() {

@@ -17,7 +17,7 @@ cyclone_peer.py). Starts the nodes itself, so run it under scripts/isolated.
                             vector, planet 4 as a magnitude only).
         Every input is stamped 0.1 s ahead of /clock and sent before /clock reaches it, so each
         node has it before its model needs it; what the model computes depends only on the
-        stamps (src/twin/mod.rs, "Determinism"). The same speed and torque (varying: 1620 rpm
+        stamps (crates/engine/src/lib.rs, "Determinism"). The same speed and torque (varying: 1620 rpm
         +- 3 %, 1412 N*m +- 20 % at 2 Hz) go to both, as OperatingPoint and as the joint's
         velocity and effort. Two load samples per bearing per 10 ms window go to /js; /op gets,
         per window, the BearingLoads those samples amount to (computed here: mean vector,

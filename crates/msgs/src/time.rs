@@ -29,28 +29,37 @@ fn nanos_from_secs_f64(secs: f64) -> i64 {
     (secs * 1e9).round() as i64
 }
 
-impl Time {
-    /// The time `nanos` nanoseconds after the clock's epoch.
-    pub fn from_nanos(nanos: i64) -> Self {
-        let (sec, nanosec) = split_nanos(nanos);
-        Self { sec, nanosec }
-    }
+/// The same four conversions for `Time` (after the clock's epoch) and `Duration` (a span):
+/// one wire form, two meanings.
+macro_rules! nanosecond_conversions {
+    ($ty:ident, $what:literal) => {
+        impl $ty {
+            #[doc = concat!("The ", $what, " of `nanos` nanoseconds.")]
+            pub fn from_nanos(nanos: i64) -> Self {
+                let (sec, nanosec) = split_nanos(nanos);
+                Self { sec, nanosec }
+            }
 
-    /// Nanoseconds after the clock's epoch.
-    pub fn to_nanos(&self) -> i64 {
-        join_nanos(self.sec, self.nanosec)
-    }
+            #[doc = concat!("The ", $what, " in nanoseconds.")]
+            pub fn to_nanos(&self) -> i64 {
+                join_nanos(self.sec, self.nanosec)
+            }
 
-    /// The time `secs` seconds after the epoch, rounded to the nanosecond (NaN gives 0).
-    pub fn from_secs_f64(secs: f64) -> Self {
-        Self::from_nanos(nanos_from_secs_f64(secs))
-    }
+            #[doc = concat!("The ", $what, " of `secs` seconds, rounded to the nanosecond (NaN gives 0).")]
+            pub fn from_secs_f64(secs: f64) -> Self {
+                Self::from_nanos(nanos_from_secs_f64(secs))
+            }
 
-    /// Seconds after the epoch.
-    pub fn as_secs_f64(&self) -> f64 {
-        self.sec as f64 + self.nanosec as f64 * 1e-9
-    }
+            #[doc = concat!("The ", $what, " in seconds.")]
+            pub fn as_secs_f64(&self) -> f64 {
+                self.sec as f64 + self.nanosec as f64 * 1e-9
+            }
+        }
+    };
 }
+
+nanosecond_conversions!(Time, "time after the clock's epoch");
+nanosecond_conversions!(Duration, "span");
 
 impl Duration {
     /// The largest span (`from_secs_f64(f64::INFINITY)` saturates to it): what a message gives
@@ -59,27 +68,6 @@ impl Duration {
         sec: i32::MAX,
         nanosec: 999_999_999,
     };
-
-    /// A span of `nanos` nanoseconds.
-    pub fn from_nanos(nanos: i64) -> Self {
-        let (sec, nanosec) = split_nanos(nanos);
-        Self { sec, nanosec }
-    }
-
-    /// The span in nanoseconds.
-    pub fn to_nanos(&self) -> i64 {
-        join_nanos(self.sec, self.nanosec)
-    }
-
-    /// A span of `secs` seconds, rounded to the nanosecond (NaN gives 0).
-    pub fn from_secs_f64(secs: f64) -> Self {
-        Self::from_nanos(nanos_from_secs_f64(secs))
-    }
-
-    /// The span in seconds.
-    pub fn as_secs_f64(&self) -> f64 {
-        self.sec as f64 + self.nanosec as f64 * 1e-9
-    }
 }
 
 impl From<ros2_client::builtin_interfaces::Time> for Time {

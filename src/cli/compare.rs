@@ -1,14 +1,16 @@
 //! `gearbox-twin compare PREDICTED MEASURED`: reads the two bags, finds the topics, runs
-//! [`run_compare`](super::run_compare) and maps the outcome to the exit codes of
-//! docs/compare.md (defined here so that `main.rs` only routes to it).
+//! [`run_compare`](gearbox_twin::record::compare::run_compare) and maps the outcome to the exit codes of
+//! docs/compare.md.
 
-use super::{
+use super::emit;
+use gearbox_twin::bag::{BagError, BagReader, BagWarning, TopicInfo};
+use gearbox_twin::msgs::{BearingLoads, RosMessage};
+use gearbox_twin::record::compare::{
     CompareError, CompareOptions, CompareReport, CompareSetup, CompareThresholds, EXIT_INPUT,
     EXIT_USAGE, ThresholdsFile,
 };
-use crate::bag::{BagError, BagReader, BagWarning, TopicInfo};
-use crate::msgs::{BearingLoads, RosMessage};
 use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
 /// The predicted topic's name under a namespace.
 pub const PREDICTED_SUFFIX: &str = "bearing_loads";
@@ -184,7 +186,9 @@ impl CompareOutcome {
     /// (0 with `--allow-nothing-judged`).
     pub fn exit_code(&self) -> u8 {
         match self.report.exit_code() {
-            super::EXIT_NOTHING_JUDGED if self.allow_nothing_judged => super::EXIT_PASS,
+            gearbox_twin::record::compare::EXIT_NOTHING_JUDGED if self.allow_nothing_judged => {
+                gearbox_twin::record::compare::EXIT_PASS
+            }
             code => code,
         }
     }
@@ -218,12 +222,12 @@ fn topics_of(bag: &BagReader) -> (Vec<String>, Vec<String>) {
 
 /// What a topic carries when it is not our `BearingLoads`, for the error message.
 fn found_type(info: &TopicInfo) -> String {
-    use crate::bag::SchemaCheck;
+    use gearbox_twin::bag::SchemaCheck;
     match &info.check {
         SchemaCheck::Differs(how) => {
             format!("{} with a schema that is not ours ({how})", info.type_name)
         }
-        _ if info.message_encoding != crate::msgs::MESSAGE_ENCODING => format!(
+        _ if info.message_encoding != gearbox_twin::msgs::MESSAGE_ENCODING => format!(
             "{} in message encoding `{}`",
             info.type_name, info.message_encoding
         ),
@@ -320,8 +324,8 @@ fn resolve(
 pub fn thresholds(args: &CompareArgs) -> Result<CompareThresholds, CompareCliError> {
     let mut t = CompareThresholds::default();
     if let Some(path) = &args.thresholds {
-        let text = crate::files::read_text(path, crate::files::MAX_YAML_FILE_BYTES)
-            .and_then(|t| crate::files::check_yaml_nesting(&t).map(|()| t))
+        let text = gearbox_twin::files::read_text(path, gearbox_twin::files::MAX_YAML_FILE_BYTES)
+            .and_then(|t| gearbox_twin::files::check_yaml_nesting(&t).map(|()| t))
             .map_err(|what| CompareCliError::ThresholdsFile {
                 path: path.clone(),
                 what,
@@ -434,7 +438,7 @@ fn same_file(a: &Path, b: &Path) -> bool {
 }
 
 /// Runs `gearbox-twin compare`.
-pub fn run(args: &CompareArgs) -> Result<CompareOutcome, CompareCliError> {
+pub fn compare(args: &CompareArgs) -> Result<CompareOutcome, CompareCliError> {
     // Flags first: a usage error should not wait for the bags (`run_on` applies them).
     thresholds(args)?;
     options(args)?;
@@ -500,7 +504,12 @@ pub fn run_on(
         predicted_source: sources.0,
         measured_source: sources.1,
     };
-    let report = super::run_compare(predicted, measured, &setup, args.out.as_deref())?;
+    let report = gearbox_twin::record::compare::run_compare(
+        predicted,
+        measured,
+        &setup,
+        args.out.as_deref(),
+    )?;
     let warnings = report.warnings.clone();
     let mut text = report.table();
     if let Some(out) = &args.out {
@@ -516,6 +525,29 @@ pub fn run_on(
         warnings,
         allow_nothing_judged: args.allow_nothing_judged,
     })
+}
+
+/// `gearbox-twin compare …`: prints the table, the bag and plot warnings on stderr, and returns
+/// 0 pass, 1 input error, 2 usage error, 3 breach.
+pub fn run(args: &CompareArgs) -> ExitCode {
+    print_outcome(compare(args))
+}
+
+/// Prints a comparison's table (warnings on stderr); its exit code.
+pub fn print_outcome(outcome: Result<CompareOutcome, CompareCliError>) -> ExitCode {
+    match outcome {
+        Ok(outcome) => {
+            for w in &outcome.warnings {
+                eprintln!("warning: {w}");
+            }
+            emit(&outcome.text);
+            ExitCode::from(outcome.exit_code())
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
 }
 
 #[cfg(test)]
