@@ -20,9 +20,9 @@
 
 use gearbox_twin::bag::BagReader;
 use gearbox_twin::config::{GearboxConfig, OH58_4PLANET_YAML};
-use gearbox_twin::identify::live::{LiveEstimator, LiveInput, LiveReport, LiveSettings};
-use gearbox_twin::identify::{IdentifyOptions, data, identify};
 use gearbox_twin::manufacturing::ManufacturingErrors;
+use gearbox_twin::monitor::identify::live::{LiveEstimator, LiveInput, LiveReport, LiveSettings};
+use gearbox_twin::monitor::identify::{IdentifyOptions, data, identify};
 use gearbox_twin::msgs;
 use gearbox_twin::record::sensor::Noise;
 use gearbox_twin::twin::params::TwinSettings;

@@ -14,10 +14,7 @@ pub use gearbox_engine as twin;
 pub use gearbox_msgs as msgs;
 pub use gearbox_plot as plot;
 
-pub mod identify;
-pub mod modes;
+pub mod drivers;
+pub mod monitor;
 pub mod node;
 pub mod record;
-pub mod simulate;
-pub mod study;
-pub mod verify;

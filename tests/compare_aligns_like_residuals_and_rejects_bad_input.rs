@@ -10,11 +10,11 @@
 mod compare_common;
 
 use compare_common::*;
-use gearbox_twin::msgs::PublishWindow;
-use gearbox_twin::record::compare::{
+use gearbox_twin::monitor::compare::{
     Bearing, CompareError, CompareOptions, CompareThresholds, ThresholdsFile, compare, judge,
     run_compare,
 };
+use gearbox_twin::msgs::PublishWindow;
 use gearbox_twin::twin::residuals::{ResidualAligner, ResidualSettings};
 
 /// Windows whose planet 1 load is 1000 + k (so a pairing is visible in the residual).
@@ -271,7 +271,7 @@ fn settings_out_of_range_name_the_field_and_the_valid_range() {
         "`min_correlation` = 1.5: valid range is -1 ≤ value ≤ 1"
     );
     // run_compare checks the thresholds before comparing.
-    let setup = gearbox_twin::record::compare::CompareSetup {
+    let setup = gearbox_twin::monitor::compare::CompareSetup {
         thresholds: t,
         ..Default::default()
     };

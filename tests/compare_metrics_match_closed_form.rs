@@ -19,7 +19,7 @@
 mod compare_common;
 
 use compare_common::*;
-use gearbox_twin::record::compare::{
+use gearbox_twin::monitor::compare::{
     Bearing, BearingStatus, CompareOptions, CompareThresholds, Comparison, Metrics, Normalizer,
     compare, judge, lag_by_cross_correlation,
 };
@@ -351,7 +351,7 @@ fn nan_measurements_are_reported_not_measured() {
 /// sensor) and, before this, the comparison said "not measured".
 #[test]
 fn load_sharing_is_derived_from_measured_planet_magnitudes() {
-    use gearbox_twin::record::compare::load_sharing_from_magnitudes;
+    use gearbox_twin::monitor::compare::load_sharing_from_magnitudes;
     let n = 50;
     let equal = |_t: f64| Values::from_planets(20.0, 35.0, vec![3000.0; PLANETS]);
     let unequal = |_t: f64| Values {

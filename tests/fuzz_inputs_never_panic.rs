@@ -24,9 +24,9 @@
 
 use gearbox_twin::bag::{BagInfo, BagReader};
 use gearbox_twin::config::GearboxConfig;
+use gearbox_twin::drivers::simulate::OperatingProfile;
 use gearbox_twin::manufacturing::ErrorsFile;
 use gearbox_twin::msgs::{self, RosMessage};
-use gearbox_twin::simulate::OperatingProfile;
 use gearbox_twin::twin::input;
 use std::collections::BTreeMap;
 use std::panic::{AssertUnwindSafe, catch_unwind};

@@ -10,8 +10,8 @@ mod compare_common;
 
 use compare_common::*;
 use gearbox_twin::bag::{BagReader, BagWriter, QosProfile};
+use gearbox_twin::monitor::compare::EXIT_NOTHING_JUDGED;
 use gearbox_twin::msgs::{BearingLoads, OperatingPoint};
-use gearbox_twin::record::compare::EXIT_NOTHING_JUDGED;
 use std::ffi::OsStr;
 use std::path::Path;
 use std::process::Command;

@@ -28,9 +28,9 @@ mod identify_common;
 
 use gearbox_twin::bag::BagReader;
 use gearbox_twin::config::{GearboxConfig, OH58_4PLANET_YAML};
-use gearbox_twin::identify::report::{CalibrationEstimate, calibration, estimates};
-use gearbox_twin::identify::solve::Status;
-use gearbox_twin::identify::{IdentifyOptions, data, identify};
+use gearbox_twin::monitor::identify::report::{CalibrationEstimate, calibration, estimates};
+use gearbox_twin::monitor::identify::solve::Status;
+use gearbox_twin::monitor::identify::{IdentifyOptions, data, identify};
 use identify_common::{Case, check, start_phases};
 
 /// The preset with its carrier on a bearing (87.6e6 N/m) of 3 kg: what the test configures.

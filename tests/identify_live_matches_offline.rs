@@ -1,4 +1,4 @@
-//! TEST GOAL: the LIVE estimator (src/identify/live.rs: sensitivities computed in the
+//! TEST GOAL: the LIVE estimator (src/monitor/identify/live.rs: sensitivities computed in the
 //! background at a steady operating point, a linear refit of a rolling 2 s window of measured
 //! windows each second), fed the operating points and measured windows of a committed
 //! SYNTHETIC measurement in arrival order, names the same error as the offline `identify` and
@@ -17,13 +17,13 @@
 
 use gearbox_twin::bag::BagReader;
 use gearbox_twin::config::{GearboxConfig, OH58_4PLANET_YAML};
-use gearbox_twin::identify::live::{
+use gearbox_twin::monitor::identify::live::{
     LiveEstimate, LiveEstimator, LiveInput, LiveReport, LiveSettings,
 };
-use gearbox_twin::identify::report::{ErrorEstimate, estimates};
-use gearbox_twin::identify::solve::Status;
-use gearbox_twin::identify::tolerances::{Tolerances, TolerancesFile};
-use gearbox_twin::identify::{IdentifyOptions, data, identify};
+use gearbox_twin::monitor::identify::report::{ErrorEstimate, estimates};
+use gearbox_twin::monitor::identify::solve::Status;
+use gearbox_twin::monitor::identify::tolerances::{Tolerances, TolerancesFile};
+use gearbox_twin::monitor::identify::{IdentifyOptions, data, identify};
 use std::sync::Arc;
 use std::time::Duration;
 

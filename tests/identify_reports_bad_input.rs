@@ -2,7 +2,7 @@
 //! where, with the documented exit code (1 input error, 2 usage error), and writes nothing:
 //! a bag without measured loads, measured loads with a NaN or a gap, a wrong namespace, a
 //! tolerance file with a bad value, bad flags, an existing --out. Reference: the command's
-//! contract (src/identify/cli.rs, README); exact field names and ranges are asserted. No
+//! contract (src/monitor/identify/cli.rs, README); exact field names and ranges are asserted. No
 //! model run happens in any of these cases (each fails before the sensitivities).
 
 use gearbox_twin::bag::{BagReader, BagWriter, QosProfile};

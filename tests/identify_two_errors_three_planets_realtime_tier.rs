@@ -16,12 +16,12 @@ mod identify_common;
 
 use gearbox_twin::bag::BagReader;
 use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML};
-use gearbox_twin::identify::report::estimates;
-use gearbox_twin::identify::solve::Status;
-use gearbox_twin::identify::{IdentifyOptions, identify};
+use gearbox_twin::drivers::simulate::{SimulateOptions, run};
 use gearbox_twin::manufacturing::ManufacturingErrors;
+use gearbox_twin::monitor::identify::report::estimates;
+use gearbox_twin::monitor::identify::solve::Status;
+use gearbox_twin::monitor::identify::{IdentifyOptions, identify};
 use gearbox_twin::record::sensor::{SensorModel, measure};
-use gearbox_twin::simulate::{SimulateOptions, run};
 
 #[test]
 fn two_errors_are_separated_from_the_planet_loads_of_three_planets() {

@@ -38,7 +38,7 @@
 mod common;
 
 use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML, Scheme};
-use gearbox_twin::simulate::Summary;
+use gearbox_twin::drivers::simulate::Summary;
 use gearbox_twin::units::Time;
 use serde_json::Value;
 
@@ -47,7 +47,7 @@ const SWEEP: &str = include_str!("data/dt_sweep.json");
 /// sun and carrier statements below are about.
 const HHT_STEP: f64 = 5e-5;
 /// The study's other error kinds (`scripts/dt-sweep study-cases`, 5e-5 … 1e-6 s): the
-/// accuracy budget's per-case errors (src/study/budget.rs).
+/// accuracy budget's per-case errors (src/drivers/study/budget.rs).
 const STUDY_CASES_SWEEP: &str = include_str!("data/dt_sweep_study_cases.json");
 
 fn sweep() -> Value {

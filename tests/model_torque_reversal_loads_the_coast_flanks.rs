@@ -2,7 +2,7 @@
 //! preset (backlash 0.1 mm) at 1620 rpm runs at +1412 N·m, then the sun torque steps to
 //! −1412 N·m (braking). Checked through the library API (no DDS):
 //! - at +1412 N·m every loaded tooth pair is on the drive flanks (`Side::Drive`, the loaded side
-//!   when the sun drives, src/contact/separation.rs); after the reversal and a settling time
+//!   when the sun drives, crates/core/src/contact/separation.rs); after the reversal and a settling time
 //!   every loaded pair is on the coast flanks (`Side::Coast`), on both the sun and the ring
 //!   meshes of every planet; every LCP is solved and every load finite.
 //! - the loads settle to the same magnitudes as at +1412 N·m. Reference: mirror symmetry of

@@ -6,7 +6,7 @@ mod common;
 
 use common::*;
 use gearbox_twin::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML};
-use gearbox_twin::modes::{self, Hold};
+use gearbox_twin::drivers::modes::{self, Hold};
 
 fn errors(section: &str) -> Vec<String> {
     let text = format!("{OH58_4PLANET_YAML}\nmodes:\n{section}");

@@ -20,7 +20,7 @@
 mod common;
 
 use common::*;
-use gearbox_twin::modes::{self, ModalAnalysis, ModeClass};
+use gearbox_twin::drivers::modes::{self, ModalAnalysis, ModeClass};
 
 /// L&P-like parameters (their Table 1 magnitudes), everything in the `modes:` section.
 fn section(planet_angles: &str, supports: &str) -> String {

@@ -20,9 +20,9 @@
 mod common;
 
 use common::*;
+use gearbox_twin::drivers::modes::{self, Hold, ModeClass};
 use gearbox_twin::fe::{cache, report};
 use gearbox_twin::model::body_masses;
-use gearbox_twin::modes::{self, Hold, ModeClass};
 use std::path::Path;
 use std::process::Command;
 

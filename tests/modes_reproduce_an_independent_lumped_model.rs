@@ -14,7 +14,7 @@
 mod common;
 
 use common::*;
-use gearbox_twin::modes;
+use gearbox_twin::drivers::modes;
 use nalgebra::{DMatrix, Matrix3, SymmetricEigen};
 
 struct Lumped {

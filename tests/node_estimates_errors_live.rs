@@ -66,7 +66,8 @@ fn live_estimates_arrive_at_1_hz_a_tolerance_breach_warns_and_a_bad_tolerance_fi
         planet_tangential: vec![0.0, 31e-6, 0.0, 0.0],
         ..Default::default()
     };
-    let windows = gearbox_twin::identify::predict(&cfg, &tables, &ops, &errors, 1.0).unwrap();
+    let windows =
+        gearbox_twin::monitor::identify::predict(&cfg, &tables, &ops, &errors, 1.0).unwrap();
     assert!(windows.len() > 700, "{} windows", windows.len());
     let mean_planet = windows[0]
         .planets

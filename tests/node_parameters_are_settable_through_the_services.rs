@@ -7,7 +7,7 @@
 //! publish_rate is accepted and takes effect (windows of 1e-4 s steps shrink from 100 to 50
 //! steps at 200 Hz); out-of-range values are refused with a reason naming the parameter and its
 //! range, and the value in force stays. describe_parameters returns the descriptions,
-//! read-only flags and ranges of src/twin/params.rs (rcl_interfaces/ParameterDescriptor:
+//! read-only flags and ranges of crates/engine/src/params.rs (rcl_interfaces/ParameterDescriptor:
 //! floating_point_range for doubles, integer_range for integers), list_parameters and
 //! get_parameter_types agree with them, and the read-only frame_id is refused.
 //! Inside scripts/isolated (scripts/test), domain 23.
@@ -161,7 +161,7 @@ fn parameters_get_and_set_through_the_services_from_a_second_node() {
         "from the params file"
     );
     assert_eq!(get(&getc, "publish_rate"), ParameterValue::Double(100.0));
-    // Descriptors: description, range and read-only flag from src/twin/params.rs.
+    // Descriptors: description, range and read-only flag from crates/engine/src/params.rs.
     let names: Vec<String> = [
         "publish_rate",
         "errors.sun_thickness.first_tooth",

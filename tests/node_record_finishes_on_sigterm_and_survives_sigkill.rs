@@ -142,7 +142,7 @@ fn sigterm_finishes_the_bag_and_sigkill_loses_at_most_the_last_chunk() {
         set.ring.teeth,
     );
     let replayed = tmp.path().join("replayed");
-    gearbox_twin::record::replay::replay(
+    gearbox_twin::drivers::replay::replay(
         &r,
         None,
         &cfg,

@@ -2,7 +2,7 @@
 //! four-planet preset (dt 1e-4 s for speed; this is about inputs, not accuracy) and driven by a
 //! simulated clock, bounds every input queue and counts every rejection.
 //! References, all independent of the engine's own bookkeeping: the stamps and counts this test
-//! sends; `MAX_STAMP_LEAD` (2 s) and `MAX_PENDING_ERRORS` (64) as documented in src/twin/mod.rs
+//! sends; `MAX_STAMP_LEAD` (2 s) and `MAX_PENDING_ERRORS` (64) as documented in crates/engine/src/lib.rs
 //! and docs/reliability.md; the error set reported back in `status.errors` (msg/TwinStatus.msg).
 //! Tolerances: exact (counts, stamps, error values).
 //! - an error set stamped 1e6 s ahead is rejected naming `header.stamp` and its range, and a

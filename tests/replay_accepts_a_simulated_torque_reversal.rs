@@ -11,10 +11,10 @@
 mod common;
 
 use gearbox_twin::bag::BagReader;
+use gearbox_twin::drivers::replay;
+use gearbox_twin::drivers::simulate::{self, OperatingProfile, SimulateOptions};
 use gearbox_twin::manufacturing::ManufacturingErrors;
 use gearbox_twin::msgs::{BearingLoads, OperatingPoint};
-use gearbox_twin::record::replay;
-use gearbox_twin::simulate::{self, OperatingProfile, SimulateOptions};
 use gearbox_twin::twin::params::{ParamSet, ParamValue};
 
 #[test]

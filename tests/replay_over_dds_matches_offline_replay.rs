@@ -20,9 +20,9 @@ mod bag_common;
 mod common;
 
 use gearbox_twin::bag::{BagReader, BagWriter, QosProfile};
+use gearbox_twin::drivers::replay;
 use gearbox_twin::fe::cache;
 use gearbox_twin::msgs::{self, BearingLoads, CriticalStress};
-use gearbox_twin::record::replay;
 use gearbox_twin::twin::input::errors_to_msg;
 use gearbox_twin::twin::params::ParamSet;
 use std::path::Path;

@@ -18,11 +18,11 @@ mod bag_common;
 mod common;
 
 use gearbox_twin::bag::BagReader;
+use gearbox_twin::drivers::replay;
+use gearbox_twin::drivers::simulate::{self, SimulateOptions};
 use gearbox_twin::fe::cache;
 use gearbox_twin::manufacturing::ManufacturingErrors;
 use gearbox_twin::msgs::{BearingLoadWaveform, BearingLoads, CriticalStress, OperatingPoint};
-use gearbox_twin::record::replay;
-use gearbox_twin::simulate::{self, SimulateOptions};
 use gearbox_twin::twin::params::ParamSet;
 use std::path::Path;
 

@@ -13,7 +13,7 @@
 
 mod common;
 
-use gearbox_twin::study::{self, findings};
+use gearbox_twin::drivers::study::{self, findings};
 
 /// Failed (carrier held, per-case budget): explained in study::report.
 const KNOWN_FAILED: [&str; 5] = [

@@ -12,8 +12,8 @@
 mod common;
 
 use gearbox_twin::config::{Bearing, Carrier, CarrierSupport, GearboxConfig};
+use gearbox_twin::drivers::study::{self, sensitivity};
 use gearbox_twin::manufacturing::ManufacturingErrors;
-use gearbox_twin::study::{self, sensitivity};
 use gearbox_twin::units::{LinearStiffness, Mass, Time};
 
 /// Mean and peak of the sun and carrier bearing forces over 0.04 s after 0.03 s of settling.

@@ -16,7 +16,7 @@
 mod common;
 
 use common::*;
-use gearbox_twin::verify::{self, Source, VerifyOptions};
+use gearbox_twin::drivers::verify::{self, Source, VerifyOptions};
 use std::path::Path;
 
 #[test]

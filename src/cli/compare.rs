@@ -1,14 +1,14 @@
 //! `gearbox-twin compare PREDICTED MEASURED`: reads the two bags, finds the topics, runs
-//! [`run_compare`](gearbox_twin::record::compare::run_compare) and maps the outcome to the exit codes of
+//! [`run_compare`](gearbox_twin::monitor::compare::run_compare) and maps the outcome to the exit codes of
 //! docs/compare.md.
 
 use super::emit;
 use gearbox_twin::bag::{BagError, BagReader, BagWarning, TopicInfo};
-use gearbox_twin::msgs::{BearingLoads, RosMessage};
-use gearbox_twin::record::compare::{
+use gearbox_twin::monitor::compare::{
     CompareError, CompareOptions, CompareReport, CompareSetup, CompareThresholds, EXIT_INPUT,
     EXIT_USAGE, ThresholdsFile,
 };
+use gearbox_twin::msgs::{BearingLoads, RosMessage};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -186,8 +186,8 @@ impl CompareOutcome {
     /// (0 with `--allow-nothing-judged`).
     pub fn exit_code(&self) -> u8 {
         match self.report.exit_code() {
-            gearbox_twin::record::compare::EXIT_NOTHING_JUDGED if self.allow_nothing_judged => {
-                gearbox_twin::record::compare::EXIT_PASS
+            gearbox_twin::monitor::compare::EXIT_NOTHING_JUDGED if self.allow_nothing_judged => {
+                gearbox_twin::monitor::compare::EXIT_PASS
             }
             code => code,
         }
@@ -504,7 +504,7 @@ pub fn run_on(
         predicted_source: sources.0,
         measured_source: sources.1,
     };
-    let report = gearbox_twin::record::compare::run_compare(
+    let report = gearbox_twin::monitor::compare::run_compare(
         predicted,
         measured,
         &setup,

@@ -1,4 +1,4 @@
-//! `gearbox-twin identify`: manufacturing errors from measured loads (src/identify, docs/identify.md).
+//! `gearbox-twin identify`: manufacturing errors from measured loads (src/monitor/identify, docs/identify.md).
 
 use super::{ConfigArg, Failure, emit, load};
 use clap::Args;
@@ -61,10 +61,10 @@ pub struct IdentifyArgs {
     no_plots: bool,
 }
 
-/// `gearbox-twin identify` (src/identify/cli.rs): 0 done, 1 input error, 2 usage error, 3 an
+/// `gearbox-twin identify` (src/monitor/identify/cli.rs): 0 done, 1 input error, 2 usage error, 3 an
 /// error outside its tolerance with confidence.
 pub fn run(args: IdentifyArgs) -> Result<ExitCode, Failure> {
-    use gearbox_twin::identify::{IdentifyOptions, cli};
+    use gearbox_twin::monitor::identify::{IdentifyOptions, cli};
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get().min(2)));

@@ -1,4 +1,4 @@
-//! `gearbox-twin modes`: the lumped modal model (src/modes, docs/modes.md).
+//! `gearbox-twin modes`: the lumped modal model (src/drivers/modes, docs/modes.md).
 
 use super::{ConfigArg, Failure, emit, load};
 use clap::Args;
@@ -17,9 +17,9 @@ pub struct ModesArgs {
     cache_dir: Option<PathBuf>,
 }
 
-/// `gearbox-twin modes` (src/modes).
+/// `gearbox-twin modes` (src/drivers/modes).
 pub fn run(args: ModesArgs) -> Result<(), Failure> {
-    use gearbox_twin::{fe::cache, modes};
+    use gearbox_twin::{drivers::modes, fe::cache};
     let cfg = load(&args.config)?;
     let set = GearSet::new(&cfg)?;
     // The FE tables only when the modal model takes a default from them.

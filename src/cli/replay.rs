@@ -43,7 +43,7 @@ pub struct ReplayArgs {
 /// threshold is breached (as `compare`).
 pub fn run(args: ReplayArgs) -> Result<ExitCode, Failure> {
     use gearbox_twin::bag::BagReader;
-    use gearbox_twin::record::replay;
+    use gearbox_twin::drivers::replay;
     use gearbox_twin::twin::params::ParamSet;
     // The comparison's flags, checked before the replay runs.
     let compare = super::compare::CompareArgs {
@@ -61,8 +61,8 @@ pub fn run(args: ReplayArgs) -> Result<ExitCode, Failure> {
         max_ls_rmse: args.max_ls_rmse,
         min_correlation: None,
         max_abs_lag: None,
-        lag_range: gearbox_twin::record::compare::CompareOptions::default().max_lag,
-        min_samples: gearbox_twin::record::compare::CompareOptions::default().min_samples,
+        lag_range: gearbox_twin::monitor::compare::CompareOptions::default().max_lag,
+        min_samples: gearbox_twin::monitor::compare::CompareOptions::default().min_samples,
         reference_load: None,
         include_flagged: false,
         allow_nothing_judged: args.allow_nothing_judged,
@@ -72,7 +72,7 @@ pub fn run(args: ReplayArgs) -> Result<ExitCode, Failure> {
     let set = GearSet::new(&cfg)?;
     let mut params = ParamSet::new(&cfg, set.planets.len(), set.sun.teeth, set.ring.teeth);
     let bag = BagReader::open(&args.bag)?;
-    let namespace = replay::input_namespace(&bag, args.namespace.as_deref())?;
+    let namespace = gearbox_twin::record::inputs::input_namespace(&bag, args.namespace.as_deref())?;
     if let Some(path) = &args.params_file {
         params.apply_file(path, gearbox_twin::node::NODE_NAME, &namespace)?;
     }
@@ -124,10 +124,10 @@ pub fn run(args: ReplayArgs) -> Result<ExitCode, Failure> {
         if !args.allow_nothing_judged {
             eprintln!(
                 "error: {what}; exit {} (--allow-nothing-judged accepts it)",
-                gearbox_twin::record::compare::EXIT_NOTHING_JUDGED
+                gearbox_twin::monitor::compare::EXIT_NOTHING_JUDGED
             );
             return Ok(ExitCode::from(
-                gearbox_twin::record::compare::EXIT_NOTHING_JUDGED,
+                gearbox_twin::monitor::compare::EXIT_NOTHING_JUDGED,
             ));
         }
         eprintln!("warning: {what}; accepted (--allow-nothing-judged)");

@@ -72,7 +72,7 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
     };
     let profile = match &args.profile {
         Some(path) => Some(
-            gearbox_twin::simulate::OperatingProfile::from_csv(path)
+            gearbox_twin::drivers::simulate::OperatingProfile::from_csv(path)
                 .map_err(|e| Failure::new(format!("--profile {e}")))?,
         ),
         None => None,
@@ -87,10 +87,10 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
     eprintln!("FE tables: {source:?}");
     let progress = progress_bar();
     let start_time_ns = match &args.start_time {
-        Some(t) => gearbox_twin::simulate::parse_start_time(t)?,
+        Some(t) => gearbox_twin::drivers::simulate::parse_start_time(t)?,
         None => 0,
     };
-    let options = gearbox_twin::simulate::SimulateOptions {
+    let options = gearbox_twin::drivers::simulate::SimulateOptions {
         settle,
         duration,
         profile,
@@ -98,8 +98,8 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         start_time_ns,
     };
     let summary =
-        gearbox_twin::simulate::run(&cfg, &tables, &errors, options, &args.out, progress)?;
-    emit(&gearbox_twin::simulate::table(&summary));
+        gearbox_twin::drivers::simulate::run(&cfg, &tables, &errors, options, &args.out, progress)?;
+    emit(&gearbox_twin::drivers::simulate::table(&summary));
     emit(&format!(
         "wrote {}/steps.csv, {}/summary.json{}\n",
         args.out.display(),

@@ -1,4 +1,4 @@
-//! `gearbox-twin study`: the paper's parametric study (src/study, docs/study).
+//! `gearbox-twin study`: the paper's parametric study (src/drivers/study, docs/study).
 
 use super::{Failure, emit, progress_bar, threads_flag};
 use clap::Args;
@@ -35,8 +35,8 @@ pub struct StudyArgs {
 
 pub fn run(args: StudyArgs) -> Result<(), Failure> {
     use gearbox_twin::config::OH58_3PLANET_YAML;
+    use gearbox_twin::drivers::study;
     use gearbox_twin::fe::cache;
-    use gearbox_twin::study;
     let tier: gearbox_twin::config::Tier = args
         .tier
         .parse()

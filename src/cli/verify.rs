@@ -1,4 +1,4 @@
-//! `gearbox-twin verify`: the real-time tier's accuracy budget (src/verify, docs/verify.md).
+//! `gearbox-twin verify`: the real-time tier's accuracy budget (src/drivers/verify, docs/verify.md).
 
 use super::{ConfigArg, Failure, emit, load, progress_bar, threads_flag};
 use clap::Args;
@@ -41,7 +41,7 @@ pub fn revolutions_flag(value: f64) -> Result<f64, Failure> {
 }
 
 pub fn run(args: VerifyArgs) -> Result<ExitCode, Failure> {
-    use gearbox_twin::verify;
+    use gearbox_twin::drivers::verify;
     let cfg = load(&args.config)?;
     let mut options = verify::VerifyOptions::default();
     options.study.revolutions = revolutions_flag(args.revolutions)?;

@@ -1,5 +1,5 @@
 //! The node's own `/diagnostics` statuses (besides the engine's `<name>: engine` and
-//! `<name>: inputs`, src/twin/mod.rs): `<name>: qos` and `<name>: residuals`. `name` is the
+//! `<name>: inputs`, crates/engine/src/lib.rs): `<name>: qos` and `<name>: residuals`. `name` is the
 //! node's fully qualified name (`/plant1/twin_a`), so that the twins of many gearboxes are told
 //! apart on the one `/diagnostics` topic; `hardware_id` is the `hardware_id` parameter.
 
@@ -54,7 +54,7 @@ pub fn qos_status(name: &str, hardware_id: &str, mismatches: &[QosMismatch]) -> 
 /// How far past its alarm threshold a residual must be for ERROR rather than WARN.
 pub const RESIDUAL_ERROR_FACTOR: f64 = 2.0;
 
-/// The `/diagnostics` status of the latest residual (measured − predicted, src/twin/residuals.rs):
+/// The `/diagnostics` status of the latest residual (measured − predicted, crates/engine/src/residuals.rs):
 /// OK when nothing alarms (or nothing was measured yet), WARN when a bearing's normalised
 /// mean-magnitude residual exceeds `threshold` or a planet's load-sharing residual exceeds
 /// `load_sharing_threshold` (the residual's alarm flags), ERROR beyond
@@ -456,7 +456,7 @@ pub struct IdentifyState {
     pub error: Option<String>,
     /// The `identify.tolerances` file could not be used (the estimate runs without bands).
     pub tolerance_error: Option<String>,
-    pub last: Option<Box<crate::identify::live::LiveEstimate>>,
+    pub last: Option<Box<crate::monitor::identify::live::LiveEstimate>>,
     /// Estimates published, measured windows and other inputs dropped by the full queue.
     pub published: u64,
     pub dropped_windows: u64,
@@ -504,7 +504,7 @@ pub fn identify_status(name: &str, hardware_id: &str, s: &IdentifyState) -> D {
                 let outside: Vec<String> = v
                     .items
                     .iter()
-                    .filter(|i| i.outcome == crate::identify::tolerances::Outcome::Outside)
+                    .filter(|i| i.outcome == crate::monitor::identify::tolerances::Outcome::Outside)
                     .map(|i| i.line())
                     .collect();
                 if !outside.is_empty() {
@@ -524,7 +524,7 @@ pub fn identify_status(name: &str, hardware_id: &str, s: &IdentifyState) -> D {
             for x in e
                 .estimates
                 .iter()
-                .filter(|x| x.status == crate::identify::solve::Status::Estimated)
+                .filter(|x| x.status == crate::monitor::identify::solve::Status::Estimated)
             {
                 values.push(kv(x.name.clone(), x.verdict.clone()));
             }

@@ -52,7 +52,7 @@ pub mod runtime;
 use crate::config::GearboxConfig;
 use crate::fe::{cache, tables::Tables};
 use crate::geometry::GearSet;
-use crate::identify::live::{LiveInput, LiveReport};
+use crate::monitor::identify::live::{LiveInput, LiveReport};
 use crate::msgs::{self, RosMessage};
 use crate::record::recorder::{RecordSet, TwinRecorder};
 use crate::twin::input::InputError;
@@ -823,7 +823,7 @@ pub fn run(opts: RunOptions, runtime: &runtime::Runtime) -> Result<(), NodeError
 /// The live estimator of the node (`identify.enabled`): its thread, its topic and what
 /// `/diagnostics` says of it.
 struct IdentifyLink {
-    estimator: Option<crate::identify::live::LiveEstimator>,
+    estimator: Option<crate::monitor::identify::live::LiveEstimator>,
     publisher: Publisher<msgs::EstimatedErrors>,
     state: diagnostics::IdentifyState,
 }
@@ -837,13 +837,13 @@ fn start_identify(
     params: &ParamSet,
     tables: &Arc<Tables>,
 ) -> Result<IdentifyLink, NodeError> {
-    use crate::identify::live::{LiveEstimator, LiveSettings};
+    use crate::monitor::identify::live::{LiveEstimator, LiveSettings};
     let mut state = diagnostics::IdentifyState::default();
     let p = &params.identify;
     let tolerances = if p.tolerances.is_empty() {
         None
     } else {
-        match crate::identify::tolerances::Tolerances::from_file(std::path::Path::new(
+        match crate::monitor::identify::tolerances::Tolerances::from_file(std::path::Path::new(
             &p.tolerances,
         )) {
             Ok(t) => Some(t),

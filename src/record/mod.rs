@@ -8,9 +8,8 @@
 //! - [`compare`]: predicted against measured bearing loads (RMSE, normalised RMSE, peak error,
 //!   correlation, lag), thresholds, reports.
 
-pub mod compare;
+pub mod inputs;
 pub mod recorder;
-pub mod replay;
 pub mod sensor;
 
 /// Checks an option of a command: `Ok` when `value` is finite and `ok`; else the message

@@ -14,8 +14,8 @@
 //! `input_rate`) and `measured/bearing_loads`, and nothing of the reference's error set:
 //! the twin that replays it does not know the gearbox's errors.
 
+use super::inputs::{InputTopicsError, input_namespace};
 use super::recorder::{qualified, topics};
-use super::replay::{ReplayError, input_namespace};
 use crate::bag::{BagError, BagReader, BagWriter, QosProfile};
 use crate::msgs::{self, BearingLoadWaveform, OperatingPoint, RosMessage};
 use crate::twin::window::bearing_loads_of_samples;
@@ -92,7 +92,7 @@ pub enum MeasureError {
     #[error(transparent)]
     Bag(#[from] BagError),
     #[error(transparent)]
-    Inputs(#[from] ReplayError),
+    Inputs(#[from] InputTopicsError),
     #[error("{0}")]
     Options(String),
     #[error(

@@ -217,7 +217,10 @@ pub const REPRODUCED_FLOOR: f64 = 1e-3;
 
 /// `simulate` (real-time tier) of `cfg` with the errors of a sweep case (YAML with units) over
 /// one carrier revolution after 0.03 s, as scripts/dt-sweep and scripts/scheme-sweep run it.
-pub fn simulate_sweep_case(cfg: &GearboxConfig, errors: &str) -> gearbox_twin::simulate::Summary {
+pub fn simulate_sweep_case(
+    cfg: &GearboxConfig,
+    errors: &str,
+) -> gearbox_twin::drivers::simulate::Summary {
     let set = GearSet::new(cfg).unwrap();
     let errors: gearbox_twin::manufacturing::ErrorsFile = serde_yaml_ng::from_str(errors).unwrap();
     let errors = errors.to_errors(set.sun.teeth, set.ring.teeth);
@@ -228,19 +231,20 @@ pub fn simulate_sweep_case(cfg: &GearboxConfig, errors: &str) -> gearbox_twin::s
     )
     .unwrap();
     let out = tempfile::tempdir().unwrap();
-    let options = gearbox_twin::simulate::SimulateOptions {
+    let options = gearbox_twin::drivers::simulate::SimulateOptions {
         settle: 0.03,
         duration: set.kinematics.carrier_period,
         profile: None,
         bag: false,
         start_time_ns: 0,
     };
-    gearbox_twin::simulate::run(cfg, &tables, &errors, options, out.path(), |_| {}).unwrap()
+    gearbox_twin::drivers::simulate::run(cfg, &tables, &errors, options, out.path(), |_| {})
+        .unwrap()
 }
 
 /// Each planet's mean and peak of a run beside its committed row's.
 pub fn planet_rows<'a>(
-    s: &gearbox_twin::simulate::Summary,
+    s: &gearbox_twin::drivers::simulate::Summary,
     row: &'a serde_json::Value,
 ) -> Vec<(f64, &'a serde_json::Value)> {
     s.planet_bearing

@@ -5,9 +5,9 @@
 
 use gearbox_twin::bag::{BagReader, BagWriter, QosProfile};
 use gearbox_twin::config::GearboxConfig;
-use gearbox_twin::identify::report::{ErrorEstimate, estimates};
-use gearbox_twin::identify::solve::Status;
-use gearbox_twin::identify::{IdentifyOptions, Sensitivity, data, identify};
+use gearbox_twin::monitor::identify::report::{ErrorEstimate, estimates};
+use gearbox_twin::monitor::identify::solve::Status;
+use gearbox_twin::monitor::identify::{IdentifyOptions, Sensitivity, data, identify};
 use gearbox_twin::msgs::{BearingLoads, OperatingPoint};
 
 /// One committed bag and its truth.
@@ -46,7 +46,7 @@ pub fn start_phases(cfg: &GearboxConfig, measured: &data::Measured) -> (f64, f64
         .and_then(|(_, v)| v.split("--start-time ").nth(1))
         .map_or(0, |rest| {
             let time = rest.split([' ', ';']).next().unwrap_or_default();
-            gearbox_twin::simulate::parse_start_time(time)
+            gearbox_twin::drivers::simulate::parse_start_time(time)
                 .unwrap_or_else(|e| panic!("the provenance's --start-time {time}: {e}"))
         });
     let t = (first.header.stamp.to_nanos() - origin) as f64 * 1e-9;

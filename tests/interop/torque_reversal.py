@@ -15,7 +15,7 @@ steps the torque to -1412 N*m (braking) and checks from the node's published win
     the sun's and the ring's largest tensile fillet stress moves to the other flank of their
     teeth (the loaded flank's fillet is in tension; the sun and ring are loaded on their
     positive flanks when the sun drives and on their negative ones on the coast side,
-    crates/core/crates/core/src/model/mod.rs `ContactPair::flanks`);
+    crates/core/src/model/mod.rs `ContactPair::flanks`);
   - the loads stay bounded: every window's planet peak bearing force after the reversal is at
     most 3.21 x the planet's mean at +1412 N*m. 3.21 = 1 + sqrt(4 + 2 theta_g/theta_s), the
     undamped one-degree-of-freedom energy bound of a load path stepped from +T to -T across

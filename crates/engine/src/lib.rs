@@ -16,7 +16,7 @@
 //! Bounded state (docs/reliability.md): the operating-point track keeps the samples model time
 //! has not passed yet, at most [`input::MAX_TRACK_LEN`], error sets
 //! waiting for their stamps at most [`MAX_PENDING_ERRORS`] (a further one is rejected, naming
-//! the queue), measurements waiting for their window 200 (src/twin/residuals.rs). With the
+//! the queue), measurements waiting for their window 200 (crates/engine/src/residuals.rs). With the
 //! stamp lead bounded, nothing waits longer than [`MAX_STAMP_LEAD`] of clock time.
 //!
 //! Determinism: what the model computes depends only on the inputs' stamps, never on when

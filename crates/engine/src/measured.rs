@@ -3,7 +3,7 @@
 //! `MeasuredBearingLoads` (msg/MeasuredBearingLoads.msg). The [`SampleAssembler`] averages the
 //! samples of each bearing over each predicted publish window into a `BearingLoads` (NaN for
 //! what no sample gave), which then takes the same path as a message on
-//! `measured/bearing_loads`: the residual aligner (src/twin/residuals.rs), the recording and the
+//! `measured/bearing_loads`: the residual aligner (crates/engine/src/residuals.rs), the recording and the
 //! live estimator. So measured loads no longer have to fill the model's window fields.
 //!
 //! When is a window's set of samples complete? Samples of different bearings come on different

@@ -91,7 +91,7 @@ solver:
   # tried, -0.2 keeps a margin (spectral radius 0.67 at high frequency).
   hht_alpha: -0.2
 
-# Finite-element model of the gear bodies (not in the paper; see src/fe). Element counts per
+# Finite-element model of the gear bodies (not in the paper; see crates/core/src/fe). Element counts per
 # tooth sector of the teeth near the loaded one; the other teeth get about half.
 fe:
   plane: strain

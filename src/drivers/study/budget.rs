@@ -14,11 +14,11 @@ use serde_json::Value;
 pub const SWEEPS: [(&str, &str); 2] = [
     (
         "tests/data/dt_sweep.json",
-        include_str!("../../tests/data/dt_sweep.json"),
+        include_str!("../../../tests/data/dt_sweep.json"),
     ),
     (
         "tests/data/dt_sweep_study_cases.json",
-        include_str!("../../tests/data/dt_sweep_study_cases.json"),
+        include_str!("../../../tests/data/dt_sweep_study_cases.json"),
     ),
 ];
 
@@ -101,7 +101,7 @@ struct BudgetFile {
 }
 
 /// The committed budget file.
-pub const BUDGET_JSON: &str = include_str!("../../docs/study/accuracy_budget.json");
+pub const BUDGET_JSON: &str = include_str!("../../../docs/study/accuracy_budget.json");
 
 /// The study's kind and size of a sweep case's name (`4p_planet1_tangential_25um`).
 fn parse_case_name(name: &str) -> Option<(usize, Option<ErrorKind>, f64)> {
@@ -291,7 +291,7 @@ mod tests {
         assert!(b.provenance.len() > 40, "{}", b.provenance);
         assert_eq!(
             b.time_step,
-            crate::study::STUDY_TIME_STEP,
+            crate::drivers::study::STUDY_TIME_STEP,
             "the study's step"
         );
         // The sun and carrier are the least converged results.
@@ -301,7 +301,7 @@ mod tests {
     #[test]
     fn every_study_case_has_the_errors_measured_for_its_own_kind() {
         let b = AccuracyBudget::committed();
-        for case in crate::study::paper_cases(&[4, 3]) {
+        for case in crate::drivers::study::paper_cases(&[4, 3]) {
             let (e, measured) = b.of(&case);
             assert!(measured, "{}: no sweep case of its kind", case.name());
             for v in [

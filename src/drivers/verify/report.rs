@@ -307,7 +307,7 @@ pub fn json(v: &Verification) -> String {
 pub fn write_figures(
     v: &Verification,
     dir: &Path,
-) -> Result<crate::study::figures::Written, PlotError> {
+) -> Result<crate::drivers::study::figures::Written, PlotError> {
     let mut written = Vec::new();
     let mut warning = None;
     let shown: Vec<usize> = (0..v.variants.len())

@@ -54,7 +54,7 @@ pub fn run(args: &IdentifyArgs) -> Result<Outcome, IdentifyError> {
     let planets = set.planets.len();
     let mut params = ParamSet::new(&args.config, planets, set.sun.teeth, set.ring.teeth);
     let bag = BagReader::open(&args.bag)?;
-    let namespace = crate::record::replay::input_namespace(&bag, args.namespace.as_deref())?;
+    let namespace = crate::record::inputs::input_namespace(&bag, args.namespace.as_deref())?;
     if let Some(path) = &args.params_file {
         params
             .apply_file(path, crate::node::NODE_NAME, &namespace)

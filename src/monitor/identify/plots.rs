@@ -1,6 +1,6 @@
 //! `identify`'s plots: per measured bearing, its window-mean force components against time,
 //! measured, predicted before (the model without errors) and after (the model at the
-//! estimate), with the plot module's figures (src/plot: SVG and PNG of one drawing).
+//! estimate), with the plot module's figures (crates/plot: SVG and PNG of one drawing).
 
 use super::Identification;
 use super::data::Channel;

@@ -177,7 +177,7 @@ pub fn markdown(
     let _ = writeln!(
         t,
         "Each number a finding compares carries the error the accuracy budget \
-         (`docs/study/accuracy_budget.json`, src/study/budget.rs) gives its kind in its own \
+         (`docs/study/accuracy_budget.json`, src/drivers/study/budget.rs) gives its kind in its own \
          case (table below), propagated linearly (worst case) through the ratios, differences \
          and spreads the finding forms; a comparison is decided only when its two sides differ \
          by more than their errors together, otherwise it and its finding are undecided (?). \

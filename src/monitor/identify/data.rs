@@ -5,8 +5,8 @@
 use super::IdentifyError;
 use crate::bag::BagReader;
 use crate::msgs::{self, BearingLoads, OperatingPoint, RosMessage};
+use crate::record::inputs::input_namespace;
 use crate::record::recorder::{qualified, topics};
-use crate::record::replay::input_namespace;
 
 /// One measured force component: which bearing, which component, in which frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]

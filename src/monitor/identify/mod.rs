@@ -30,7 +30,7 @@ use crate::fe::tables::Tables;
 use crate::geometry::GearSet;
 use crate::manufacturing::{ManufacturingErrors, ToothRunError};
 use crate::msgs::{BearingLoads, OperatingPoint};
-use crate::record::replay::ReplayError;
+use crate::record::inputs::InputTopicsError;
 use crate::twin::params::TwinSettings;
 use crate::twin::{Engine, Progress, TwinError};
 use nalgebra::{DMatrix, DVector};
@@ -41,7 +41,7 @@ pub enum IdentifyError {
     #[error(transparent)]
     Bag(#[from] BagError),
     #[error(transparent)]
-    Inputs(#[from] ReplayError),
+    Inputs(#[from] InputTopicsError),
     #[error(transparent)]
     Twin(#[from] TwinError),
     /// The bag's data: names the field and the valid range.

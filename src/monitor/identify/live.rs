@@ -42,7 +42,7 @@ pub const QUEUE: usize = 3000;
 /// Reports in flight back to the twin loop.
 const REPORTS: usize = 16;
 
-/// Settings of the live estimator (ROS parameters `identify.*`, src/twin/params.rs).
+/// Settings of the live estimator (ROS parameters `identify.*`, crates/engine/src/params.rs).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LiveSettings {
     /// Measured data per estimate [s], in [0.5, 30] (default 2: the offline acceptance's).

@@ -14,11 +14,12 @@
 //! replay never skips ahead (`max_lag` is infinite: the clock is the bag's, not the wall's).
 //! A rejected input is counted and reported, as the node would, and the replay goes on.
 
-use super::recorder::{RecordSet, TwinRecorder, qualified, topics};
 use crate::bag::{BagError, BagMessage, BagReader, BagWarning};
 use crate::config::GearboxConfig;
 use crate::fe::tables::Tables;
 use crate::msgs::{self, RosMessage};
+use crate::record::inputs::{InputTopicsError, input_namespace};
+use crate::record::recorder::{RecordSet, TwinRecorder, qualified, topics};
 use crate::twin::input::InputError;
 use crate::twin::params::ParamSet;
 use crate::twin::{Engine, Progress, TwinError, WindowOutputs};
@@ -31,25 +32,8 @@ pub enum ReplayError {
     Bag(#[from] BagError),
     #[error(transparent)]
     Twin(#[from] TwinError),
-    #[error(
-        "{bag}: no {type_name} topic named `<namespace>/operating_point`; topics found: {found}"
-    )]
-    NoInputs {
-        bag: PathBuf,
-        type_name: &'static str,
-        found: String,
-    },
-    #[error(
-        "{bag}: operating_point topics under several namespaces ({found}); choose one with --namespace"
-    )]
-    AmbiguousNamespace { bag: PathBuf, found: String },
-    #[error("{bag}: topic `{topic}` is {found}, not {expected}")]
-    WrongType {
-        bag: PathBuf,
-        topic: String,
-        found: String,
-        expected: &'static str,
-    },
+    #[error(transparent)]
+    Inputs(#[from] InputTopicsError),
 }
 
 /// What a replay did.
@@ -74,58 +58,6 @@ pub struct ReplayReport {
     pub time_range: Option<(u64, u64)>,
     /// Warnings of the bag reader (e.g. a file without summary read up to its cut).
     pub warnings: Vec<String>,
-}
-
-/// The input topics of a twin in `bag`: its namespace (`/` or `/plant1`). With `namespace`
-/// given, it must have an operating_point topic of our type.
-pub fn input_namespace(bag: &BagReader, namespace: Option<&str>) -> Result<String, ReplayError> {
-    let suffix = format!("/{}", topics::OPERATING_POINT);
-    let mut found = Vec::new();
-    for t in bag.topics() {
-        let Some(ns) = t.info.name.strip_suffix(&suffix) else {
-            continue;
-        };
-        let ns = if ns.is_empty() { "/" } else { ns };
-        if let Some(want) = namespace
-            && ns != normalised(want)
-        {
-            continue;
-        }
-        if !t.info.is::<msgs::OperatingPoint>() {
-            return Err(ReplayError::WrongType {
-                bag: bag.path().to_path_buf(),
-                topic: t.info.name.clone(),
-                found: format!("{} ({:?})", t.info.type_name, t.info.check),
-                expected: msgs::OperatingPoint::INFO.ros_name,
-            });
-        }
-        found.push(ns.to_string());
-    }
-    match found.len() {
-        1 => Ok(found.remove(0)),
-        0 => Err(ReplayError::NoInputs {
-            bag: bag.path().to_path_buf(),
-            type_name: msgs::OperatingPoint::INFO.ros_name,
-            found: bag
-                .topics()
-                .iter()
-                .map(|t| format!("{} [{}]", t.info.name, t.info.type_name))
-                .collect::<Vec<_>>()
-                .join(", "),
-        }),
-        _ => Err(ReplayError::AmbiguousNamespace {
-            bag: bag.path().to_path_buf(),
-            found: found.join(", "),
-        }),
-    }
-}
-
-/// `/plant1/` → `/plant1`, `` → `/`.
-fn normalised(namespace: &str) -> &str {
-    match namespace.trim_end_matches('/') {
-        "" => "/",
-        ns => ns,
-    }
 }
 
 /// One input message of the bag, decoded.

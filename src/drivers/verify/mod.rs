@@ -15,9 +15,9 @@
 pub mod report;
 
 use crate::config::{FeSettings, GearboxConfig, Tier};
+use crate::drivers::study::{self, Case, CaseResult, ErrorKind, StudyOptions};
 use crate::fe::{cache, tables::Tables};
 use crate::geometry::GearSet;
-use crate::study::{self, Case, CaseResult, ErrorKind, StudyOptions};
 use serde::Serialize;
 use std::path::Path;
 
