@@ -84,23 +84,19 @@ pub fn threads_flag(value: Option<usize>) -> Result<Option<usize>, Failure> {
     }
 }
 
-/// A progress bar on stderr when it is a terminal (nothing in pipes and logs): call with the
-/// fraction done, 0…1.
+/// A progress bar on stderr (indicatif; drawn only when stderr is a terminal, so nothing
+/// reaches pipes and logs): call with the fraction done, 0…1; it finishes at 1.
 pub fn progress_bar() -> impl Fn(f64) + Sync {
-    let interactive = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    const STEPS: u64 = 1000;
+    let bar = indicatif::ProgressBar::new(STEPS).with_style(
+        indicatif::ProgressStyle::with_template("[{bar:40}] {percent:>3}% {elapsed} (eta {eta})")
+            .expect("a valid template")
+            .progress_chars("#> "),
+    );
     move |f: f64| {
-        if interactive {
-            let width = 40;
-            let done = ((f * width as f64).round() as usize).min(width);
-            eprint!(
-                "\r[{}{}] {:>3.0}%",
-                "#".repeat(done),
-                " ".repeat(width - done),
-                f * 100.0
-            );
-            if f >= 1.0 {
-                eprintln!();
-            }
+        bar.set_position((f.clamp(0.0, 1.0) * STEPS as f64).round() as u64);
+        if f >= 1.0 {
+            bar.finish();
         }
     }
 }
