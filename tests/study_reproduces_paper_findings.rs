@@ -6,58 +6,48 @@
 //! finding, not something to tune away; if one changes verdict this test says so and the
 //! report and the issue note must be revisited). Reference: the paper's claims as it states
 //! them; thresholds in findings.rs, margins from the budget. The study runs at
-//! `study::STUDY_TIME_STEP` (5e-5 s). Issue 6's floor, at least 90% of the decided findings
-//! holding, is its own test below: with the held carrier and the per-case budget 18 held /
-//! 5 failed / 32 undecided of 55 (78% of the decided), so it is ignored until the model meets
-//! it.
+//! `study::STUDY_TIME_STEP` (1e-5 s), resolved to `study::STUDY_BAND` (4 kHz). Issue 6's
+//! floor, at least 90% of the decided findings holding, is its own test below: with the held
+//! carrier and the per-case budget of the study-step sweep 37 held / 10 failed / 16 undecided
+//! of 63 (79% of the decided), so it is ignored until the model meets it.
 
 mod common;
 
 use gearbox_twin::study::{self, findings};
 
-/// Failed (carrier held, per-case budget): explained in study::report.
-const KNOWN_FAILED: [&str; 5] = [
-    "sun-stress-largest",
+/// Failed (carrier held, the per-case budget of the study-step sweep, 4 kHz band, 1e-5 s):
+/// each explained in the report from its own comparisons (study::findings::reasons).
+const KNOWN_FAILED: [&str; 10] = [
     "normal4-phases",
+    "normal3-teeth-in-contact",
     "sunpos4-planets-same",
+    "sunrunout-shapes-like-sunpos",
+    "planetrunout-sun-carrier",
     "planetrunout4-phases",
+    "sunthick-rise-new-planet",
+    "thickness-rise-dominant",
     "sunthick4-symmetric-phases",
+    "thickness-own-gear",
 ];
 
 /// Undecided with the committed budget: each listed in the report with its margins.
-const KNOWN_UNDECIDED: [&str; 32] = [
+const KNOWN_UNDECIDED: [&str; 16] = [
+    "sun-stress-largest",
+    "wholethick-like-normal",
     "sunpos4-much-higher",
-    "sunpos3-less-fluctuation",
     "radial-close-to-normal",
-    "position-proportional",
     "position4-sun-carrier-own",
-    "tangential-most-planet",
     "tangential4-stress",
     "four-stronger-than-three",
-    "sunrunout-higher",
-    "sunrunout-planets",
-    "sunrunout3-trends",
-    "planetrunout-sun-carrier",
+    "ringrunout-like-sunrunout",
     "planetrunout3-phases",
-    "runout-proportional",
     "runout4-own-gear",
     "runout3-planet-greatest",
-    "sunthick-between",
-    "sunthick-rise-new-planet",
-    "sunthick4-planets-same",
-    "sunthick3-phases",
     "ringthick-like-sunthick",
-    "planetthick-between",
-    "planetthick3",
-    "thickness-own-gear",
-    "thickness-least",
+    "thickness-trends-3-like-4",
     "own-gear-overall",
-    "planet-errors-hinder-ls",
     "errors-stronger-with-four",
-    "planets-much-greater",
-    "planet-forces-planet-errors",
     "tangential-runout-critical",
-    "several-fold",
 ];
 
 fn paper_study() -> (study::StudyResults, Vec<findings::Finding>) {
@@ -69,8 +59,8 @@ fn paper_study_at(options: study::StudyOptions) -> (study::StudyResults, Vec<fin
     let cases = study::paper_cases(&[4, 3]);
     assert_eq!(
         cases.len(),
-        1 + 20 + 1 + 10,
-        "normal + 10 errors × 2 sizes, normal + 10"
+        1 + 20 + 4 + 1 + 10,
+        "normal + 10 errors × 2 sizes + sun and ring thickness on every tooth × 2 sizes, normal + 10"
     );
     let results = study::run_study(&cases, &configs, options, 2, |_, _| {}).unwrap();
     let checked = findings::check_all(&results);
@@ -78,11 +68,12 @@ fn paper_study_at(options: study::StudyOptions) -> (study::StudyResults, Vec<fin
 }
 
 /// Issue 6's acceptance floor, on the decided findings (issue 15): at least 90% of those that
-/// held or failed held. Measured with the held carrier and the per-case budget (each case
-/// the time-step errors measured for its kind): 18 held / 5 failed / 32 undecided of 55, 78%
-/// of the decided. The failures are explained in study::report from their numbers.
+/// held or failed held. Measured with the held carrier and the per-case budget (each case the
+/// errors the study-step sweep measured for its own numbers): 37 held / 10 failed / 16
+/// undecided of 63, 79% of the decided. The failures are explained in study::report from
+/// their numbers.
 #[test]
-#[ignore = "issue 6/15: 18 of 23 decided findings (78%) hold, below the 90% floor"]
+#[ignore = "issue 6/15: 37 of 47 decided findings (79%) hold, below the 90% floor"]
 fn at_least_90_percent_of_the_decided_findings_hold() {
     let (_, checked) = paper_study();
     let tally = findings::Tally::of(&checked);
@@ -163,6 +154,7 @@ fn every_disagreement_is_explained_at_the_papers_time_step_too() {
     let options = study::StudyOptions {
         time_step: Some(1e-4),
         scheme: Some(study::STUDY_SCHEME),
+        band: study::STUDY_BAND,
         ..study::StudyOptions::default()
     };
     let (results, checked) = paper_study_at(options);

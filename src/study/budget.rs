@@ -31,13 +31,20 @@ pub const NEXT_TO_REFERENCE: f64 = 2.5e-6;
 pub struct CaseErrors {
     /// Mean of a planet bearing force (and mean load sharing): worst planet.
     pub planet_mean: f64,
-    /// Peak and peak-to-peak of a planet bearing force (and peak and overload sharing).
+    /// Peak of a planet bearing force (and peak and overload sharing).
     pub planet_peak: f64,
+    /// Peak-to-peak of a planet bearing force (and of its load sharing): the time-step sweeps
+    /// record only peaks, so there it is the peak's error; the study-step sweep measures it.
+    pub planet_peak_to_peak: f64,
     /// Mean (and rms) of the sun and carrier bearing forces: the worse of the two.
     pub sun_carrier_mean: f64,
     /// Peak and peak-to-peak of the sun and carrier bearing forces (the sweep records their
     /// peaks: the peak's error stands for the peak-to-peak's).
     pub sun_carrier_peak_to_peak: f64,
+    /// Critical (fillet) stresses of every gear (relative).
+    pub stress: f64,
+    /// Correlations of two signals (absolute, on the −1…1 scale).
+    pub correlation: f64,
 }
 
 impl CaseErrors {
@@ -46,10 +53,13 @@ impl CaseErrors {
         CaseErrors {
             planet_mean: self.planet_mean.max(o.planet_mean),
             planet_peak: self.planet_peak.max(o.planet_peak),
+            planet_peak_to_peak: self.planet_peak_to_peak.max(o.planet_peak_to_peak),
             sun_carrier_mean: self.sun_carrier_mean.max(o.sun_carrier_mean),
             sun_carrier_peak_to_peak: self
                 .sun_carrier_peak_to_peak
                 .max(o.sun_carrier_peak_to_peak),
+            stress: self.stress.max(o.stress),
+            correlation: self.correlation.max(o.correlation),
         }
     }
 }
@@ -72,20 +82,26 @@ pub struct MeasuredCase {
 }
 
 /// The accuracy budget: per case, the time-step errors the sweeps measured for its planet
-/// count and error kind; the stresses' and correlations' errors, which the sweeps do not
-/// hold, for every case.
+/// count and error kind, and the errors the study-step sweep (`scripts/study-sweep`,
+/// `docs/study/study_sweep.json`) measured for the case itself (forces, stresses,
+/// correlations); the worse of the two for each force.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AccuracyBudget {
     /// Where the numbers come from.
     pub provenance: String,
     /// The time step [s] the errors are of (the study's, [`super::STUDY_TIME_STEP`]).
     pub time_step: f64,
-    /// Critical (fillet) stresses.
+    /// Critical (fillet) stresses of a case the study-step sweep does not hold.
     pub stress: f64,
-    /// Correlation of two mesh-averaged signals (absolute, on the −1…1 scale).
+    /// The FE mesh's share of a stress's error, added to the time step's (relative).
+    pub stress_mesh: f64,
+    /// Correlation of two signals of a case the study-step sweep does not hold (absolute, on
+    /// the −1…1 scale).
     pub correlation: f64,
     /// The measured cases.
     pub cases: Vec<MeasuredCase>,
+    /// The study's own cases as the study-step sweep measured them: (case name, errors).
+    pub study_cases: Vec<(String, CaseErrors)>,
     /// The worst over all measured cases: the errors of a kind no sweep holds.
     pub worst: CaseErrors,
 }
@@ -97,11 +113,58 @@ struct BudgetFile {
     provenance: String,
     time_step: f64,
     stress: f64,
+    stress_mesh: f64,
     correlation: f64,
 }
 
 /// The committed budget file.
 pub const BUDGET_JSON: &str = include_str!("../../docs/study/accuracy_budget.json");
+
+/// The study-step sweep (`scripts/study-sweep`): the study itself at its step and at the
+/// reference steps, each case's errors measured from its own `results.csv` rows.
+pub const STUDY_SWEEP_JSON: &str = include_str!("../../docs/study/study_sweep.json");
+
+/// The errors of every case of a study-step sweep (its JSON text), checking it is of `dt`.
+pub fn parse_study_sweep(text: &str, dt: f64) -> Result<Vec<(String, CaseErrors)>, String> {
+    let sweep: Value = serde_json::from_str(text).map_err(|e| format!("study sweep: {e}"))?;
+    let step = sweep["time_step"]
+        .as_f64()
+        .ok_or("study sweep: no time_step")?;
+    if (step / dt - 1.0).abs() > 1e-9 {
+        return Err(format!(
+            "study sweep: time_step = {step} s, not the budget's {dt} s: rerun scripts/study-sweep"
+        ));
+    }
+    let cases = sweep["cases"].as_object().ok_or("study sweep: no cases")?;
+    let mut out = Vec::new();
+    for (name, c) in cases {
+        let get = |key: &str| -> Result<f64, String> {
+            let v = c["errors"][key]
+                .as_f64()
+                .ok_or_else(|| format!("study sweep: {name}: no {key}"))?;
+            if v.is_finite() && v >= 0.0 {
+                Ok(v)
+            } else {
+                Err(format!(
+                    "study sweep: {name}: {key} = {v}: valid range is ≥ 0"
+                ))
+            }
+        };
+        out.push((
+            name.clone(),
+            CaseErrors {
+                planet_mean: get("planet_mean")?,
+                planet_peak: get("planet_peak")?,
+                planet_peak_to_peak: get("planet_peak_to_peak")?,
+                sun_carrier_mean: get("sun_carrier_mean")?,
+                sun_carrier_peak_to_peak: get("sun_carrier_peak_to_peak")?,
+                stress: get("stress")?,
+                correlation: get("correlation")?,
+            },
+        ));
+    }
+    Ok(out)
+}
 
 /// The study's kind and size of a sweep case's name (`4p_planet1_tangential_25um`).
 fn parse_case_name(name: &str) -> Option<(usize, Option<ErrorKind>, f64)> {
@@ -182,6 +245,7 @@ pub fn measure_sweep(text: &str, dt: f64) -> Result<Vec<MeasuredCase>, String> {
                     .max(e(&|v| num(&v[body]["max"]))?);
             }
         }
+        errors.planet_peak_to_peak = errors.planet_peak;
         for v in [
             errors.planet_mean,
             errors.planet_peak,
@@ -216,7 +280,11 @@ impl AccuracyBudget {
                 b.time_step
             ));
         }
-        for (name, v) in [("stress", b.stress), ("correlation", b.correlation)] {
+        for (name, v) in [
+            ("stress", b.stress),
+            ("stress_mesh", b.stress_mesh),
+            ("correlation", b.correlation),
+        ] {
             if !(v.is_finite() && (0.0..1.0).contains(&v)) {
                 return Err(format!(
                     "accuracy budget: {name} = {v}: valid range is 0 ≤ error < 1"
@@ -230,15 +298,24 @@ impl AccuracyBudget {
                     .map_err(|e| format!("accuracy budget: {path}: {e}"))?,
             );
         }
-        let worst = cases
-            .iter()
-            .fold(CaseErrors::default(), |w, c| w.worst(c.errors));
+        let worst = cases.iter().fold(
+            CaseErrors {
+                stress: b.stress,
+                correlation: b.correlation,
+                ..CaseErrors::default()
+            },
+            |w, c| w.worst(c.errors),
+        );
+        let study_cases = parse_study_sweep(STUDY_SWEEP_JSON, b.time_step)
+            .map_err(|e| format!("accuracy budget: docs/study/study_sweep.json: {e}"))?;
         Ok(AccuracyBudget {
             provenance: b.provenance,
             time_step: b.time_step,
             stress: b.stress,
+            stress_mesh: b.stress_mesh,
             correlation: b.correlation,
             cases,
+            study_cases,
             worst,
         })
     }
@@ -250,9 +327,22 @@ impl AccuracyBudget {
         Self::from_json(BUDGET_JSON).unwrap_or_else(|e| panic!("{e}"))
     }
 
-    /// The errors of `case`'s numbers: the worst over the sizes the sweeps measured for its
-    /// planet count and kind, and whether any was measured; else the worst over all cases.
+    /// The errors of `case`'s numbers, and whether they were measured for it: those the
+    /// study-step sweep measured for the case itself (exactly the study's numbers, at its step
+    /// and band), its stresses plus the FE mesh's share; for a case that sweep does not hold,
+    /// the time-step sweeps' for its planet count and kind (the worst over the sizes measured;
+    /// full band) with the file's stress and correlation errors; else the worst over all
+    /// sweep cases.
     pub fn of(&self, case: &Case) -> (CaseErrors, bool) {
+        if let Some((_, o)) = self.study_cases.iter().find(|(n, _)| *n == case.name()) {
+            return (
+                CaseErrors {
+                    stress: o.stress + self.stress_mesh,
+                    ..*o
+                },
+                true,
+            );
+        }
         let mut measured = self
             .cases
             .iter()
@@ -261,10 +351,12 @@ impl AccuracyBudget {
         if measured.peek().is_none() {
             return (self.worst, false);
         }
-        (
-            measured.fold(CaseErrors::default(), |w, c| w.worst(c.errors)),
-            true,
-        )
+        let start = CaseErrors {
+            stress: self.stress,
+            correlation: self.correlation,
+            ..CaseErrors::default()
+        };
+        (measured.fold(start, |w, c| w.worst(c.errors)), true)
     }
 
     /// No error at all: every comparison is decided (for tests and to show what the margins
@@ -274,8 +366,10 @@ impl AccuracyBudget {
             provenance: "exact (no margins)".into(),
             time_step: super::STUDY_TIME_STEP,
             stress: 0.0,
+            stress_mesh: 0.0,
             correlation: 0.0,
             cases: Vec::new(),
+            study_cases: Vec::new(),
             worst: CaseErrors::default(),
         }
     }
@@ -321,12 +415,29 @@ mod tests {
             })
             .0
         };
-        // Nominal 4 planets: the sun and carrier mean is vibration no step converges; where
-        // the sun position error loads it, it is converged to a few percent.
+        // A case the study-step sweep holds takes its own errors (stresses plus the FE mesh's
+        // share); one it does not, the time-step sweeps' for its kind.
         let nominal = of(4, ErrorKind::Normal, 0.0);
-        let loaded = of(4, ErrorKind::SunPosition, 25e-6);
-        assert!(nominal.sun_carrier_mean > 0.4, "{nominal:?}");
+        let (_, own) = b
+            .study_cases
+            .iter()
+            .find(|(n, _)| n == "4p normal")
+            .unwrap();
+        assert_eq!(nominal.planet_mean, own.planet_mean);
+        assert_eq!(nominal.stress, own.stress + b.stress_mesh);
+        let mut kind_only = b.clone();
+        kind_only.study_cases.clear();
+        let loaded = kind_only
+            .of(&Case {
+                planets: 4,
+                kind: ErrorKind::SunPosition,
+                size: 50e-6,
+            })
+            .0;
+        // Where the sun position error loads them, the sun and carrier means converge to a
+        // few percent.
         assert!(loaded.sun_carrier_mean < 0.1, "{loaded:?}");
+        assert_eq!(loaded.stress, b.stress);
         // 3 planets, normal: the sun and carrier are zero by symmetry.
         let c = b.cases.iter().find(|c| c.name == "3p_nominal").unwrap();
         assert!(c.zero_by_symmetry);
@@ -336,6 +447,7 @@ mod tests {
     fn a_kind_no_sweep_holds_takes_the_worst_of_every_case() {
         let mut b = AccuracyBudget::committed();
         b.cases.retain(|c| c.kind != Some(ErrorKind::RingRunout));
+        b.study_cases.clear();
         let case = Case {
             planets: 4,
             kind: ErrorKind::RingRunout,

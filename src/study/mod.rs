@@ -33,6 +33,10 @@ pub enum ErrorKind {
     SunThickness,
     RingThickness,
     PlanetThickness,
+    /// Every tooth of the sun (paper §2: "almost similar to normal", and why the study's
+    /// thickness errors cover a quarter of the teeth).
+    SunThicknessWhole,
+    RingThicknessWhole,
 }
 
 impl ErrorKind {
@@ -63,6 +67,8 @@ impl ErrorKind {
             ErrorKind::SunThickness => "sun thickness (quarter of the teeth)",
             ErrorKind::RingThickness => "ring thickness (quarter of the teeth)",
             ErrorKind::PlanetThickness => "planet 1 thickness",
+            ErrorKind::SunThicknessWhole => "sun thickness (every tooth)",
+            ErrorKind::RingThicknessWhole => "ring thickness (every tooth)",
         }
     }
 
@@ -93,11 +99,12 @@ impl ErrorKind {
     /// The error set of this kind and size [m]; thickness runs start at tooth 0 and cover a
     /// quarter of the teeth (rounded), as in the paper.
     pub fn errors(self, size: f64, sun_teeth: usize, ring_teeth: usize) -> ManufacturingErrors {
-        let quarter = |teeth: usize| ToothRunError {
+        let run = |tooth_count: usize| ToothRunError {
             thickness: size,
             first_tooth: 0,
-            tooth_count: (teeth as f64 / 4.0).round() as usize,
+            tooth_count,
         };
+        let quarter = |teeth: usize| run((teeth as f64 / 4.0).round() as usize);
         let mut e = ManufacturingErrors::default();
         match self {
             ErrorKind::Normal => {}
@@ -111,6 +118,8 @@ impl ErrorKind {
             ErrorKind::SunThickness => e.sun_thickness = quarter(sun_teeth),
             ErrorKind::RingThickness => e.ring_thickness = quarter(ring_teeth),
             ErrorKind::PlanetThickness => e.planet_thickness = vec![size],
+            ErrorKind::SunThicknessWhole => e.sun_thickness = run(sun_teeth),
+            ErrorKind::RingThicknessWhole => e.ring_thickness = run(ring_teeth),
         }
         e
     }
@@ -142,7 +151,8 @@ impl Case {
 }
 
 /// The paper's cases for the given planet counts: normal, then every error at 25 and 50 µm
-/// (4 planets) or 25 µm (3 planets).
+/// (4 planets) or 25 µm (3 planets); with 4 planets also the sun's and the ring's thickness
+/// error on every tooth at both sizes (§2).
 pub fn paper_cases(planet_counts: &[usize]) -> Vec<Case> {
     let mut cases = Vec::new();
     for &planets in planet_counts {
@@ -163,6 +173,17 @@ pub fn paper_cases(planet_counts: &[usize]) -> Vec<Case> {
                     kind,
                     size,
                 });
+            }
+        }
+        if planets == 4 {
+            for &size in sizes {
+                for kind in [ErrorKind::SunThicknessWhole, ErrorKind::RingThicknessWhole] {
+                    cases.push(Case {
+                        planets,
+                        kind,
+                        size,
+                    });
+                }
             }
         }
     }
@@ -199,6 +220,8 @@ pub struct Series {
     /// Planet positions on the carrier [rad] and the sun's tooth count.
     pub planet_angles: Vec<f64>,
     pub sun_teeth: usize,
+    /// Tooth pairs in contact in planet 1's sun and ring meshes together.
+    pub planet1_pairs: Vec<usize>,
     /// Planet 1 centre displacement from its nominal pin position in the carrier frame
     /// (radial, tangential) [m], for the locus plot.
     pub planet1_locus: Vec<[f64; 2]>,
@@ -287,22 +310,31 @@ pub struct CaseResult {
     pub wall: f64,
 }
 
-/// The study's time step [s], with [`STUDY_SCHEME`] (HHT-α): the previous default of the
-/// presets, which now integrate with SDIRK3 at 1e-4 s. It is not a converged step. Against the
-/// 1e-6 s reference of the time-step sweep (docs/model.md, "What the time step gets right";
-/// `tests/model_converges_in_time_step.rs`) HHT-α at 5e-5 s has the planet means within 0.02%
-/// and peaks within 4.1%, the sun's third mesh harmonic 33% low, and the sun and carrier means
-/// within 3% only where an error makes them a load; in a nearly balanced set their full-band
-/// mean |F| converges at no step. (5e-5 s and 2.5e-5 s agree on the 4-planet sun force by
-/// coincidence, issue 15.) So the findings are judged against the accuracy budget measured at
-/// this step (docs/study/accuracy_budget.json); a finding inside its margins is undecided. The
-/// whole study takes a few seconds; `study --time-step` overrides it.
-pub const STUDY_TIME_STEP: f64 = 5e-5;
+/// The study's time step [s], with [`STUDY_SCHEME`] (HHT-α) and [`STUDY_BAND`]: the step its
+/// accuracy budget was measured at (`scripts/study-sweep`, docs/study/study_sweep.json: the
+/// study itself at this step against 2.5e-6 s and 1e-6 s). Against the 5e-5 s of before it
+/// shrinks the measured margins of what the findings compare (median / worst over the cases:
+/// correlations ±0.098 / 0.354 to ±0.033 / 0.157, sun and carrier means 0.3% / 30% to 0.3% /
+/// 4%, planet peak-to-peaks 5.7% / 28% to 4.0% / 15%), at 5× the cost: the study takes about
+/// 16 s on 2 threads. The stresses' margin (about 35%) it does not shrink: it is the
+/// reference's own (2.5e-6 s against 1e-6 s). `study --time-step` overrides it, and the
+/// report says when the budget is not the step's.
+pub const STUDY_TIME_STEP: f64 = 1e-5;
 /// The study's scheme: HHT-α, the scheme its findings, its accuracy budget
 /// (docs/study/accuracy_budget.json) and the study-case sweep (`scripts/dt-sweep
 /// study-cases`) were judged with; the presets' SDIRK scheme gets the same loads within the
 /// budget at 1e-4 s (docs/model.md, "Time integration").
 pub const STUDY_SCHEME: crate::config::Scheme = crate::config::Scheme::Hht;
+
+/// The band the study's forces and stresses are resolved to: the twin's
+/// ([`crate::simulate::RESOLVED_BAND`], 4 kHz). The paper's own step (1e-4 s, 27 steps per
+/// mesh cycle) resolves nothing above its 5 kHz Nyquist frequency, and above 4 kHz this model
+/// has the ~11 kHz sun modes' resonance with the 19th mesh harmonic and the tooth-impact
+/// ringing, lightly damped and converged at no step (docs/model.md): full band, the fillet
+/// stress peaks of the cases move by 32–73% and the planet peak-to-peaks by 18–62% from 5e-5 s
+/// to 1e-6 s (scripts/study-sweep, worst term of each case, the reference's own included),
+/// resolved to 4 kHz by 7–47% and 2–15% at 1e-5 s.
+pub const STUDY_BAND: Option<f64> = Some(crate::simulate::RESOLVED_BAND);
 
 /// How long each case runs, and on which time step.
 #[derive(Debug, Clone, Copy)]
@@ -315,6 +347,10 @@ pub struct StudyOptions {
     pub time_step: Option<f64>,
     /// Integration scheme; `None`: the configuration's.
     pub scheme: Option<crate::config::Scheme>,
+    /// The band [Hz] the recorded forces and stresses are resolved to (a zero-phase low-pass,
+    /// [`crate::simulate::low_pass_zero_phase`], of each force's components and of each
+    /// stress); `None`: the full band of the step.
+    pub band: Option<f64>,
 }
 
 impl Default for StudyOptions {
@@ -325,16 +361,19 @@ impl Default for StudyOptions {
             revolutions: 1.0,
             time_step: None,
             scheme: None,
+            band: None,
         }
     }
 }
 
 impl StudyOptions {
-    /// The paper's study: the default run length on [`STUDY_TIME_STEP`].
+    /// The paper's study: the default run length on [`STUDY_TIME_STEP`], resolved to
+    /// [`STUDY_BAND`].
     pub fn paper() -> Self {
         StudyOptions {
             time_step: Some(STUDY_TIME_STEP),
             scheme: Some(STUDY_SCHEME),
+            band: STUDY_BAND,
             ..StudyOptions::default()
         }
     }
@@ -382,6 +421,7 @@ pub fn run_case(
         ..Default::default()
     };
     let t0 = (options.settle / dt).round() * dt;
+    let mut planet_vectors = vec![Vec::with_capacity(steps); n];
     for _ in 0..steps {
         let o = model.step(&input)?;
         s.time.push(o.time - t0);
@@ -390,6 +430,7 @@ pub fn run_case(
         s.carrier_vector.push(o.carrier.vector);
         s.carrier.push(o.carrier.magnitude);
         for i in 0..n {
+            planet_vectors[i].push(o.planets[i].vector);
             s.planets[i].push(o.planets[i].magnitude);
             s.load_sharing[i].push(o.load_sharing[i]);
         }
@@ -403,6 +444,10 @@ pub fn run_case(
             v.push(abs(g));
         }
         s.sun_relative_angle.push(o.sun_angle - o.carrier_angle);
+        s.planet1_pairs.push(
+            o.sun_mesh_pairs.first().copied().unwrap_or(0)
+                + o.ring_mesh_pairs.first().copied().unwrap_or(0),
+        );
         // The bearing force is −k × the pin stretch: the planet centre relative to its pin,
         // turned into the carrier frame of planet 1 (radial out, tangential with rotation).
         let phi = o.carrier_angle + set.planets[0].angle;
@@ -413,12 +458,52 @@ pub fn run_case(
         s.planet1_locus
             .push([dx * cs + dy * sn, -dx * sn + dy * cs]);
     }
+    if let Some(band) = options.band {
+        resolve(&mut s, &planet_vectors, band);
+    }
     Ok(CaseResult {
         case,
         metrics: Metrics::of(&s),
         series: s,
         wall: started.elapsed().as_secs_f64(),
     })
+}
+
+/// `s`'s forces and stresses resolved to `band` [Hz]: each force vector's components and each
+/// stress through [`crate::simulate::low_pass_zero_phase`], the magnitudes and load sharing
+/// from the filtered vectors.
+fn resolve(s: &mut Series, planet_vectors: &[Vec<[f64; 2]>], band: f64) {
+    use crate::simulate::low_pass_zero_phase as low_pass;
+    let dt = s.dt;
+    let vectors = |v: &[[f64; 2]]| -> Vec<[f64; 2]> {
+        let x = low_pass(&v.iter().map(|a| a[0]).collect::<Vec<_>>(), dt, band);
+        let y = low_pass(&v.iter().map(|a| a[1]).collect::<Vec<_>>(), dt, band);
+        x.into_iter().zip(y).map(|(a, b)| [a, b]).collect()
+    };
+    let magnitudes = |v: &[[f64; 2]]| v.iter().map(|a| a[0].hypot(a[1])).collect::<Vec<_>>();
+    s.sun_vector = vectors(&s.sun_vector);
+    s.carrier_vector = vectors(&s.carrier_vector);
+    s.sun = magnitudes(&s.sun_vector);
+    s.carrier = magnitudes(&s.carrier_vector);
+    for (p, v) in s.planets.iter_mut().zip(planet_vectors) {
+        *p = magnitudes(&vectors(v));
+    }
+    for k in 0..s.time.len() {
+        let total: f64 = s.planets.iter().map(|p| p[k]).sum();
+        for (ls, p) in s.load_sharing.iter_mut().zip(&s.planets) {
+            ls[k] = if total > 0.0 { p[k] / total } else { 0.0 };
+        }
+    }
+    for v in [
+        &mut s.sun_max_stress,
+        &mut s.sun_min_stress,
+        &mut s.ring_abs_stress,
+    ]
+    .into_iter()
+    .chain(s.planet_abs_stress.iter_mut())
+    {
+        *v = low_pass(v, dt, band);
+    }
 }
 
 /// Every case's result, in the order of the cases.
@@ -428,6 +513,8 @@ pub struct StudyResults {
     /// The contact model and the time step [s] the cases ran on.
     pub tier: crate::config::Tier,
     pub time_step: f64,
+    /// The band [Hz] the forces and stresses were resolved to (`None`: the step's full band).
+    pub band: Option<f64>,
     /// Wall time of the whole study [s] and the worker threads used.
     pub wall: f64,
     pub threads: usize,
@@ -479,6 +566,7 @@ pub fn run_study(
             .time_step
             .or(configs.first().map(|c| c.1.solver.time_step.si()))
             .unwrap_or(0.0),
+        band: options.band,
         wall: started.elapsed().as_secs_f64(),
         threads,
     })
