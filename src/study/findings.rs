@@ -430,6 +430,42 @@ mod tests {
         assert_eq!(run(0, 0, 0), Undecided);
     }
 
+    /// One order in two sets of cases: held when both orders are decided and agree, failed
+    /// when decided and opposite, undecided when either is inside its errors.
+    #[test]
+    fn the_same_order_needs_both_orders_decided() {
+        let order = |a: (f64, f64), b: (f64, f64)| {
+            let mut j = Judge::default();
+            let e = |v: f64| Est::rel(v, 0.01);
+            j.same_order("q", (e(a.0), e(a.1)), (e(b.0), e(b.1)));
+            j.verdict()
+        };
+        assert_eq!(order((10.0, 5.0), (8.0, 4.0)), Held);
+        assert_eq!(order((5.0, 10.0), (4.0, 8.0)), Held);
+        assert_eq!(order((10.0, 5.0), (4.0, 8.0)), Failed);
+        assert_eq!(order((10.0, 9.95), (8.0, 4.0)), Undecided);
+    }
+
+    /// Every word's threshold is the one the report's table shows.
+    #[test]
+    fn the_words_table_shows_each_threshold() {
+        use words::*;
+        let table: String = words().iter().map(|(w, r)| format!("{w}: {r}\n")).collect();
+        for v in [
+            format!("factor of {MUCH}"),
+            format!("within {}%", 100.0 * SAME_MEAN),
+            format!("within {}%", 100.0 * SAME_PEAK),
+            format!("above / below {IN_PHASE}"),
+            format!("factor of {ALIKE}"),
+            format!("{}–{}", PROPORTION.0, PROPORTION.1),
+            format!("{}% of the steps", 100.0 * ALWAYS),
+            format!("{}% of the variance", 100.0 * MOSTLY),
+            format!("{RAPID_CYCLES} mesh cycles"),
+        ] {
+            assert!(table.contains(&v), "{v} not in\n{table}");
+        }
+    }
+
     #[test]
     fn every_finding_id_is_unique() {
         let mut ids = IDS.to_vec();

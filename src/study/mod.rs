@@ -605,3 +605,58 @@ pub fn parallel_map<T: Sync, R: Send>(
         .map(|r| r.ok_or_else(|| "an item was not computed (a worker panicked)".to_string()))
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Resolving to a band keeps what is below it (a constant force, a 573 Hz mesh ripple)
+    /// and removes what is above it (an 11 kHz ringing), on the forces' components and on the
+    /// stresses; the load sharing follows the filtered forces. Reference: the 4th-order
+    /// zero-phase Butterworth response |H|² (simulate::low_pass_zero_phase), 0.97 at 1.7 kHz
+    /// and below 1e-3 at 11 kHz.
+    #[test]
+    fn resolving_keeps_the_band_and_removes_the_ringing() {
+        let dt = 1e-5;
+        let n = 4000;
+        let t: Vec<f64> = (0..n).map(|k| k as f64 * dt).collect();
+        let w = |f: f64| 2.0 * std::f64::consts::PI * f;
+        let ripple = |x: f64| 100.0 * (w(573.0) * x).sin();
+        let ring = |x: f64| 50.0 * (w(11_000.0) * x).sin();
+        let planet = |x: f64| [1000.0 + ripple(x) + ring(x), 0.0];
+        let mut s = Series {
+            dt,
+            time: t.clone(),
+            sun_vector: t.iter().map(|&x| [ring(x), 200.0]).collect(),
+            carrier_vector: t.iter().map(|&x| [300.0, ring(x)]).collect(),
+            planets: vec![vec![0.0; n]; 2],
+            load_sharing: vec![vec![0.0; n]; 2],
+            sun_max_stress: t.iter().map(|&x| 3e8 + 1e6 * ring(x)).collect(),
+            sun_min_stress: vec![-4e8; n],
+            ring_abs_stress: vec![2e8; n],
+            planet_abs_stress: vec![vec![1e8; n]; 2],
+            ..Default::default()
+        };
+        let pv = vec![t.iter().map(|&x| planet(x)).collect::<Vec<_>>(); 2];
+        resolve(&mut s, &pv, crate::simulate::RESOLVED_BAND);
+        // Away from the ends (the filter starts from the first sample at rest).
+        for k in 500..n - 500 {
+            let x = t[k];
+            assert!((s.sun[k] - 200.0).abs() < 1.0, "{}", s.sun[k]);
+            assert!((s.carrier[k] - 300.0).abs() < 1.0, "{}", s.carrier[k]);
+            assert!(
+                (s.sun_max_stress[k] - 3e8).abs() < 1e6,
+                "{}",
+                s.sun_max_stress[k]
+            );
+            // The mesh ripple passes (|H|² ≈ 1 at 573 Hz: within 1%), the ringing does not.
+            let want = 1000.0 + ripple(x);
+            assert!(
+                (s.planets[0][k] - want).abs() < 2.0,
+                "{} vs {want}",
+                s.planets[0][k]
+            );
+            assert!((s.load_sharing[0][k] - 0.5).abs() < 1e-12);
+        }
+    }
+}

@@ -190,6 +190,41 @@ impl Ctx<'_> {
         )
     }
 
+    /// "In proportion to the error size" for the `kinds` (4 planets): the force each adds to
+    /// normal `n` (rms of the vector difference, sun and carrier), 50 µm over 25 µm, within
+    /// [`super::words::PROPORTION`]; `None` unless every case was run.
+    pub fn proportional(&self, n: &CaseResult, kinds: &[ErrorKind]) -> Option<(Judge, String)> {
+        use super::words::PROPORTION;
+        let mut j = Judge::default();
+        let mut evidence = Vec::new();
+        for &kind in kinds {
+            let (a, bb) = (self.s.get(4, kind, E25)?, self.s.get(4, kind, E50)?);
+            for (body, carrier) in [("sun", false), ("carrier", true)] {
+                let add = |r: &CaseResult| {
+                    self.added(r, n, super::signals::added_force_rms(r, n, carrier))
+                };
+                let ratio = add(bb) / add(a);
+                j.within(
+                    &format!("{} {body}, 50 / 25 µm", kind.label()),
+                    ratio,
+                    PROPORTION.0,
+                    PROPORTION.1,
+                );
+                evidence.push(format!("{} {body} ×{:.2}", kind.label(), ratio.v));
+            }
+        }
+        Some((
+            j,
+            format!(
+                "force added by the error (rms of the vector difference from normal), 50 µm / \
+                 25 µm: {} (in proportion: {}–{})",
+                evidence.join("; "),
+                PROPORTION.0,
+                PROPORTION.1
+            ),
+        ))
+    }
+
     /// The mean rise of the overload sharing over normal `n` of the `kinds` at 25 µm; `None`
     /// unless every one was run.
     pub fn overload_rise(

@@ -145,19 +145,7 @@ pub(crate) fn check(c: &mut Checker, cx: &Ctx) {
     c.add(
         "position-proportional",
         "Position errors other than planet radial raise sun and carrier forces in proportion to the error size.",
-        n4.and_then(|n| {
-            let mut evidence = Vec::new();
-            let mut j = Judge::default();
-            for kind in [SunPosition, RingPosition, PlanetTangential] {
-                let (a, bb) = (s.get(4, kind, E25)?, s.get(4, kind, E50)?);
-                for (body, carrier) in [("sun", false), ("carrier", true)] {
-                    let ratio = cx.added(bb, n, added_force_rms(bb, n, carrier)) / cx.added(a, n, added_force_rms(a, n, carrier));
-                    j.within(&format!("{} {body}, 50 / 25 µm", kind.label()), ratio, PROPORTION.0, PROPORTION.1);
-                    evidence.push(format!("{} {body} ×{:.2}", kind.label(), ratio.v));
-                }
-            }
-            Some((j, format!("force added by the error (rms of the vector difference from normal), 50 µm / 25 µm: {} (threshold 1.6–2.4)", evidence.join("; "))))
-        }),
+        n4.and_then(|n| cx.proportional(n, &[SunPosition, RingPosition, PlanetTangential])),
     );
     c.add(
         "position4-sun-carrier-own",

@@ -176,72 +176,60 @@ pub(crate) fn check(c: &mut Checker, cx: &Ctx) {
             (j, format!("means spread {:.2}% (threshold 1%); peak-to-peak {} N, spread {:.1}% (different: > 5%)", 100.0 * spread(&means), list(&p2p, 0), 100.0 * spread(&p2p)))
         }),
     );
-    c.add(
-        "planetrunout4-phases",
-        "Planet runout, 4 planets: p1 and p3 in phase, p2 and p4 in phase; p1 the largest peak.",
-        s.get(4, PlanetRunout, E25).map(|e| {
-            let c13 = correlation(&averaged(e, 0), &averaged(e, 2));
-            let c24 = correlation(&averaged(e, 1), &averaged(e, 3));
-            let peaks: Vec<f64> = e.metrics.planets.iter().map(|p| p.max).collect();
-            let mut j = Judge::default();
-            j.gt("correlation p1–p3", cx.corr(e, c13), x(IN_PHASE));
-            j.gt("correlation p2–p4", cx.corr(e, c24), x(IN_PHASE));
-            for (i, &p) in peaks.iter().enumerate().skip(1) {
-                j.gt(
-                    &format!("peak p1 vs p{} [N]", i + 1),
-                    cx.pp(e, peaks[0]),
-                    cx.pp(e, p),
-                );
-            }
-            (
-                j,
-                format!(
-                    "correlation p1–p3 {c13:.2}, p2–p4 {c24:.2} (threshold 0.8); peaks {} N",
-                    list(&peaks, 0)
-                ),
-            )
-        }),
-    );
-    c.add(
-        "planetrunout3-phases",
-        "Planet runout, 3 planets: p2 and p3 in phase; p1 the largest peak.",
-        s.get(3, PlanetRunout, E25).map(|e| {
-            let c23 = correlation(&averaged(e, 1), &averaged(e, 2));
-            let peaks: Vec<f64> = e.metrics.planets.iter().map(|p| p.max).collect();
-            let mut j = Judge::default();
-            j.gt("correlation p2–p3", cx.corr(e, c23), x(IN_PHASE));
-            for (i, &p) in peaks.iter().enumerate().skip(1) {
-                j.gt(
-                    &format!("peak p1 vs p{} [N]", i + 1),
-                    cx.pp(e, peaks[0]),
-                    cx.pp(e, p),
-                );
-            }
-            (
-                j,
-                format!(
-                    "correlation p2–p3 {c23:.2} (threshold 0.8); peaks {} N",
-                    list(&peaks, 0)
-                ),
-            )
-        }),
-    );
+    // Planet runout: the symmetric planets (or those without the error) in phase, p1 the
+    // largest peak, with 4 and with 3 planets.
+    for (planets, id, claim, pairs) in [
+        (
+            4,
+            "planetrunout4-phases",
+            "Planet runout, 4 planets: p1 and p3 in phase, p2 and p4 in phase; p1 the largest peak.",
+            &[(0, 2), (1, 3)][..],
+        ),
+        (
+            3,
+            "planetrunout3-phases",
+            "Planet runout, 3 planets: p2 and p3 in phase; p1 the largest peak.",
+            &[(1, 2)][..],
+        ),
+    ] {
+        c.add(
+            id,
+            claim,
+            s.get(planets, PlanetRunout, E25).map(|e| {
+                let peaks: Vec<f64> = e.metrics.planets.iter().map(|p| p.max).collect();
+                let mut j = Judge::default();
+                let mut cs = Vec::new();
+                for &(a, b) in pairs {
+                    let r = correlation(&averaged(e, a), &averaged(e, b));
+                    j.gt(
+                        &format!("correlation p{}–p{}", a + 1, b + 1),
+                        cx.corr(e, r),
+                        x(IN_PHASE),
+                    );
+                    cs.push(format!("p{}–p{} {r:.2}", a + 1, b + 1));
+                }
+                for (i, &p) in peaks.iter().enumerate().skip(1) {
+                    j.gt(
+                        &format!("peak p1 vs p{} [N]", i + 1),
+                        cx.pp(e, peaks[0]),
+                        cx.pp(e, p),
+                    );
+                }
+                (
+                    j,
+                    format!(
+                        "correlation {} (in phase: above {IN_PHASE}); peaks {} N",
+                        cs.join(", "),
+                        list(&peaks, 0)
+                    ),
+                )
+            }),
+        );
+    }
     c.add(
         "runout-proportional",
         "Runout raises sun and carrier forces in proportion to its size (4 planets).",
-        n4.and_then(|n| {
-            let mut j = Judge::default();
-            let mut evidence = Vec::new();
-            for kind in RUNOUTS {
-                let (a, bb) = (s.get(4, kind, E25)?, s.get(4, kind, E50)?);
-                for (body, carrier) in [("sun", false), ("carrier", true)] {
-                    let ratio = cx.added(bb, n, added_force_rms(bb, n, carrier)) / cx.added(a, n, added_force_rms(a, n, carrier));
-                    j.within(&format!("{} {body}, 50 / 25 µm", kind.label()), ratio, PROPORTION.0, PROPORTION.1);
-                    evidence.push(format!("{} {body} ×{:.2}", kind.label(), ratio.v));
-                }
-            }
-            Some((j, format!("force added by the error (rms of the vector difference from normal), 50 µm / 25 µm: {} (threshold 1.6–2.4)", evidence.join("; "))))
-        }),
+        n4.and_then(|n| cx.proportional(n, &RUNOUTS)),
     );
     c.add(
         "runout3-from-zero",
