@@ -429,8 +429,8 @@ pub fn run_case(
         s.sun_vector.push(o.sun.vector);
         s.carrier_vector.push(o.carrier.vector);
         s.carrier.push(o.carrier.magnitude);
-        for i in 0..n {
-            planet_vectors[i].push(o.planets[i].vector);
+        for (i, vectors) in planet_vectors.iter_mut().enumerate() {
+            vectors.push(o.planets[i].vector);
             s.planets[i].push(o.planets[i].magnitude);
             s.load_sharing[i].push(o.load_sharing[i]);
         }
@@ -640,8 +640,7 @@ mod tests {
         let pv = vec![t.iter().map(|&x| planet(x)).collect::<Vec<_>>(); 2];
         resolve(&mut s, &pv, crate::simulate::RESOLVED_BAND);
         // Away from the ends (the filter starts from the first sample at rest).
-        for k in 500..n - 500 {
-            let x = t[k];
+        for (k, &x) in t.iter().enumerate().take(n - 500).skip(500) {
             assert!((s.sun[k] - 200.0).abs() < 1.0, "{}", s.sun[k]);
             assert!((s.carrier[k] - 300.0).abs() < 1.0, "{}", s.carrier[k]);
             assert!(

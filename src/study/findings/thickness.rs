@@ -7,6 +7,9 @@ use super::words::*;
 use super::{Checker, Verdict};
 use crate::study::{CaseResult, ErrorKind};
 
+/// One number of a case, with its error.
+type Quantity = fn(&Ctx, &CaseResult) -> Est;
+
 pub(crate) fn check(c: &mut Checker, cx: &Ctx) {
     use ErrorKind::*;
     let s = cx.s;
@@ -280,7 +283,7 @@ pub(crate) fn check(c: &mut Checker, cx: &Ctx) {
             .collect::<Option<Vec<_>>>()
             .map(|rs| {
                 let mut j = Judge::default();
-                let quantities: [(&str, fn(&Ctx, &CaseResult) -> Est); 4] = [
+                let quantities: [(&str, Quantity); 4] = [
                     ("sun max [N]", |cx, r| cx.scp(r, r.metrics.sun.max)),
                     ("carrier max [N]", |cx, r| cx.scp(r, r.metrics.carrier.max)),
                     ("planet 1 max [N]", |cx, r| cx.pp(r, r.metrics.planets[0].max)),
