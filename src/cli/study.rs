@@ -15,10 +15,9 @@ pub struct StudyArgs {
     /// offline, 100–200× slower).
     #[arg(long, default_value = "realtime", value_parser = ["realtime", "reference"])]
     tier: String,
-    /// Time step of the model [s], in [1e-6, 1e-3]; default 5e-5 s. The study always
+    /// Time step of the model [s], in [1e-6, 1e-3]; default 1e-5 s. The study always
     /// integrates with HHT-α (not the presets' SDIRK3 at 1e-4 s): the scheme and step its
-    /// accuracy budget was measured at. There, against the 1e-6 s sweep, the planet means are
-    /// within 0.02% but the sun's third mesh harmonic is 33% low (docs/model.md).
+    /// accuracy budget was measured at (scripts/study-sweep, docs/study/study_sweep.json).
     #[arg(long, value_name = "S")]
     time_step: Option<f64>,
     /// Worker threads, 1 to 256 (default: the available cores).
