@@ -176,10 +176,11 @@ impl Outputs {
             counted: Vec::with_capacity(capacity),
             stress_sun: FilletField::new(GearId::Sun, tables, set.sun.teeth, capacity),
             stress_ring: FilletField::new(GearId::Ring, tables, set.ring.teeth, capacity),
-            stress_planet: vec![
-                FilletField::new(GearId::Planet, tables, set.planet.teeth, capacity);
-                p.planets
-            ],
+            // Each built, not cloned: a clone's vectors have no spare capacity, and the
+            // first steps would grow them.
+            stress_planet: (0..p.planets)
+                .map(|_| FilletField::new(GearId::Planet, tables, set.planet.teeth, capacity))
+                .collect(),
             output: StepOutput::zero(p.planets),
         }
     }

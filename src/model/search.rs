@@ -311,9 +311,6 @@ fn push_contact_points(
     true
 }
 
-/// Candidates whose estimated gap is below this enter the LCP at once [m]; the rest are
-/// checked exactly after the solve. A margin over zero saves re-solves when the estimate
-
 /// Hertz half-width [m] of a pair's contact at the load it is likely to carry: the mesh's
 /// nominal line load `line_load` [N/m] (the near-field term depends on it only
 /// logarithmically; the reference tier sizes its band with it).

@@ -1,9 +1,9 @@
-//! Tests of the whole model that reach inside it: the LCP's pruning against the full LCP, and
-//! the flag of a step that leaves a candidate out.
+//! Tests of the whole model that reach inside it: the LCP's pruning against the full LCP, the
+//! flag of a step that leaves a candidate out, and a step's allocations (none).
 
 use super::search::MAX_PAIRS_PER_PLANET;
 use super::{Model, StepInput};
-use crate::config::GearboxConfig;
+use crate::config::{GearboxConfig, OH58_3PLANET_YAML, OH58_4PLANET_YAML, Scheme, Tier};
 use crate::errors::{ManufacturingErrors, ToothRunError};
 use crate::geometry::GearSet;
 
@@ -114,4 +114,87 @@ fn a_step_that_leaves_a_candidate_out_is_flagged() {
         "most candidates in a step: {most} of {}",
         MAX_PAIRS_PER_PLANET * 4
     );
+}
+
+/// Counts the calling thread's allocations (and reallocations): the lib's test binary
+/// allocates through it, and a test reads its own thread's count.
+struct CountingAllocator;
+
+thread_local! {
+    static ALLOCATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+fn count_one() {
+    let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+}
+
+// SAFETY: every call is passed on to the system allocator unchanged; the count is a
+// thread-local `Cell` with a const initialiser (no allocation, no destructor).
+unsafe impl std::alloc::GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        count_one();
+        // SAFETY: the caller's contract is the system allocator's.
+        unsafe { std::alloc::System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: std::alloc::Layout) -> *mut u8 {
+        count_one();
+        // SAFETY: as above.
+        unsafe { std::alloc::System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, size: usize) -> *mut u8 {
+        count_one();
+        // SAFETY: as above.
+        unsafe { std::alloc::System.realloc(ptr, layout, size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        // SAFETY: as above.
+        unsafe { std::alloc::System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static COUNTING: CountingAllocator = CountingAllocator;
+
+/// TEST GOAL: `Model::step` allocates nothing, from the first step on (its scratch is sized
+/// in `Model::new`). Reference: the count of the thread's allocations and reallocations by a
+/// counting global allocator, which must stay exactly 0 over the steps; cases: both presets,
+/// every error type, SDIRK3 and HHT-α, the real-time tier and (a few steps) the reference
+/// tier, and a torque reversal that loads the coast flanks.
+#[test]
+fn a_step_allocates_nothing() {
+    for (yaml, scheme, tier, steps) in [
+        (OH58_4PLANET_YAML, Scheme::Sdirk3, Tier::Realtime, 400),
+        (OH58_3PLANET_YAML, Scheme::Hht, Tier::Realtime, 400),
+        (OH58_4PLANET_YAML, Scheme::Sdirk2, Tier::Reference, 6),
+    ] {
+        let mut cfg = GearboxConfig::from_yaml_str(yaml).unwrap();
+        cfg.solver.scheme = scheme;
+        cfg.solver.tier = tier;
+        let set = GearSet::new(&cfg).unwrap();
+        let (tables, _) =
+            crate::fe::cache::load_or_compute(&cfg, &set, &crate::fe::cache::default_dir())
+                .unwrap();
+        let mut model = Model::new(&cfg, &tables).unwrap();
+        model.set_errors(&every_error()).unwrap();
+        let (speed, torque) = (
+            cfg.operating_point.input_speed.si(),
+            cfg.operating_point.input_torque.si(),
+        );
+        let before = ALLOCATIONS.with(|n| n.get());
+        let mut coast = 0;
+        for k in 0..steps {
+            // Full torque, then reversed for the second half.
+            let sign = if 2 * k < steps { 1.0 } else { -1.0 };
+            let input = StepInput {
+                sun_speed: speed,
+                sun_torque: sign * torque,
+            };
+            coast += model.step(&input).unwrap().coast_pairs_in_contact;
+        }
+        let allocations = ALLOCATIONS.with(|n| n.get()) - before;
+        assert_eq!(allocations, 0, "{scheme:?}, {tier:?}");
+        if tier == Tier::Realtime {
+            assert!(coast > 0, "{scheme:?}: the reversal loaded no coast flank");
+        }
+    }
 }
