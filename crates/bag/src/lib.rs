@@ -32,6 +32,7 @@ pub mod qos;
 mod reader;
 mod recover;
 pub mod rihs;
+mod scan;
 pub mod schema;
 mod writer;
 
