@@ -1,9 +1,22 @@
 //! Figure → a list of drawing primitives in pixels (y down), shared by the SVG writer and the
 //! rasterizer.
+//!
+//! Here: the panel geometry types and [`build`], the layout of a whole figure; the primitives
+//! are in `scene`, the data ranges, ticks and pixel runs in `data`.
 
 use super::decimate;
 use super::ticks::{self, Ticks};
-use super::{BACKGROUND, Chart, Dash, Figure, PALETTE, PlotError, Rgb, Style};
+use super::{BACKGROUND, Figure, PALETTE, PlotError, Rgb, Style};
+
+mod data;
+mod scene;
+
+use data::{
+    axis_ticks, category_ticks, data_range, finite_runs, has_markers, inside, line_points, union,
+    validate,
+};
+pub(crate) use scene::{Anchor, Prim, Scene};
+use scene::{grid_line, ink_line, snap, text};
 
 /// A rectangle in pixels, y down.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,58 +65,6 @@ pub struct PanelLayout {
     pub y_ticks: Vec<f64>,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Anchor {
-    Start,
-    Middle,
-    End,
-}
-
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) enum Prim {
-    Rect {
-        r: Rect,
-        fill: Option<Rgb>,
-        stroke: Option<(Rgb, f64)>,
-    },
-    Line {
-        points: Vec<[f64; 2]>,
-        colour: Rgb,
-        width: f64,
-        dash: Dash,
-        clip: Option<usize>,
-        /// Legend name when this is a data series.
-        series: Option<String>,
-    },
-    Markers {
-        points: Vec<[f64; 2]>,
-        colour: Rgb,
-        radius: f64,
-        clip: Option<usize>,
-        series: Option<String>,
-    },
-    /// `y` is the baseline; `rotate`: turned 90° anticlockwise about (x, y).
-    Text {
-        x: f64,
-        y: f64,
-        text: String,
-        size: f64,
-        anchor: Anchor,
-        rotate: bool,
-        colour: Rgb,
-        bold: bool,
-    },
-}
-
-pub(crate) struct Scene {
-    pub width: u32,
-    pub height: u32,
-    /// Clip rectangles referenced by index.
-    pub clips: Vec<Rect>,
-    pub prims: Vec<Prim>,
-    pub panels: Vec<PanelLayout>,
-}
-
 const INK: Rgb = Rgb(0x22, 0x22, 0x22);
 const GRID: Rgb = Rgb(0xe2, 0xe2, 0xe2);
 const TITLE_SIZE: f64 = 20.0;
@@ -129,138 +90,6 @@ pub(crate) fn text_width(s: &str, size: f64) -> f64 {
         })
         .sum::<f64>()
         * size
-}
-
-fn finite_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
-    values
-        .filter(|v| v.is_finite())
-        .fold(None, |acc, v| match acc {
-            None => Some((v, v)),
-            Some((a, b)) => Some((f64::min(a, v), f64::max(b, v))),
-        })
-}
-
-fn union(a: Option<(f64, f64)>, b: Option<(f64, f64)>) -> Option<(f64, f64)> {
-    match (a, b) {
-        (Some(a), Some(b)) => Some((a.0.min(b.0), a.1.max(b.1))),
-        (a, None) => a,
-        (None, b) => b,
-    }
-}
-
-/// Data range of the finite points (both coordinates finite) of a chart along one axis.
-fn data_range(chart: &Chart, along_x: bool) -> Option<(f64, f64)> {
-    chart.series.iter().fold(None, |acc, s| {
-        let pts = s.x.iter().zip(&s.y).filter_map(|(&x, &y)| {
-            (x.is_finite() && y.is_finite()).then_some(if along_x { x } else { y })
-        });
-        union(acc, finite_range(pts))
-    })
-}
-
-fn has_markers(c: &Chart) -> bool {
-    c.series
-        .iter()
-        .any(|s| matches!(s.style, Style::Markers | Style::LineMarkers))
-}
-
-fn check_range(chart: &Chart, axis: &'static str, r: Option<(f64, f64)>) -> Result<(), PlotError> {
-    if let Some((lo, hi)) = r
-        && !(lo.is_finite() && hi.is_finite() && lo < hi)
-    {
-        return Err(PlotError::Range {
-            chart: chart.title.clone(),
-            axis,
-            lo,
-            hi,
-        });
-    }
-    Ok(())
-}
-
-fn validate(fig: &Figure) -> Result<(), PlotError> {
-    if !(200..=8000).contains(&fig.width) || !(200..=8000).contains(&fig.height) {
-        return Err(PlotError::Size {
-            width: fig.width,
-            height: fig.height,
-        });
-    }
-    if fig.panels.is_empty() {
-        return Err(PlotError::NoPanels);
-    }
-    if fig.columns == 0 {
-        return Err(PlotError::Columns {
-            columns: fig.columns,
-        });
-    }
-    for c in &fig.panels {
-        check_range(c, "x", c.x.range)?;
-        check_range(c, "y", c.y.range)?;
-        for s in &c.series {
-            if s.x.len() != s.y.len() {
-                return Err(PlotError::LengthMismatch {
-                    chart: c.title.clone(),
-                    series: s.name.clone(),
-                    x_len: s.x.len(),
-                    y_len: s.y.len(),
-                });
-            }
-        }
-    }
-    Ok(())
-}
-
-/// Ticks of one axis: inside a fixed range, else covering the data. With `pad`, data that
-/// would touch an end of the axis (a line running along the frame) is first widened by 2 %
-/// each side. Charts with markers are not padded: markers are not clipped at the frame.
-fn axis_ticks(
-    fixed: Option<(f64, f64)>,
-    data: Option<(f64, f64)>,
-    intervals: usize,
-    pad: bool,
-) -> Ticks {
-    match (fixed, data) {
-        (Some((lo, hi)), _) => ticks::within(lo, hi, intervals),
-        (None, Some((lo, hi))) => {
-            let t = ticks::covering(lo, hi, intervals);
-            let room = 0.005 * (t.hi - t.lo);
-            if pad && hi > lo && (lo - t.lo < room || t.hi - hi < room) {
-                let d = 0.02 * (hi - lo);
-                ticks::covering(lo - d, hi + d, intervals)
-            } else {
-                t
-            }
-        }
-        (None, None) => ticks::covering(0.0, 1.0, intervals),
-    }
-}
-
-/// Ticks of a categorical axis of `n` categories: one at each of 0 … n − 1, half a step of
-/// room at both ends.
-fn category_ticks(n: usize) -> Ticks {
-    Ticks {
-        lo: -0.5,
-        hi: n as f64 - 0.5,
-        step: 1.0,
-        values: (0..n).map(|k| k as f64).collect(),
-    }
-}
-
-fn text(x: f64, y: f64, s: &str, size: f64, anchor: Anchor) -> Prim {
-    Prim::Text {
-        x,
-        y,
-        text: s.to_string(),
-        size,
-        anchor,
-        rotate: false,
-        colour: INK,
-        bold: false,
-    }
-}
-
-fn snap(v: f64) -> f64 {
-    v.round() + 0.5
 }
 
 pub(crate) fn build(fig: &Figure) -> Result<Scene, PlotError> {
@@ -614,77 +443,4 @@ pub(crate) fn build(fig: &Figure) -> Result<Scene, PlotError> {
         prims,
         panels,
     })
-}
-
-fn grid_line(a: [f64; 2], b: [f64; 2]) -> Prim {
-    Prim::Line {
-        points: vec![a, b],
-        colour: GRID,
-        width: 1.0,
-        dash: Dash::Solid,
-        clip: None,
-        series: None,
-    }
-}
-
-fn ink_line(a: [f64; 2], b: [f64; 2]) -> Prim {
-    Prim::Line {
-        points: vec![a, b],
-        colour: INK,
-        width: 1.0,
-        dash: Dash::Solid,
-        clip: None,
-        series: None,
-    }
-}
-
-fn inside(r: &Rect, p: &[f64; 2]) -> bool {
-    let e = 1e-6;
-    p[0] >= r.x - e && p[0] <= r.right() + e && p[1] >= r.y - e && p[1] <= r.bottom() + e
-}
-
-/// Index ranges of the maximal runs of points with both coordinates finite.
-fn finite_runs(x: &[f64], y: &[f64]) -> Vec<std::ops::Range<usize>> {
-    let mut runs = Vec::new();
-    let mut start = None;
-    for i in 0..x.len().min(y.len()) {
-        let ok = x[i].is_finite() && y[i].is_finite();
-        match (ok, start) {
-            (true, None) => start = Some(i),
-            (false, Some(s)) => {
-                runs.push(s..i);
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    if let Some(s) = start {
-        runs.push(s..x.len().min(y.len()));
-    }
-    runs
-}
-
-/// Pixel points of one finite run, decimated when it has more than 4 points per pixel column.
-fn line_points(x: &[f64], y: &[f64], xm: &AxisMap, ym: &AxisMap, columns: usize) -> Vec<[f64; 2]> {
-    if x.len() > 4 * columns {
-        if decimate::is_non_decreasing(x) {
-            return decimate::min_max_per_column(x, y, xm.lo, xm.hi, columns)
-                .into_iter()
-                .map(|i| [xm.px(x[i]), ym.px(y[i])])
-                .collect();
-        }
-        let all: Vec<[f64; 2]> = x
-            .iter()
-            .zip(y)
-            .map(|(&a, &b)| [xm.px(a), ym.px(b)])
-            .collect();
-        return decimate::simplify(&all, 0.25)
-            .into_iter()
-            .map(|i| all[i])
-            .collect();
-    }
-    x.iter()
-        .zip(y)
-        .map(|(&a, &b)| [xm.px(a), ym.px(b)])
-        .collect()
 }
