@@ -2,11 +2,11 @@
 //! from its generating tool and profile shift, the two meshes (path of contact, contact ratio,
 //! clearances), and the planets' assembly, mesh phasing and clearance.
 
+use super::profile;
 use super::{
     ASSEMBLY_TOLERANCE, Gear, GearKind, GeometryError, Mesh, Planet, Rack, Shaper, ToothProfile,
     inv, inv_inverse,
 };
-use super::profile;
 use crate::config::GearboxConfig;
 use std::f64::consts::PI;
 

@@ -3,8 +3,8 @@
 //! operating-point track that holds or interpolates the measured input between messages
 //! (`track`).
 //!
-//! Length: 380 lines of code; the unit tests of the validations, kept beside them, take the
-//! file past 600.
+//! Length: under 400 lines of code; the unit tests of the validations, kept beside them,
+//! take the file past 600.
 
 pub use gearbox_core::config::MAX_INPUT_TORQUE;
 use gearbox_core::manufacturing::{self, ManufacturingErrors, ToothRunError};

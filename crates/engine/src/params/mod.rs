@@ -10,8 +10,8 @@
 //! Nothing here touches DDS: `node` declares the table with ros2-client, runs [`ParamSet::check`]
 //! as the parameter validator and [`ParamSet::apply`] when a value is set.
 //!
-//! Here: [`ParamSet`], the typed values and their get/check/apply (250 lines of code; its
-//! unit tests take the file to 600). The settings types are in `settings`, the value and
+//! Here: [`ParamSet`], the typed values and their get/check/apply (260 lines of code; its
+//! unit tests take the file just past 600). The settings types are in `settings`, the value and
 //! descriptor types in `value`, the table in `registry`, the params file in `file`.
 
 mod file;
