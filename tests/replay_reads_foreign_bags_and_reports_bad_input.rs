@@ -7,7 +7,7 @@
 //! message that names what is wrong and what is valid. No DDS.
 //!
 //! References: rosbags (PyPI, pinned in scripts/setup) writes the input bag; the input
-//! limits of crates/engine/src/input.rs (torque finite) decide the rejection. Tolerances: exact
+//! limits of crates/engine/src/input/mod.rs (torque finite) decide the rejection. Tolerances: exact
 //! (counts, messages).
 
 mod bag_common;
