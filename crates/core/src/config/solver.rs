@@ -7,7 +7,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Solver {
-    /// Internal time step of the dynamic model [s], in [1e-6, 1e-3] ([`TIME_STEP_RANGE`](super::TIME_STEP_RANGE)).
+    /// Internal time step of the dynamic model [s], in [1e-6, 1e-3]
+    /// ([`TIME_STEP_RANGE`](super::TIME_STEP_RANGE)).
     pub time_step: Time,
     /// Time integration scheme (docs/model.md, "Time integration"): `hht` (HHT-α, one solve
     /// per step) or a stiffly accurate L-stable SDIRK scheme `sdirk2` / `sdirk3` (2 and 3
