@@ -5,6 +5,7 @@
 
 mod common;
 
+use gearbox_twin::fe;
 use gearbox_twin::fe::cache::{self, Source};
 use gearbox_twin::geometry::GearSet;
 use gearbox_twin::units::Pressure;
@@ -23,17 +24,17 @@ fn cache_hits_for_equal_input_and_misses_for_changed_input() {
 
     let mut changed = cfg.clone();
     changed.material.youngs_modulus = Pressure(200e9);
-    assert_ne!(cache::key(&changed, &set), cache::key(&cfg, &set));
+    assert_ne!(fe::key::key(&changed, &set), fe::key::key(&cfg, &set));
     let (third, source) = cache::load_or_compute(&changed, &set, dir.path()).unwrap();
     assert_eq!(source, Source::Computed);
     assert_ne!(third.sun, first.sun);
 
     let mut remeshed = cfg.clone();
     remeshed.fe.elements_along_flank = 7;
-    assert_ne!(cache::key(&remeshed, &set), cache::key(&cfg, &set));
+    assert_ne!(fe::key::key(&remeshed, &set), fe::key::key(&cfg, &set));
     let mut regeared = cfg.clone();
     regeared.cutters.rack.tip_radius_coefficient = 0.28;
-    assert_ne!(cache::key(&regeared, &set), cache::key(&cfg, &set));
+    assert_ne!(fe::key::key(&regeared, &set), fe::key::key(&cfg, &set));
 }
 
 /// TEST GOAL: several threads storing the same tables at once (parallel tests sharing a cache

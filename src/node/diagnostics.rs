@@ -1,5 +1,5 @@
 //! The node's own `/diagnostics` statuses (besides the engine's `<name>: engine` and
-//! `<name>: inputs`, crates/engine/src/lib.rs): `<name>: qos` and `<name>: residuals`. `name` is the
+//! `<name>: inputs`, crates/engine/src/status.rs): `<name>: qos` and `<name>: residuals`. `name` is the
 //! node's fully qualified name (`/plant1/twin_a`), so that the twins of many gearboxes are told
 //! apart on the one `/diagnostics` topic; `hardware_id` is the `hardware_id` parameter.
 

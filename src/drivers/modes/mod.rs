@@ -223,7 +223,7 @@ pub fn parameters(
     tables: Option<&Tables>,
 ) -> Result<ModalParameters, ModesError> {
     if let Some(t) = tables {
-        let key = crate::fe::cache::key(cfg, set);
+        let key = crate::fe::key::key(cfg, set);
         if key != t.key {
             return Err(ModesError::StaleTables {
                 tables: t.key.clone(),

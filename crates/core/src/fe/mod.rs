@@ -17,6 +17,7 @@ pub mod cache;
 pub mod element;
 pub mod halfplane;
 pub mod iso6336;
+pub mod key;
 pub mod mesh;
 pub mod mesher;
 pub mod report;

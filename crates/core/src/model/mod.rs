@@ -252,7 +252,7 @@ impl Model {
     /// Builds the model of `cfg` with its FE tables (which must have been computed for it).
     pub fn new(cfg: &GearboxConfig, tables: &Tables) -> Result<Model, ModelError> {
         let set = GearSet::new(cfg)?;
-        let key = crate::fe::cache::key(cfg, &set);
+        let key = crate::fe::key::key(cfg, &set);
         if key != tables.key {
             return Err(ModelError::StaleTables {
                 tables: tables.key.clone(),

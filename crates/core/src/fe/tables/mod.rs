@@ -206,7 +206,7 @@ impl Tables {
             message: "the table computation thread panicked".into(),
         })??;
         Ok(Tables {
-            key: super::cache::key(cfg, set),
+            key: super::key::key(cfg, set),
             sun: sp.0?,
             planet: sp.1?,
             ring,
